@@ -1,0 +1,29 @@
+#pragma once
+// Finding and loading model files.
+
+#include <string>
+
+#include "varen/model/body_model.h"
+
+namespace varen::model {
+
+// Loads a model from `path`, choosing the reader by what the path is:
+//   a directory        the official VAREN download (VAREN.pkl + varen.pth);
+//   *.pkl              an SMPL-family pickle (VAREN, hSMAL, SMAL);
+//   *.npz              the toolkit's own model archive (FORMATS.md section 3).
+// The result has passed BodyModel::validate. Throws varen::Error naming the file and the key.
+BodyModel load_model(const std::string& path);
+
+// Writes `model` as the toolkit's own .npz archive (atomically). Throws varen::Error on I/O failure.
+void save_model_npz(const BodyModel& model, const std::string& path);
+
+// The default model's path: $VAREN_MODEL when set, otherwise the model that tools/setup.sh
+// builds (share/models/horse-default/model.npz under the build tree, found relative to the
+// running executable, then relative to the compiled-in build directory). Throws varen::Error
+// saying how to build it when none exists.
+std::string default_model_path();
+
+// `path` when not empty, otherwise default_model_path().
+std::string resolve_model_path(const std::string& path);
+
+}  // namespace varen::model

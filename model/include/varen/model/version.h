@@ -1,0 +1,8 @@
+#pragma once
+
+namespace varen {
+
+// The toolkit's version, "MAJOR.MINOR.PATCH".
+const char* version();
+
+}  // namespace varen

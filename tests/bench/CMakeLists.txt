@@ -1,0 +1,10 @@
+find_package(benchmark REQUIRED)
+# One benchmark program per file; run them by hand (docs/BENCHMARKS.md), never from ctest.
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(source ${bench_sources})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE varen_tools benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE
+    VAREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VAREN_BINARY_DIR="${PROJECT_BINARY_DIR}")
+endforeach()

@@ -1,0 +1,78 @@
+#include "varen/registration/landmarks.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "varen/model/error.h"
+
+namespace varen::registration {
+namespace {
+
+class LandmarkFileTest : public ::testing::Test {
+ protected:
+  std::string write(const std::string& name, const std::string& text) {
+    const std::string path = (std::filesystem::temp_directory_path() / ("varen_landmarks_" + name)).string();
+    std::ofstream(path) << text;
+    paths_.push_back(path);
+    return path;
+  }
+  void TearDown() override {
+    for (const auto& path : paths_) std::filesystem::remove(path);
+  }
+  std::vector<std::string> paths_;
+};
+
+model::BodyModel model_with_landmarks() {
+  model::BodyModel model;
+  model.name = "test";
+  model.landmarks = {{"tail_tip", 3}, {"lear_tip", 7}};
+  return model;
+}
+
+TEST_F(LandmarkFileTest, ReadsMillimetresAsMetres) {
+  const auto path = write("mm.json", R"({"units": "mm", "landmarks": {"tail_tip": [1000, -20.5, 3]}})");
+  const Landmarks landmarks = read_landmarks(path);
+  ASSERT_EQ(landmarks.size(), 1u);
+  EXPECT_NEAR(landmarks.at("tail_tip").x(), 1.0, 1e-12);
+  EXPECT_NEAR(landmarks.at("tail_tip").y(), -0.0205, 1e-12);
+  EXPECT_NEAR(landmarks.at("tail_tip").z(), 0.003, 1e-12);
+}
+
+TEST_F(LandmarkFileTest, ReadsSequenceFramesAndRoundTrips) {
+  const auto path = write("seq.json", R"({"frames": {"frame_000120": {"lear_tip": [0.1, 1.7, 0.09]}}})");
+  const auto frames = read_sequence_landmarks(path);
+  ASSERT_EQ(frames.count("frame_000120"), 1u);
+  EXPECT_NEAR(frames.at("frame_000120").at("lear_tip").y(), 1.7, 1e-12);
+
+  const auto out = write("out.json", "");
+  write_landmarks(out, frames.at("frame_000120"));
+  EXPECT_NEAR(read_landmarks(out).at("lear_tip").z(), 0.09, 1e-12);
+}
+
+TEST_F(LandmarkFileTest, UnknownNameIsAnErrorNamingFileKeyAndKnownNames) {
+  const auto path = write("unknown.json", R"({"landmarks": {"l_ear_tip": [0, 0, 0]}})");
+  const auto model = model_with_landmarks();
+  try {
+    read_landmarks(path, &model);
+    FAIL() << "expected an error";
+  } catch (const Error& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find("l_ear_tip"), std::string::npos) << message;
+    EXPECT_NE(message.find("lear_tip"), std::string::npos) << message;
+  }
+}
+
+TEST_F(LandmarkFileTest, RejectsBadCoordinatesUnitsAndJson) {
+  EXPECT_THROW(read_landmarks(write("two.json", R"({"landmarks": {"tail_tip": [0, 1]}})")), Error);
+  EXPECT_THROW(read_landmarks(write("text.json", R"({"landmarks": {"tail_tip": [0, "a", 1]}})")), Error);
+  EXPECT_THROW(read_landmarks(write("units.json", R"({"units": "cm", "landmarks": {}})")), Error);
+  EXPECT_THROW(read_landmarks(write("broken.json", R"({"landmarks": )")), Error);
+  EXPECT_THROW(read_landmarks(write("nokey.json", R"({"points": {}})")), Error);
+  EXPECT_THROW(read_landmarks("/nonexistent/varen/landmarks.json"), Error);
+}
+
+}  // namespace
+}  // namespace varen::registration

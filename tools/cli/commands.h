@@ -1,0 +1,12 @@
+#pragma once
+// Each subcommand of the `varen` CLI lives in its own file and registers itself here.
+// A command parses its flags into the library's option structs, calls the library, writes
+// outputs; errors propagate as varen::Error and main() turns them into one line and exit 1.
+
+#include <CLI/CLI.hpp>
+
+namespace varen::cli {
+
+// One add_<name>_command(CLI::App&) per subcommand file, called from main.cpp.
+
+}  // namespace varen::cli

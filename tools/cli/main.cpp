@@ -1,0 +1,25 @@
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "commands.h"
+#include "varen/model/error.h"
+#include "varen/model/version.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"varen: registration of the VAREN articulated horse model to 3D scans"};
+  app.set_version_flag("--version", std::string("varen ") + varen::version());
+  app.require_subcommand(1);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    return app.exit(error);
+  } catch (const varen::Error& error) {
+    std::cerr << "error: " << error.what() << "\n";
+    return 1;
+  } catch (const std::exception& error) {
+    std::cerr << "error: " << error.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# One-command setup on a fresh Debian 12 machine: installs the Debian packages the toolkit
+# needs (only those missing), configures and builds into build/ (Release), and builds the
+# default horse model. Safe to run again; it then only rebuilds what changed.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${VAREN_BUILD_DIR:-$root/build}"
+
+packages=(cmake g++ make libceres-dev libeigen3-dev libpcl-dev libflann-dev libcgal-dev
+  libopenmesh-dev libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libtbb-dev zlib1g-dev)
+missing=()
+for package in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  sudo_cmd=()
+  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+jobs="$(nproc)"
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j "$jobs"
+if [ -x "$root/tools/build-default-model.sh" ]; then
+  "$root/tools/build-default-model.sh" "$build"
+fi
+echo "setup: done; the CLI is $build/varen"
