@@ -1,6 +1,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Shared test helpers (model factories, temporary directories): tests/support/*.cpp.
+file(GLOB support_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+if(support_sources)
+  add_library(varen_test_support STATIC ${support_sources})
+  target_include_directories(varen_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(varen_test_support PUBLIC varen_tools GTest::gtest)
+  target_compile_definitions(varen_test_support PUBLIC
+    VAREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VAREN_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  set(VAREN_TEST_SUPPORT varen_test_support)
+endif()
+
 # One GoogleTest binary per module folder; a new *_test.cpp file joins its binary without edits here.
 function(varen_module_tests folder)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
@@ -9,11 +20,12 @@ function(varen_module_tests folder)
   endif()
   set(target varen_${folder}_tests)
   add_executable(${target} ${sources})
-  target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${target} PRIVATE ${ARGN} ${VAREN_TEST_SUPPORT} GTest::gtest GTest::gtest_main)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE
     VAREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VAREN_BINARY_DIR="${PROJECT_BINARY_DIR}"
     VAREN_CLI="$<TARGET_FILE:varen>")
+  add_dependencies(${target} varen)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
 endfunction()
 

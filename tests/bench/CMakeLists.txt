@@ -4,7 +4,7 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cp
 foreach(source ${bench_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE varen_tools benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE varen_tools ${VAREN_TEST_SUPPORT} benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE
     VAREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VAREN_BINARY_DIR="${PROJECT_BINARY_DIR}")
 endforeach()
