@@ -1,0 +1,38 @@
+#pragma once
+// First-hit ray shooting against a SceneMesh, with CGAL's AABB tree.
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+
+#include "varen/tools/scene_mesh.h"
+
+namespace varen::tools {
+
+struct RayHit {
+  double distance = 0.0;     // Along the (unit) ray direction, metres.
+  int face = -1;             // Face index in the scene.
+  Eigen::Vector3d normal;    // Unit geometric normal of the face, oriented towards the ray origin.
+};
+
+// Builds the tree once per frame; `first_hit` is then safe to call from many threads at once.
+// The scene must outlive the caster.
+class RayCaster {
+ public:
+  // Throws varen::Error when the scene has no faces.
+  explicit RayCaster(const SceneMesh& scene);
+  ~RayCaster();
+  RayCaster(const RayCaster&) = delete;
+  RayCaster& operator=(const RayCaster&) = delete;
+
+  // The nearest face the ray origin + t * direction (t > 0, `direction` of unit length) meets,
+  // or nothing. Degenerate (zero-area) faces are never hit.
+  std::optional<RayHit> first_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const;
+
+ private:
+  struct Tree;
+  std::unique_ptr<Tree> tree_;
+  Eigen::MatrixX3d face_normals_;
+};
+
+}  // namespace varen::tools
