@@ -47,6 +47,14 @@ struct NdArray {
   static NdArray from_ints(const std::vector<std::int64_t>& values, std::vector<std::int64_t> shape,
                            DType dtype = DType::Int64);
   static NdArray from_string(const std::string& utf8);
+  // A Unicode array of `values` with the given shape (a 1-D array of values.size() when empty);
+  // the element length is the longest value's length in code points (at least 1, as NumPy does).
+  static NdArray from_strings(const std::vector<std::string>& utf8, std::vector<std::int64_t> shape = {});
+  // All elements of a Unicode array as UTF-8; throws varen::Error naming file and key otherwise.
+  std::vector<std::string> to_strings(const std::string& file = "", const std::string& key = "") const;
 };
+
+// The NumPy `descr` of a dtype in little-endian form: "<f8", "|b1", "<U7".
+std::string dtype_descr(DType dtype, int unicode_length = 0);
 
 }  // namespace varen

@@ -1,10 +1,13 @@
 #pragma once
 // Reading and writing zip archives (stored and deflated members, zlib), as .npz files and
 // PyTorch checkpoints use them. Only what those files need: no encryption, no multi-disk.
-// Zip64 records are read (NumPy writes them for large members).
+// Zip64 extra fields and end-of-central-directory records are read (NumPy marks its members
+// Zip64; archives over 4 GiB need them). The writer never needs Zip64 for the toolkit's files
+// and refuses an archive that would (a member or the archive of 4 GiB or more, 65535 members).
 
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -13,7 +16,8 @@ namespace varen {
 class ZipReader {
  public:
   // Reads the central directory of the archive at `path`. Throws varen::Error naming the file
-  // when it is missing, truncated or not a zip archive.
+  // when it is missing, truncated or not a zip archive, or when a member declares sizes or an
+  // offset the file cannot hold (checked before anything is allocated for the member).
   explicit ZipReader(const std::string& path);
   // Same, from bytes already in memory; `name` is used in error messages.
   ZipReader(std::string bytes, const std::string& name);
@@ -22,8 +26,11 @@ class ZipReader {
   // Member names in archive order.
   std::vector<std::string> members() const;
   bool contains(const std::string& member) const;
+  // The declared uncompressed size of `member` in bytes; throws varen::Error when it is absent.
+  std::uint64_t size(const std::string& member) const;
   // The uncompressed bytes of `member`; throws varen::Error naming the archive and member when
-  // it is absent, corrupt (CRC mismatch, bad deflate stream) or declares an absurd size.
+  // it is absent, corrupt (CRC mismatch, bad deflate stream, local header that disagrees with
+  // the central directory) or uses an unsupported compression method.
   std::string read(const std::string& member) const;
 
  private:
@@ -34,23 +41,30 @@ class ZipReader {
     std::uint32_t crc32 = 0;
     std::uint16_t method = 0;
   };
+  void parse();
+  const Entry& entry(const std::string& member) const;
+
   std::string name_;
   std::string bytes_;
+  std::uint64_t central_directory_offset_ = 0;
   std::vector<std::string> order_;
   std::map<std::string, Entry> entries_;
 };
 
 // Builds an archive in memory; `finish()` returns its bytes (write them with write_file_atomically).
-// Output is deterministic: fixed timestamps, members in the order added.
+// Output is deterministic: fixed timestamps (1980-01-01 00:00), members in the order added,
+// deflate at zlib's default level. Throws varen::Error on a duplicate or empty member name and
+// when the archive would need Zip64.
 class ZipWriter {
  public:
   void add(const std::string& member, const std::string& bytes, bool deflate = true);
-  std::string finish();
+  std::string finish() const;
 
  private:
   std::string out_;
   std::string central_;
   std::uint64_t count_ = 0;
+  std::set<std::string> names_;
 };
 
 }  // namespace varen
