@@ -6,6 +6,7 @@
 #include <CGAL/Simple_cartesian.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <vector>
 
 #include "varen/model/error.h"
@@ -33,8 +34,10 @@ struct RayCaster::Tree {
   varen::tools::Tree tree;
 };
 
-RayCaster::RayCaster(const SceneMesh& scene) : tree_(std::make_unique<Tree>()) {
-  if (scene.num_faces() == 0) throw Error("ray caster: the scene has no faces");
+RayCaster::RayCaster(const SceneMesh& scene) : scene_(scene) {
+  if (scene.num_faces() == 0 && !scene.floor) throw Error("ray caster: the scene has neither faces nor a floor");
+  if (scene.num_faces() == 0) return;
+  tree_ = std::make_unique<Tree>();
   face_normals_.resize(scene.num_faces(), 3);
   tree_->triangles.reserve(scene.num_faces());
   for (Eigen::Index f = 0; f < scene.num_faces(); ++f) {
@@ -48,7 +51,11 @@ RayCaster::RayCaster(const SceneMesh& scene) : tree_(std::make_unique<Tree>()) {
     tree_->triangles.emplace_back(to_point(a), to_point(b), to_point(c));
     tree_->face_ids.push_back(static_cast<int>(f));
   }
-  if (tree_->triangles.empty()) throw Error("ray caster: every face of the scene is degenerate");
+  if (tree_->triangles.empty()) {
+    tree_.reset();
+    if (!scene.floor) throw Error("ray caster: every face of the scene is degenerate");
+    return;
+  }
   tree_->tree.insert(tree_->triangles.cbegin(), tree_->triangles.cend());
   tree_->tree.build();
 }
@@ -56,21 +63,32 @@ RayCaster::RayCaster(const SceneMesh& scene) : tree_(std::make_unique<Tree>()) {
 RayCaster::~RayCaster() = default;
 
 std::optional<RayHit> RayCaster::first_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const {
+  std::optional<RayHit> result;
+  if (scene_.floor) {
+    const FloorPatch& floor = *scene_.floor;
+    const double denominator = floor.normal.dot(direction);
+    if (denominator != 0.0) {
+      const double t = floor.normal.dot(floor.center - origin) / denominator;
+      const Eigen::Vector3d offset = origin + t * direction - floor.center;
+      if (t > 0 && std::abs(offset.dot(floor.u_axis)) <= floor.half_u &&
+          std::abs(offset.dot(floor.v_axis())) <= floor.half_v) {
+        result = RayHit{t, denominator < 0 ? floor.normal : Eigen::Vector3d(-floor.normal), PointLabel::Floor, -1};
+      }
+    }
+  }
+  if (!tree_) return result;
   const Kernel::Ray_3 ray(to_point(origin), Kernel::Vector_3(direction.x(), direction.y(), direction.z()));
   const auto hit = tree_->tree.first_intersection(ray);
-  if (!hit) return std::nullopt;
+  if (!hit) return result;
+  // A segment means the ray runs inside the triangle's plane: a grazing hit no scanner returns.
   const Point* point = boost::get<Point>(&hit->first);
-  if (point == nullptr) {
-    // The ray runs inside the triangle's plane: a grazing hit no scanner would return.
-    return std::nullopt;
-  }
-  RayHit result;
-  const Eigen::Vector3d p(point->x(), point->y(), point->z());
-  result.distance = (p - origin).dot(direction);
-  result.face = tree_->face_ids[static_cast<std::size_t>(hit->second - tree_->triangles.cbegin())];
-  result.normal = face_normals_.row(result.face);
-  if (result.normal.dot(direction) > 0) result.normal = -result.normal;
-  return result;
+  if (point == nullptr) return result;
+  const double distance = (Eigen::Vector3d(point->x(), point->y(), point->z()) - origin).dot(direction);
+  if (result && result->distance <= distance) return result;
+  const int face = tree_->face_ids[static_cast<std::size_t>(hit->second - tree_->triangles.cbegin())];
+  Eigen::Vector3d normal = face_normals_.row(face);
+  if (normal.dot(direction) > 0) normal = -normal;
+  return RayHit{distance, normal, static_cast<PointLabel>(scene_.labels[face]), scene_.source_faces[face]};
 }
 
 }  // namespace varen::tools

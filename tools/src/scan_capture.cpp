@@ -59,8 +59,8 @@ ScanCapture capture_scan(const SceneMesh& scene, const std::vector<CameraPod>& p
         const Eigen::Vector3d direction = pod.ray_direction(column, row);
         const auto hit = caster.first_hit(pod.position, direction);
         if (!hit) continue;
-        const auto label = static_cast<PointLabel>(scene.labels[hit->face]);
-        const int horse_face = scene.source_faces[hit->face];
+        const PointLabel label = hit->label;
+        const int horse_face = hit->horse_face;
         if (-direction.dot(hit->normal) < min_cos) {
           ++result.dropped_grazing;
           continue;

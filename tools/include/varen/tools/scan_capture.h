@@ -65,7 +65,7 @@ struct ScanCapture {
   Eigen::Index size() const { return points.rows(); }
 };
 
-// Throws varen::Error when the scene has no faces or a pod has an empty grid.
+// Throws varen::Error when the scene has neither faces nor a floor, or a pod has an empty grid.
 ScanCapture capture_scan(const SceneMesh& scene, const std::vector<CameraPod>& pods,
                          const ScanCaptureOptions& options);
 
