@@ -9,4 +9,7 @@ namespace varen::cli {
 
 // One add_<name>_command(CLI::App&) per subcommand file, called from main.cpp.
 
+// `varen synth capture` and `varen synth dataset`: the capture simulator (synth_command.cpp).
+void add_synth_command(CLI::App& app);
+
 }  // namespace varen::cli

@@ -60,20 +60,24 @@ model::TriangleMesh capsule_mesh(const Capsule& capsule, int segments, int cap_r
   const Eigen::Vector3d v = axis.cross(u);
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> faces;
-  // Rings from the pole below a, over the cylinder, to the pole above b; the poles are single vertices.
+  // Rings from the pole below a, over the cylinder, to the pole above b; the poles are single
+  // vertices. The cylinder gets rings about as far apart as the vertices around it, so its
+  // triangles stay compact (long slivers make every ray near them visit many AABB nodes).
+  const double length = axis_vector.norm();
+  const int cylinder_steps =
+      std::max(1, static_cast<int>(std::ceil(length / (2.0 * kPi * capsule.radius / segments))));
   vertices.push_back(capsule.a - capsule.radius * axis);
-  const int rings = 2 * cap_rings;
-  for (int r = 0; r < rings; ++r) {
-    const bool lower = r < cap_rings;
-    const int k = lower ? r + 1 : r - cap_rings;  // 1..cap_rings below, 0..cap_rings-1 above.
-    const double polar = lower ? -0.5 * kPi + 0.5 * kPi * k / cap_rings : 0.5 * kPi * k / cap_rings;
-    const Eigen::Vector3d center = lower ? capsule.a : capsule.b;
+  auto add_ring = [&](const Eigen::Vector3d& center, double polar) {
     for (int s = 0; s < segments; ++s) {
       const double azimuth = 2.0 * kPi * s / segments;
       const Eigen::Vector3d radial = std::cos(azimuth) * u + std::sin(azimuth) * v;
       vertices.push_back(center + capsule.radius * (std::cos(polar) * radial + std::sin(polar) * axis));
     }
-  }
+  };
+  for (int k = 1; k <= cap_rings; ++k) add_ring(capsule.a, -0.5 * kPi + 0.5 * kPi * k / cap_rings);
+  for (int k = 1; k < cylinder_steps; ++k) add_ring(capsule.a + (static_cast<double>(k) / cylinder_steps) * axis_vector, 0.0);
+  for (int k = 0; k < cap_rings; ++k) add_ring(capsule.b, 0.5 * kPi * k / cap_rings);
+  const int rings = 2 * cap_rings + cylinder_steps - 1;
   vertices.push_back(capsule.b + capsule.radius * axis);
   const int top = static_cast<int>(vertices.size()) - 1;
   for (int s = 0; s < segments; ++s) faces.emplace_back(0, 1 + (s + 1) % segments, 1 + s);

@@ -1,0 +1,134 @@
+// `varen synth capture`: scans meshes as the multi-camera scanner would.
+// `varen synth dataset`: a whole dataset of simulated horses in the batch layout, with ground truth.
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "commands.h"
+#include "varen/model/error.h"
+#include "varen/model/mesh_io.h"
+#include "varen/model/model_files.h"
+#include "varen/tools/capture_writer.h"
+#include "varen/tools/part_vertices.h"
+
+namespace varen::cli {
+namespace {
+
+struct CaptureFlags {
+  std::vector<std::string> meshes;
+  std::string out;
+  std::string units = "m";
+  std::string mesh_units = "auto";
+  std::string model;
+  std::vector<std::string> remove_parts;
+  bool no_handler = false;
+  bool no_floor = false;
+  tools::CaptureOptions options;
+};
+
+void add_rig_flags(CLI::App& command, tools::CaptureOptions& options) {
+  command.add_option("--pods", options.rig.ring_pods, "camera pods on the ring around the volume")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  command.add_option("--overhead-pods", options.rig.overhead_pods, "camera pods above the volume")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  command.add_option("--image-width", options.rig.image_width, "rays per pod across")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  command.add_option("--image-height", options.rig.image_height, "rays per pod down")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  command.add_option("--points-per-frame", options.points_per_frame,
+                     "scale every pod's ray grid so that a frame has about this many points (0: keep the grid)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  command.add_option("--holes", options.holes.count, "random holes on the horse surface")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  command.add_option("--range-sigma", options.noise.range_sigma, "range noise along the ray (metres)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  command.add_option("--outlier-fraction", options.noise.outlier_fraction, "fraction of returns that are outliers")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  command.add_option("--threads", options.threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+}
+
+void run_capture(const CaptureFlags& flags) {
+  tools::CaptureOptions options = flags.options;
+  options.handler_enabled = !flags.no_handler;
+  options.floor.enabled = !flags.no_floor;
+  const model::Units units = model::parse_units(flags.units, "--units");
+  if (units == model::Units::Auto) throw Error("--units: expected m or mm for the output, got 'auto'");
+  const model::Units mesh_units = model::parse_units(flags.mesh_units, "--mesh-units");
+
+  std::vector<model::TriangleMesh> frames;
+  for (const std::string& path : flags.meshes) frames.push_back(model::read_mesh(path, mesh_units));
+  for (std::size_t i = 1; i < frames.size(); ++i) {
+    if (frames[i].vertices.rows() != frames[0].vertices.rows() || frames[i].faces != frames[0].faces) {
+      throw file_error(flags.meshes[i], "a sequence needs one mesh topology: this mesh's vertices or faces differ from " +
+                                            flags.meshes[0] + "'s");
+    }
+  }
+  // The model gives part names (for --remove-part and the handler's anchors) when the mesh is one of its instances.
+  std::optional<model::BodyModel> body_model;
+  if (!flags.model.empty() || !flags.remove_parts.empty()) {
+    const std::string model_path = model::resolve_model_path(flags.model);
+    body_model = model::load_model(model_path);
+    if (body_model->num_vertices() != frames[0].vertices.rows()) {
+      if (!flags.remove_parts.empty()) {
+        throw file_error(flags.meshes[0], "--remove-part needs a mesh of model " + model_path + " (" +
+                                              std::to_string(body_model->num_vertices()) + " vertices), got " +
+                                              std::to_string(frames[0].vertices.rows()) + " vertices");
+      }
+      body_model.reset();
+    }
+  }
+  if (body_model && !flags.remove_parts.empty()) {
+    options.removed_vertices = tools::part_vertices(*body_model, flags.remove_parts);
+  }
+  const tools::HorseAnchors anchors = tools::find_horse_anchors(
+      frames[0], Eigen::Vector3d::UnitY(), body_model ? &body_model->parts : nullptr);
+  const tools::CaptureLayout layout = tools::plan_capture(frames[0], anchors, options);
+  const std::string truth_dir = (std::filesystem::path(flags.out) / "ground-truth").string();
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const std::string stem = std::filesystem::path(flags.meshes[i]).stem().string();
+    const tools::ScanCapture scan = tools::capture_frame(frames[i], layout, static_cast<int>(i));
+    nlohmann::json extra = {{"source_mesh", flags.meshes[i]}, {"frame_index", i}};
+    if (!flags.remove_parts.empty()) extra["removed_parts"] = flags.remove_parts;
+    tools::write_capture_frame(tools::capture_frame_paths(flags.out, truth_dir, stem), scan, frames[i], layout, units,
+                               extra);
+    std::cout << stem << ": " << scan.size() << " points\n";
+  }
+}
+
+void add_capture_command(CLI::App& synth) {
+  auto flags = std::make_shared<CaptureFlags>();
+  CLI::App* command = synth.add_subcommand(
+      "capture",
+      "scan meshes (one frame each; several meshes of one topology form a sequence) with the simulated scanner; "
+      "writes OUT/<stem>.ply and the ground truth under OUT/ground-truth/");
+  command->add_option("--mesh", flags->meshes, "input meshes (PLY/OBJ/OFF), in sequence order")->required()
+      ->check(CLI::ExistingFile);
+  command->add_option("--out", flags->out, "output directory")->required();
+  command->add_option("--units", flags->units, "units of the written scans: m or mm")->capture_default_str();
+  command->add_option("--mesh-units", flags->mesh_units, "units of the input meshes: m, mm or auto")
+      ->capture_default_str();
+  command->add_option("--seed", flags->options.seed, "random seed (same seed, same bytes)")->capture_default_str();
+  command->add_option("--model", flags->model,
+                      "model whose instances the meshes are (part names for --remove-part and the handler); "
+                      "default: the default model when --remove-part is given");
+  command->add_option("--remove-part", flags->remove_parts,
+                      "model parts (and their descendants) that return no points, e.g. Head or LFLeg1");
+  command->add_flag("--no-handler", flags->no_handler, "no handler and no lead rope");
+  command->add_flag("--no-floor", flags->no_floor, "no floor");
+  add_rig_flags(*command, flags->options);
+  command->callback([flags] { run_capture(*flags); });
+}
+
+}  // namespace
+
+void add_synth_command(CLI::App& app) {
+  CLI::App* synth = app.add_subcommand("synth", "simulated scans with ground truth");
+  synth->require_subcommand(1);
+  add_capture_command(*synth);
+}
+
+}  // namespace varen::cli
