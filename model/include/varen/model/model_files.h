@@ -26,4 +26,9 @@ std::string default_model_path();
 // `path` when not empty, otherwise default_model_path().
 std::string resolve_model_path(const std::string& path);
 
+// The first "<dir>/<relative>" that exists, trying `start` and then each of its parent
+// directories up to the root; empty when there is none. default_model_path uses it from the
+// executable's directory.
+std::string find_in_parents(const std::string& start, const std::string& relative);
+
 }  // namespace varen::model
