@@ -57,11 +57,21 @@ Eigen::VectorXd shaped_vertices(const BodyModel& model, const VertexSelection& s
 // The 9 (J - 1) pose blend shape features vec(R_k - I), k = 1 .. J - 1, each row-major.
 Eigen::VectorXd pose_feature(const Kinematics& kinematics);
 
+// Writes d(posedirs * feature)/d(axis-angle of joint k), k = 1 .. J - 1, for the selected vertices
+// into rows 3 u .. 3 u + 2 and columns layout.rotation(k) of `rest_jacobian` (3U x P, zero there before).
+void set_pose_blend_shape_derivatives(const Params& params, const Eigen::Ref<const Eigen::MatrixXd>& posedir_rows,
+                                      const ParameterLayout& layout, RowMatrixXd& rest_jacobian);
+
 // The 4 (J - 1) + 2 muscle features b: quaternions (w, x, y, z) of joints 1 .. J - 1, betas[0], betas[1].
 Eigen::VectorXd muscle_feature(const Params& params, const Eigen::VectorXd& betas, int num_joints);
 // Adds the muscle offsets dv of the selected vertices to `rest` (3U, vertex-major).
 void add_muscle_offsets(const MuscleDeformer& muscles, const VertexSelection& selection,
                         const Eigen::VectorXd& feature, Eigen::VectorXd& rest);
+
+// Adds the derivatives of the muscle offsets dv of the selected vertices with respect to the
+// axis-angles of joints 1 .. J - 1 and to betas 0 and 1 into `rest_jacobian` (3U x P, per `layout`).
+void add_muscle_offset_derivatives(const MuscleDeformer& muscles, const VertexSelection& selection, const Params& params,
+                                   const ParameterLayout& layout, RowMatrixXd& rest_jacobian);
 
 // Skins the selected rest vertices (3U) into output rows.
 Eigen::MatrixX3d skin(const BodyModel& model, const VertexSelection& selection, const Kinematics& kinematics,
