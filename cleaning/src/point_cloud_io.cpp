@@ -1,0 +1,70 @@
+#include "varen/cleaning/point_cloud_io.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+
+#include "pcd_io.h"
+#include "varen/cleaning/surface_sampling.h"
+#include "varen/model/error.h"
+#include "varen/model/mesh_io.h"
+
+namespace varen::cleaning {
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string extension = std::filesystem::path(path).extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return std::tolower(c); });
+  return extension;
+}
+
+PointCloud cloud_from_mesh_vertices(model::TriangleMesh mesh) {
+  PointCloud cloud;
+  cloud.points = std::move(mesh.vertices);
+  cloud.normals = std::move(mesh.normals);
+  cloud.colors = std::move(mesh.colors);
+  return cloud;
+}
+
+}  // namespace
+
+PointCloud read_point_cloud(const std::string& path, const PointCloudReadOptions& options) {
+  const std::string extension = lower_extension(path);
+  if (extension == ".pcd") {
+    std::error_code error;
+    if (!std::filesystem::is_regular_file(path, error)) throw file_error(path, "no such file");
+    PointCloud cloud = detail::read_pcd(path);
+    validate_point_cloud(cloud, path);
+    const double scale = model::metres_per_unit(options.units, cloud.points);
+    if (scale != 1.0) cloud.points *= scale;
+    return cloud;
+  }
+  if (extension != ".ply" && extension != ".obj" && extension != ".off")
+    throw file_error(path, "unsupported scan extension '" + extension + "' (expected .ply, .obj, .off or .pcd)");
+  model::TriangleMesh mesh = model::read_mesh(path, options.units);
+  if (options.faces == ScanFaces::Sample && mesh.num_faces() > 0)
+    return sample_mesh_surface(mesh, options.surface_samples, options.seed);
+  return cloud_from_mesh_vertices(std::move(mesh));
+}
+
+PointCloud read_point_cloud(const std::string& path, model::Units units) {
+  PointCloudReadOptions options;
+  options.units = units;
+  return read_point_cloud(path, options);
+}
+
+void write_point_cloud_ply(const std::string& path, const PointCloud& cloud, bool binary) {
+  validate_point_cloud(cloud, path);
+  model::TriangleMesh mesh;
+  mesh.vertices = cloud.points;
+  mesh.normals = cloud.normals;
+  mesh.colors = cloud.colors;
+  model::write_mesh_ply(path, mesh, binary);
+}
+
+void write_point_cloud_pcd(const std::string& path, const PointCloud& cloud, bool binary) {
+  validate_point_cloud(cloud, path);
+  detail::write_pcd(path, cloud, binary);
+}
+
+}  // namespace varen::cleaning
