@@ -81,4 +81,15 @@ void write_landmarks(const std::string& path, const Landmarks& landmarks) {
   write_file_atomically(path, document.dump(2) + "\n");
 }
 
+void write_sequence_landmarks(const std::string& path, const std::map<std::string, Landmarks>& frames) {
+  json document;
+  document["units"] = "m";
+  document["frames"] = json::object();
+  for (const auto& [stem, landmarks] : frames) {
+    document["frames"][stem] = json::object();
+    for (const auto& [name, point] : landmarks) document["frames"][stem][name] = {point.x(), point.y(), point.z()};
+  }
+  write_file_atomically(path, document.dump(2) + "\n");
+}
+
 }  // namespace varen::registration

@@ -30,6 +30,8 @@ CaptureOptions small_rig_options(std::uint64_t seed) {
   options.rig.image_height = 180;
   options.seed = seed;
   options.threads = 2;
+  // A floor tilted by 2 degrees against the rig.
+  options.floor.normal = (Eigen::AngleAxisd(2.0 * M_PI / 180.0, Eigen::Vector3d(0.6, 0.0, 0.8)) * Eigen::Vector3d::UnitY());
   return options;
 }
 
@@ -127,7 +129,7 @@ TEST(SynthCapture, FloorPointsFitTheTiltedPlaneTheHorseStandsOn) {
   const Captured& c = default_capture();
   const FloorPatch& floor = *c.layout.floor;
   const double tilt = std::acos(std::clamp(floor.normal.dot(Eigen::Vector3d::UnitY()), -1.0, 1.0)) * 180.0 / M_PI;
-  EXPECT_LE(tilt, 2.0);
+  EXPECT_NEAR(tilt, 2.0, 1e-9);
   // The horse rests on the plane: its lowest vertex touches it, none is below.
   EXPECT_NEAR((c.horse.mesh.vertices * floor.normal).minCoeff() - floor.normal.dot(floor.center), 0.0, 1e-9);
   // A least-squares plane through the floor points recovers the normal: the residual of each point
@@ -278,6 +280,15 @@ TEST(SynthCapture, SameSeedGivesTheSameScanWhateverTheThreadCount) {
   options.seed = 22;
   const ScanCapture other = capture_frame(horse.mesh, plan_capture(horse.mesh, anchors, options), 0);
   EXPECT_FALSE(other.size() == one.size() && other.points == one.points);
+}
+
+TEST(SynthCapture, RandomFloorTiltStaysWithinItsBound) {
+  for (std::uint64_t seed = 0; seed < 50; ++seed) {
+    const Eigen::Matrix3d tilt = random_floor_tilt(2.0, seed);
+    const double angle = Eigen::AngleAxisd(tilt).angle() * 180.0 / M_PI;
+    EXPECT_LE(angle, 2.0);
+    EXPECT_NEAR((tilt * Eigen::Vector3d::UnitY()).y(), std::cos(angle * M_PI / 180.0), 1e-12);  // Horizontal axis.
+  }
 }
 
 TEST(SynthCapture, PointsPerFrameScalesTheRayGrid) {

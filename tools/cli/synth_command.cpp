@@ -84,6 +84,15 @@ void run_capture(const CaptureFlags& flags) {
   if (body_model && !flags.remove_parts.empty()) {
     options.removed_vertices = tools::part_vertices(*body_model, flags.remove_parts);
   }
+  if (options.floor.enabled) {
+    // The horse and its floor tilt together against the level rig; the ground truth is the tilted mesh.
+    const Eigen::Matrix3d tilt = tools::random_floor_tilt(options.floor.max_tilt_degrees, options.seed);
+    const Eigen::MatrixX3d& first = frames[0].vertices;
+    const Eigen::Vector3d pivot(0.5 * (first.col(0).maxCoeff() + first.col(0).minCoeff()), first.col(1).minCoeff(),
+                                0.5 * (first.col(2).maxCoeff() + first.col(2).minCoeff()));
+    for (model::TriangleMesh& frame : frames) tools::rotate_mesh(frame, tilt, pivot);
+    options.floor.normal = tilt * Eigen::Vector3d::UnitY();
+  }
   const tools::HorseAnchors anchors = tools::find_horse_anchors(
       frames[0], Eigen::Vector3d::UnitY(), body_model ? &body_model->parts : nullptr);
   const tools::CaptureLayout layout = tools::plan_capture(frames[0], anchors, options);
@@ -119,6 +128,9 @@ void add_capture_command(CLI::App& synth) {
                       "model parts (and their descendants) that return no points, e.g. Head or LFLeg1");
   command->add_flag("--no-handler", flags->no_handler, "no handler and no lead rope");
   command->add_flag("--no-floor", flags->no_floor, "no floor");
+  command->add_option("--max-tilt", flags->options.floor.max_tilt_degrees,
+                      "largest tilt of the floor (and the horse on it) against the rig, degrees")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
   add_rig_flags(*command, flags->options);
   command->callback([flags] { run_capture(*flags); });
 }

@@ -14,7 +14,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // Random stream ids of the planning steps, fixed so adding a step does not shift the others.
-enum Stream : std::uint64_t { kFloorStream = 1, kHandlerStream = 2, kHoleStream = 3, kFrameStream = 4 };
+enum Stream : std::uint64_t { kTiltStream = 1, kHandlerStream = 2, kHoleStream = 3, kFrameStream = 4 };
 
 nlohmann::json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -25,6 +25,18 @@ Eigen::Vector3d floor_u_axis(const Eigen::Vector3d& up) {
 }
 
 }  // namespace
+
+Eigen::Matrix3d random_floor_tilt(double max_degrees, std::uint64_t seed) {
+  SynthRandom random(seed, {kTiltStream});
+  const double tilt = random.uniform(0.0, max_degrees) * kPi / 180.0;
+  const double azimuth = random.uniform(0.0, 2.0 * kPi);
+  return Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(azimuth), 0.0, std::sin(azimuth))).toRotationMatrix();
+}
+
+void rotate_mesh(model::TriangleMesh& mesh, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& pivot) {
+  mesh.vertices = ((mesh.vertices.rowwise() - pivot.transpose()) * rotation.transpose()).rowwise() + pivot.transpose();
+  if (mesh.normals.rows() > 0) mesh.normals = mesh.normals * rotation.transpose();
+}
 
 std::vector<int> faces_touching(const Eigen::MatrixX3i& faces, const std::vector<int>& vertices) {
   std::vector<char> selected;
@@ -55,12 +67,9 @@ CaptureLayout plan_capture(const model::TriangleMesh& first_frame, const HorseAn
   layout.threads = options.threads;
   layout.noise = options.noise;
 
-  // Floor: a tilted support plane touching the horse's lowest point.
-  SynthRandom floor_random(options.seed, {kFloorStream});
-  const double tilt = floor_random.uniform(0.0, options.floor.max_tilt_degrees) * kPi / 180.0;
-  const double azimuth = floor_random.uniform(0.0, 2.0 * kPi);
-  const Eigen::Vector3d tilt_axis(std::cos(azimuth), 0.0, std::sin(azimuth));
-  const Eigen::Vector3d floor_normal = Eigen::AngleAxisd(tilt, tilt_axis) * Eigen::Vector3d::UnitY();
+  // Floor: the support plane with the given normal, touching the horse's lowest point.
+  const Eigen::Vector3d floor_normal = options.floor.normal.normalized();
+  if (!(floor_normal.y() > 0.5)) throw Error("capture: the floor normal must point up (its y above 0.5)");
   const double floor_offset = (v * floor_normal).minCoeff();
   const Eigen::Vector3d footprint_center(0.5 * (v.col(0).maxCoeff() + v.col(0).minCoeff()), 0.0,
                                          0.5 * (v.col(2).maxCoeff() + v.col(2).minCoeff()));

@@ -28,4 +28,7 @@ std::map<std::string, Landmarks> read_sequence_landmarks(const std::string& path
 // Writes a one-scan landmark file in metres (temporary name, then rename).
 void write_landmarks(const std::string& path, const Landmarks& landmarks);
 
+// Writes a per-sequence landmark file (frame stem -> landmarks) in metres, atomically.
+void write_sequence_landmarks(const std::string& path, const std::map<std::string, Landmarks>& frames);
+
 }  // namespace varen::registration

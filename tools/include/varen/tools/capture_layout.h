@@ -5,8 +5,10 @@
 //   CaptureLayout layout = plan_capture(first_frame, anchors, options);
 //   for each frame:  ScanCapture scan = capture_frame(frame_mesh, layout, noise, frame_index);
 //
-// World frame: the mesh's (metres, y up). The floor is the mesh's support plane tilted by up to
-// `max_tilt_degrees`, so the horse stands on it.
+// World frame: the mesh's (metres, y up). The floor is the horse's support plane with the given
+// normal. A tilted floor the horse stands on is made by tilting the horse: draw a rotation with
+// random_floor_tilt, apply it to the meshes (and so to the ground truth) and pass rotation * +y
+// as the floor normal. The rig stays level.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -25,8 +27,10 @@ namespace varen::tools {
 
 struct FloorOptions {
   bool enabled = true;
-  // The floor normal leans away from +y by an angle drawn uniformly from [0, max] (degrees), in a
-  // random direction. Real capture floors are rarely level with the rig's axes.
+  // Unit normal of the floor; the plane touches the horse's lowest point along it.
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitY();
+  // Largest tilt of the floor against the rig (degrees), for callers that draw the tilt with
+  // random_floor_tilt: real capture floors are rarely level with the rig's axes.
   double max_tilt_degrees = 2.0;
   // The visible floor: the horizontal bounding box of the horse and the handler grown by this
   // margin (metres), clipped to the capture volume.
@@ -84,6 +88,12 @@ SceneMesh build_capture_scene(const model::TriangleMesh& horse, const CaptureLay
 
 // Scans frame `frame_index` of the sequence (its random draws differ from every other frame's).
 ScanCapture capture_frame(const model::TriangleMesh& horse, const CaptureLayout& layout, int frame_index);
+
+// A rotation by an angle uniform in [0, max_degrees] about a random horizontal axis.
+Eigen::Matrix3d random_floor_tilt(double max_degrees, std::uint64_t seed);
+
+// Rotates `mesh` by `rotation` about `pivot` (world frame).
+void rotate_mesh(model::TriangleMesh& mesh, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& pivot);
 
 // Faces with at least one vertex in `vertices`.
 std::vector<int> faces_touching(const Eigen::MatrixX3i& faces, const std::vector<int>& vertices);
