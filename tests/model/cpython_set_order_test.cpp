@@ -21,7 +21,8 @@ nlohmann::json set_order_fixture() {
 
 TEST(CPythonSetOrder, MatchesCPythonOnSmallMixedCases) {
   int out_of_order = 0;
-  for (const auto& pair : set_order_fixture()["pairs"]) {
+  const nlohmann::json fixture = set_order_fixture();
+  for (const auto& pair : fixture["pairs"]) {
     const auto a = pair["a"].get<std::vector<std::int64_t>>();
     const auto b = pair["b"].get<std::vector<std::int64_t>>();
     const auto expected = pair["expected"].get<std::vector<std::int64_t>>();

@@ -25,7 +25,8 @@ nlohmann::json expected_outputs() {
 
 // The zero-pose, zero-shape case of `model` in the fixtures: its vertices are v_template.
 Eigen::MatrixXd template_of(const std::string& model) {
-  for (const auto& c : expected_outputs()["cases"]) {
+  const nlohmann::json fixture = expected_outputs();
+  for (const auto& c : fixture["cases"]) {
     if (c["model"] != model) continue;
     const auto& vertices = c["vertices"];
     Eigen::MatrixXd out(vertices.size(), 3);
@@ -75,18 +76,27 @@ TEST(PickleReader, ReadsProtocol5FortranOrderBuffers) {
 
 TEST(PickleReader, ReadsPython2StylePickleWithChumpyAndLatin1Strings) {
   const auto root = read_pickle_file(kFixtures + "varen_download/VAREN.pkl");
-  // Both chumpy forms (NEWOBJ and the old copy_reg._reconstructor) unwrap to their array.
+  // Both chumpy forms (NEWOBJ and the old copy_reg._reconstructor) unwrap to their array, and
+  // the csc regressor applied to the template gives the joints numpy computed ('J').
   const PickleValue* v_template = root->find("v_template");
   ASSERT_EQ(v_template->kind, PickleKind::Array);
-  EXPECT_TRUE(v_template->array->to_matrix().isApprox(template_of("varen_download"), 1e-12));
+  const PickleValue* regressor = root->find("J_regressor");
+  ASSERT_EQ(regressor->kind, PickleKind::Sparse);
+  EXPECT_TRUE(regressor->sparse->column_major);
+  const auto indptr = regressor->sparse->indptr.to_ints();
+  const auto indices = regressor->sparse->indices.to_ints();
+  const auto data = regressor->sparse->data.to_doubles();
+  const Eigen::MatrixXd vertices = v_template->array->to_matrix();
+  Eigen::MatrixXd joints = Eigen::MatrixXd::Zero(regressor->sparse->rows, 3);
+  for (Eigen::Index column = 0; column < regressor->sparse->cols; ++column)
+    for (auto k = indptr[column]; k < indptr[column + 1]; ++k) joints.row(indices[k]) += data[k] * vertices.row(column);
+  EXPECT_TRUE(joints.isApprox(root->find("J")->array->to_matrix(), 1e-12));
   ASSERT_EQ(root->find("shapedirs")->kind, PickleKind::Array);
   EXPECT_EQ(root->find("posedirs")->array->dtype, DType::Float32);
   const PickleValue* names = root->find("colors_names");
   ASSERT_EQ(names->kind, PickleKind::List);
   EXPECT_EQ(names->items[0]->text, "Cr\xc3\xa8me");
   EXPECT_EQ(names->items[1]->text, "Ros\xc3\xa9");
-  ASSERT_EQ(root->find("J_regressor")->kind, PickleKind::Sparse);
-  EXPECT_TRUE(root->find("J_regressor")->sparse->column_major);
   EXPECT_EQ(root->find("parts")->find("Head")->as_int("Head"), 29);
 }
 
