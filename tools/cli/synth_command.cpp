@@ -14,6 +14,7 @@
 #include "varen/model/model_files.h"
 #include "varen/tools/capture_writer.h"
 #include "varen/tools/part_vertices.h"
+#include "varen/tools/synth_dataset.h"
 
 namespace varen::cli {
 namespace {
@@ -135,12 +136,66 @@ void add_capture_command(CLI::App& synth) {
   command->callback([flags] { run_capture(*flags); });
 }
 
+struct DatasetFlags {
+  std::string out;
+  std::string model;
+  std::string motions_file;
+  std::string units = "m";
+  bool no_handler = false;
+  tools::SynthDatasetOptions options;
+};
+
+void run_dataset(DatasetFlags flags) {
+  tools::SynthDatasetOptions& options = flags.options;
+  options.units = model::parse_units(flags.units, "--units");
+  if (options.units == model::Units::Auto) throw Error("--units: expected m or mm for the output, got 'auto'");
+  options.capture.handler_enabled = !flags.no_handler;
+  const std::string model_path = model::resolve_model_path(flags.model);
+  const model::BodyModel body_model = model::load_model(model_path);
+  const std::string motions_path = flags.motions_file.empty() ? tools::default_motions_path() : flags.motions_file;
+  const tools::MotionLibrary motions = tools::read_motions(motions_path);
+  const tools::SynthDatasetSummary summary = tools::generate_synth_dataset(body_model, motions, flags.out, options);
+  std::cout << flags.out << ": " << summary.horses << " horses, " << summary.sequences << " sequences, "
+            << summary.frames << " sequence frames, " << summary.points << " points, " << summary.landmark_frames
+            << " annotated sequence frames\n";
+}
+
+void add_dataset_command(CLI::App& synth) {
+  auto flags = std::make_shared<DatasetFlags>();
+  flags->options.capture.points_per_frame = 60000;
+  CLI::App* command = synth.add_subcommand(
+      "dataset",
+      "simulate horses (random betas, offsets the model cannot express) with a prototype scan and motion sequences "
+      "each, in the batch layout OUT/<horse>/{prototype,sequences/<motion>}/; ground truth under OUT/ground-truth/");
+  command->add_option("--out", flags->out, "output directory")->required();
+  command->add_option("--model", flags->model, "body model (default: the default horse model)");
+  command->add_option("--horses", flags->options.horses, "number of horses")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  command->add_option("--frames", flags->options.frames, "frames per sequence")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  command->add_option("--sequences-per-horse", flags->options.sequences_per_horse, "motion sequences per horse")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  command->add_option("--motions", flags->options.motions,
+                      "motions to play, in turn over horses and sequences (default: all of the motions file)");
+  command->add_option("--motions-file", flags->motions_file, "motion definitions (default: share/configs/motions.json)")
+      ->check(CLI::ExistingFile);
+  command->add_option("--seed", flags->options.seed, "random seed (same seed, same bytes)")->capture_default_str();
+  command->add_option("--units", flags->units, "units of the written scans: m or mm")->capture_default_str();
+  command->add_option("--landmark-fraction", flags->options.landmark_frame_fraction,
+                      "share of sequence frames with landmarks (at least one per sequence)")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  command->add_flag("--no-handler", flags->no_handler, "no handler and no lead rope");
+  add_rig_flags(*command, flags->options.capture);
+  command->callback([flags] { run_dataset(*flags); });
+}
+
 }  // namespace
 
 void add_synth_command(CLI::App& app) {
   CLI::App* synth = app.add_subcommand("synth", "simulated scans with ground truth");
   synth->require_subcommand(1);
   add_capture_command(*synth);
+  add_dataset_command(*synth);
 }
 
 }  // namespace varen::cli
