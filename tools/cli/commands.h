@@ -9,4 +9,7 @@ namespace varen::cli {
 
 // One add_<name>_command(CLI::App&) per subcommand file, called from main.cpp.
 
+// `varen render` (render_command.cpp).
+void add_render_command(CLI::App& app);
+
 }  // namespace varen::cli
