@@ -9,4 +9,8 @@ namespace varen::cli {
 
 // One add_<name>_command(CLI::App&) per subcommand file, called from main.cpp.
 
+// `varen model info|eval|export` (model_command.cpp). Returns the `model` group so further
+// model subcommands (in their own files) can register under it.
+CLI::App& add_model_command(CLI::App& app);
+
 }  // namespace varen::cli
