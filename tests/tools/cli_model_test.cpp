@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -21,7 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliRun {
   int exit_code = -1;
   std::string out, err;
 };
@@ -41,11 +42,11 @@ class CliModelTest : public ::testing::Test {
   std::string path(const std::string& name) const { return (directory_ / name).string(); }
 
   // Runs `varen <arguments>` with stdout and stderr captured.
-  Run run(const std::string& arguments, const std::string& environment = "") const {
+  CliRun run(const std::string& arguments, const std::string& environment = "") const {
     const std::string command = environment + " " + quoted(VAREN_CLI) + " " + arguments + " >" + quoted(path("stdout")) + " 2>" +
                                 quoted(path("stderr"));
     const int status = std::system(command.c_str());
-    Run result;
+    CliRun result;
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     result.out = read_file(path("stdout"));
     result.err = read_file(path("stderr"));
@@ -58,7 +59,7 @@ class CliModelTest : public ::testing::Test {
 };
 
 // Expects a failed run: exit 1 and exactly one line on stderr, "error: <file>: ...".
-void expect_one_error_line(const Run& run, const std::string& file) {
+void expect_one_error_line(const CliRun& run, const std::string& file) {
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_EQ(run.err.rfind("error: " + file + ": ", 0), 0u) << run.err;
   EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
@@ -66,16 +67,16 @@ void expect_one_error_line(const Run& run, const std::string& file) {
 }
 
 TEST_F(CliModelTest, HelpListsTheCommands) {
-  const Run top = run("--help");
+  const CliRun top = run("--help");
   EXPECT_EQ(top.exit_code, 0);
   EXPECT_NE(top.out.find("model"), std::string::npos) << top.out;
-  const Run group = run("model --help");
+  const CliRun group = run("model --help");
   EXPECT_EQ(group.exit_code, 0);
   for (const char* command : {"info", "eval", "export"}) EXPECT_NE(group.out.find(command), std::string::npos) << command;
 }
 
 TEST_F(CliModelTest, InfoPrintsTheModelsCountsAndNames) {
-  const Run result = run("model info --model " + quoted(path("model.npz")));
+  const CliRun result = run("model info --model " + quoted(path("model.npz")));
   ASSERT_EQ(result.exit_code, 0) << result.err;
   const nlohmann::json info = nlohmann::json::parse(result.out);
   EXPECT_EQ(info["name"], "random-small");
@@ -91,7 +92,9 @@ TEST_F(CliModelTest, InfoPrintsTheModelsCountsAndNames) {
   EXPECT_TRUE(info["joints"][0]["parent"].is_null());
   for (int j = 0; j < 8; ++j) {
     EXPECT_EQ(info["joints"][j]["name"], model_.joint_names[j]);
-    if (j > 0) EXPECT_EQ(info["joints"][j]["parent"], model_.parents[j]);
+    if (j > 0) {
+      EXPECT_EQ(info["joints"][j]["parent"], model_.parents[j]);
+    }
   }
   EXPECT_EQ(info["landmarks"], nlohmann::json({"lear_tip", "lfront_foot_tip", "tail_tip"}));
   ASSERT_EQ(info["parts"].size(), model_.parts.size());
@@ -111,7 +114,7 @@ TEST_F(CliModelTest, EvalWritesTheMeshThatEvaluateComputes) {
   no_muscles.correctives = model::PoseCorrectives::PoseBlendShapes;
   for (const Case& test : {Case{"", {}}, Case{"--low-res", low}, Case{"--no-muscles", no_muscles}}) {
     SCOPED_TRACE(test.flags);
-    const Run result = run("model eval --model " + quoted(path("model.npz")) + " --params " + quoted(path("params.json")) + " --out " +
+    const CliRun result = run("model eval --model " + quoted(path("model.npz")) + " --params " + quoted(path("params.json")) + " --out " +
                            quoted(path("mesh.ply")) + " " + test.flags);
     ASSERT_EQ(result.exit_code, 0) << result.err;
     const model::TriangleMesh mesh = model::read_mesh(path("mesh.ply"));
@@ -126,7 +129,7 @@ TEST_F(CliModelTest, EvalWritesTheMeshThatEvaluateComputes) {
 }
 
 TEST_F(CliModelTest, ExportRoundTripsTheModel) {
-  const Run result = run("model export --model " + quoted(path("model.npz")) + " --out " + quoted(path("copy.npz")));
+  const CliRun result = run("model export --model " + quoted(path("model.npz")) + " --out " + quoted(path("copy.npz")));
   ASSERT_EQ(result.exit_code, 0) << result.err;
   const model::BodyModel copy = model::load_model(path("copy.npz"));
   EXPECT_EQ(copy.name, model_.name);
@@ -159,14 +162,14 @@ TEST_F(CliModelTest, BadParamsAreOneErrorLineAndNoMesh) {
   const std::string eval = "model eval --model " + quoted(path("model.npz")) + " --out " + quoted(path("mesh.ply")) + " --params ";
   expect_one_error_line(run(eval + quoted(path("absent.json"))), path("absent.json"));
   std::ofstream(path("params.json")) << R"({"betas": [1, 2, 3, 4, 5, 6, 7]})";
-  const Run too_many = run(eval + quoted(path("params.json")));
+  const CliRun too_many = run(eval + quoted(path("params.json")));
   expect_one_error_line(too_many, path("params.json"));
   EXPECT_NE(too_many.err.find("key 'betas'"), std::string::npos) << too_many.err;
   EXPECT_FALSE(fs::exists(path("mesh.ply")));
 }
 
 TEST_F(CliModelTest, MissingRequiredFlagsFail) {
-  const Run result = run("model eval --model " + quoted(path("model.npz")));
+  const CliRun result = run("model eval --model " + quoted(path("model.npz")));
   EXPECT_NE(result.exit_code, 0);
   EXPECT_NE(result.err.find("--params"), std::string::npos) << result.err;
 }
