@@ -16,11 +16,11 @@
 #include <random>
 #include <sstream>
 
+#include "cli_common.h"
 #include "commands.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/mesh_io.h"
-#include "varen/model/model_files.h"
 #include "varen/model/params_io.h"
 #include "varen/tools/render.h"
 
@@ -36,7 +36,7 @@ struct RenderFlags {
   int columns = 0;
   std::string colors = "none";
   std::string model;
-  std::string units = "auto";
+  model::Units units = model::Units::Auto;
   std::vector<std::string> params;
   std::vector<std::string> betas;
   std::vector<std::string> poses;
@@ -125,12 +125,11 @@ void run_render(const RenderFlags& flags) {
   std::vector<std::vector<tools::RenderMesh>> scenes;
   const bool needs_model = flags.meshes.empty() || flags.colors != "none";
   model::BodyModel model;
-  if (needs_model) model = model::load_model(model::resolve_model_path(flags.model));
+  if (needs_model) model = load_model_flag(flags.model);
   if (!flags.meshes.empty()) {
-    const model::Units units = model::parse_units(flags.units);
     std::vector<tools::RenderMesh> scene;
     for (size_t i = 0; i < flags.meshes.size(); ++i) {
-      const model::TriangleMesh mesh = model::read_mesh(flags.meshes[i], units);
+      const model::TriangleMesh mesh = model::read_mesh(flags.meshes[i], flags.units);
       tools::RenderMesh drawn;
       drawn.vertices = mesh.vertices;
       drawn.faces = mesh.faces;
@@ -206,8 +205,8 @@ void add_render_command(CLI::App& app) {
   command->add_option("--height", flags->height, "Height of one view in pixels (default 600)");
   command->add_option("--columns", flags->columns, "Tiles per row of the grid (default: one row per instance)");
   command->add_option("--colors", flags->colors, "Per-vertex colours from the model: parts, muscles or none (default)");
-  command->add_option("--model", flags->model, "Model file or directory (default: the default horse)");
-  command->add_option("--units", flags->units, "Units of the mesh files: m, mm or auto (default auto)");
+  add_model_flag(*command, flags->model);
+  add_units_flag(*command, flags->units);
   command->add_option("--params", flags->params, "Parameter JSON files (smplx names), one instance each; repeatable");
   command->add_option("--betas", flags->betas, "Comma-separated betas of one instance; repeat for several instances");
   command->add_option("--pose", flags->poses, "JOINT=rx,ry,rz axis-angle in degrees (repeatable; the root joint sets global_orient)");
