@@ -116,9 +116,17 @@ void BodyModel::validate(const std::string& source) const {
     if (static_cast<int>(muscles->decoders.size()) != M)
       throw key_error(source, "Bm", "expected " + std::to_string(M) + " decoders, got " + std::to_string(muscles->decoders.size()));
     if (num_betas() < 2) throw key_error(source, "shapedirs", "the muscle deformer needs at least 2 betas");
+    std::vector<int> muscle_of(V, -1);  // Each vertex has one muscle label, so the lists are disjoint.
     for (int i = 0; i < M; ++i) {
       const std::string key = "Bm." + std::to_string(i);
       require_vertex_ids(muscles->vertex_lists[i], V, source, "muscle_vertex_lists." + std::to_string(i));
+      for (int v : muscles->vertex_lists[i]) {
+        if (muscle_of[v] >= 0)
+          throw key_error(source, "muscle_vertex_lists." + std::to_string(i),
+                          "vertex " + std::to_string(v) + " is already in muscle " + std::to_string(muscle_of[v]) +
+                              "; muscles must not share vertices");
+        muscle_of[v] = i;
+      }
       require_shape(muscles->decoders[i].rows(), muscles->decoders[i].cols(),
                     3 * static_cast<Eigen::Index>(muscles->vertex_lists[i].size()), P, source, key);
       require_finite(muscles->decoders[i], source, key);

@@ -3,6 +3,7 @@
 // Not installed: callers use varen/model/evaluate.h.
 
 #include <Eigen/Core>
+#include <functional>
 #include <vector>
 
 #include "varen/model/evaluate.h"
@@ -29,6 +30,8 @@ Eigen::Vector3d joint_axis_angle(const Params& params, int joint);
 class VertexRows {
  public:
   VertexRows(const Eigen::MatrixXd& matrix, const VertexSelection& selection);
+  VertexRows(const VertexRows&) = delete;  // view_ may point into gathered_.
+  VertexRows& operator=(const VertexRows&) = delete;
   Eigen::Ref<const Eigen::MatrixXd> get() const { return view_; }
 
  private:
@@ -57,21 +60,32 @@ Eigen::VectorXd shaped_vertices(const BodyModel& model, const VertexSelection& s
 // The 9 (J - 1) pose blend shape features vec(R_k - I), k = 1 .. J - 1, each row-major.
 Eigen::VectorXd pose_feature(const Kinematics& kinematics);
 
-// Writes d(posedirs * feature)/d(axis-angle of joint k), k = 1 .. J - 1, for the selected vertices
-// into rows 3 u .. 3 u + 2 and columns layout.rotation(k) of `rest_jacobian` (3U x P, zero there before).
-void set_pose_blend_shape_derivatives(const Params& params, const Eigen::Ref<const Eigen::MatrixXd>& posedir_rows,
-                                      const ParameterLayout& layout, RowMatrixXd& rest_jacobian);
-
 // The 4 (J - 1) + 2 muscle features b: quaternions (w, x, y, z) of joints 1 .. J - 1, betas[0], betas[1].
 Eigen::VectorXd muscle_feature(const Params& params, const Eigen::VectorXd& betas, int num_joints);
 // Adds the muscle offsets dv of the selected vertices to `rest` (3U, vertex-major).
 void add_muscle_offsets(const MuscleDeformer& muscles, const VertexSelection& selection,
                         const Eigen::VectorXd& feature, Eigen::VectorXd& rest);
 
-// Adds the derivatives of the muscle offsets dv of the selected vertices with respect to the
-// axis-angles of joints 1 .. J - 1 and to betas 0 and 1 into `rest_jacobian` (3U x P, per `layout`).
-void add_muscle_offset_derivatives(const MuscleDeformer& muscles, const VertexSelection& selection, const Params& params,
-                                   const ParameterLayout& layout, RowMatrixXd& rest_jacobian);
+// The derivative of one vertex's corrective offset du, 3 x (3 (J - 1) + 2): column 3 (k - 1) + a
+// is d/dtheta_k[a] for k = 1 .. J - 1, the last two are d/dbetas[0] and d/dbetas[1].
+struct CorrectiveRows {
+  const double* base;
+  Eigen::Index row_stride;
+  Eigen::Index col_stride;
+  double operator()(int c, int col) const { return base[c * row_stride + col * col_stride]; }
+};
+
+// Writes d(posedirs * feature)/d(axis-angle of joint k), k = 1 .. J - 1, of all selected vertices
+// into rows 3 u .. 3 u + 2, columns layout.rotation(k) of `rest_jacobian` (3U x P).
+void set_pose_blend_shape_derivatives(const Params& params, const Eigen::Ref<const Eigen::MatrixXd>& posedir_rows,
+                                      const ParameterLayout& layout, RowMatrixXd& rest_jacobian);
+
+// Calls visit(u, rows) once for every selected vertex u that lies in a muscle, with the
+// derivative of its muscle offset. Vertices come muscle by muscle (the decoders' row order), so
+// the decoder rows a vertex needs are in cache. Muscle vertex lists are disjoint (validate()).
+void visit_muscle_offset_derivatives(const MuscleDeformer& muscles, const VertexSelection& selection,
+                                     const Params& params, int num_joints,
+                                     const std::function<void(int, const CorrectiveRows&)>& visit);
 
 // Skins the selected rest vertices (3U) into output rows.
 Eigen::MatrixX3d skin(const BodyModel& model, const VertexSelection& selection, const Kinematics& kinematics,

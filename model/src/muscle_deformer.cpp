@@ -1,4 +1,6 @@
 // The VAREN muscle deformer (FORMATS.md section 2): dv[I_i] = D_i (M_i o b), M = A o W_m.
+#include <algorithm>
+
 #include "evaluation.h"
 #include "varen/model/rotation.h"
 
@@ -35,16 +37,22 @@ void add_muscle_offsets(const MuscleDeformer& muscles, const VertexSelection& se
   }
 }
 
-void add_muscle_offset_derivatives(const MuscleDeformer& muscles, const VertexSelection& selection, const Params& params,
-                                   const ParameterLayout& layout, RowMatrixXd& rest_jacobian) {
-  const int J = layout.num_joints;
+void visit_muscle_offset_derivatives(const MuscleDeformer& muscles, const VertexSelection& selection,
+                                     const Params& params, int num_joints,
+                                     const std::function<void(int, const CorrectiveRows&)>& visit) {
+  const int J = num_joints;
   const int pose_features = 4 * (J - 1);
+  const int pose_cols = 3 * (J - 1);
   // d b / d theta_k is the 4 x 3 quaternion derivative in rows 4 (k - 1) .. 4 (k - 1) + 3.
   std::vector<Eigen::Matrix<double, 4, 3>> dq(J);
   for (int k = 1; k < J; ++k) dq[k] = quaternion_wxyz_with_derivative(joint_axis_angle(params, k)).dq;
+  std::vector<Eigen::Matrix<double, 4, 3>> scaled(J);
 
+  // Decoder rows are processed in chunks of kChunk vertices so that the chunk's derivative
+  // (3 kChunk x (3 (J - 1) + 2), column-major) stays in L1 while its rows are visited.
+  constexpr int kChunk = 8;
   std::vector<int> needed;
-  Eigen::MatrixXd gathered, derivative;  // Reused across muscles: 3n x (3 (J - 1) + 2), column-major.
+  Eigen::MatrixXd gathered, derivative;
   for (int i = 0; i < muscles.num_muscles(); ++i) {
     const std::vector<int>& list = muscles.vertex_lists[i];
     needed.clear();
@@ -53,24 +61,29 @@ void add_muscle_offset_derivatives(const MuscleDeformer& muscles, const VertexSe
     if (needed.empty()) continue;
     // d dv / d b = D_i diag(M_i), and b depends on theta_k through 4 columns only.
     const Eigen::VectorXd m = muscles.A.row(i).cwiseProduct(muscles.W_m.row(i)).transpose();
+    for (int k = 1; k < J; ++k) scaled[k] = m.segment<4>(4 * (k - 1)).asDiagonal() * dq[k];
     const bool all_rows = 4 * needed.size() >= list.size();
     if (!all_rows) {
       gathered.resize(3 * needed.size(), muscles.num_features());
       for (size_t n = 0; n < needed.size(); ++n) gathered.middleRows<3>(3 * n) = muscles.decoders[i].middleRows<3>(3 * needed[n]);
     }
     const Eigen::MatrixXd& decoder = all_rows ? muscles.decoders[i] : gathered;
-    derivative.resize(decoder.rows(), 3 * (J - 1) + 2);
-    for (int k = 1; k < J; ++k) {
-      const Eigen::Matrix<double, 4, 3> scaled = m.segment<4>(4 * (k - 1)).asDiagonal() * dq[k];
-      derivative.middleCols<3>(3 * (k - 1)).noalias() = decoder.middleCols<4>(4 * (k - 1)) * scaled;
-    }
-    derivative.col(3 * (J - 1)) = m[pose_features] * decoder.col(pose_features);
-    derivative.col(3 * (J - 1) + 1) = m[pose_features + 1] * decoder.col(pose_features + 1);
-    for (size_t n = 0; n < needed.size(); ++n) {
-      const int row = 3 * (all_rows ? needed[n] : static_cast<int>(n));
-      const int u = selection.slot[list[needed[n]]];
-      rest_jacobian.block(3 * u, layout.rotation(1), 3, 3 * (J - 1)) += derivative.block(row, 0, 3, 3 * (J - 1));
-      rest_jacobian.block<3, 2>(3 * u, layout.betas()) += derivative.block<3, 2>(row, 3 * (J - 1));
+    const int rows_total = static_cast<int>(decoder.rows()) / 3;
+    size_t next_needed = 0;
+    for (int first = 0; first < rows_total; first += kChunk) {
+      const int count = std::min(kChunk, rows_total - first);
+      const auto block = decoder.middleRows(3 * first, 3 * count);
+      derivative.resize(3 * count, pose_cols + 2);
+      for (int k = 1; k < J; ++k)
+        derivative.middleCols<3>(3 * (k - 1)).noalias() = block.middleCols<4>(4 * (k - 1)).lazyProduct(scaled[k]);
+      derivative.col(pose_cols) = m[pose_features] * block.col(pose_features);
+      derivative.col(pose_cols + 1) = m[pose_features + 1] * block.col(pose_features + 1);
+      for (; next_needed < needed.size(); ++next_needed) {
+        const int r = all_rows ? needed[next_needed] : static_cast<int>(next_needed);
+        if (r >= first + count) break;
+        visit(selection.slot[list[needed[next_needed]]],
+              CorrectiveRows{derivative.data() + 3 * (r - first), 1, derivative.rows()});
+      }
     }
   }
 }
