@@ -11,5 +11,11 @@ namespace varen::cli {
 
 // `varen synth capture` and `varen synth dataset`: the capture simulator (synth_command.cpp).
 void add_synth_command(CLI::App& app);
+// `varen model info|eval|export` (model_command.cpp). Returns the `model` group so further
+// model subcommands (in their own files) can register under it.
+CLI::App& add_model_command(CLI::App& app);
+
+// `varen render` (render_command.cpp).
+void add_render_command(CLI::App& app);
 
 }  // namespace varen::cli
