@@ -9,7 +9,7 @@
 
 namespace varen::testing {
 
-// `segments` vertices around each capsule: 16 gives ~6k vertices, 28 about 14k (the size of VAREN).
+// `segments` vertices around each capsule: 16 gives about 14k vertices (the size of VAREN).
 model::BodyModel make_capsule_horse_model(int segments = 16);
 
 }  // namespace varen::testing
