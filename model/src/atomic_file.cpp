@@ -34,12 +34,17 @@ void write_file_atomically(const std::string& path, const std::string& bytes) {
 }
 
 std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw file_error(path, std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream content;
-  content << in.rdbuf();
-  if (in.bad()) throw file_error(path, "read failed");
-  return content.str();
+  // One allocation of the file's size and one read: scans are tens of megabytes, and a
+  // stringstream would copy them twice.
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw file_error(path, "cannot determine the file size");
+  std::string content(static_cast<size_t>(size), '\0');
+  in.seekg(0);
+  in.read(content.data(), size);
+  if (in.gcount() != size) throw file_error(path, "read failed");
+  return content;
 }
 
 }  // namespace varen

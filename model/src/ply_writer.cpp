@@ -88,7 +88,10 @@ void write_mesh_ply(const std::string& path, const TriangleMesh& mesh, bool bina
   std::vector<const Eigen::VectorXd*> properties;
   for (const auto& entry : mesh.vertex_properties) properties.push_back(&entry.second);
   PlyBodyWriter body(binary);
-  body.text() = std::move(header);
+  // Binary sizes; ascii needs about twice as much and grows the buffer itself.
+  const size_t vertex_bytes = 12 + (mesh.has_normals() ? 12 : 0) + (mesh.has_colors() ? 3 : 0) + 4 * properties.size();
+  body.text().reserve(header.size() + vertex_bytes * static_cast<size_t>(mesh.num_vertices()) + 13 * static_cast<size_t>(mesh.num_faces()));
+  body.text() += header;
   for (int v = 0; v < mesh.num_vertices(); ++v) {
     for (int c = 0; c < 3; ++c) body.add_float(mesh.vertices(v, c));
     if (mesh.has_normals())
