@@ -32,7 +32,8 @@ PointCloud read_point_cloud(const std::string& path, const PointCloudReadOptions
   const std::string extension = lower_extension(path);
   if (extension == ".pcd") {
     std::error_code error;
-    if (!std::filesystem::is_regular_file(path, error)) throw file_error(path, "no such file");
+    if (!std::filesystem::exists(path, error)) throw file_error(path, "no such file");
+    if (!std::filesystem::is_regular_file(path, error)) throw file_error(path, "is not a regular file");
     PointCloud cloud = detail::read_pcd(path);
     validate_point_cloud(cloud, path);
     const double scale = model::metres_per_unit(options.units, cloud.points);

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -34,16 +35,23 @@ void write_file_atomically(const std::string& path, const std::string& bytes) {
 }
 
 std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw file_error(path, "is a directory, expected a file");
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw file_error(path, std::string("cannot open: ") + std::strerror(errno));
+  if (!std::filesystem::is_regular_file(path, error)) {  // A pipe or device: no size to ask for.
+    std::ostringstream content;
+    content << in.rdbuf();
+    if (in.bad()) throw file_error(path, "read failed");
+    return content.str();
+  }
   // One allocation of the file's size and one read: scans are tens of megabytes, and a
   // stringstream would copy them twice.
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw file_error(path, "cannot determine the file size");
+  const auto size = std::filesystem::file_size(path, error);
+  if (error) throw file_error(path, "cannot determine the file size: " + error.message());
   std::string content(static_cast<size_t>(size), '\0');
-  in.seekg(0);
-  in.read(content.data(), size);
-  if (in.gcount() != size) throw file_error(path, "read failed");
+  in.read(content.data(), static_cast<std::streamsize>(size));
+  if (in.gcount() != static_cast<std::streamsize>(size)) throw file_error(path, "read failed (the file changed while being read?)");
   return content;
 }
 

@@ -207,6 +207,8 @@ void expect_read_error(const std::string& file, const std::string& expected) {
 TEST_F(MeshIoTest, BadInputFailsWithOneErrorNamingTheFile) {
   expect_read_error(path("missing.ply"), "no such file");
   expect_read_error(path("missing.obj"), "no such file");
+  fs::create_directories(path("folder.ply"));
+  expect_read_error(path("folder.ply"), "is not a regular file");
   expect_read_error(write("mesh.stl", "solid x\n"), "unsupported mesh extension '.stl'");
   expect_read_error(write("text.ply", "hello\n"), "not a PLY file");
   expect_read_error(write("noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\n"), "end_header");

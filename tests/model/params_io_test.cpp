@@ -85,6 +85,8 @@ void expect_error(const std::string& file, const BodyModel& model, const std::st
 
 TEST_F(ParamsIoTest, BadFilesFailNamingTheKey) {
   expect_error(path("missing.json"), model_, "cannot open");
+  fs::create_directories(path("folder.json"));
+  expect_error(path("folder.json"), model_, "is a directory");
   expect_error(write("broken.json", "{\"betas\": [1,"), model_, "invalid JSON");
   expect_error(write("list.json", "[1, 2]"), model_, "expected a JSON object");
   expect_error(write("typo.json", R"({"body_pos": []})"), model_, "key 'body_pos': unknown key");
