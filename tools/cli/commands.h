@@ -13,4 +13,7 @@ namespace varen::cli {
 // model subcommands (in their own files) can register under it.
 CLI::App& add_model_command(CLI::App& app);
 
+// `varen render` (render_command.cpp).
+void add_render_command(CLI::App& app);
+
 }  // namespace varen::cli
