@@ -1,6 +1,8 @@
 #include "varen/model/model_npz.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -14,6 +16,7 @@ namespace {
 
 using Arrays = std::map<std::string, NdArray>;
 using Shape = std::vector<std::int64_t>;
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 constexpr std::int64_t kAny = -1;  // a dimension any size matches
 
 const char* const kMuscleKeys[] = {"muscle_vertex_lists", "muscle_vertex_offsets", "Bm_weights", "Bm_offsets", "A", "W_m"};
@@ -70,20 +73,29 @@ class ArchiveReader {
     return array;
   }
 
-  Eigen::MatrixXd matrix(const std::string& key, const Shape& shape) const {
+  // The array as a C-order matrix; every leading dimension folds into the rows, so V x 3 x K
+  // becomes (3V) x K, vertex-major. Float64 data is copied once, straight from the archive bytes.
+  RowMajorMatrix c_order_matrix(const std::string& key, const Shape& shape) const {
     const NdArray& array = get(key, shape);
-    const std::vector<double> values = array.to_doubles(source_, key);
-    for (size_t i = 0; i < values.size(); ++i)
-      if (!std::isfinite(values[i])) throw key_error(source_, key, "contains NaN or infinite values (element " + std::to_string(i) + ")");
-    // Every leading dimension folds into the rows: V x 3 x K becomes (3V) x K, vertex-major.
     const Eigen::Index cols = array.shape.empty() ? 1 : array.shape.back();
     Eigen::Index rows = 1;
     for (size_t k = 0; k + 1 < array.shape.size(); ++k) rows *= array.shape[k];
-    Eigen::MatrixXd matrix(rows, cols);
-    for (Eigen::Index r = 0; r < rows; ++r)
-      for (Eigen::Index c = 0; c < cols; ++c) matrix(r, c) = values[static_cast<size_t>(r * cols + c)];
+    RowMajorMatrix matrix(rows, cols);
+    if (array.dtype == DType::Float64 && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__) {
+      std::memcpy(matrix.data(), array.data.data(), array.data.size());
+    } else {
+      const std::vector<double> values = array.to_doubles(source_, key);
+      matrix = Eigen::Map<const RowMajorMatrix>(values.data(), rows, cols);
+    }
+    if (!matrix.allFinite()) {
+      const double* begin = matrix.data();
+      const double* bad = std::find_if(begin, begin + matrix.size(), [](double v) { return !std::isfinite(v); });
+      throw key_error(source_, key, "contains NaN or infinite values (element " + std::to_string(bad - begin) + ")");
+    }
     return matrix;
   }
+
+  Eigen::MatrixXd matrix(const std::string& key, const Shape& shape) const { return c_order_matrix(key, shape); }
 
   std::vector<int> ints(const std::string& key, const Shape& shape) const {
     return checked_ints(key, get(key, shape).to_ints(source_, key));
@@ -302,7 +314,7 @@ BodyModel model_from_npz_arrays(const std::map<std::string, NdArray>& arrays, co
     muscles.W_m = archive.matrix("W_m", {M, P});
     const std::vector<int> lists = archive.ints("muscle_vertex_lists", {kAny});
     const std::vector<int> list_offsets = archive.offsets("muscle_vertex_offsets", M, static_cast<std::int64_t>(lists.size()));
-    const Eigen::MatrixXd decoders = archive.matrix("Bm_weights", {3 * static_cast<std::int64_t>(lists.size()), P});
+    const RowMajorMatrix decoders = archive.c_order_matrix("Bm_weights", {3 * static_cast<std::int64_t>(lists.size()), P});
     const std::vector<int> decoder_offsets = archive.offsets("Bm_offsets", M, decoders.rows());
     for (std::int64_t i = 0; i < M; ++i) {
       const int n = list_offsets[i + 1] - list_offsets[i];
@@ -324,7 +336,10 @@ BodyModel load_model_npz(const std::string& path) { return model_from_npz_arrays
 
 void save_model_npz(const BodyModel& model, const std::string& path) {
   model.validate(path);
-  write_npz(path, model_to_npz_arrays(model), true);
+  // Dense float arrays (decoders, shape space) deflate by ~10% and inflating them would be most
+  // of a load; they are stored. Index arrays and the mostly-zero dense regressor and weights
+  // shrink many times and are deflated.
+  write_npz(path, model_to_npz_arrays(model), true, 0.25);
 }
 
 }  // namespace varen::model

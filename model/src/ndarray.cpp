@@ -143,6 +143,13 @@ std::vector<double> NdArray::to_doubles(const std::string& file, const std::stri
   if (dtype == DType::Unicode) throw array_error(file, key, "expected a numeric array, got dtype " + dtype_descr(dtype, unicode_length));
   const std::int64_t n = size();
   std::vector<double> values(static_cast<size_t>(n));
+#if __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  // The common case of model files; the element-wise path below is ~10x slower on 10^7 values.
+  if (dtype == DType::Float64) {
+    std::memcpy(values.data(), data.data(), values.size() * sizeof(double));
+    return values;
+  }
+#endif
   for (std::int64_t i = 0; i < n; ++i) values[static_cast<size_t>(i)] = value(i);
   return values;
 }

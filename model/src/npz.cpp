@@ -29,16 +29,16 @@ std::map<std::string, NdArray> parse_npz(const std::string& bytes, const std::st
   return arrays_of(ZipReader(bytes, name));
 }
 
-std::string serialize_npz(const std::map<std::string, NdArray>& arrays, bool compress) {
+std::string serialize_npz(const std::map<std::string, NdArray>& arrays, bool compress, double min_saving) {
   ZipWriter writer;
-  for (const auto& [key, array] : arrays) writer.add(key + kSuffix, serialize_npy(array), compress);
+  for (const auto& [key, array] : arrays) writer.add(key + kSuffix, serialize_npy(array), compress, min_saving);
   return writer.finish();
 }
 
-void write_npz(const std::string& path, const std::map<std::string, NdArray>& arrays, bool compress) {
+void write_npz(const std::string& path, const std::map<std::string, NdArray>& arrays, bool compress, double min_saving) {
   std::string bytes;
   try {
-    bytes = serialize_npz(arrays, compress);
+    bytes = serialize_npz(arrays, compress, min_saving);
   } catch (const Error& error) {
     throw file_error(path, error.what());
   }

@@ -3,10 +3,12 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <climits>
+#include <cstring>
+#include <fstream>
 #include <limits>
 
-#include "varen/model/atomic_file.h"
 #include "varen/model/error.h"
 
 namespace varen {
@@ -63,7 +65,23 @@ std::string quoted(const std::string& member) { return "member '" + member + "'"
 
 }  // namespace
 
-ZipReader::ZipReader(const std::string& path) : name_(path), bytes_(read_file(path)) { parse(); }
+namespace {
+
+// The whole file in one allocation of its exact size (archives reach tens of megabytes).
+std::string read_whole_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw file_error(path, std::string("cannot open: ") + std::strerror(errno));
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw file_error(path, "cannot determine the file size");
+  std::string bytes(static_cast<size_t>(size), '\0');
+  in.seekg(0);
+  if (!in.read(&bytes[0], size)) throw file_error(path, "read failed");
+  return bytes;
+}
+
+}  // namespace
+
+ZipReader::ZipReader(const std::string& path) : name_(path), bytes_(read_whole_file(path)) { parse(); }
 
 ZipReader::ZipReader(std::string bytes, const std::string& name) : name_(name), bytes_(std::move(bytes)) { parse(); }
 
@@ -162,6 +180,13 @@ void ZipReader::parse() {
     if (entry.method == kMethodDeflated && entry.uncompressed_size > kMaxDeflateRatio * entry.compressed_size + 1024)
       throw file_error(name_, quoted(member) + ": declares an uncompressed size of " + std::to_string(entry.uncompressed_size) +
                                   " bytes, impossible for " + std::to_string(entry.compressed_size) + " deflated bytes");
+    // The local header must repeat the name: this catches damage to either copy of the name,
+    // also for members that are never read.
+    if (load(bytes_, entry.local_header_offset, 4) != kLocalHeaderSignature ||
+        load(bytes_, entry.local_header_offset + 26, 2) != name_length ||
+        !fits(entry.local_header_offset + kLocalHeaderSize, name_length, directory_offset) ||
+        bytes_.compare(entry.local_header_offset + kLocalHeaderSize, name_length, member) != 0)
+      throw file_error(name_, quoted(member) + ": the local header does not match the central directory (corrupt archive)");
     if (!entries_.emplace(member, entry).second) throw file_error(name_, quoted(member) + " appears twice in the archive");
     order_.push_back(member);
     at += record_size;
@@ -207,7 +232,7 @@ std::string ZipReader::read(const std::string& member) const {
     // Grow the output as data really arrives instead of trusting the declared size up front;
     // one byte beyond the declared size is room to notice a stream that runs longer.
     const std::uint64_t capacity = e.uncompressed_size + 1;
-    out.resize(static_cast<size_t>(std::min<std::uint64_t>(capacity, std::max<std::uint64_t>(4 * e.compressed_size, 1 << 20))));
+    out.resize(static_cast<size_t>(std::min<std::uint64_t>(capacity, std::max<std::uint64_t>(8 * e.compressed_size, 16 << 20))));
     const char* next_in = bytes_.data() + data;
     std::uint64_t remaining_in = e.compressed_size;
     std::uint64_t produced = 0;
@@ -251,7 +276,7 @@ std::string ZipReader::read(const std::string& member) const {
   return out;
 }
 
-void ZipWriter::add(const std::string& member, const std::string& bytes, bool deflate) {
+void ZipWriter::add(const std::string& member, const std::string& bytes, bool deflate, double min_saving) {
   if (member.empty() || member.size() > 0xFFFF) throw Error("zip member name must have 1..65535 bytes");
   if (!names_.insert(member).second) throw Error("zip member '" + member + "' added twice");
   if (count_ + 1 >= 0xFFFF || bytes.size() >= 0xFFFFFFFFu || out_.size() >= 0xFFFFFFFFu)
@@ -271,9 +296,10 @@ void ZipWriter::add(const std::string& member, const std::string& bytes, bool de
     payload.resize(stream.total_out);
     deflateEnd(&stream);
     if (status != Z_STREAM_END) throw Error("zlib failed to deflate member '" + member + "'");
-  } else {
-    payload = bytes;
+    if (min_saving > 0.0 && static_cast<double>(payload.size()) > (1.0 - min_saving) * static_cast<double>(bytes.size()))
+      deflate = false;
   }
+  if (!deflate) payload = bytes;
   if (payload.size() >= 0xFFFFFFFFu || out_.size() + kLocalHeaderSize + member.size() + payload.size() >= 0xFFFFFFFFu)
     throw Error("zip archive too large for the writer (needs Zip64): member '" + member + "'");
 

@@ -80,29 +80,38 @@ BodyModel hand_built_model() {
   return model;
 }
 
+// Eigen's operator== needs equal sizes; a size mismatch is a failure, not undefined behaviour.
+#define EXPECT_SAME_MATRIX(a, b)                                                               \
+  do {                                                                                         \
+    const Eigen::MatrixXd left = (a).template cast<double>(), right = (b).template cast<double>(); \
+    ASSERT_EQ(left.rows(), right.rows()) << #a;                                                 \
+    ASSERT_EQ(left.cols(), right.cols()) << #a;                                                 \
+    EXPECT_EQ(left, right) << #a;                                                               \
+  } while (0)
+
 void expect_same_model(const BodyModel& a, const BodyModel& b) {
   EXPECT_EQ(a.name, b.name);
-  EXPECT_EQ(a.v_template, b.v_template);
-  EXPECT_EQ(a.faces, b.faces);
-  EXPECT_EQ(a.faces_low, b.faces_low);
+  EXPECT_SAME_MATRIX(a.v_template, b.v_template);
+  EXPECT_SAME_MATRIX(a.faces, b.faces);
+  EXPECT_SAME_MATRIX(a.faces_low, b.faces_low);
   EXPECT_EQ(a.low_res_vertex_count, b.low_res_vertex_count);
-  EXPECT_EQ(a.shapedirs, b.shapedirs);
-  EXPECT_EQ(Eigen::MatrixXd(a.J_regressor), Eigen::MatrixXd(b.J_regressor));
-  EXPECT_EQ(Eigen::MatrixXd(a.lbs_weights), Eigen::MatrixXd(b.lbs_weights));
+  EXPECT_SAME_MATRIX(a.shapedirs, b.shapedirs);
+  EXPECT_SAME_MATRIX(Eigen::MatrixXd(a.J_regressor), Eigen::MatrixXd(b.J_regressor));
+  EXPECT_SAME_MATRIX(Eigen::MatrixXd(a.lbs_weights), Eigen::MatrixXd(b.lbs_weights));
   EXPECT_EQ(a.parents, b.parents);
   EXPECT_EQ(a.joint_names, b.joint_names);
   EXPECT_EQ(a.parts, b.parts);
-  EXPECT_EQ(a.muscle_labels, b.muscle_labels);
+  EXPECT_SAME_MATRIX(a.muscle_labels, b.muscle_labels);
   EXPECT_EQ(a.landmarks, b.landmarks);
   EXPECT_EQ(a.fixed_vertices, b.fixed_vertices);
-  EXPECT_EQ(a.posedirs, b.posedirs);
+  EXPECT_SAME_MATRIX(a.posedirs, b.posedirs);
   ASSERT_EQ(a.has_muscles(), b.has_muscles());
   if (a.has_muscles()) {
-    EXPECT_EQ(a.muscles->A, b.muscles->A);
-    EXPECT_EQ(a.muscles->W_m, b.muscles->W_m);
+    EXPECT_SAME_MATRIX(a.muscles->A, b.muscles->A);
+    EXPECT_SAME_MATRIX(a.muscles->W_m, b.muscles->W_m);
     EXPECT_EQ(a.muscles->vertex_lists, b.muscles->vertex_lists);
     ASSERT_EQ(a.muscles->decoders.size(), b.muscles->decoders.size());
-    for (size_t i = 0; i < a.muscles->decoders.size(); ++i) EXPECT_EQ(a.muscles->decoders[i], b.muscles->decoders[i]) << i;
+    for (size_t i = 0; i < a.muscles->decoders.size(); ++i) EXPECT_SAME_MATRIX(a.muscles->decoders[i], b.muscles->decoders[i]);
   }
 }
 

@@ -125,16 +125,13 @@ TEST(Npz, FlippedBytesFailOrLeaveTheArraysIntact) {
   for (const std::string name : {"savez.npz", "savez_compressed.npz"}) {
     const std::string bytes = read_file(fixture(name));
     const auto original = parse_npz(bytes, name);
-    for (size_t at = 0; at < bytes.size(); at += 3) {
+    for (size_t at = 0; at < bytes.size(); at += 1) {
       std::string damaged = bytes;
       damaged[at] = static_cast<char>(damaged[at] ^ 0x21);
       try {
         const auto arrays = parse_npz(damaged, "flipped.npz");
-        // Only fields the reader ignores (timestamps, attributes) may change silently, and a
-        // flip in a ".npy" suffix turns that member into a non-array the reader skips.
-        EXPECT_GE(arrays.size(), original.size() - 1) << name << ": flip at " << at;
-        for (const auto& [key, array] : arrays)
-          EXPECT_TRUE(original.count(key) && same(array, original.at(key))) << name << ": flip at " << at << " changed '" << key << "'";
+        // Only fields the reader ignores (timestamps, attributes) may change silently.
+        EXPECT_TRUE(same(arrays, original)) << name << ": flip at " << at << " changed the arrays without an error";
       } catch (const Error& error) {
         EXPECT_NE(std::string(error.what()).find("flipped.npz"), std::string::npos) << error.what();
       }

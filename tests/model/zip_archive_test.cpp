@@ -285,5 +285,25 @@ TEST(ZipReader, UnsupportedCompressionMethodIsNamed) {
   expect_error([&] { zip.read("a.bin"); }, {"bzip.zip", "a.bin", "compression method 12"});
 }
 
+TEST(ZipWriter, StoresMembersThatDeflateDoesNotShrinkEnough) {
+  std::string noise;
+  std::uint32_t state = 12345;
+  for (int k = 0; k < 10000; ++k) {
+    state = state * 1664525u + 1013904223u;  // LCG: high bytes are incompressible for deflate
+    noise += static_cast<char>(state >> 24);
+  }
+  const std::string text = repeated("x", 10000);
+  ZipWriter writer;
+  writer.add("noise", noise, true, 0.25);
+  writer.add("text", text, true, 0.25);
+  const std::string bytes = writer.finish();
+  // noise stored (its 10000 bytes plus headers), text deflated to a few dozen bytes
+  EXPECT_GE(bytes.size(), 10000u);
+  EXPECT_LT(bytes.size(), 10000u + 300u);
+  ZipReader zip(bytes, "mixed.zip");
+  EXPECT_EQ(zip.read("noise"), noise);
+  EXPECT_EQ(zip.read("text"), text);
+}
+
 }  // namespace
 }  // namespace varen

@@ -17,9 +17,12 @@ std::map<std::string, NdArray> read_npz(const std::string& path);
 std::map<std::string, NdArray> parse_npz(const std::string& bytes, const std::string& name);
 
 // Archive bytes holding `arrays` as `<name>.npy` members in key order, deflated when
-// `compress` (np.savez_compressed) or stored (np.savez). Byte-deterministic.
-std::string serialize_npz(const std::map<std::string, NdArray>& arrays, bool compress = true);
-// Writes serialize_npz(arrays, compress) to `path` atomically (nothing is left at `path` on failure).
-void write_npz(const std::string& path, const std::map<std::string, NdArray>& arrays, bool compress = true);
+// `compress` (np.savez_compressed) or stored (np.savez). With `min_saving` > 0, a member whose
+// deflated form is not at least that fraction smaller is stored (see ZipWriter::add).
+// Byte-deterministic.
+std::string serialize_npz(const std::map<std::string, NdArray>& arrays, bool compress = true, double min_saving = 0.0);
+// Writes serialize_npz(...) to `path` atomically (nothing is left at `path` on failure).
+void write_npz(const std::string& path, const std::map<std::string, NdArray>& arrays, bool compress = true,
+               double min_saving = 0.0);
 
 }  // namespace varen

@@ -57,7 +57,10 @@ class ZipReader {
 // when the archive would need Zip64.
 class ZipWriter {
  public:
-  void add(const std::string& member, const std::string& bytes, bool deflate = true);
+  // Appends a member. With `deflate`, the member is stored instead when deflating does not shrink
+  // it by at least the fraction `min_saving` (0: keep any deflate result; 0.25: keep it only when
+  // it saves a quarter), which keeps near-incompressible float data cheap to read.
+  void add(const std::string& member, const std::string& bytes, bool deflate = true, double min_saving = 0.0);
   std::string finish() const;
 
  private:
