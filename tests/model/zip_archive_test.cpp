@@ -63,6 +63,18 @@ TEST(ZipReader, ReadsDeflatedArchiveWithCommentDirectoryAndUtf8Name) {
   EXPECT_EQ(zip.read("\xc3\xbc" "n" "\xc3\xaf" "code.txt"), "utf8 name");
 }
 
+// torch.save writes its own zip flavour: stored members whose local headers carry padding extras
+// (so storages start 64-byte aligned) that the central directory does not repeat.
+TEST(ZipReader, ReadsCheckpointWrittenByTorchSave) {
+  ZipReader zip(std::string(VAREN_SOURCE_DIR) + "/tests/fixtures/official/strided.pth");
+  EXPECT_EQ(zip.members(), (std::vector<std::string>{"strided/data.pkl", "strided/data/0", "strided/data/1", "strided/data/2",
+                                                     "strided/data/3", "strided/version"}));
+  EXPECT_EQ(zip.read("strided/data/0").size(), 96u);
+  EXPECT_EQ(zip.read("strided/data/3"), std::string("\xfb\xff\xff\xff\x06\x00\x00\x00", 8));  // int32 storage -5, 6
+  EXPECT_EQ(zip.read("strided/version"), "3\n");
+  EXPECT_EQ(zip.read("strided/data.pkl").substr(0, 1), "\x80");  // a pickle's PROTO opcode
+}
+
 TEST(ZipReader, MissingMemberNamesArchiveAndMember) {
   ZipReader zip(fixture("zipfile_stored.zip"));
   expect_error([&] { zip.read("archive/data/7"); }, {"zipfile_stored.zip", "archive/data/7", "archive/data.pkl"});
