@@ -159,6 +159,8 @@ TEST_F(MeshIoTest, ObjWrittenByHandReads) {
   EXPECT_EQ(mesh.faces.row(0), Eigen::RowVector3i(0, 1, 2));
   EXPECT_EQ(mesh.faces.row(1), Eigen::RowVector3i(0, 2, 3));
   EXPECT_EQ(mesh.faces.row(2), Eigen::RowVector3i(0, 1, 4));
+  ASSERT_TRUE(mesh.has_normals());
+  for (int v = 0; v < 5; ++v) EXPECT_EQ(mesh.normals.row(v), Eigen::RowVector3d(0, 0, 1)) << v;
 }
 
 TEST_F(MeshIoTest, ObjKeepsNonManifoldFaces) {

@@ -158,6 +158,25 @@ TEST_F(CliModelTest, MissingModelFileIsOneErrorLine) {
   EXPECT_FALSE(fs::exists(path("copy.npz")));
 }
 
+TEST_F(CliModelTest, WithoutModelFlagTheDefaultModelIsUsedOrTheErrorSaysHowToBuildIt) {
+  const CliRun result = run("model info", "env -u VAREN_MODEL");
+  // The CLI lives in the build directory and looks for the default model there and above.
+  bool default_model_exists = false;
+  for (fs::path directory = VAREN_BINARY_DIR; !directory.empty(); directory = directory.parent_path()) {
+    default_model_exists = default_model_exists || fs::exists(directory / "share/models/horse-default/model.npz");
+    if (directory == directory.parent_path()) break;
+  }
+  if (default_model_exists) {
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    EXPECT_GT(nlohmann::json::parse(result.out)["vertices"].get<int>(), 0);
+  } else {
+    EXPECT_EQ(result.exit_code, 1);
+    EXPECT_EQ(result.err.rfind("error: no default model", 0), 0u) << result.err;
+    EXPECT_NE(result.err.find("tools/setup.sh"), std::string::npos) << result.err;
+    EXPECT_NE(result.err.find("--model"), std::string::npos) << result.err;
+  }
+}
+
 TEST_F(CliModelTest, BadParamsAreOneErrorLineAndNoMesh) {
   const std::string eval = "model eval --model " + quoted(path("model.npz")) + " --out " + quoted(path("mesh.ply")) + " --params ";
   expect_one_error_line(run(eval + quoted(path("absent.json"))), path("absent.json"));

@@ -22,6 +22,7 @@ int resolve_threads(int threads);
 
 // `--units mm|m|auto` for commands that read scans; `units` keeps its value when absent. A
 // bad value throws varen::Error ("--units: expected m, mm or auto, got ...") during parsing.
+// `units` (like every bound variable) must outlive the parse.
 void add_units_flag(CLI::App& command, model::Units& units);
 
 }  // namespace varen::cli
