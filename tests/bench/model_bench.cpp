@@ -40,6 +40,26 @@ void forward_with_jacobian(benchmark::State& state, EvaluateOptions o) {
   state.counters["parameters"] = jacobian.layout.size();
 }
 
+// Reference, not a target: one read of every decoder entry, the least memory traffic any
+// evaluation with the muscle deformer needs (31500 x 150 doubles = 38 MB for VAREN's size).
+void decoder_read_reference(benchmark::State& state) {
+  for (auto _ : state) {
+    double sum = 0.0;
+    for (const Eigen::MatrixXd& decoder : model().muscles->decoders) sum += decoder.sum();
+    benchmark::DoNotOptimize(sum);
+  }
+}
+
+// Reference, not a target: one write of every entry of the full Jacobian (3V x 156 doubles = 52 MB),
+// the least memory traffic forward_with_jacobian/*_all_vertices needs.
+void jacobian_write_reference(benchmark::State& state) {
+  varen::model::RowMatrixXd jacobian(3 * model().num_vertices(), varen::model::ParameterLayout::of(model()).size());
+  for (auto _ : state) {
+    jacobian.setConstant(1.0);
+    benchmark::DoNotOptimize(jacobian.data());
+  }
+}
+
 EvaluateOptions landmark_subset() {
   EvaluateOptions o = options(PoseCorrectives::Muscles);
   for (int v = 0; v < model().num_vertices(); v += 13873 / 500) o.vertex_subset.push_back(v);
@@ -47,11 +67,13 @@ EvaluateOptions landmark_subset() {
 }
 
 BENCHMARK_CAPTURE(forward, muscles, options(PoseCorrectives::Muscles))->Unit(benchmark::kMillisecond);
+BENCHMARK(decoder_read_reference)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(forward, no_correctives, options(PoseCorrectives::None))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(forward, low_res_no_correctives, options(PoseCorrectives::None, Resolution::Low))
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(forward, low_res_muscles, options(PoseCorrectives::Muscles, Resolution::Low))
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(jacobian_write_reference)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(forward_with_jacobian, muscles_all_vertices, options(PoseCorrectives::Muscles))
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(forward_with_jacobian, no_correctives_all_vertices, options(PoseCorrectives::None))

@@ -39,8 +39,11 @@ struct EvaluateOptions {
   // Which pose-dependent correctives to add before skinning. Asking for one the model lacks throws.
   PoseCorrectives correctives = PoseCorrectives::Auto;
   // Vertex ids (into the full vertex numbering, all below the resolution's vertex count) to evaluate,
-  // in the order wanted; empty = every vertex of the resolution. Fits that only need a few vertices
-  // (landmarks, a sample of the surface) should pass them: the cost is proportional to its size.
+  // in the order wanted, repeats allowed; empty = every vertex of the resolution. Fits that only
+  // need a few vertices (landmarks, a sample of the surface) should pass them: skinning, shape
+  // and Jacobian cost scale with the subset. The muscle deformer still reads the whole decoder of
+  // a muscle when a quarter or more of its vertices are in the subset (a column-major product
+  // is cheaper than scattered rows then).
   std::vector<int> vertex_subset;
 };
 
@@ -109,7 +112,7 @@ struct ModelJacobian {
   }
 };
 
-// Forward evaluation plus the exact Jacobian of the vertices and joints. `jacobian` is
+// Forward evaluation plus the exact Jacobian of the vertices and joints (same ModelOutput as evaluate()). `jacobian` is
 // overwritten; its storage is reused when the shapes match, so a fit can keep one across
 // iterations without reallocating. It includes every dependence: skinning on every joint's
 // rotation, the muscle deformer on every joint's rotation and on betas 0..1, the pose blend
