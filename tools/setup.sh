@@ -27,4 +27,5 @@ cmake --build "$build" -j "$jobs"
 if [ -x "$root/tools/build-default-model.sh" ]; then
   "$root/tools/build-default-model.sh" "$build"
 fi
+if [ -f "$build/share/models/horse-default/model.npz" ]; then "$root/tools/make-example-data.sh" "$build"; fi
 echo "setup: done; the CLI is $build/varen"
