@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <unistd.h>
@@ -17,6 +18,7 @@
 #include "varen/model/params_io.h"
 #include "varen/registration/landmarks.h"
 #include "varen/tools/capture_writer.h"
+#include "varen/tools/part_vertices.h"
 #include "varen/tools/synth_dataset.h"
 
 namespace varen::tools {
@@ -262,6 +264,36 @@ TEST(SynthWriter, MillimetreScansAreAThousandTimesTheMetreScans) {
   const NdArray labels = parse_npy(read_file((dir.path() / "m" / "f.labels.npy").string()));
   EXPECT_EQ(labels.dtype, DType::UInt8);
   EXPECT_EQ(labels.shape, std::vector<std::int64_t>{500});
+}
+
+}  // namespace
+}  // namespace varen::tools
+
+namespace varen::tools {
+namespace {
+
+TEST(SynthParts, APartTakesItsDescendants) {
+  const model::BodyModel& model = horse_model();
+  const std::vector<int> head = part_vertices(model, {"Head"});
+  for (const char* part : {"Head", "Mouth", "LEar", "REar"}) {
+    for (int v : model.parts.at(part)) EXPECT_TRUE(std::binary_search(head.begin(), head.end(), v)) << part;
+  }
+  for (int v : model.parts.at("Neck2")) EXPECT_FALSE(std::binary_search(head.begin(), head.end(), v));
+  const std::vector<int> limb = part_vertices(model, {"LFLeg1"});
+  std::size_t expected = 0;
+  for (const char* part : {"LFLeg1", "LFLeg2", "LFLeg3", "LFLeg4", "LFToe"}) expected += model.parts.at(part).size();
+  EXPECT_EQ(limb.size(), expected);
+}
+
+TEST(SynthParts, AnUnknownPartNamesTheKnownOnes) {
+  try {
+    part_vertices(horse_model(), {"Hed"});
+    FAIL() << "expected varen::Error";
+  } catch (const Error& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("'Hed'"), std::string::npos) << message;
+    EXPECT_NE(message.find("Head"), std::string::npos) << message;
+  }
 }
 
 }  // namespace
