@@ -1,0 +1,31 @@
+#pragma once
+// Normals for points that have none (PCL NormalEstimationOMP: the smallest principal direction
+// of the `neighbours` nearest points of a reference surface).
+//
+// Orientation: a raw scan carries no camera positions, so each normal is turned to point away
+// from the centroid of the reference points within `orientation_radius`: on a curved, closed-ish
+// body such as a horse that centroid lies inside the body.
+
+#include <vector>
+
+#include "varen/cleaning/point_cloud.h"
+
+namespace varen::cleaning {
+
+struct NormalOptions {
+  // Nearest reference points used per normal. About 2 rings of the scan's sampling.
+  int neighbours = 16;
+  // Radius (metres) of the centroid used for orientation. Larger than the body's local thickness
+  // would make the centroid sit inside less often on legs; smaller fails on flat flanks.
+  double orientation_radius = 0.12;
+  int threads = 0;  // <= 0: all cores.
+};
+
+// Unit normals at `points.points` estimated from `surface` (a denser cloud of the same surface,
+// e.g. the cleaned scan before resampling; `points` itself works too). Returns N x 3 unit
+// normals; where the neighbourhood is degenerate (collinear points) the normal is the
+// orientation direction itself. Throws varen::Error when `surface` has fewer than 3 points.
+Eigen::MatrixX3d estimate_normals(const PointCloud& points, const PointCloud& surface,
+                                  const NormalOptions& options = {});
+
+}  // namespace varen::cleaning

@@ -1,0 +1,391 @@
+#include "varen/cleaning/handler_removal.h"
+
+#include <pcl/kdtree/kdtree_flann.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <queue>
+
+#include "parallel.h"
+#include "pcl_bridge.h"
+#include "varen/model/error.h"
+#include "voxel_grid.h"
+
+namespace varen::cleaning {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+struct Edge {
+  int to;
+  double length;
+};
+
+// What each analysis voxel is.
+enum class Role : char { Horse, Body, Free };
+
+class UnionFind {
+ public:
+  explicit UnionFind(int n) : parent_(static_cast<std::size_t>(n)) { std::iota(parent_.begin(), parent_.end(), 0); }
+  int find(int x) {
+    while (parent_[static_cast<std::size_t>(x)] != x) {
+      parent_[static_cast<std::size_t>(x)] = parent_[static_cast<std::size_t>(parent_[static_cast<std::size_t>(x)])];
+      x = parent_[static_cast<std::size_t>(x)];
+    }
+    return x;
+  }
+  void join(int a, int b) { parent_[static_cast<std::size_t>(find(a))] = find(b); }
+
+ private:
+  std::vector<int> parent_;
+};
+
+// Labels the connected components of the voxels with include[v], linked by `adjacency`.
+// Returns the label of each voxel (-1 where not included) and sets `count`.
+std::vector<int> components(const std::vector<std::vector<Edge>>& adjacency, const std::vector<char>& include,
+                            int& count) {
+  const int n = static_cast<int>(adjacency.size());
+  UnionFind sets(n);
+  for (int v = 0; v < n; ++v) {
+    if (!include[static_cast<std::size_t>(v)]) continue;
+    for (const Edge& e : adjacency[static_cast<std::size_t>(v)])
+      if (include[static_cast<std::size_t>(e.to)]) sets.join(v, e.to);
+  }
+  std::vector<int> label(static_cast<std::size_t>(n), -1);
+  std::vector<int> root_label(static_cast<std::size_t>(n), -1);
+  count = 0;
+  for (int v = 0; v < n; ++v) {
+    if (!include[static_cast<std::size_t>(v)]) continue;
+    const int r = sets.find(v);
+    if (root_label[static_cast<std::size_t>(r)] < 0) root_label[static_cast<std::size_t>(r)] = count++;
+    label[static_cast<std::size_t>(v)] = root_label[static_cast<std::size_t>(r)];
+  }
+  return label;
+}
+
+// Shortest path lengths through Free voxels from the voxels with role `source`: a Free voxel
+// adjacent to a source starts at the length of that edge.
+std::vector<double> distances_from(const std::vector<std::vector<Edge>>& adjacency, const std::vector<Role>& role,
+                                   Role source) {
+  const std::size_t n = adjacency.size();
+  std::vector<double> distance(n, kInfinity);
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  for (std::size_t v = 0; v < n; ++v) {
+    if (role[v] != Role::Free) continue;
+    for (const Edge& e : adjacency[v])
+      if (role[static_cast<std::size_t>(e.to)] == source && e.length < distance[v]) distance[v] = e.length;
+    if (distance[v] < kInfinity) queue.emplace(distance[v], static_cast<int>(v));
+  }
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > distance[static_cast<std::size_t>(v)]) continue;
+    for (const Edge& e : adjacency[static_cast<std::size_t>(v)]) {
+      const std::size_t w = static_cast<std::size_t>(e.to);
+      if (role[w] != Role::Free) continue;
+      const double candidate = d + e.length;
+      if (candidate < distance[w]) {
+        distance[w] = candidate;
+        queue.emplace(candidate, e.to);
+      }
+    }
+  }
+  return distance;
+}
+
+// Line through `points`: centroid, unit axis, and the median distance of the points to it.
+struct Cylinder {
+  Eigen::Vector3d centre;
+  Eigen::Vector3d axis;
+  double radius = 0.0;
+};
+
+Cylinder fit_cylinder(const std::vector<Eigen::Vector3d>& points) {
+  Cylinder c;
+  c.centre = Eigen::Vector3d::Zero();
+  for (const auto& p : points) c.centre += p;
+  c.centre /= static_cast<double>(points.size());
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) covariance += (p - c.centre) * (p - c.centre).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  c.axis = solver.eigenvectors().col(2).normalized();
+  std::vector<double> radial;
+  radial.reserve(points.size());
+  for (const auto& p : points) {
+    const Eigen::Vector3d d = p - c.centre;
+    radial.push_back((d - d.dot(c.axis) * c.axis).norm());
+  }
+  const auto middle = radial.begin() + static_cast<std::ptrdiff_t>(radial.size() / 2);
+  std::nth_element(radial.begin(), middle, radial.end());
+  c.radius = *middle;
+  return c;
+}
+
+}  // namespace
+
+Eigen::MatrixX3d sample_surface(const PriorSurface& surface, double spacing) {
+  const Eigen::Index v = surface.vertices.rows();
+  std::vector<Eigen::Vector3d> samples;
+  samples.reserve(static_cast<std::size_t>(v));
+  for (Eigen::Index i = 0; i < v; ++i) samples.emplace_back(surface.vertices.row(i).transpose());
+  for (Eigen::Index f = 0; f < surface.faces.rows(); ++f) {
+    for (int k = 0; k < 3; ++k)
+      if (surface.faces(f, k) < 0 || surface.faces(f, k) >= v)
+        throw Error("prior surface: face " + std::to_string(f) + " has vertex index " +
+                    std::to_string(surface.faces(f, k)) + " outside [0, " + std::to_string(v) + ")");
+    const Eigen::Vector3d a = surface.vertices.row(surface.faces(f, 0)).transpose();
+    const Eigen::Vector3d b = surface.vertices.row(surface.faces(f, 1)).transpose();
+    const Eigen::Vector3d c = surface.vertices.row(surface.faces(f, 2)).transpose();
+    const double longest = std::max({(a - b).norm(), (b - c).norm(), (c - a).norm()});
+    const int steps = static_cast<int>(std::ceil(longest / spacing));
+    for (int i = 0; i <= steps; ++i)
+      for (int j = 0; i + j <= steps; ++j) {
+        const int k = steps - i - j;
+        if (i == steps || j == steps || k == steps) continue;  // the corners are vertices already
+        samples.emplace_back((i * a + j * b + k * c) / steps);
+      }
+  }
+  Eigen::MatrixX3d out(static_cast<Eigen::Index>(samples.size()), 3);
+  for (std::size_t i = 0; i < samples.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = samples[i].transpose();
+  return out;
+}
+
+HandlerResult remove_handler(const PointCloud& cluster, const HandlerOptions& options, const PriorSurface* prior) {
+  const auto start = std::chrono::steady_clock::now();
+  HandlerResult result;
+  const int n = static_cast<int>(cluster.size());
+  if (n == 0) return result;
+
+  const detail::VoxelGrid grid(cluster.points, options.voxel_size);
+  const int nv = grid.num_voxels();
+  result.voxels = nv;
+  auto centroids = detail::to_pcl(grid.centroids());
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(centroids);
+
+  // Shape of each voxel's neighbourhood, and the voxel adjacency graph.
+  std::vector<std::vector<Edge>> adjacency(static_cast<std::size_t>(nv));
+  std::vector<char> thin(static_cast<std::size_t>(nv), 0);
+  const double adjacency2 = options.adjacency_radius * options.adjacency_radius;
+  detail::parallel_for(nv, options.threads, [&](int v) {
+    std::vector<int> ids;
+    std::vector<float> d2;
+    tree.radiusSearch((*centroids)[static_cast<std::size_t>(v)], options.shape_radius, ids, d2);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int id : ids) mean += grid.centroids().row(id).transpose();
+    mean /= static_cast<double>(std::max<std::size_t>(1, ids.size()));
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      const Eigen::Vector3d d = grid.centroids().row(ids[k]).transpose() - mean;
+      covariance += d * d.transpose();
+      if (ids[k] != v && d2[k] <= adjacency2)
+        adjacency[static_cast<std::size_t>(v)].push_back({ids[k], std::sqrt(static_cast<double>(d2[k]))});
+    }
+    if (ids.size() < 4) {
+      thin[static_cast<std::size_t>(v)] = 1;
+      return;
+    }
+    covariance /= static_cast<double>(ids.size());
+    const Eigen::Vector3d eigenvalues =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance, Eigen::EigenvaluesOnly).eigenvalues();
+    const double sigma1 = std::sqrt(std::max(0.0, eigenvalues[2]));
+    const double sigma2 = std::sqrt(std::max(0.0, eigenvalues[1]));
+    thin[static_cast<std::size_t>(v)] = sigma2 < options.thin_ratio * sigma1 && sigma2 < options.thin_width;
+  });
+  result.thin_voxels = static_cast<int>(std::count(thin.begin(), thin.end(), 1));
+
+  // Distance of every voxel to the prior, when there is one.
+  std::vector<char> near_prior;
+  if (prior && prior->vertices.rows() > 0) {
+    result.used_prior = true;
+    const Eigen::MatrixX3d samples = sample_surface(*prior, options.prior_margin / 4);
+    auto prior_cloud = detail::to_pcl(samples);
+    pcl::KdTreeFLANN<pcl::PointXYZ> prior_tree;
+    prior_tree.setInputCloud(prior_cloud);
+    near_prior.assign(static_cast<std::size_t>(nv), 0);
+    const double margin2 = options.prior_margin * options.prior_margin;
+    detail::parallel_for(nv, options.threads, [&](int v) {
+      std::vector<int> ids(1);
+      std::vector<float> d2(1);
+      if (prior_tree.nearestKSearch((*centroids)[static_cast<std::size_t>(v)], 1, ids, d2) > 0)
+        near_prior[static_cast<std::size_t>(v)] = d2[0] <= margin2;
+    });
+  }
+
+  // Thick components: the horse and the other bodies.
+  std::vector<char> is_thick(static_cast<std::size_t>(nv));
+  for (int v = 0; v < nv; ++v) is_thick[static_cast<std::size_t>(v)] = !thin[static_cast<std::size_t>(v)];
+  int thick_count = 0;
+  const std::vector<int> thick_label = components(adjacency, is_thick, thick_count);
+  std::vector<int> thick_size(static_cast<std::size_t>(thick_count), 0);
+  std::vector<int> thick_near_prior(static_cast<std::size_t>(thick_count), 0);
+  for (int v = 0; v < nv; ++v) {
+    const int c = thick_label[static_cast<std::size_t>(v)];
+    if (c < 0) continue;
+    ++thick_size[static_cast<std::size_t>(c)];
+    if (!near_prior.empty() && near_prior[static_cast<std::size_t>(v)]) ++thick_near_prior[static_cast<std::size_t>(c)];
+  }
+  std::vector<char> component_is_horse(static_cast<std::size_t>(thick_count), 0);
+  if (thick_count > 0) {
+    const int largest = static_cast<int>(std::max_element(thick_size.begin(), thick_size.end()) - thick_size.begin());
+    bool any = false;
+    if (result.used_prior)
+      for (int c = 0; c < thick_count; ++c)
+        if (2 * thick_near_prior[static_cast<std::size_t>(c)] >= thick_size[static_cast<std::size_t>(c)] &&
+            thick_near_prior[static_cast<std::size_t>(c)] > 0)
+        {
+          component_is_horse[static_cast<std::size_t>(c)] = 1;
+          any = true;
+        }
+    if (!any) component_is_horse[static_cast<std::size_t>(largest)] = 1;
+  }
+  int horse_voxels = 0;
+  for (int c = 0; c < thick_count; ++c)
+    if (component_is_horse[static_cast<std::size_t>(c)]) horse_voxels += thick_size[static_cast<std::size_t>(c)];
+  std::vector<Role> role(static_cast<std::size_t>(nv), Role::Free);
+  for (int v = 0; v < nv; ++v) {
+    const int c = thick_label[static_cast<std::size_t>(v)];
+    if (c < 0) continue;
+    if (component_is_horse[static_cast<std::size_t>(c)]) role[static_cast<std::size_t>(v)] = Role::Horse;
+    else if (thick_size[static_cast<std::size_t>(c)] >= options.min_body_fraction * horse_voxels)
+      role[static_cast<std::size_t>(v)] = Role::Body;
+  }
+
+  // Bodies joined to the horse by short thin paths are horse (a leg behind a thin ring).
+  for (bool merged = true; merged;) {
+    merged = false;
+    const std::vector<double> from_horse = distances_from(adjacency, role, Role::Horse);
+    std::vector<double> reach(static_cast<std::size_t>(thick_count), kInfinity);
+    for (int v = 0; v < nv; ++v) {
+      if (role[static_cast<std::size_t>(v)] != Role::Body) continue;
+      const int c = thick_label[static_cast<std::size_t>(v)];
+      for (const Edge& e : adjacency[static_cast<std::size_t>(v)]) {
+        const Role r = role[static_cast<std::size_t>(e.to)];
+        const double d = r == Role::Horse ? 0.0
+                         : r == Role::Free ? from_horse[static_cast<std::size_t>(e.to)] + e.length
+                                           : kInfinity;
+        reach[static_cast<std::size_t>(c)] = std::min(reach[static_cast<std::size_t>(c)], d);
+      }
+    }
+    for (int v = 0; v < nv; ++v)
+      if (role[static_cast<std::size_t>(v)] == Role::Body &&
+          reach[static_cast<std::size_t>(thick_label[static_cast<std::size_t>(v)])] < options.min_bridge_length) {
+        role[static_cast<std::size_t>(v)] = Role::Horse;
+        merged = true;
+      }
+  }
+  {
+    std::vector<char> seen(static_cast<std::size_t>(thick_count), 0);
+    for (int v = 0; v < nv; ++v)
+      if (role[static_cast<std::size_t>(v)] == Role::Body && !seen[static_cast<std::size_t>(thick_label[static_cast<std::size_t>(v)])]) {
+        seen[static_cast<std::size_t>(thick_label[static_cast<std::size_t>(v)])] = 1;
+        ++result.bodies;
+      }
+  }
+
+  // Groups of the remaining voxels, classified by what they touch.
+  const std::vector<double> from_horse = distances_from(adjacency, role, Role::Horse);
+  const std::vector<double> from_body = distances_from(adjacency, role, Role::Body);
+  std::vector<char> is_free(static_cast<std::size_t>(nv));
+  for (int v = 0; v < nv; ++v) is_free[static_cast<std::size_t>(v)] = role[static_cast<std::size_t>(v)] == Role::Free;
+  int group_count = 0;
+  const std::vector<int> group = components(adjacency, is_free, group_count);
+  std::vector<double> shortest_bridge(static_cast<std::size_t>(group_count), kInfinity);
+  std::vector<char> touches_horse(static_cast<std::size_t>(group_count), 0), touches_body(static_cast<std::size_t>(group_count), 0);
+  for (int v = 0; v < nv; ++v) {
+    const int g = group[static_cast<std::size_t>(v)];
+    if (g < 0) continue;
+    const double dh = from_horse[static_cast<std::size_t>(v)], db = from_body[static_cast<std::size_t>(v)];
+    if (dh < kInfinity) touches_horse[static_cast<std::size_t>(g)] = 1;
+    if (db < kInfinity) touches_body[static_cast<std::size_t>(g)] = 1;
+    shortest_bridge[static_cast<std::size_t>(g)] = std::min(shortest_bridge[static_cast<std::size_t>(g)], dh + db);
+  }
+
+  // Voxel fate: 0 keep, 1 body, 2 bridge.
+  std::vector<char> fate(static_cast<std::size_t>(nv), 0);
+  for (int v = 0; v < nv; ++v) {
+    const std::size_t s = static_cast<std::size_t>(v);
+    if (role[s] == Role::Body) {
+      fate[s] = 1;
+      continue;
+    }
+    if (role[s] == Role::Horse) continue;
+    const std::size_t g = static_cast<std::size_t>(group[s]);
+    if (touches_body[g] && !touches_horse[g]) {
+      fate[s] = 1;
+    } else if (touches_body[g] && touches_horse[g]) {
+      const bool on_path = from_horse[s] + from_body[s] <= shortest_bridge[g] + options.path_slack;
+      if (on_path || from_body[s] < from_horse[s]) fate[s] = 2;
+    }
+  }
+  for (int g = 0; g < group_count; ++g)
+    if (touches_body[static_cast<std::size_t>(g)] && touches_horse[static_cast<std::size_t>(g)]) ++result.bridges;
+
+  // Stubs: extend each bridge's end into the horse.
+  std::vector<char> point_removed(static_cast<std::size_t>(n), 0);
+  for (int g = 0; g < group_count; ++g) {
+    if (!(touches_body[static_cast<std::size_t>(g)] && touches_horse[static_cast<std::size_t>(g)])) continue;
+    std::vector<Eigen::Vector3d> end_points;
+    int end_voxel = -1;
+    for (int v = 0; v < nv; ++v) {
+      const std::size_t s = static_cast<std::size_t>(v);
+      if (group[s] != g || fate[s] != 2 || from_horse[s] > options.stub_fit_length) continue;
+      if (end_voxel < 0 || from_horse[s] < from_horse[static_cast<std::size_t>(end_voxel)]) end_voxel = v;
+      for (int m = grid.member_offsets()[s]; m < grid.member_offsets()[s + 1]; ++m)
+        end_points.emplace_back(cluster.points.row(grid.members()[static_cast<std::size_t>(m)]).transpose());
+    }
+    if (end_points.size() < 6 || end_voxel < 0) continue;
+    Cylinder rope = fit_cylinder(end_points);
+    const Eigen::Vector3d end = grid.centroids().row(end_voxel).transpose();
+    if (rope.axis.dot(end - rope.centre) < 0) rope.axis = -rope.axis;
+    double t_end = -kInfinity;
+    for (const auto& p : end_points) t_end = std::max(t_end, rope.axis.dot(p - rope.centre));
+    const double reach = options.shape_radius + options.voxel_size;
+    const double radius = rope.radius + options.stub_margin;
+    const double near2 = std::pow(t_end + reach + radius + options.voxel_size, 2);
+    for (int v = 0; v < nv; ++v) {
+      const std::size_t s = static_cast<std::size_t>(v);
+      if (fate[s] != 0 || (grid.centroids().row(v).transpose() - rope.centre).squaredNorm() > near2) continue;
+      for (int m = grid.member_offsets()[s]; m < grid.member_offsets()[s + 1]; ++m) {
+        const int i = grid.members()[static_cast<std::size_t>(m)];
+        const Eigen::Vector3d d = cluster.points.row(i).transpose() - rope.centre;
+        const double t = d.dot(rope.axis);
+        if (t < t_end - options.stub_fit_length || t > t_end + reach) continue;
+        if ((d - t * rope.axis).norm() <= radius && !point_removed[static_cast<std::size_t>(i)]) {
+          point_removed[static_cast<std::size_t>(i)] = 1;
+          ++result.removed_stubs;
+        }
+      }
+    }
+  }
+
+  result.removal.assign(static_cast<std::size_t>(n), HandlerRemoval::None);
+  for (int i = 0; i < n; ++i) {
+    const std::size_t v = static_cast<std::size_t>(grid.voxel_of(i));
+    HandlerRemoval& why = result.removal[static_cast<std::size_t>(i)];
+    if (fate[v] == 1) {
+      why = HandlerRemoval::Body;
+      ++result.removed_bodies;
+    } else if (fate[v] == 2) {
+      why = HandlerRemoval::Bridge;
+      ++result.removed_bridges;
+    } else if (point_removed[static_cast<std::size_t>(i)]) {
+      why = HandlerRemoval::Stub;
+    } else if (result.used_prior && !near_prior[v]) {
+      why = HandlerRemoval::Prior;
+      ++result.removed_by_prior;
+    } else {
+      result.kept.push_back(i);
+    }
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace varen::cleaning

@@ -1,0 +1,89 @@
+#include "varen/cleaning/resampling.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <optional>
+#include <random>
+
+#include "varen/model/error.h"
+#include "voxel_grid.h"
+
+namespace varen::cleaning {
+
+ResampleResult resample_evenly(const PointCloud& cloud, const ResampleOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const int n = static_cast<int>(cloud.size());
+  if (options.points <= 0) throw Error("resampling: the number of points must be positive, got " + std::to_string(options.points));
+  if (n < options.points)
+    throw Error("only " + std::to_string(n) + " points are left after cleaning, fewer than the " +
+                std::to_string(options.points) + " requested (--points)");
+  ResampleResult result;
+  if (n == options.points) {
+    result.kept.resize(static_cast<std::size_t>(n));
+    std::iota(result.kept.begin(), result.kept.end(), 0);
+    result.occupied_voxels = n;
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+  }
+
+  // Start from the edge a flat surface patch of the bounding box's size would need.
+  const Eigen::Vector3d extent = cloud.points.colwise().maxCoeff() - cloud.points.colwise().minCoeff();
+  double edge = std::max(extent.norm(), 1e-6) / std::sqrt(static_cast<double>(options.points));
+  double below = 0.0;  // Largest edge seen with too few voxels.
+  std::optional<detail::VoxelGrid> best;
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    detail::VoxelGrid grid(cloud.points, edge);
+    const int occupied = grid.num_voxels();
+    if (occupied >= options.points) {
+      const bool better = !best || occupied < best->num_voxels();
+      if (better) best.emplace(std::move(grid));
+      if (occupied <= options.points * (1.0 + options.tolerance)) break;
+    } else {
+      below = std::max(below, edge);
+    }
+    // Occupied voxels scale as 1 / edge^2 on a surface; aim a little above the target.
+    double next = edge * std::sqrt(static_cast<double>(occupied) / (options.points * (1.0 + options.tolerance / 2)));
+    if (next <= below) next = 0.5 * (below + edge);
+    if (best && next >= best->voxel_size()) next = 0.5 * (std::max(below, next * 0.9) + best->voxel_size());
+    edge = next;
+  }
+  if (!best) {
+    // Every point in its own voxel: the edge far below the point spacing.
+    best.emplace(cloud.points, edge * 1e-3);
+    if (best->num_voxels() < options.points)
+      throw Error("resampling: the cloud has only " + std::to_string(best->num_voxels()) +
+                  " distinct positions, fewer than the " + std::to_string(options.points) + " requested");
+  }
+  const detail::VoxelGrid& grid = *best;
+  std::vector<int> representative(static_cast<std::size_t>(grid.num_voxels()));
+  for (int v = 0; v < grid.num_voxels(); ++v) {
+    const Eigen::Vector3d centre = grid.centroids().row(v).transpose();
+    double closest = std::numeric_limits<double>::infinity();
+    for (int m = grid.member_offsets()[static_cast<std::size_t>(v)]; m < grid.member_offsets()[static_cast<std::size_t>(v) + 1]; ++m) {
+      const int i = grid.members()[static_cast<std::size_t>(m)];
+      const double d = (cloud.points.row(i).transpose() - centre).squaredNorm();
+      if (d < closest) {
+        closest = d;
+        representative[static_cast<std::size_t>(v)] = i;
+      }
+    }
+  }
+  // Voxel order follows input order, so the shuffle below depends only on input and seed.
+  std::mt19937_64 random(options.seed);
+  for (std::size_t i = representative.size() - 1; i > 0; --i) {
+    // Plain modulo rather than uniform_int_distribution, whose algorithm differs between
+    // standard libraries: the same seed gives the same points everywhere.
+    std::swap(representative[i], representative[static_cast<std::size_t>(random() % (i + 1))]);
+  }
+  representative.resize(static_cast<std::size_t>(options.points));
+  std::sort(representative.begin(), representative.end());
+  result.kept = std::move(representative);
+  result.voxel_size = grid.voxel_size();
+  result.occupied_voxels = grid.num_voxels();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace varen::cleaning
