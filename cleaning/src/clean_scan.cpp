@@ -129,7 +129,9 @@ CleanResult clean_scan(const PointCloud& raw, const CleanOptions& options) {
     const auto normals_start = std::chrono::steady_clock::now();
     NormalOptions normal_options = options.normals;
     normal_options.threads = options.threads;
-    result.cloud.normals = estimate_normals(result.cloud, current, normal_options);
+    // The evenly spread output is its own reference: its spacing is what the normals should
+    // resolve, and it is a fifth of the cleaned points to search.
+    result.cloud.normals = estimate_normals(result.cloud, result.cloud, normal_options);
     result.normals_estimated = true;
     result.normals_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - normals_start).count();
   }

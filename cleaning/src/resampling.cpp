@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <random>
@@ -31,22 +32,23 @@ ResampleResult resample_evenly(const PointCloud& cloud, const ResampleOptions& o
   // Start from the edge a flat surface patch of the bounding box's size would need.
   const Eigen::Vector3d extent = cloud.points.colwise().maxCoeff() - cloud.points.colwise().minCoeff();
   double edge = std::max(extent.norm(), 1e-6) / std::sqrt(static_cast<double>(options.points));
-  double below = 0.0;  // Largest edge seen with too few voxels.
+  // Edges at or above `too_coarse` occupy fewer than N voxels; `best` occupies at least N.
+  double too_coarse = std::numeric_limits<double>::infinity();
   std::optional<detail::VoxelGrid> best;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     detail::VoxelGrid grid(cloud.points, edge);
     const int occupied = grid.num_voxels();
     if (occupied >= options.points) {
-      const bool better = !best || occupied < best->num_voxels();
-      if (better) best.emplace(std::move(grid));
+      if (!best || occupied < best->num_voxels()) best.emplace(std::move(grid));
       if (occupied <= options.points * (1.0 + options.tolerance)) break;
     } else {
-      below = std::max(below, edge);
+      too_coarse = std::min(too_coarse, edge);
     }
     // Occupied voxels scale as 1 / edge^2 on a surface; aim a little above the target.
     double next = edge * std::sqrt(static_cast<double>(occupied) / (options.points * (1.0 + options.tolerance / 2)));
-    if (next <= below) next = 0.5 * (below + edge);
-    if (best && next >= best->voxel_size()) next = 0.5 * (std::max(below, next * 0.9) + best->voxel_size());
+    const double fine_enough = best ? best->voxel_size() : 0.0;
+    if (next >= too_coarse || next <= fine_enough)
+      next = std::isfinite(too_coarse) ? 0.5 * (fine_enough + too_coarse) : 2.0 * edge;
     edge = next;
   }
   if (!best) {

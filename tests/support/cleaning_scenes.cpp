@@ -1,6 +1,7 @@
 #include "support/cleaning_scenes.h"
 
 #include <algorithm>
+#include <Eigen/Geometry>
 #include <cmath>
 
 namespace varen::testing {

@@ -9,4 +9,7 @@ namespace varen::cli {
 
 // One add_<name>_command(CLI::App&) per subcommand file, called from main.cpp.
 
+// `varen clean`: floor, handler, rope and outlier removal, resampling (clean_command.cpp).
+void add_clean_command(CLI::App& app);
+
 }  // namespace varen::cli

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   CLI::App app{"varen: registration of the VAREN articulated horse model to 3D scans"};
   app.set_version_flag("--version", std::string("varen ") + varen::version());
   app.require_subcommand(1);
+  varen::cli::add_clean_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

@@ -14,11 +14,12 @@
 namespace varen::cleaning {
 
 struct ClusterOptions {
-  // Edge of the downsampling voxels (metres).
-  double voxel_size = 0.02;
+  // Edge of the downsampling voxels (metres). Coarse is enough: what has to be told apart here
+  // (the horse, a handler with no rope, walls, stray points) is decimetres apart.
+  double voxel_size = 0.03;
   // Largest gap (metres) between voxel centroids within one cluster. Above the voxel diagonal
-  // (3.5 cm at 2 cm voxels) so that sparse grazing-angle surfaces stay in one piece.
-  double tolerance = 0.04;
+  // (5.2 cm at 3 cm voxels) so that sparse grazing-angle surfaces stay in one piece.
+  double tolerance = 0.06;
   // The horse is the largest cluster whose bounding-box diagonal lies in this range (metres):
   // a foal's leg is longer than the lower bound, a horse with its handler fits in the upper.
   double min_horse_extent = 0.5;

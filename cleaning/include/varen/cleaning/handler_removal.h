@@ -39,9 +39,9 @@ struct PriorSurface {
 };
 
 struct HandlerOptions {
-  // Edge of the analysis voxels (metres). Must be well below the rope diameter's double and the
-  // width of the horse's lower legs.
-  double voxel_size = 0.012;
+  // Edge of the analysis voxels (metres). About the rope's diameter: its voxels then line up
+  // along its axis. Smaller costs time (voxels grow as 1 / edge^2) without a better cut.
+  double voxel_size = 0.02;
   // Radius (metres) of the neighbourhood whose shape classifies a voxel. About twice the
   // rope's diameter: larger radii make the rope more line-like but its stub longer.
   double shape_radius = 0.04;
@@ -50,8 +50,9 @@ struct HandlerOptions {
   double thin_ratio = 0.4;
   // ... and sigma_2 < thin_width (metres): the largest rope half-thickness recognised.
   double thin_width = 0.01;
-  // Voxels are neighbours when their centroids are closer than this (metres).
-  double adjacency_radius = 0.025;
+  // Voxels are neighbours when their centroids are closer than this (metres): a little above
+  // the diagonal of a voxel, so that diagonal neighbours on a sparse surface link.
+  double adjacency_radius = 0.035;
   // A thick component with at least this fraction of the horse's voxels is a body of its own.
   double min_body_fraction = 0.03;
   // A body joined to the horse by a thin path shorter than this (metres) is part of the horse.

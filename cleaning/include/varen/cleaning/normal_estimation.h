@@ -1,10 +1,10 @@
 #pragma once
-// Normals for points that have none (PCL NormalEstimationOMP: the smallest principal direction
+// Normals for points that have none (PCL's computePointNormal: the smallest principal direction
 // of the `neighbours` nearest points of a reference surface).
 //
 // Orientation: a raw scan carries no camera positions, so each normal is turned to point away
-// from the centroid of the reference points within `orientation_radius`: on a curved, closed-ish
-// body such as a horse that centroid lies inside the body.
+// from the centroid of the reference points around it (about `orientation_radius`, measured on
+// a coarse grid): on a curved, closed-ish body such as a horse that centroid lies inside.
 
 #include <vector>
 
@@ -13,8 +13,8 @@
 namespace varen::cleaning {
 
 struct NormalOptions {
-  // Nearest reference points used per normal. About 2 rings of the scan's sampling.
-  int neighbours = 16;
+  // Nearest reference points used per normal. About 2 rings of the reference's sampling.
+  int neighbours = 12;
   // Radius (metres) of the centroid used for orientation. Larger than the body's local thickness
   // would make the centroid sit inside less often on legs; smaller fails on flat flanks.
   double orientation_radius = 0.12;

@@ -2,6 +2,10 @@
 // Statistical outlier removal (PCL StatisticalOutlierRemoval): a point goes when its mean
 // distance to its `neighbours` nearest neighbours exceeds the mean of that quantity over the
 // cloud by more than `stddev_multiplier` standard deviations.
+//
+// For speed the filter can run on the centroids of a voxel grid (`voxel_size` > 0), each point
+// taking its voxel's verdict: a stray point far from the surface sits alone in its voxel, whose
+// centroid is then as far from the others as the point itself.
 
 #include <vector>
 
@@ -15,6 +19,9 @@ struct OutlierOptions {
   // Threshold in standard deviations of the mean neighbour distance. Lower removes more, and
   // starts eating sparse but real surfaces (grazing-angle patches, ear tips) below about 2.
   double stddev_multiplier = 3.0;
+  // Edge (metres) of the voxels the filter runs on; 0: on every point. About the scan's point
+  // spacing or a little more: outliers closer to the surface than that are harmless noise.
+  double voxel_size = 0.015;
 };
 
 struct OutlierResult {
