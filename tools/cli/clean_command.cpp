@@ -6,6 +6,7 @@
 #include <memory>
 #include <sstream>
 
+#include "cli_common.h"
 #include "commands.h"
 #include "varen/cleaning/clean_report.h"
 #include "varen/cleaning/clean_scan.h"
@@ -24,7 +25,7 @@ namespace fs = std::filesystem;
 struct CleanFlags {
   std::vector<std::string> inputs;
   std::string out;
-  std::string units = "auto";
+  model::Units units = model::Units::Auto;
   std::string report;
   std::string prior;
   std::string up;
@@ -70,11 +71,10 @@ void write_cleaned(const std::string& path, const cleaning::PointCloud& cloud) {
 }
 
 void run_clean(const CleanFlags& flags) {
-  const model::Units units = model::parse_units(flags.units, "--units");
   cleaning::CleanOptions options;
   options.resample.points = flags.points;
   options.resample.seed = flags.seed;
-  options.threads = flags.threads;
+  options.threads = resolve_threads(flags.threads);
   if (!flags.up.empty()) options.floor.up = parse_up(flags.up);
   if (!flags.prior.empty()) {
     const model::TriangleMesh prior = model::read_mesh(flags.prior, model::Units::Auto);
@@ -85,7 +85,7 @@ void run_clean(const CleanFlags& flags) {
 
   nlohmann::json frames = nlohmann::json::array();
   for (const std::string& input : flags.inputs) {
-    const cleaning::PointCloud raw = cleaning::read_point_cloud(input, units);
+    const cleaning::PointCloud raw = cleaning::read_point_cloud(input, flags.units);
     options.source = input;
     const cleaning::CleanResult result = cleaning::clean_scan(raw, options);
     const std::string out = output_path(flags, input);
@@ -115,13 +115,13 @@ void add_clean_command(CLI::App& app) {
                       "Output scan (.ply or .pcd) for one input; a directory (OUT/<stem>.ply) for several")
       ->required();
   command->add_option("--points", flags->points, "Points per cleaned scan")->capture_default_str();
-  command->add_option("--units", flags->units, "Units of the input scans: mm, m or auto")->capture_default_str();
+  add_units_flag(*command, flags->units);
   command->add_option("--report", flags->report, "Write a JSON report of every step (what it removed, timings)");
   command->add_option("--prior", flags->prior,
                       "A previous registration of the same sequence (mesh, metres): decides which points are horse");
   command->add_option("--up", flags->up, "Up direction x,y,z (default: detected from the floor)");
   command->add_option("--seed", flags->seed, "Seed of the resampling")->capture_default_str();
-  command->add_option("--threads", flags->threads, "Threads (default: all cores)");
+  add_threads_flag(*command, flags->threads);
   command->callback([flags] { run_clean(*flags); });
 }
 
