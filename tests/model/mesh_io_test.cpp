@@ -159,6 +159,8 @@ TEST_F(MeshIoTest, ObjWrittenByHandReads) {
   EXPECT_EQ(mesh.faces.row(0), Eigen::RowVector3i(0, 1, 2));
   EXPECT_EQ(mesh.faces.row(1), Eigen::RowVector3i(0, 2, 3));
   EXPECT_EQ(mesh.faces.row(2), Eigen::RowVector3i(0, 1, 4));
+  ASSERT_TRUE(mesh.has_normals());
+  for (int v = 0; v < 5; ++v) EXPECT_EQ(mesh.normals.row(v), Eigen::RowVector3d(0, 0, 1)) << v;
 }
 
 TEST_F(MeshIoTest, ObjKeepsNonManifoldFaces) {
@@ -207,6 +209,8 @@ void expect_read_error(const std::string& file, const std::string& expected) {
 TEST_F(MeshIoTest, BadInputFailsWithOneErrorNamingTheFile) {
   expect_read_error(path("missing.ply"), "no such file");
   expect_read_error(path("missing.obj"), "no such file");
+  fs::create_directories(path("folder.ply"));
+  expect_read_error(path("folder.ply"), "is not a regular file");
   expect_read_error(write("mesh.stl", "solid x\n"), "unsupported mesh extension '.stl'");
   expect_read_error(write("text.ply", "hello\n"), "not a PLY file");
   expect_read_error(write("noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\n"), "end_header");
