@@ -34,6 +34,10 @@ varen_module_tests(cleaning varen_cleaning)
 varen_module_tests(registration varen_registration)
 varen_module_tests(tools varen_tools)
 
+# The model file readers under AddressSanitizer (label asan) and libFuzzer (label fuzz).
+add_subdirectory(asan)
+add_subdirectory(fuzz)
+
 if(VAREN_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

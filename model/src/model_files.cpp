@@ -8,6 +8,7 @@
 
 #include "varen/model/error.h"
 #include "varen/model/model_npz.h"
+#include "varen/model/official_model.h"
 
 namespace varen::model {
 namespace {
@@ -31,6 +32,8 @@ struct ModelReader {
 const std::vector<ModelReader>& model_readers() {
   static const std::vector<ModelReader> readers = {
       {[](const std::string& path) { return lower_extension(path) == ".npz"; }, load_model_npz},
+      {[](const std::string& path) { return lower_extension(path) == ".pkl"; }, load_smpl_pickle},
+      {[](const std::string& path) { return fs::is_directory(path); }, load_varen_download},
   };
   return readers;
 }

@@ -9,4 +9,7 @@ namespace varen::cli {
 
 // One add_<name>_command(CLI::App&) per subcommand file, called from main.cpp.
 
+// `model convert PATH --out model.npz`, added to the `model` group (tools/cli/model_convert_command.cpp).
+void add_model_convert_command(CLI::App& model_group);
+
 }  // namespace varen::cli

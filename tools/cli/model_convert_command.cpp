@@ -1,0 +1,35 @@
+// `varen model convert PATH --out model.npz`: reads a model in any supported layout (the
+// official VAREN download folder, an SMPL-family .pkl, our .npz) and writes the toolkit's own
+// archive, with the muscle vertex lists stored explicitly so no later reader needs to
+// reproduce CPython's set order again.
+
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "varen/model/model_files.h"
+
+namespace varen::cli {
+
+void add_model_convert_command(CLI::App& model_group) {
+  CLI::App* command = model_group.add_subcommand(
+      "convert", "Convert a model (VAREN download folder, .pkl or .npz) to the toolkit's .npz archive");
+  auto path = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  command->add_option("PATH", *path, "Model to read: a folder with VAREN.pkl + varen.pth, a .pkl or a .npz")->required();
+  command->add_option("--out", *out, "Archive to write (.npz); written atomically")->required();
+  command->callback([path, out] {
+    const model::BodyModel body_model = model::load_model(*path);
+    model::save_model_npz(body_model, *out);
+    std::cout << "wrote " << *out << ": " << body_model.name << ", " << body_model.num_vertices() << " vertices, "
+              << body_model.num_joints() << " joints, " << body_model.num_betas() << " betas, ";
+    if (body_model.has_muscles())
+      std::cout << body_model.muscles->num_muscles() << " muscles";
+    else
+      std::cout << (body_model.has_pose_blend_shapes() ? "pose blend shapes" : "no pose correctives");
+    std::cout << "\n";
+  });
+}
+
+}  // namespace varen::cli
