@@ -114,7 +114,8 @@ std::vector<std::int64_t> int_tuple(const PickleValue& value, const std::string&
 }
 
 // The bytes of a buffer argument: bytes, or a latin-1 decoded Python 2 string (as numpy does).
-std::string raw_bytes(const PickleValue& value, const std::string& what, const std::string& file) {
+std::string raw_bytes(const PickleValue& value, const std::string& what, PickleBudget& budget, const std::string& file) {
+  budget.charge(static_cast<std::int64_t>(value.text.size()), what, file);
   if (value.kind == PickleKind::Bytes) return value.text;
   if (value.kind != PickleKind::String) throw file_error(file, what + ": expected bytes, got " + value.type_name());
   std::string out;
@@ -277,7 +278,7 @@ std::vector<unsigned char> fortran_to_c(const std::vector<unsigned char>& data, 
 }
 
 NdArray make_numpy_array(const NumpyType& type, const std::vector<std::int64_t>& shape, bool fortran,
-                         const std::string& raw, const std::string& file) {
+                         const std::string& raw, PickleBudget& budget, const std::string& file) {
   const DType target = target_dtype(type, file);
   const std::int64_t count = element_count(shape, "numpy array " + shape_text(shape), file);
   if (type.item_size <= 0 || count > static_cast<std::int64_t>(raw.size()) / type.item_size ||
@@ -293,6 +294,7 @@ NdArray make_numpy_array(const NumpyType& type, const std::vector<std::int64_t>&
   array.unicode_length = type.unicode_length;
   array.shape = shape;
   const int target_size = dtype_size(target, type.unicode_length);
+  budget.charge(count * target_size * (fortran ? 2 : 1), "numpy array " + shape_text(shape), file);
   array.data.resize(static_cast<std::size_t>(count) * static_cast<std::size_t>(target_size));
   const auto* in = reinterpret_cast<const unsigned char*>(raw.data());
   for (std::int64_t i = 0; i < count; ++i)
@@ -322,7 +324,7 @@ PickleValuePtr make_object(const PickleValue& cls) {
 }
 
 // ndarray.__setstate__((version, shape, dtype, is_fortran, rawdata)); the version is optional.
-void build_ndarray(PickleValue& object, const PickleValue& state, const std::string& file) {
+void build_ndarray(PickleValue& object, const PickleValue& state, PickleBudget& budget, const std::string& file) {
   if (state.kind != PickleKind::Tuple || (state.items.size() != 4 && state.items.size() != 5))
     throw file_error(file, "numpy array state must be a 4- or 5-tuple, got " + state.type_name());
   const std::size_t first = state.items.size() - 4;
@@ -332,8 +334,8 @@ void build_ndarray(PickleValue& object, const PickleValue& state, const std::str
   const PickleValue& data = *state.items[first + 3];
   if (data.kind == PickleKind::List)
     throw file_error(file, "numpy arrays of Python objects (dtype 'O') are not supported");
-  const std::string raw = raw_bytes(data, "numpy array data", file);
-  object.array = std::make_shared<NdArray>(make_numpy_array(type, shape, fortran, raw, file));
+  const std::string raw = raw_bytes(data, "numpy array data", budget, file);
+  object.array = std::make_shared<NdArray>(make_numpy_array(type, shape, fortran, raw, budget, file));
   object.kind = PickleKind::Array;
 }
 
@@ -394,7 +396,8 @@ DType storage_dtype(Allowed id) {
 }
 
 // torch._utils._rebuild_tensor_v2(storage, offset, size, stride, requires_grad, hooks[, metadata]).
-PickleValuePtr rebuild_tensor(const PickleValue& callable, const PickleValue& args, const std::string& file) {
+PickleValuePtr rebuild_tensor(const PickleValue& callable, const PickleValue& args, PickleBudget& budget,
+                              const std::string& file) {
   const PickleValue& storage_value = argument(callable, args, 0, file);
   if (storage_value.kind != PickleKind::Storage)
     throw file_error(file, argument_name(callable, 0) + ": expected a torch storage, got " + storage_value.type_name());
@@ -422,6 +425,7 @@ PickleValuePtr rebuild_tensor(const PickleValue& callable, const PickleValue& ar
   array.dtype = storage.dtype;
   array.shape = size;
   const int item = dtype_size(storage.dtype, 0);
+  budget.charge(count * item, what, file);
   array.data.resize(static_cast<std::size_t>(count) * item);
   std::vector<std::int64_t> index(size.size(), 0);
   const auto* in = reinterpret_cast<const unsigned char*>(storage.bytes->data());
@@ -435,10 +439,6 @@ PickleValuePtr rebuild_tensor(const PickleValue& callable, const PickleValue& ar
     }
   }
   return array_value(std::move(array));
-}
-
-std::string encode_latin1(const PickleValue& text, const std::string& file) {
-  return raw_bytes(text, "_codecs.encode", file);
 }
 
 }  // namespace
@@ -460,7 +460,15 @@ PickleValuePtr resolve_pickle_global(const std::string& module, const std::strin
                              "data (a pickle naming other globals can run code, so it is refused)");
 }
 
-PickleValuePtr reduce_pickle_global(const PickleValue& callable, const PickleValue& args, const std::string& file) {
+void PickleBudget::charge(std::int64_t bytes, const std::string& what, const std::string& file) {
+  if (bytes > remaining_bytes)
+    throw file_error(file, what + ": " + std::to_string(bytes) + " more bytes of array data exceed the memory budget of this file (" +
+                               std::to_string(remaining_bytes) + " bytes remain); the pickle reuses its buffers implausibly often");
+  remaining_bytes -= bytes;
+}
+
+PickleValuePtr reduce_pickle_global(const PickleValue& callable, const PickleValue& args, PickleBudget& budget,
+                                    const std::string& file) {
   if (callable.kind != PickleKind::Global)
     throw file_error(file, "REDUCE on a " + callable.type_name() + ", which is not callable");
   switch (id_of(callable)) {
@@ -482,24 +490,24 @@ PickleValuePtr reduce_pickle_global(const PickleValue& callable, const PickleVal
     }
     case Allowed::NumpyScalar: {
       const NumpyType type = dtype_of(argument(callable, args, 0, file), "numpy scalar dtype", file);
-      const std::string raw = raw_bytes(argument(callable, args, 1, file), "numpy scalar data", file);
-      return array_value(make_numpy_array(type, {}, false, raw, file));
+      const std::string raw = raw_bytes(argument(callable, args, 1, file), "numpy scalar data", budget, file);
+      return array_value(make_numpy_array(type, {}, false, raw, budget, file));
     }
     case Allowed::NumpyFrombuffer: {
-      const std::string raw = raw_bytes(argument(callable, args, 0, file), "numpy _frombuffer data", file);
+      const std::string raw = raw_bytes(argument(callable, args, 0, file), "numpy _frombuffer data", budget, file);
       const NumpyType type = dtype_of(argument(callable, args, 1, file), "numpy _frombuffer dtype", file);
       const auto shape = int_tuple(argument(callable, args, 2, file), "numpy _frombuffer shape", file);
       const PickleValue& order = argument(callable, args, 3, file);
       if (!order.is_string() || (order.text != "C" && order.text != "F"))
         throw file_error(file, "numpy _frombuffer order must be 'C' or 'F'");
-      return array_value(make_numpy_array(type, shape, order.text == "F", raw, file));
+      return array_value(make_numpy_array(type, shape, order.text == "F", raw, budget, file));
     }
     case Allowed::CodecsEncode: {
       const PickleValue& encoding = argument(callable, args, 1, file);
       if (!encoding.is_string() || (encoding.text != "latin1" && encoding.text != "latin-1"))
         throw file_error(file, "_codecs.encode is only allowed with the latin1 encoding");
       auto bytes = make_pickle_value(PickleKind::Bytes);
-      bytes->text = encode_latin1(argument(callable, args, 0, file), file);
+      bytes->text = raw_bytes(argument(callable, args, 0, file), "_codecs.encode", budget, file);
       return bytes;
     }
     case Allowed::OrderedDict: {
@@ -539,12 +547,14 @@ PickleValuePtr reduce_pickle_global(const PickleValue& callable, const PickleVal
       if (!args.items.empty()) throw file_error(file, "builtins.bytes is only allowed without arguments");
       return make_pickle_value(PickleKind::Bytes);
     }
-    case Allowed::TorchRebuildTensorV2: return rebuild_tensor(callable, args, file);
+    case Allowed::TorchRebuildTensorV2: return rebuild_tensor(callable, args, budget, file);
     case Allowed::TorchRebuildParameter: {
       const PickleValue& tensor = argument(callable, args, 0, file);
       if (tensor.kind != PickleKind::Array)
         throw file_error(file, "torch._utils._rebuild_parameter: expected a tensor, got " + tensor.type_name());
-      return array_value(*tensor.array);
+      auto parameter = make_pickle_value(PickleKind::Array);
+      parameter->array = tensor.array;  // Shared, not copied: a memoized tensor may be wrapped many times.
+      return parameter;
     }
     default:
       throw file_error(file, "global '" + callable.text + "' cannot be called");
@@ -566,13 +576,13 @@ PickleValuePtr new_pickle_object(const PickleValue& cls, const PickleValue& args
   }
 }
 
-void build_pickle_object(PickleValue& object, const PickleValue& state, const std::string& file) {
+void build_pickle_object(PickleValue& object, const PickleValue& state, PickleBudget& budget, const std::string& file) {
   if (object.kind == PickleKind::Dict && (state.kind == PickleKind::Dict || state.kind == PickleKind::None))
     return;  // Attributes of an OrderedDict (torch's `_metadata`): not model data.
   if (object.kind != PickleKind::Object)
     throw file_error(file, "BUILD on a " + object.type_name() + ", which takes no state");
   switch (id_of(object)) {
-    case Allowed::NumpyNdarray: build_ndarray(object, state, file); break;
+    case Allowed::NumpyNdarray: build_ndarray(object, state, budget, file); break;
     case Allowed::NumpyDtype: {
       if (state.kind != PickleKind::Tuple || state.items.size() < 4)
         throw file_error(file, "numpy.dtype state must be a tuple, got " + state.type_name());

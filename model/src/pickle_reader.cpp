@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <set>
 #include <unordered_map>
 #include <vector>
 
@@ -36,7 +37,9 @@ std::string latin1_to_utf8(const char* data, std::size_t size) {
 class PickleMachine {
  public:
   PickleMachine(const std::string& bytes, const std::string& source, const PickleReadOptions& options)
-      : bytes_(bytes), source_(source), options_(options) {}
+      : bytes_(bytes), source_(source), options_(options) {
+    budget_.remaining_bytes = 8 * static_cast<std::int64_t>(bytes.size()) + (std::int64_t{64} << 20);
+  }
 
   PickleValuePtr run() {
     while (pos_ < bytes_.size()) {
@@ -338,7 +341,7 @@ class PickleMachine {
         auto args = pop();
         auto callable = pop();
         if (args->kind != PickleKind::Tuple) fail("REDUCE arguments are a " + args->type_name() + ", not a tuple");
-        push(reduce_pickle_global(*callable, *args, source_));
+        push(reduce_pickle_global(*callable, *args, budget_, source_));
         break;
       }
       case 0x81: {  // NEWOBJ
@@ -362,7 +365,7 @@ class PickleMachine {
         PickleValuePtr& object = top();
         if (object->nested) fail("BUILD on a " + object->type_name() + " that is already nested");
         if (object.get() == state.get()) fail("BUILD with an object as its own state");
-        build_pickle_object(*object, *state, source_);
+        build_pickle_object(*object, *state, budget_, source_);
         if (object->depth > options_.max_depth)
           fail("nesting deeper than " + std::to_string(options_.max_depth) + " levels");
         break;
@@ -377,7 +380,11 @@ class PickleMachine {
       case 'Q': {  // BINPERSID
         auto persistent_id = pop();
         if (!options_.persistent_load) fail("persistent ids are not allowed in this file");
-        push(options_.persistent_load(*persistent_id));
+        PickleValuePtr resolved = options_.persistent_load(*persistent_id);
+        if (resolved->kind == PickleKind::Storage && resolved->storage->bytes &&
+            charged_storages_.insert(resolved->storage.get()).second)
+          budget_.remaining_bytes += 4 * static_cast<std::int64_t>(resolved->storage->bytes->size());
+        push(std::move(resolved));
         break;
       }
       case 'P': fail("text persistent ids (PERSID) are not supported");
@@ -401,6 +408,8 @@ class PickleMachine {
   std::vector<PickleValuePtr> stack_;
   std::vector<std::size_t> marks_;
   std::unordered_map<std::uint64_t, PickleValuePtr> memo_;
+  PickleBudget budget_;
+  std::set<const TorchStorage*> charged_storages_;
 };
 
 }  // namespace

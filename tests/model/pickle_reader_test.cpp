@@ -151,6 +151,21 @@ TEST(PickleReader, RefusesNumpyArraysWhoseShapeExceedsTheirData) {
   expect_refused(array_head + "(K\x01K\x01\x85" + half_dtype + "\x89" "C\x02\x00\x00" "tb."s, "dtype 'f2' is not supported");
 }
 
+TEST(PickleReader, BoundsTheArrayMemoryOfMemoReusedBuffers) {
+  // One 1 MiB buffer and one dtype, memoized, then 80 arrays built from them: 80 MiB of arrays
+  // from a 1 MiB file is refused (budget 8 x size + 64 MiB); 8 of them are fine.
+  const std::string dtype = "cnumpy\ndtype\nX\x02\x00\x00\x00" "f8\x89\x88\x87R"s;
+  const std::string head = "\x80\x02" "B\x00\x00\x10\x00"s + std::string(1 << 20, '\x01') + "q\x01" "0" + dtype +
+                           "q\x02" "0" "]";
+  const std::string array = "cnumpy.core.multiarray\n_reconstruct\n" "cnumpy\nndarray\n" "K\x00\x85" "C\x01" "b" "\x87R"
+                            "(K\x01J\x00\x00\x02\x00\x85h\x02\x89h\x01tb" "a"s;
+  std::string few = head, many = head;
+  for (int i = 0; i < 8; ++i) few += array;
+  for (int i = 0; i < 80; ++i) many += array;  // 80 MiB > 72 MiB
+  EXPECT_EQ(read_pickle(few + ".", "few.pkl")->items.size(), 8u);
+  expect_refused(many + ".", "memory budget");
+}
+
 TEST(PickleReader, ChecksMemoStackAndNesting) {
   expect_refused("\x80\x02h\x05."s, "memo index 5 was never stored");
   expect_refused("\x80\x02j\x00\x00\x00\x01."s, "memo index 16777216");

@@ -13,11 +13,24 @@
 //
 // Every function throws varen::Error "<file>: <what>" naming the global or the bad argument.
 
+#include <cstdint>
 #include <string>
 
 #include "varen/model/pickle_value.h"
 
 namespace varen::model {
+
+// How many bytes of array data the rebuilding of one pickle may still produce. Memo references
+// let a tiny file name one large buffer many times; charging every array built keeps the
+// memory a file can claim proportional to its size. The reader starts at 8 x the pickle's size
+// + 64 MiB and adds 4 x the size of each torch storage a persistent id resolves to.
+struct PickleBudget {
+  std::int64_t remaining_bytes = 0;
+
+  // Takes `bytes` from the budget; throws "<file>: <what> ... exceeds the memory budget" when
+  // not enough remains.
+  void charge(std::int64_t bytes, const std::string& what, const std::string& file);
+};
 
 // The Global value for `module`.`name` (Python 2 module names are mapped to their Python 3
 // spelling first). Throws "global 'os.system' is not allowed ..." for anything else.
@@ -26,7 +39,7 @@ PickleValuePtr resolve_pickle_global(const std::string& module, const std::strin
 
 // REDUCE: `callable(*args)` for an allow-listed callable.
 PickleValuePtr reduce_pickle_global(const PickleValue& callable, const PickleValue& args,
-                                    const std::string& file);
+                                    PickleBudget& budget, const std::string& file);
 
 // NEWOBJ: `cls.__new__(cls, *args)` for an allow-listed class.
 PickleValuePtr new_pickle_object(const PickleValue& cls, const PickleValue& args,
@@ -34,7 +47,8 @@ PickleValuePtr new_pickle_object(const PickleValue& cls, const PickleValue& args
 
 // BUILD: gives `object` its pickled `state` (ndarray.__setstate__, Ch and sparse __dict__).
 // `object` is rebuilt in place, e.g. an ndarray under construction becomes an Array.
-void build_pickle_object(PickleValue& object, const PickleValue& state, const std::string& file);
+void build_pickle_object(PickleValue& object, const PickleValue& state, PickleBudget& budget,
+                         const std::string& file);
 
 // The element type of a torch storage class Global (torch.FloatStorage -> Float32).
 DType torch_storage_dtype(const PickleValue& storage_class, const std::string& file);
