@@ -1,8 +1,12 @@
 #include "varen/tools/horse_muscles.h"
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
 #include <queue>
 #include <set>
 #include <tuple>
@@ -165,6 +169,36 @@ double smoothstep(double t) {
   return t * t * (3.0 - 2.0 * t);
 }
 
+// Falloff of region `label` over `list`: smoothstep of the border distance over
+// min(falloff_width, deepest), then Jacobi averaging with the border held at 0 (vertices outside
+// the region count as 0), which rounds the ridges a distance field has; rescaled to peak at 1.
+Eigen::VectorXd region_falloff(const Adjacency& adjacency, const Eigen::VectorXi& labels, const Eigen::VectorXd& border_distance,
+                               int label, const std::vector<int>& list, double falloff_width, int iterations) {
+  double deepest = 0.0;
+  for (int v : list) deepest = std::max(deepest, border_distance(v));
+  const double width = std::min(falloff_width, deepest);
+  std::map<int, int> row;
+  for (size_t r = 0; r < list.size(); ++r) row[list[r]] = static_cast<int>(r);
+  Eigen::VectorXd falloff(list.size());
+  for (size_t r = 0; r < list.size(); ++r) falloff(r) = width > 0.0 ? smoothstep(border_distance(list[r]) / width) : 0.0;
+  for (int iteration = 0; iteration < iterations; ++iteration) {
+    Eigen::VectorXd next = falloff;
+    for (size_t r = 0; r < list.size(); ++r) {
+      if (falloff(r) == 0.0) continue;  // the border stays at zero
+      double sum = 0.0;
+      for (const auto& neighbour : adjacency.neighbours[list[r]]) {
+        const int w = neighbour.first;
+        if (labels(w) == label && row.count(w)) sum += falloff(row[w]);
+      }
+      next(r) = 0.5 * falloff(r) + 0.5 * sum / adjacency.neighbours[list[r]].size();
+    }
+    falloff = next;
+  }
+  const double peak = falloff.maxCoeff();
+  if (peak > 0.0) falloff /= peak;
+  return falloff;
+}
+
 }  // namespace
 
 void add_horse_muscles(model::BodyModel& rig, const nlohmann::json& recipe, HorseMusclesReport* report,
@@ -175,6 +209,12 @@ void add_horse_muscles(model::BodyModel& rig, const nlohmann::json& recipe, Hors
   const double amplitude = number(member(spec, "amplitude_at_45_degrees", kKey, source), join(kKey, "amplitude_at_45_degrees"), source);
   const double falloff_width = number(member(spec, "falloff_width", kKey, source), join(kKey, "falloff_width"), source);
   const double influence_radius = number(member(spec, "influence_radius", kKey, source), join(kKey, "influence_radius"), source);
+  const double max_total_influence =
+      number(member(spec, "max_total_influence", kKey, source), join(kKey, "max_total_influence"), source);
+  const int smoothing_iterations = integer(member(spec, "falloff_smoothing_iterations", kKey, source),
+                                           join(kKey, "falloff_smoothing_iterations"), source);
+  if (smoothing_iterations < 0) throw key_error(source, join(kKey, "falloff_smoothing_iterations"), "expected >= 0");
+  if (!(max_total_influence > 0.0)) throw key_error(source, join(kKey, "max_total_influence"), "expected a positive number");
   if (!(falloff_width > 0.0)) throw key_error(source, join(kKey, "falloff_width"), "expected a positive length (metres)");
   if (!(influence_radius > 0.0)) throw key_error(source, join(kKey, "influence_radius"), "expected a positive length (metres)");
 
@@ -278,14 +318,11 @@ void add_horse_muscles(model::BodyModel& rig, const nlohmann::json& recipe, Hors
   for (int m = 0; m < M; ++m) {
     const std::vector<int>& list = lists[m];
     if (list.empty()) throw key_error(source, join(kKey, "regions"), "muscle '" + regions[m].name + "' has no vertices");
-    double deepest = 0.0;
-    for (int v : list) deepest = std::max(deepest, border_distance(v));
-    const double width = std::min(falloff_width, deepest);
-    Eigen::VectorXd falloff(list.size());
+    const Eigen::VectorXd falloff = region_falloff(adjacency, labels, border_distance, m, list, falloff_width,
+                                                   smoothing_iterations);
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), mean_normal = Eigen::Vector3d::Zero();
     std::set<int> parts;
     for (size_t r = 0; r < list.size(); ++r) {
-      falloff(r) = width > 0.0 ? smoothstep(border_distance(list[r]) / width) : 0.0;
       centroid += rig.v_template.row(list[r]).transpose();
       mean_normal += falloff(r) * normals.row(list[r]).transpose();
       parts.insert(part_of(list[r]));
@@ -303,17 +340,19 @@ void add_horse_muscles(model::BodyModel& rig, const nlohmann::json& recipe, Hors
       }
     }
     neighbourhood.erase(0);  // the root's rotation is global_orient, not a feature
-    double strongest = 0.0;
+    std::map<int, double> influence;
+    double strongest = 0.0, total = 0.0;
     for (int k : neighbourhood) {
-      strongest = std::max(strongest, std::exp(-std::pow((centroid - joints.row(k).transpose()).norm() / influence_radius, 2)));
+      influence[k] = std::exp(-std::pow((centroid - joints.row(k).transpose()).norm() / influence_radius, 2));
+      strongest = std::max(strongest, influence[k]);
     }
+    for (auto& entry : influence) total += (entry.second /= strongest);
+    const double cap = std::min(1.0, max_total_influence / total);
     Eigen::MatrixXd decoder = Eigen::MatrixXd::Zero(3 * list.size(), P);
     for (int k : neighbourhood) {
       const int column = 4 * (k - 1);
-      const double influence =
-          std::exp(-std::pow((centroid - joints.row(k).transpose()).norm() / influence_radius, 2)) / strongest;
       deformer.A.block(m, column, 1, 4).setOnes();
-      deformer.W_m.block(m, column + 1, 1, 3).setConstant(influence);
+      deformer.W_m.block(m, column + 1, 1, 3).setConstant(cap * influence[k]);
       const Eigen::Vector3d bone = frames[k].col(0);
       for (int a = 0; a < 3; ++a) {
         const double response = mean_normal.dot(Eigen::Vector3d::Unit(a).cross(bone));

@@ -15,16 +15,20 @@
 //   A(i, joint k's four columns) = 1 for k in N(parts of muscle i) (the parts, their parents and
 //     their children; the root has no feature), as the paper initialises A; betas are not selected;
 //   W_m(i, x/y/z of k) = c_ik = exp(-(|centroid_i - J_k| / influence_radius)^2), normalised so the
-//     most influential joint has 1; W_m is 0 on w (w - 1 is second order and w = 1 at rest);
+//     most influential joint has 1, then scaled down when needed so sum_k c_ik <= max_total_influence;
+//     W_m is 0 on w (w - 1 is second order and w = 1 at rest);
 //   D_i row (vertex v, coordinate c), column (x/y/z component a of joint k) =
 //     amplitude / sin(22.5 deg) * f_v * n_v[c] * (nbar_i . (e_a x bone_k)),
 //   with n_v the template normal, nbar_i the muscle's mean normal, bone_k the direction of joint
-//   k's bone (bone_scaling.h) and f_v = smoothstep(d_v / width_i) the falloff: d_v is the geodesic
-//   distance to the region's border, width_i = min(falloff_width, max_v d_v), so f reaches 0 on
-//   the border (no steps between neighbouring muscles) and 1 inside.
+//   k's bone (bone_scaling.h) and f_v the falloff: smoothstep(d_v / width_i), with d_v the geodesic
+//   distance to the region's border and width_i = min(falloff_width, max_v d_v), smoothed by a few
+//   Jacobi averaging steps with the border held at 0 and rescaled to peak at 1, so f is 0 on the
+//   border (no steps between neighbouring muscles) and rises smoothly to 1 inside.
 // Flexing joint k by theta about axis a moves its bone tip towards a x bone_k: muscles facing
 // that side bulge along their normals, muscles on the other side flatten, by up to
-// amplitude * c_ik * sin(theta / 2) / sin(22.5 deg): `amplitude` at 45 degrees.
+// amplitude * c_ik * sin(theta / 2) / sin(22.5 deg): `amplitude` at 45 degrees. Over any pose
+// whose joints all turn by at most theta, a vertex moves by at most
+// amplitude * max_total_influence * sin(theta / 2) / sin(22.5 deg).
 //
 // Recipe keys, under "muscles":
 //   parts                   the muscle parts (VAREN's list, FORMATS.md section 2): I_i = vertices
@@ -32,6 +36,9 @@
 //   amplitude_at_45_degrees metres (about 0.01)
 //   falloff_width           metres of geodesic distance from a region's border to full strength
 //   influence_radius        metres: reach of a joint's influence on a muscle (see W_m)
+//   falloff_smoothing_iterations  Jacobi steps that round the falloff (0: the plain distance ramp)
+//   max_total_influence     cap on sum_k c_ik (1.5 keeps every pose with joints within 60 degrees
+//                           under 2 cm for a 1 cm amplitude)
 //   regions                 [{name, paired: bool, seeds: [[joint, t, [forward, up, lateral]], ...],
 //                             parts: [extra joint names] (optional)}]
 
