@@ -63,6 +63,18 @@ TEST(ZipReader, ReadsDeflatedArchiveWithCommentDirectoryAndUtf8Name) {
   EXPECT_EQ(zip.read("\xc3\xbc" "n" "\xc3\xaf" "code.txt"), "utf8 name");
 }
 
+// torch.save writes its own zip flavour: stored members whose local headers carry padding extras
+// (so storages start 64-byte aligned) that the central directory does not repeat.
+TEST(ZipReader, ReadsCheckpointWrittenByTorchSave) {
+  ZipReader zip(std::string(VAREN_SOURCE_DIR) + "/tests/fixtures/official/strided.pth");
+  EXPECT_EQ(zip.members(), (std::vector<std::string>{"strided/data.pkl", "strided/data/0", "strided/data/1", "strided/data/2",
+                                                     "strided/data/3", "strided/version"}));
+  EXPECT_EQ(zip.read("strided/data/0").size(), 96u);
+  EXPECT_EQ(zip.read("strided/data/3"), std::string("\xfb\xff\xff\xff\x06\x00\x00\x00", 8));  // int32 storage -5, 6
+  EXPECT_EQ(zip.read("strided/version"), "3\n");
+  EXPECT_EQ(zip.read("strided/data.pkl").substr(0, 1), "\x80");  // a pickle's PROTO opcode
+}
+
 TEST(ZipReader, MissingMemberNamesArchiveAndMember) {
   ZipReader zip(fixture("zipfile_stored.zip"));
   expect_error([&] { zip.read("archive/data/7"); }, {"zipfile_stored.zip", "archive/data/7", "archive/data.pkl"});
@@ -283,6 +295,26 @@ TEST(ZipReader, UnsupportedCompressionMethodIsNamed) {
   patch(bytes, bytes.find("PK\x01\x02") + 10, 12, 2);
   ZipReader zip(bytes, "bzip.zip");
   expect_error([&] { zip.read("a.bin"); }, {"bzip.zip", "a.bin", "compression method 12"});
+}
+
+TEST(ZipWriter, StoresMembersThatDeflateDoesNotShrinkEnough) {
+  std::string noise;
+  std::uint32_t state = 12345;
+  for (int k = 0; k < 10000; ++k) {
+    state = state * 1664525u + 1013904223u;  // LCG: high bytes are incompressible for deflate
+    noise += static_cast<char>(state >> 24);
+  }
+  const std::string text = repeated("x", 10000);
+  ZipWriter writer;
+  writer.add("noise", noise, true, 0.25);
+  writer.add("text", text, true, 0.25);
+  const std::string bytes = writer.finish();
+  // noise stored (its 10000 bytes plus headers), text deflated to a few dozen bytes
+  EXPECT_GE(bytes.size(), 10000u);
+  EXPECT_LT(bytes.size(), 10000u + 300u);
+  ZipReader zip(bytes, "mixed.zip");
+  EXPECT_EQ(zip.read("noise"), noise);
+  EXPECT_EQ(zip.read("text"), text);
 }
 
 }  // namespace
