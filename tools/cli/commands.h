@@ -18,4 +18,10 @@ CLI::App& add_model_command(CLI::App& app);
 // `varen render` (render_command.cpp).
 void add_render_command(CLI::App& app);
 
+// `model convert PATH --out model.npz`, added to the `model` group (tools/cli/model_convert_command.cpp).
+void add_model_convert_command(CLI::App& model_group);
+
+// `varen clean`: floor, handler, rope and outlier removal, resampling (clean_command.cpp).
+void add_clean_command(CLI::App& app);
+
 }  // namespace varen::cli

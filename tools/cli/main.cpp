@@ -11,8 +11,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("varen ") + varen::version());
   app.require_subcommand(1);
   varen::cli::add_synth_command(app);
-  varen::cli::add_model_command(app);
+  varen::cli::add_model_convert_command(varen::cli::add_model_command(app));
   varen::cli::add_render_command(app);
+  varen::cli::add_clean_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
