@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -144,6 +145,15 @@ class BodyReader {
 
   double read(PlyType type) { return format_ == PlyFormat::Ascii ? read_ascii() : read_binary(type); }
 
+  // The length of a list: a whole number no larger than the bytes left (every item takes one).
+  std::int64_t read_count(PlyType type) {
+    const double count = read(type);
+    if (!(count >= 0.0 && count <= static_cast<double>(remaining())) || count != std::floor(count))
+      throw file_error(path_, "PLY element '" + element_->name + "' item " + std::to_string(item_) + ": list length " +
+                                  std::to_string(count) + " is not a count that fits the file");
+    return static_cast<std::int64_t>(count);
+  }
+
   size_t remaining() const { return bytes_.size() - std::min(position_, bytes_.size()); }
 
  private:
@@ -159,12 +169,12 @@ class BodyReader {
     if (at == end) truncated();
     double value = 0.0;
     auto [next, error] = std::from_chars(at, end, value);
-    if (error != std::errc() && error != std::errc::result_out_of_range) {
+    if (error != std::errc()) {
       const char* word_end = at;
       while (word_end < end && !std::isspace(static_cast<unsigned char>(*word_end))) ++word_end;
       const std::string word(at, std::min<size_t>(word_end - at, 40));
       throw file_error(path_, "PLY element '" + element_->name + "' item " + std::to_string(item_) + ": '" + word +
-                                  "' is not a number");
+                                  (error == std::errc::result_out_of_range ? "' is out of the range of double" : "' is not a number"));
     }
     position_ = static_cast<size_t>(next - bytes_.data());
     return value;
@@ -225,6 +235,7 @@ Role vertex_role(const PlyProperty& property) {
 unsigned char color_value(double value, PlyType type) {
   // Float colours are 0..1 by convention (MeshLab, Open3D), integer colours 0..255.
   const double scaled = is_integer(type) ? value : value * 255.0;
+  if (!(scaled >= 0.0)) return 0;  // Negative or NaN.
   return static_cast<unsigned char>(std::lround(std::clamp(scaled, 0.0, 255.0)));
 }
 
@@ -255,7 +266,7 @@ void read_vertices(const PlyElement& element, BodyReader& body, TriangleMesh& me
     for (size_t p = 0; p < roles.size(); ++p) {
       const PlyProperty& property = element.properties[p];
       if (property.is_list) {
-        const auto items = static_cast<std::int64_t>(body.read(property.count_type));
+        const auto items = body.read_count(property.count_type);
         for (std::int64_t i = 0; i < items; ++i) body.read(property.type);
         continue;
       }
@@ -295,12 +306,18 @@ void read_faces(const PlyElement& element, BodyReader& body, TriangleMesh& mesh,
         body.read(property.type);
         continue;
       }
-      const double count = body.read(property.count_type);
-      if (static_cast<int>(p) == list && (count < 3 || count > 1e6))
-        throw file_error(path, "PLY face " + std::to_string(f) + " has " + std::to_string(static_cast<long long>(count)) +
-                                   " corners (expected at least 3)");
+      const std::int64_t count = body.read_count(property.count_type);
+      if (static_cast<int>(p) == list && count < 3)
+        throw file_error(path, "PLY face " + std::to_string(f) + " has " + std::to_string(count) + " corners (expected at least 3)");
       corners.clear();
-      for (std::int64_t i = 0; i < static_cast<std::int64_t>(count); ++i) corners.push_back(static_cast<int>(body.read(property.type)));
+      for (std::int64_t i = 0; i < count; ++i) {
+        const double index = body.read(property.type);
+        // Converting a double outside int's range is undefined behaviour: reject it here (an
+        // in-range but wrong index is reported by validate_mesh).
+        if (!(index >= 0.0 && index <= std::numeric_limits<int>::max()))
+          throw file_error(path, "PLY face " + std::to_string(f) + " has vertex index " + std::to_string(index) + " (expected 0..V-1)");
+        corners.push_back(static_cast<int>(index));
+      }
       if (static_cast<int>(p) == list)
         for (size_t c = 2; c < corners.size(); ++c) triangles.emplace_back(corners[0], corners[c - 1], corners[c]);
     }
@@ -334,7 +351,7 @@ TriangleMesh parse_ply(const std::string& bytes, const std::string& path) {
       for (std::int64_t i = 0; i < element.count; ++i) {
         body.start(element, i);
         for (const auto& property : element.properties) {
-          const auto items = property.is_list ? static_cast<std::int64_t>(body.read(property.count_type)) : 1;
+          const auto items = property.is_list ? body.read_count(property.count_type) : 1;
           for (std::int64_t k = 0; k < items; ++k) body.read(property.type);
         }
       }

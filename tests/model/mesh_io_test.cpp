@@ -222,6 +222,13 @@ TEST_F(MeshIoTest, BadInputFailsWithOneErrorNamingTheFile) {
   expect_read_error(write("word.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
                                       "property float z\nend_header\n1 two 3\n"),
                     "'two' is not a number");
+  expect_read_error(write("overflow.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                                      "property float z\nend_header\n1 1e400 3\n"),
+                    "'1e400' is out of the range of double");
+  expect_read_error(write("list.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                                      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                                      "0 0 0\n1e30 0 0 0\n"),
+                    "list length");
   expect_read_error(write("nan.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
                                      "property float z\nend_header\n1 nan 3\n"),
                     "vertex 0 has a NaN");
@@ -229,6 +236,10 @@ TEST_F(MeshIoTest, BadInputFailsWithOneErrorNamingTheFile) {
                                        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
                                        "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
                     "face 0 has vertex index 7");
+  expect_read_error(write("negative.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                          "property float z\nelement face 1\nproperty list uchar float vertex_indices\nend_header\n"
+                                          "0 0 0\n1 0 0\n0 1 0\n3 0 1 -1e30\n"),
+                    "PLY face 0 has vertex index");
   expect_read_error(write("huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
                                       "property float y\nproperty float z\nend_header\n"),
                     "truncated");
