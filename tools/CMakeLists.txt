@@ -1,6 +1,6 @@
 varen_module(varen_tools
   PUBLIC_DEPS varen_registration varen_cleaning varen_model
-  PRIVATE_DEPS CGAL::CGAL OpenMeshCore OpenMeshTools Threads::Threads ZLIB::ZLIB)
+  PRIVATE_DEPS Ceres::ceres CGAL::CGAL OpenMeshCore OpenMeshTools Threads::Threads ZLIB::ZLIB)
 
 file(GLOB VAREN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(varen ${VAREN_CLI_SOURCES})
