@@ -13,4 +13,7 @@ namespace varen::cli {
 // model subcommands (in their own files) can register under it.
 CLI::App& add_model_command(CLI::App& app);
 
+// `varen model build` (model_build_command.cpp), registered under the `model` group.
+void add_model_build_command(CLI::App& model_group);
+
 }  // namespace varen::cli

@@ -10,7 +10,8 @@ int main(int argc, char** argv) {
   CLI::App app{"varen: registration of the VAREN articulated horse model to 3D scans"};
   app.set_version_flag("--version", std::string("varen ") + varen::version());
   app.require_subcommand(1);
-  varen::cli::add_model_command(app);
+  CLI::App& model_group = varen::cli::add_model_command(app);
+  varen::cli::add_model_build_command(model_group);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

@@ -189,7 +189,6 @@ void parse_settings(const json& recipe_json, HorseRecipe& recipe, const std::str
   if (recipe_json.contains("mesh")) {
     const json& mesh = recipe_json["mesh"];
     RecipeMeshSettings& m = recipe.mesh;
-    m.bounding_radius = number_or(mesh, "bounding_radius", m.bounding_radius, source, "mesh.");
     m.mesher_angle_deg = number_or(mesh, "mesher_angle_deg", m.mesher_angle_deg, source, "mesh.");
     m.mesher_radius = number_or(mesh, "mesher_radius", m.mesher_radius, source, "mesh.");
     m.mesher_distance = number_or(mesh, "mesher_distance", m.mesher_distance, source, "mesh.");
@@ -197,7 +196,7 @@ void parse_settings(const json& recipe_json, HorseRecipe& recipe, const std::str
     m.remesh_iterations = static_cast<int>(number_or(mesh, "remesh_iterations", m.remesh_iterations, source, "mesh."));
     m.projection_iterations =
         static_cast<int>(number_or(mesh, "projection_iterations", m.projection_iterations, source, "mesh."));
-    if (m.bounding_radius <= 0 || m.mesher_radius <= 0 || m.mesher_distance <= 0 || m.low_res_vertices < 100 ||
+    if (m.mesher_radius <= 0 || m.mesher_distance <= 0 || m.low_res_vertices < 100 ||
         m.remesh_iterations < 0 || m.projection_iterations < 0 || m.mesher_angle_deg <= 0 || m.mesher_angle_deg > 35)
       throw key_error(source, "mesh", "expected positive sizes, low_res_vertices >= 100 and mesher_angle_deg in (0, 35]");
   }

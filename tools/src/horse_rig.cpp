@@ -1,5 +1,6 @@
 #include "varen/tools/horse_rig.h"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 
@@ -52,6 +53,35 @@ int pick_landmark(const RecipeLandmark& rule, const model::BodyModel& model, con
   return best;
 }
 
+// The mesher clips the surface by its bounding sphere, so the sphere must contain every primitive
+// with room to spare, and its centre must be inside the body: the centre of the primitives'
+// bounding box when it is inside, else the joint closest to it.
+void place_bounding_sphere(const ImplicitBody& body, const HorseRecipe& recipe, SurfaceMeshingOptions& meshing) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (const auto& primitive : body.primitives()) {
+    const double reach = primitive.is_ellipsoid ? primitive.radii.maxCoeff() : 0.0;
+    double section_reach = 0.0;
+    for (const auto& section : primitive.sections) section_reach = std::max({section_reach, section.y(), section.z()});
+    const double r = std::max({reach, section_reach, primitive.cap_start, primitive.cap_end});
+    for (const Eigen::Vector3d& end : {primitive.from, primitive.is_ellipsoid ? primitive.from : primitive.to}) {
+      lo = lo.cwiseMin(end - Eigen::Vector3d::Constant(r));
+      hi = hi.cwiseMax(end + Eigen::Vector3d::Constant(r));
+    }
+  }
+  Eigen::Vector3d center = 0.5 * (lo + hi);
+  if (body.value(center) >= 0.0) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& joint : recipe.joints)
+      if (body.value(joint.position) < 0.0 && (joint.position - center).norm() < best) {
+        best = (joint.position - center).norm();
+        center = joint.position;
+      }
+  }
+  meshing.bounding_center = center;
+  meshing.bounding_radius = 1.1 * std::max((hi - center).norm(), (lo - center).norm());
+}
+
 }  // namespace
 
 model::BodyModel build_horse_rig(const nlohmann::json& recipe_json, HorseRigReport* report, const std::string& source) {
@@ -63,8 +93,7 @@ model::BodyModel build_horse_rig(const nlohmann::json& recipe_json, HorseRigRepo
   auto start = Clock::now();
   const ImplicitBody body(recipe.primitives, recipe.ground_blend);
   SurfaceMeshingOptions meshing;
-  meshing.bounding_center = recipe.joints[0].position;
-  meshing.bounding_radius = recipe.mesh.bounding_radius;
+  place_bounding_sphere(body, recipe, meshing);
   meshing.angle_deg = recipe.mesh.mesher_angle_deg;
   meshing.radius = recipe.mesh.mesher_radius;
   meshing.distance = recipe.mesh.mesher_distance;

@@ -37,8 +37,6 @@ ImplicitBody::Prepared ImplicitBody::prepare(const SkinPrimitive& primitive) {
   Prepared prepared;
   prepared.primitive = primitive;
   if (primitive.is_ellipsoid) {
-    prepared.bound_center = primitive.from;
-    prepared.bound_radius = primitive.radii.maxCoeff();
     return prepared;
   }
   const Eigen::Vector3d d = primitive.to - primitive.from;
@@ -50,11 +48,6 @@ ImplicitBody::Prepared ImplicitBody::prepare(const SkinPrimitive& primitive) {
   if (lateral.norm() < 1e-6) lateral = Eigen::Vector3d::UnitY() - prepared.axis.y() * prepared.axis;
   prepared.lateral = lateral.normalized();
   prepared.sagittal = prepared.lateral.cross(prepared.axis).normalized();
-  double max_radius = 0.0;
-  for (const auto& section : primitive.sections) max_radius = std::max({max_radius, section.y(), section.z()});
-  max_radius = std::max({max_radius, primitive.cap_start, primitive.cap_end});
-  prepared.bound_center = 0.5 * (primitive.from + primitive.to);
-  prepared.bound_radius = 0.5 * prepared.length + max_radius;
   return prepared;
 }
 
@@ -95,17 +88,10 @@ double ImplicitBody::value(const Eigen::Vector3d& p) const {
   double f = std::numeric_limits<double>::infinity();
   for (const auto& prepared : prepared_) {
     const SkinPrimitive& primitive = prepared.primitive;
-    // A primitive whose bounding sphere is far beyond the current value plus its blend cannot
-    // change a union (or a subtraction). The factor 2 and the 5 cm margin cover the gap between
-    // the approximate ellipsoid distance and the true one, so culling never changes the surface.
-    const double lower_bound = (p - prepared.bound_center).norm() - prepared.bound_radius;
-    const double reach = 2.0 * (std::max(f, 0.0) + primitive.blend) + 0.05;
     if (primitive.operation == PrimitiveOperation::kUnion) {
-      if (cull_ && std::isfinite(f) && lower_bound > reach) continue;
       const double d = primitive_value(prepared, p);
       f = std::isfinite(f) ? smooth_min(f, d, primitive.blend) : d;
     } else {
-      if (cull_ && lower_bound > 2.0 * primitive.blend + 0.05) continue;
       f = smooth_max(f, -primitive_value(prepared, p), primitive.blend);
     }
   }

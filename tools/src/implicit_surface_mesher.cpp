@@ -11,7 +11,6 @@
 #include <CGAL/make_surface_mesh.h>
 
 #include <cmath>
-#include <iostream>
 
 #include "varen/model/error.h"
 
@@ -33,10 +32,8 @@ struct BodyFunction {
   const ImplicitBody* body;
   Traits::FT operator()(const Point& p) const {
     const double ripple = 1e-6 * std::sin(37.1 * p.x() + 11.3 * p.y() + 23.7 * p.z() + 0.5);
-    ++evaluations;
     return body->value(Eigen::Vector3d(p.x(), p.y(), p.z())) + ripple;
   }
-  static inline long long evaluations = 0;
 };
 
 // Where the ray from `inside` along `direction` leaves the body, by bisection; false when it
@@ -94,7 +91,6 @@ CgalMesh run_surface_mesher(const ImplicitBody& body, const SurfaceMeshingOption
   CGAL::make_surface_mesh(complex, surface, criteria, CGAL::Manifold_tag(), 0);
   CgalMesh mesh;
   CGAL::facets_in_complex_2_to_triangle_mesh(complex, mesh);
-  std::cerr << "DEBUG mesher vertices " << mesh.number_of_vertices() << " evaluations " << BodyFunction::evaluations << "\n";
   if (mesh.number_of_faces() == 0 || !CGAL::is_closed(mesh))
     throw Error("surface meshing: the mesher did not produce a closed surface");
   if (!PMP::is_outward_oriented(mesh)) PMP::reverse_face_orientations(mesh);

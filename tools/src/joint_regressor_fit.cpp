@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "varen/model/error.h"
@@ -9,58 +10,64 @@
 namespace varen::tools {
 namespace {
 
-constexpr double kPositionScale = 1e-4;  // A 0.1 mm joint error costs as much as one unit of spreading.
-
-// Residuals: 3 position, 1 partition of unity, K spreading. Linear in w, so the Jacobian is constant.
-class RingCost : public ceres::CostFunction {
+// The QP  min |w - w0|^2  s.t.  sum_i w_i u_i = 0, sum_i w_i = 1, w >= 0  (u_i = (v_i - joint) / scale)
+// has the solution w_i = max(0, w0_i + lambda . u_i + mu). Its four multipliers solve the
+// piecewise-linear system F(lambda, mu) = (sum_i w_i u_i, sum_i w_i - 1) = 0, which Ceres solves
+// as a 4-parameter least-squares problem with the exact (generalised) Jacobian.
+class RingDualResidual : public ceres::SizedCostFunction<4, 4> {
  public:
-  RingCost(const Eigen::Matrix3Xd& ring, const Eigen::Vector3d& joint, double spreading)
-      : ring_(ring), joint_(joint), spreading_(std::sqrt(spreading)) {
-    set_num_residuals(4 + static_cast<int>(ring.cols()));
-    mutable_parameter_block_sizes()->push_back(static_cast<int>(ring.cols()));
+  RingDualResidual(const Eigen::Matrix3Xd& u, const Eigen::VectorXd& w0) : u_(u), w0_(w0) {}
+
+  static Eigen::VectorXd weights(const Eigen::Matrix3Xd& u, const Eigen::VectorXd& w0, const double* multipliers) {
+    const Eigen::Map<const Eigen::Vector3d> lambda(multipliers);
+    return (w0 + (u.transpose() * lambda).array().matrix() + Eigen::VectorXd::Constant(w0.size(), multipliers[3]))
+        .cwiseMax(0.0);
   }
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const Eigen::Index K = ring_.cols();
-    const Eigen::Map<const Eigen::VectorXd> w(parameters[0], K);
-    Eigen::Map<Eigen::VectorXd> r(residuals, 4 + K);
-    r.head<3>() = (ring_ * w - joint_) / kPositionScale;
-    r[3] = (w.sum() - 1.0) / kPositionScale;
-    r.tail(K) = spreading_ * (w.array() - 1.0 / K).matrix();
+    const Eigen::VectorXd w = weights(u_, w0_, parameters[0]);
+    Eigen::Map<Eigen::Vector4d> r(residuals);
+    r.head<3>() = u_ * w;
+    r[3] = w.sum() - 1.0;
     if (jacobians && jacobians[0]) {
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jac(jacobians[0], 4 + K, K);
+      Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> jac(jacobians[0]);
       jac.setZero();
-      jac.topRows<3>() = ring_ / kPositionScale;
-      jac.row(3).setConstant(1.0 / kPositionScale);
-      jac.bottomRows(K).diagonal().setConstant(spreading_);
+      for (Eigen::Index i = 0; i < w.size(); ++i) {
+        if (w[i] <= 0.0) continue;
+        Eigen::Vector4d a;
+        a << u_.col(i), 1.0;
+        jac += a * a.transpose();
+      }
     }
     return true;
   }
 
  private:
-  Eigen::Matrix3Xd ring_;
-  Eigen::Vector3d joint_;
-  double spreading_;
+  const Eigen::Matrix3Xd& u_;
+  const Eigen::VectorXd& w0_;
 };
 
-// Non-negative weights over `ring` (3 x K) reproducing `joint`.
-Eigen::VectorXd solve_ring(const Eigen::Matrix3Xd& ring, const Eigen::Vector3d& joint, double spreading) {
+// Non-negative weights over `ring` (3 x K) reproducing `joint`, as close as possible to uniform.
+Eigen::VectorXd solve_ring(const Eigen::Matrix3Xd& ring, const Eigen::Vector3d& joint) {
   const Eigen::Index K = ring.cols();
-  Eigen::VectorXd w = Eigen::VectorXd::Constant(K, 1.0 / K);
+  const Eigen::Matrix3Xd offsets = ring.colwise() - joint;
+  const double scale = std::max(offsets.colwise().norm().maxCoeff(), 1e-9);
+  const Eigen::Matrix3Xd u = offsets / scale;
+  const Eigen::VectorXd w0 = Eigen::VectorXd::Constant(K, 1.0 / K);
+  double multipliers[4] = {0.0, 0.0, 0.0, 0.0};
   ceres::Problem problem;
-  problem.AddResidualBlock(new RingCost(ring, joint, spreading), nullptr, w.data());
-  for (Eigen::Index k = 0; k < K; ++k) problem.SetParameterLowerBound(w.data(), static_cast<int>(k), 0.0);
+  problem.AddResidualBlock(new RingDualResidual(u, w0), nullptr, multipliers);
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
   options.max_num_iterations = 200;
-  options.function_tolerance = 1e-16;
-  options.gradient_tolerance = 1e-16;
-  options.parameter_tolerance = 1e-14;
+  options.function_tolerance = 1e-20;
+  options.gradient_tolerance = 1e-20;
+  options.parameter_tolerance = 1e-16;
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
-  return w;
+  return RingDualResidual::weights(u, w0, multipliers);
 }
 
 }  // namespace
@@ -86,7 +93,7 @@ model::SparseRowMatrix fit_joint_regressor(const Eigen::MatrixX3d& vertices, int
       if (ids.size() < 4) continue;
       Eigen::Matrix3Xd ring(3, ids.size());
       for (size_t k = 0; k < ids.size(); ++k) ring.col(k) = vertices.row(ids[k]).transpose();
-      Eigen::VectorXd w = solve_ring(ring, joint, options.spreading);
+      Eigen::VectorXd w = solve_ring(ring, joint);
       // Weights below 1e-6 carry no information: drop them and renormalise.
       w = (w.array() < 1e-6).select(0.0, w);
       w /= w.sum();

@@ -44,8 +44,6 @@ struct SkinPrimitive {
 
 // Surface meshing settings (recipe "mesh").
 struct RecipeMeshSettings {
-  // Radius of the sphere, centred at the bounding-box centre of the primitives, that bounds the surface.
-  double bounding_radius = 1.6;
   // CGAL Surface_mesher criteria: minimum facet angle (degrees), maximum Delaunay ball radius and
   // maximum centre-to-surface distance (metres). The distance bound is what keeps ears and tail tip.
   double mesher_angle_deg = 30.0;
@@ -71,8 +69,8 @@ struct RecipeRegressorSettings {
   double max_error = 0.0002;      // Largest accepted joint reproduction error (metres).
 };
 
-// How a landmark vertex is chosen: the low-resolution vertex nearest to `near`, or the
-// low-resolution vertex of `part` furthest along `extreme`.
+// How a landmark vertex is chosen among the low-resolution vertices of `part` (all of them when
+// `part` is empty): the one nearest to the point `near`, or the one furthest along `extreme`.
 struct RecipeLandmark {
   std::string name;
   std::string part;  // Empty: any vertex.

@@ -34,8 +34,6 @@ class ImplicitBody {
     Eigen::Vector3d sagittal = Eigen::Vector3d::UnitY(); // Unit, perpendicular to axis, in the plane of axis and z's normal.
     Eigen::Vector3d lateral = Eigen::Vector3d::UnitZ();  // Unit, perpendicular to both.
     double length = 0.0;
-    Eigen::Vector3d bound_center = Eigen::Vector3d::Zero();  // Bounding sphere, for culling.
-    double bound_radius = 0.0;
   };
   static Prepared prepare(const SkinPrimitive& primitive);
   static double primitive_value(const Prepared& prepared, const Eigen::Vector3d& p);
@@ -43,8 +41,6 @@ class ImplicitBody {
   std::vector<SkinPrimitive> primitives_;
   std::vector<Prepared> prepared_;
   double ground_blend_;
- public:
-  static inline bool cull_ = false;
 };
 
 }  // namespace varen::tools

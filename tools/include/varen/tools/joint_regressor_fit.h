@@ -20,10 +20,8 @@ struct JointRegressorOptions {
   // Band vertices farther than this from the joint are not used (metres).
   double max_radius = 0.45;
   // Largest accepted distance between the regressed and the wanted joint (metres). When it is not
-  // met the band is widened (x1.5, up to 6 times) before giving up.
+  // met (the joint is outside the band's convex hull) the band is widened (x1.5, up to 6 times).
   double max_error = 2e-4;
-  // lambda: weight of the spreading term relative to a 0.1 mm joint error.
-  double spreading = 1.0;
 };
 
 // `vertices` V x 3 (only these columns are used; the result has `total_vertices` columns so it can

@@ -1,0 +1,28 @@
+#pragma once
+// The default horse model from its recipe (share/models/horse-default/recipe.json): the rig
+// (horse_rig.h: mesh at two resolutions, skeleton, skinning weights, parts, joint regressor,
+// landmarks), then the shape space and the muscles where the recipe has "shape_variation" and
+// "muscles", then BodyModel::validate. `varen model build` and tools/build-default-model.sh call it.
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "varen/model/body_model.h"
+#include "varen/tools/horse_rig.h"
+
+namespace varen::tools {
+
+struct DefaultModelReport {
+  HorseRigReport rig;
+  double seconds_total = 0.0;
+};
+
+// Deterministic: the same recipe gives the same model (and the same .npz bytes). `source` names
+// the recipe in errors. Throws varen::Error naming the recipe key or the failing step.
+model::BodyModel build_default_model(const nlohmann::json& recipe, DefaultModelReport* report = nullptr,
+                                     const std::string& source = "recipe");
+
+// Reads the recipe JSON from `path`; throws varen::Error naming the file when it is missing or not JSON.
+nlohmann::json read_recipe(const std::string& path);
+
+}  // namespace varen::tools

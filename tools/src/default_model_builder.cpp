@@ -1,0 +1,30 @@
+#include "varen/tools/default_model_builder.h"
+
+#include <chrono>
+#include <fstream>
+
+#include "varen/model/error.h"
+
+namespace varen::tools {
+
+model::BodyModel build_default_model(const nlohmann::json& recipe, DefaultModelReport* report, const std::string& source) {
+  const auto start = std::chrono::steady_clock::now();
+  DefaultModelReport local_report;
+  DefaultModelReport& out = report ? *report : local_report;
+  model::BodyModel model = build_horse_rig(recipe, &out.rig, source);
+  model.validate(source);
+  out.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return model;
+}
+
+nlohmann::json read_recipe(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw file_error(path, "cannot open the recipe");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& error) {
+    throw file_error(path, std::string("not valid JSON: ") + error.what());
+  }
+}
+
+}  // namespace varen::tools
