@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   CLI::App& model_group = varen::cli::add_model_command(app);
   varen::cli::add_model_build_command(model_group);
+  varen::cli::add_render_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
