@@ -7,12 +7,21 @@
 
 namespace varen::tools {
 
+void complete_default_model(model::BodyModel& rig, const nlohmann::json& recipe, DefaultModelReport* report,
+                            const std::string& source) {
+  DefaultModelReport local_report;
+  DefaultModelReport& out = report ? *report : local_report;
+  if (recipe.contains("shape_variation")) add_horse_shape_space(rig, recipe, &out.shape, source);
+  if (recipe.contains("muscles")) add_horse_muscles(rig, recipe, &out.muscles, source);
+  rig.validate(source);
+}
+
 model::BodyModel build_default_model(const nlohmann::json& recipe, DefaultModelReport* report, const std::string& source) {
   const auto start = std::chrono::steady_clock::now();
   DefaultModelReport local_report;
   DefaultModelReport& out = report ? *report : local_report;
   model::BodyModel model = build_horse_rig(recipe, &out.rig, source);
-  model.validate(source);
+  complete_default_model(model, recipe, &out, source);
   out.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return model;
 }

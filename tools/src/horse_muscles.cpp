@@ -1,5 +1,8 @@
 #include "varen/tools/horse_muscles.h"
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>

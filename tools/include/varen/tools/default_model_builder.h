@@ -8,12 +8,16 @@
 #include <string>
 
 #include "varen/model/body_model.h"
+#include "varen/tools/horse_muscles.h"
 #include "varen/tools/horse_rig.h"
+#include "varen/tools/horse_shape.h"
 
 namespace varen::tools {
 
 struct DefaultModelReport {
   HorseRigReport rig;
+  HorseShapeReport shape;      // Empty when the recipe has no "shape_variation".
+  HorseMusclesReport muscles;  // Empty when the recipe has no "muscles".
   double seconds_total = 0.0;
 };
 
@@ -21,6 +25,11 @@ struct DefaultModelReport {
 // the recipe in errors. Throws varen::Error naming the recipe key or the failing step.
 model::BodyModel build_default_model(const nlohmann::json& recipe, DefaultModelReport* report = nullptr,
                                      const std::string& source = "recipe");
+
+// The steps after the rig: shape space and muscles (where the recipe has their keys), then
+// validation. build_default_model == build_horse_rig followed by this.
+void complete_default_model(model::BodyModel& rig, const nlohmann::json& recipe, DefaultModelReport* report = nullptr,
+                            const std::string& source = "recipe");
 
 // Reads the recipe JSON from `path`; throws varen::Error naming the file when it is missing or not JSON.
 nlohmann::json read_recipe(const std::string& path);
