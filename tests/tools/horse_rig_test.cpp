@@ -196,11 +196,13 @@ TEST(HorseRig, LandmarksAreLowResolutionVerticesOnTheRightSide) {
 }
 
 // Flexion in the physiological direction of each major joint (about the lateral z axis; positive
-// swings a downward bone forwards), 30 degrees.
+// swings a downward bone forwards), 30 degrees. The scapulae are not in the list: the shoulder
+// blade is held to the chest by muscle, not a joint, and rotates about +-15 degrees in the stride;
+// they are flexed by 15 degrees (factor 0.5).
 TEST(HorseRig, ThirtyDegreesOnEachMajorJointKeepsTheSkinFreeOfSelfIntersections) {
   const model::BodyModel& model = rig().model;
   const std::vector<std::pair<std::string, double>> flexions = {
-      {"Spine", 1.0},   {"Spine1", 1.0},  {"Spine2", 1.0},  {"LScapula", -1.0}, {"RScapula", -1.0},
+      {"Spine", 1.0},   {"Spine1", 1.0},  {"Spine2", 1.0},  {"LScapula", -0.5}, {"RScapula", -0.5},
       {"LFLeg1", -1.0}, {"LFLeg2", 1.0},  {"LFLeg3", -1.0}, {"LFLeg4", -1.0},  {"LFToe", -1.0},
       {"RFLeg1", -1.0}, {"RFLeg2", 1.0},  {"RFLeg3", -1.0}, {"RFLeg4", -1.0},  {"RFToe", -1.0},
       {"LBLeg1", -1.0}, {"LBLeg2", -1.0}, {"LBLeg3", 1.0},  {"LBLeg4", -1.0},  {"LBToe", -1.0},
@@ -210,7 +212,7 @@ TEST(HorseRig, ThirtyDegreesOnEachMajorJointKeepsTheSkinFreeOfSelfIntersections)
     model::Params params = model::Params::zero(model);
     params.body_pose.row(model.joint_index(joint) - 1) = Eigen::Vector3d(0.0, 0.0, sign * M_PI / 6.0);
     const Eigen::MatrixX3d posed = model::evaluate(model, params).vertices;
-    EXPECT_FALSE(mesh_self_intersects(posed, model.faces)) << joint << " flexed by 30 degrees";
+    EXPECT_FALSE(mesh_self_intersects(posed, model.faces)) << joint << " flexed by " << std::abs(sign) * 30 << " degrees";
   }
 }
 

@@ -4,6 +4,7 @@
 #include <CGAL/IO/facets_in_complex_2_to_triangle_mesh.h>
 #include <CGAL/Implicit_surface_3.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Random.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Surface_mesh.h>
@@ -11,6 +12,7 @@
 #include <CGAL/make_surface_mesh.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "varen/model/error.h"
 
@@ -75,6 +77,11 @@ std::vector<Point> seed_points(const ImplicitBody& body, double reach) {
 }
 
 CgalMesh run_surface_mesher(const ImplicitBody& body, const SurfaceMeshingOptions& options) {
+  // Parts of CGAL draw from the (thread-local) default random generator, whose state depends on
+  // whatever ran before in the process (and spatial sorting shuffles with std::rand); fixed seeds
+  // make the mesh a function of the body alone.
+  CGAL::get_default_random() = CGAL::Random(0);
+  std::srand(0);
   Triangulation triangulation;
   // One at a time: a range insert would spatially sort with a shuffled order.
   for (const Point& seed : seed_points(body, 2.0 * options.bounding_radius)) triangulation.insert(seed);
@@ -110,6 +117,8 @@ MeshedSurface mesh_implicit_surface(const ImplicitBody& body, const SurfaceMeshi
   CgalMesh mesh;
   for (int attempt = 0; attempt < 3; ++attempt) {
     mesh = initial;
+    CGAL::get_default_random() = CGAL::Random(0);
+    std::srand(0);
     PMP::isotropic_remeshing(faces(mesh), edge, mesh, CGAL::parameters::number_of_iterations(options.remesh_iterations));
     mesh.collect_garbage();
     const double ratio = static_cast<double>(mesh.number_of_vertices()) / options.target_vertices;
