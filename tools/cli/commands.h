@@ -15,6 +15,9 @@ void add_synth_command(CLI::App& app);
 // model subcommands (in their own files) can register under it.
 CLI::App& add_model_command(CLI::App& app);
 
+// `varen model build` (model_build_command.cpp), registered under the `model` group.
+void add_model_build_command(CLI::App& model_group);
+
 // `varen render` (render_command.cpp).
 void add_render_command(CLI::App& app);
 
