@@ -16,4 +16,10 @@ CLI::App& add_model_command(CLI::App& app);
 // `varen render` (render_command.cpp).
 void add_render_command(CLI::App& app);
 
+// `varen fit` (fit_command.cpp): prototype fit of shape and pose to one scan.
+void add_fit_command(CLI::App& app);
+
+// `varen track` (track_command.cpp): track a sequence of scans with the shape fixed.
+void add_track_command(CLI::App& app);
+
 }  // namespace varen::cli

@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   varen::cli::add_model_command(app);
   varen::cli::add_render_command(app);
+  varen::cli::add_fit_command(app);
+  varen::cli::add_track_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

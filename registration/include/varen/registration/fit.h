@@ -1,0 +1,95 @@
+#pragma once
+// Model-based registration (paper sections 3.1-3.2): a prototype fit of shape and pose to one
+// scan, and tracking of a sequence with the shape fixed.
+//
+// Each stage of the schedule is a loop of `outer_iterations`: pose the model, find the
+// correspondences (correspondences.h), weight them (Cauchy reweighting of the data terms when
+// the schedule asks for it: w = 1 / (1 + d^2 / scale^2), fixed within one Ceres solve), then one
+// Ceres problem over the parameter blocks of parameter_blocks.h (the stage's free ones vary).
+// Units: metres and radians, in the scan's frame.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "varen/cleaning/point_cloud.h"
+#include "varen/model/body_model.h"
+#include "varen/model/evaluate.h"
+#include "varen/registration/landmarks.h"
+#include "varen/registration/schedule.h"
+
+namespace varen::registration {
+
+struct FitOptions {
+  // Ceres threads; 0 = every core.
+  int threads = 0;
+  // Pose correctives of the model during the fit (model::EvaluateOptions::correctives).
+  model::PoseCorrectives correctives = model::PoseCorrectives::Auto;
+  // Prototype fits: align rigidly before the stages (Umeyama on the landmarks when at least 3 are
+  // given, else the principal-axes search). Turn off when the initial params are already close.
+  bool rigid_initialisation = true;
+  // Compute FitResult::metrics at the end (costs a closest-point query per scan point).
+  bool compute_metrics = true;
+};
+
+struct StageReport {
+  std::string name;
+  double initial_cost = 0.0;  // Ceres cost (half the energy) before the first solve of the stage.
+  double final_cost = 0.0;    // After the last solve.
+  int iterations = 0;         // Ceres iterations summed over the outer iterations.
+  double seconds = 0.0;       // Wall time of the stage.
+};
+
+// Distance statistics in millimetres.
+struct DistanceStats {
+  double mean = 0.0, median = 0.0, p95 = 0.0, max = 0.0;
+  int count = 0;
+};
+
+struct FitMetrics {
+  DistanceStats scan_to_mesh;  // Every scan point to the posed full-resolution surface.
+  DistanceStats mesh_to_scan;  // Every full-resolution vertex to its nearest scan point.
+};
+
+struct FitResult {
+  model::Params params;
+  std::vector<StageReport> stages;
+  FitMetrics metrics;
+  double seconds = 0.0;  // Total wall time, initialisation included.
+};
+
+// Prototype fit of shape and pose from `initial` (usually Params::zero): rigid initialisation
+// (FitOptions), then the stages. The pose prior pulls towards zero. Throws varen::Error when the
+// scan is empty or a landmark name is not one of the model's.
+FitResult fit_prototype(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
+                        const Schedule& schedule, const FitOptions& options = {},
+                        const model::Params* initial = nullptr);
+
+// One tracking frame: starts from `previous`, keeps its betas, and the pose prior pulls towards
+// previous.body_pose. `landmarks` may be empty. No rigid initialisation.
+FitResult track_frame(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
+                      const model::Params& previous, const Schedule& schedule, const FitOptions& options = {});
+
+// Tracks frames in order: frame 0 starts from `prototype`, each next frame from the previous
+// solution. `landmarks[i]` are frame i's (empty when absent; the vector may be shorter). `on_frame`
+// (optional) sees each result as it is done, e.g. to write it.
+std::vector<FitResult> track_sequence(const model::BodyModel& model, const std::vector<cleaning::PointCloud>& frames,
+                                      const std::vector<Landmarks>& landmarks, const model::Params& prototype,
+                                      const Schedule& schedule, const FitOptions& options = {},
+                                      const std::function<void(size_t, const FitResult&)>& on_frame = {});
+
+// The rigid motion taking the model's landmark vertices (posed by `params`) onto `landmarks`
+// (Umeyama, no scale), applied to global_orient and transl. Throws varen::Error with fewer than 3.
+model::Params align_to_landmarks(const model::BodyModel& model, const model::Params& params, const Landmarks& landmarks);
+
+// Coarse rigid alignment without landmarks: the model's principal axes onto the scan's, trying
+// the four proper rotations that flip the body axis and the second axis, keeping the one with
+// the smallest mean distance between the two point sets.
+model::Params align_principal_axes(const model::BodyModel& model, const model::Params& params,
+                                   const cleaning::PointCloud& scan);
+
+// Scan-to-mesh and mesh-to-scan distances of `params` on the full-resolution mesh.
+FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const cleaning::PointCloud& scan,
+                       model::PoseCorrectives correctives = model::PoseCorrectives::Auto);
+
+}  // namespace varen::registration

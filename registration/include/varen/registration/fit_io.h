@@ -1,0 +1,24 @@
+#pragma once
+// Writing the outputs of a fit or a tracked frame into a folder:
+//   <dir>/<stem>.params.json    the parameters (model/params_io.h)
+//   <dir>/<stem>.ply            the posed full-resolution mesh
+//   <dir>/<stem>.metrics.json   distances in mm, per-stage cost, iterations and seconds:
+//     { "scan_to_mesh_mm": {"mean", "median", "p95", "max", "count"}, "mesh_to_scan_mm": {...},
+//       "stages": [{"name", "initial_cost", "final_cost", "iterations", "seconds"}], "seconds": s }
+// Each file is written atomically; the folder is created when missing.
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <string>
+
+#include "varen/registration/fit.h"
+
+namespace varen::registration {
+
+nlohmann::json fit_metrics_json(const FitResult& result);
+
+// Throws varen::Error naming the file that could not be written.
+void write_fit_outputs(const std::string& dir, const std::string& stem, const model::BodyModel& model,
+                       const FitResult& result, model::PoseCorrectives correctives = model::PoseCorrectives::Auto);
+
+}  // namespace varen::registration

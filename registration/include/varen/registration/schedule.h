@@ -1,0 +1,74 @@
+#pragma once
+// Annealing schedules: the list of stages a fit runs (paper section 3.1), read from JSON
+// (share/configs/prototype.json, share/configs/tracking.json; schema in docs/FORMATS.md
+// "Registration schedules"). Joints are named, never numbered.
+//
+//   { "pose_prior_epsilon": 0.05,                       radians, smooth-L1 knee (priors.h)
+//     "joint_prior_weights": { "Tail1": 10, "LEar": 0.1 },  multiplies pose_prior per joint; others 1
+//     "robust_loss": "cauchy" | "none",  "robust_scale_mm": 10,
+//     "stages": [ { "name": "rigid",
+//                   "free": ["global_orient", "transl", "body_pose", "betas", "<joint name>", ...],
+//                   "resolution": "low" | "full",
+//                   "outer_iterations": 3,          correspondence updates
+//                   "max_iterations": 10,           Ceres iterations per update
+//                   "weights": { "scan_to_mesh": 1, "mesh_to_scan": 1, "landmarks": 10,
+//                                "shape_prior": 1, "pose_prior": 10 },
+//                   "max_distance_mm": 50, "max_normal_angle_deg": 60, "scan_samples": 4000 }, ... ] }
+//
+// Energies (units chosen so weights are of order one): a data term with weight w contributes
+// w * mean over its correspondences of |d|^2 with d in millimetres; the shape prior w * |betas|^2;
+// the pose prior w * sum over body joints and components of joint_weight * rho(x - reference).
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "varen/model/body_model.h"
+#include "varen/model/evaluate.h"
+
+namespace varen::registration {
+
+struct TermWeights {
+  double scan_to_mesh = 0.0;  // Scan points to the posed surface.
+  double mesh_to_scan = 0.0;  // Model vertices to their nearest scan points (point-to-plane with scan normals).
+  double landmarks = 0.0;     // Model landmark vertices to the annotated points.
+  double shape_prior = 0.0;   // Squared betas.
+  double pose_prior = 0.0;    // Smooth L1 of body_pose against the reference pose.
+};
+
+struct Stage {
+  std::string name;
+  TermWeights weights;
+  bool free_global_orient = false;
+  bool free_transl = false;
+  bool free_betas = false;
+  std::vector<int> free_joints;  // Body joints (1..J-1) whose rotation is optimised.
+  model::Resolution resolution = model::Resolution::Low;
+  int outer_iterations = 3;      // Correspondence updates; each re-poses the model and re-matches.
+  int max_iterations = 10;       // Ceres iterations per update.
+  double max_distance = 0.05;    // Metres: mesh-to-scan cut-off.
+  double max_normal_angle_deg = 60.0;
+  int scan_samples = 4000;       // Scan points used by scan-to-mesh (evenly strided; 0 = all).
+};
+
+struct Schedule {
+  std::string source;                 // File it came from (for messages).
+  std::vector<Stage> stages;
+  std::vector<double> joint_prior_weights;  // J entries (index 0 unused), default 1.
+  double pose_prior_epsilon = 0.05;   // Radians.
+  bool robust = true;                 // Cauchy reweighting of the data terms.
+  double robust_scale = 0.01;         // Metres.
+};
+
+// Reads and checks a schedule for `model`. Throws varen::Error naming `path` and the key
+// (e.g. "stages[1].free") for invalid JSON, an unknown key, term or joint name, a wrong type, or
+// a value out of range.
+Schedule read_schedule(const std::string& path, const model::BodyModel& model);
+Schedule parse_schedule(const nlohmann::json& document, const std::string& source, const model::BodyModel& model);
+
+// The shipped schedules: share/configs/<name>.json in the source tree (name: "prototype" or "tracking").
+std::string shipped_schedule_path(const std::string& name);
+
+}  // namespace varen::registration

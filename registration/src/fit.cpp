@@ -1,0 +1,230 @@
+#include "varen/registration/fit.h"
+
+#include <ceres/ceres.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "varen/model/error.h"
+#include "varen/registration/correspondences.h"
+#include "varen/registration/model_point_cost.h"
+#include "varen/registration/parameter_blocks.h"
+#include "varen/registration/priors.h"
+
+namespace varen::registration {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Data residuals are in millimetres and averaged over the correspondences (schedule.h).
+constexpr double kMillimetresPerMetre = 1000.0;
+
+double robust_weight(double distance, const Schedule& schedule) {
+  if (!schedule.robust) return 1.0;
+  const double u = distance / schedule.robust_scale;
+  return 1.0 / (1.0 + u * u);
+}
+
+std::vector<int> strided_rows(Eigen::Index count, int samples) {
+  std::vector<int> rows;
+  if (samples <= 0 || samples >= count) {
+    for (Eigen::Index r = 0; r < count; ++r) rows.push_back(static_cast<int>(r));
+    return rows;
+  }
+  for (int k = 0; k < samples; ++k) rows.push_back(static_cast<int>(static_cast<double>(k) * count / samples));
+  return rows;
+}
+
+// Everything one fit needs across stages.
+struct FitContext {
+  const model::BodyModel& model;
+  const cleaning::PointCloud& scan;
+  const ScanIndex& scan_index;
+  const Landmarks& landmarks;
+  const Schedule& schedule;
+  const FitOptions& options;
+  Eigen::MatrixX3d reference_pose;  // (J-1) x 3 pose prior target.
+  bool shape_fixed = false;
+};
+
+std::vector<PointTarget> data_targets(const FitContext& fit, const Stage& stage, const model::Params& params) {
+  model::EvaluateOptions evaluate_options;
+  evaluate_options.resolution = stage.resolution;
+  evaluate_options.correctives = fit.options.correctives;
+  const Eigen::MatrixX3d vertices = model::evaluate(fit.model, params, evaluate_options).vertices;
+  const Eigen::MatrixX3i& faces = model::faces_of(fit.model, stage.resolution);
+  std::vector<PointTarget> targets;
+
+  if (stage.weights.scan_to_mesh > 0.0) {
+    const std::vector<SurfacePoint> closest =
+        closest_surface_points(vertices, faces, fit.scan.points, strided_rows(fit.scan.size(), stage.scan_samples));
+    const double base = stage.weights.scan_to_mesh / static_cast<double>(closest.size());
+    for (const SurfacePoint& p : closest) {
+      PointTarget t;
+      t.corners = p.corners;
+      t.barycentric = p.barycentric;
+      t.target = fit.scan.points.row(p.scan_point).transpose();
+      t.scale = kMillimetresPerMetre * std::sqrt(base * robust_weight(p.distance, fit.schedule));
+      targets.push_back(t);
+    }
+  }
+  if (stage.weights.mesh_to_scan > 0.0) {
+    std::vector<int> ids(static_cast<size_t>(vertices.rows()));
+    for (size_t v = 0; v < ids.size(); ++v) ids[v] = static_cast<int>(v);
+    NearestScanOptions nearest;
+    nearest.max_distance = stage.max_distance;
+    nearest.max_normal_angle_deg = stage.max_normal_angle_deg;
+    const std::vector<VertexMatch> matches =
+        fit.scan_index.match_vertices(ids, vertices, vertex_normals(vertices, faces), nearest);
+    const double base = stage.weights.mesh_to_scan / static_cast<double>(std::max<size_t>(1, matches.size()));
+    for (const VertexMatch& m : matches) {
+      PointTarget t = PointTarget::vertex(m.vertex, fit.scan.points.row(m.scan_point).transpose(),
+                                          kMillimetresPerMetre * std::sqrt(base * robust_weight(m.distance, fit.schedule)));
+      // Point-to-plane when the scan has normals: sliding along the surface costs nothing, so the
+      // sampling pattern of the scan does not bias the vertices.
+      if (fit.scan.has_normals()) {
+        const Eigen::Vector3d n = fit.scan.normals.row(m.scan_point).transpose();
+        t.projection = n * n.transpose();
+      }
+      targets.push_back(t);
+    }
+  }
+  return targets;
+}
+
+std::vector<PointTarget> landmark_targets(const FitContext& fit, const Stage& stage) {
+  std::vector<PointTarget> targets;
+  if (stage.weights.landmarks <= 0.0 || fit.landmarks.empty()) return targets;
+  const double scale = kMillimetresPerMetre * std::sqrt(stage.weights.landmarks / static_cast<double>(fit.landmarks.size()));
+  for (const auto& [name, point] : fit.landmarks)
+    targets.push_back(PointTarget::vertex(fit.model.landmark_vertex(name), point, scale));
+  return targets;
+}
+
+int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& blocks, double& initial_cost,
+               double& final_cost) {
+  const model::BodyModel& model = fit.model;
+  ceres::Problem problem;
+  const std::vector<double*>& pointers = blocks.blocks();
+  const std::vector<int> sizes = blocks.block_sizes();
+  for (size_t b = 0; b < pointers.size(); ++b) problem.AddParameterBlock(pointers[b], sizes[b]);
+
+  model::EvaluateOptions data_options;
+  data_options.resolution = stage.resolution;
+  data_options.correctives = fit.options.correctives;
+  const model::Params params = blocks.params();
+  std::vector<PointTarget> data = data_targets(fit, stage, params);
+  if (!data.empty()) problem.AddResidualBlock(new ModelPointCost(model, std::move(data), data_options), nullptr, pointers);
+  std::vector<PointTarget> marks = landmark_targets(fit, stage);
+  if (!marks.empty()) {
+    model::EvaluateOptions landmark_options;
+    landmark_options.correctives = fit.options.correctives;
+    problem.AddResidualBlock(new ModelPointCost(model, std::move(marks), landmark_options), nullptr, pointers);
+  }
+  const bool betas_free = stage.free_betas && !fit.shape_fixed && blocks.betas();
+  if (betas_free && stage.weights.shape_prior > 0.0)
+    problem.AddResidualBlock(new ShapePriorCost(blocks.num_betas(), stage.weights.shape_prior), nullptr, blocks.betas());
+  std::vector<bool> joint_free(static_cast<size_t>(model.num_joints()), false);
+  for (int j : stage.free_joints) {
+    joint_free[static_cast<size_t>(j)] = true;
+    const double weight = stage.weights.pose_prior * fit.schedule.joint_prior_weights[static_cast<size_t>(j)];
+    if (weight > 0.0)
+      problem.AddResidualBlock(new PosePriorCost(fit.reference_pose.row(j - 1).transpose(), weight,
+                                                 fit.schedule.pose_prior_epsilon),
+                               nullptr, blocks.joint(j));
+  }
+  if (problem.NumResidualBlocks() == 0) return 0;
+  if (!stage.free_global_orient) problem.SetParameterBlockConstant(blocks.global_orient());
+  if (!stage.free_transl) problem.SetParameterBlockConstant(blocks.transl());
+  for (int j = 1; j < model.num_joints(); ++j)
+    if (!joint_free[static_cast<size_t>(j)]) problem.SetParameterBlockConstant(blocks.joint(j));
+  if (blocks.betas() && !betas_free) problem.SetParameterBlockConstant(blocks.betas());
+
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  solver.max_num_iterations = stage.max_iterations;
+  solver.num_threads = fit.options.threads > 0 ? fit.options.threads
+                                               : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  initial_cost = summary.initial_cost;
+  final_cost = summary.final_cost;
+  return static_cast<int>(summary.iterations.size()) - 1;
+}
+
+FitResult run_stages(const FitContext& fit, const model::Params& start, Clock::time_point started) {
+  FitResult result;
+  ParameterBlocks blocks(fit.model, start);
+  for (const Stage& stage : fit.schedule.stages) {
+    const Clock::time_point stage_start = Clock::now();
+    StageReport report;
+    report.name = stage.name;
+    for (int outer = 0; outer < stage.outer_iterations; ++outer) {
+      double initial = 0.0, final = 0.0;
+      report.iterations += solve_once(fit, stage, blocks, initial, final);
+      if (outer == 0) report.initial_cost = initial;
+      report.final_cost = final;
+    }
+    report.seconds = seconds_since(stage_start);
+    result.stages.push_back(report);
+  }
+  result.params = blocks.params();
+  if (fit.options.compute_metrics) result.metrics = fit_metrics(fit.model, result.params, fit.scan, fit.options.correctives);
+  result.seconds = seconds_since(started);
+  return result;
+}
+
+void check_landmarks(const model::BodyModel& model, const Landmarks& landmarks) {
+  for (const auto& entry : landmarks) model.landmark_vertex(entry.first);
+}
+
+}  // namespace
+
+FitResult fit_prototype(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
+                        const Schedule& schedule, const FitOptions& options, const model::Params* initial) {
+  const Clock::time_point started = Clock::now();
+  if (scan.empty()) throw Error("fit: the scan has no points");
+  check_landmarks(model, landmarks);
+  model::Params start = initial ? *initial : model::Params::zero(model);
+  if (options.rigid_initialisation)
+    start = landmarks.size() >= 3 ? align_to_landmarks(model, start, landmarks) : align_principal_axes(model, start, scan);
+  const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
+  const FitContext fit{model, scan, index, landmarks, schedule, options,
+                       Eigen::MatrixX3d::Zero(model.num_joints() - 1, 3), false};
+  return run_stages(fit, start, started);
+}
+
+FitResult track_frame(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
+                      const model::Params& previous, const Schedule& schedule, const FitOptions& options) {
+  const Clock::time_point started = Clock::now();
+  if (scan.empty()) throw Error("track: the scan has no points");
+  check_landmarks(model, landmarks);
+  const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
+  model::Params start = previous;
+  if (start.body_pose.rows() != model.num_joints() - 1) start.body_pose = Eigen::MatrixX3d::Zero(model.num_joints() - 1, 3);
+  const FitContext fit{model, scan, index, landmarks, schedule, options, start.body_pose, true};
+  return run_stages(fit, start, started);
+}
+
+std::vector<FitResult> track_sequence(const model::BodyModel& model, const std::vector<cleaning::PointCloud>& frames,
+                                      const std::vector<Landmarks>& landmarks, const model::Params& prototype,
+                                      const Schedule& schedule, const FitOptions& options,
+                                      const std::function<void(size_t, const FitResult&)>& on_frame) {
+  std::vector<FitResult> results;
+  const Landmarks none;
+  model::Params previous = prototype;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    results.push_back(track_frame(model, frames[i], i < landmarks.size() ? landmarks[i] : none, previous, schedule, options));
+    previous = results.back().params;
+    if (on_frame) on_frame(i, results.back());
+  }
+  return results;
+}
+
+}  // namespace varen::registration

@@ -1,0 +1,47 @@
+#include "varen/registration/fit_io.h"
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "varen/model/atomic_file.h"
+#include "varen/model/error.h"
+#include "varen/model/mesh_io.h"
+#include "varen/model/params_io.h"
+
+namespace varen::registration {
+namespace {
+
+nlohmann::json stats_json(const DistanceStats& s) {
+  return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}, {"count", s.count}};
+}
+
+}  // namespace
+
+nlohmann::json fit_metrics_json(const FitResult& result) {
+  nlohmann::json stages = nlohmann::json::array();
+  for (const StageReport& s : result.stages)
+    stages.push_back({{"name", s.name}, {"initial_cost", s.initial_cost}, {"final_cost", s.final_cost},
+                      {"iterations", s.iterations}, {"seconds", s.seconds}});
+  return {{"scan_to_mesh_mm", stats_json(result.metrics.scan_to_mesh)},
+          {"mesh_to_scan_mm", stats_json(result.metrics.mesh_to_scan)},
+          {"stages", stages},
+          {"seconds", result.seconds}};
+}
+
+void write_fit_outputs(const std::string& dir, const std::string& stem, const model::BodyModel& model,
+                       const FitResult& result, model::PoseCorrectives correctives) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) throw file_error(dir, "cannot create the output folder: " + error.message());
+  const std::string base = (std::filesystem::path(dir) / stem).string();
+  model::write_params(base + ".params.json", result.params, model);
+  model::EvaluateOptions options;
+  options.correctives = correctives;
+  model::TriangleMesh mesh;
+  mesh.vertices = model::evaluate(model, result.params, options).vertices;
+  mesh.faces = model.faces;
+  model::write_mesh_ply(base + ".ply", mesh);
+  write_file_atomically(base + ".metrics.json", fit_metrics_json(result).dump(2) + "\n");
+}
+
+}  // namespace varen::registration

@@ -1,0 +1,42 @@
+#include <algorithm>
+
+#include "varen/registration/correspondences.h"
+#include "varen/registration/fit.h"
+
+namespace varen::registration {
+namespace {
+
+DistanceStats stats_mm(std::vector<double> metres) {
+  DistanceStats s;
+  s.count = static_cast<int>(metres.size());
+  if (metres.empty()) return s;
+  std::sort(metres.begin(), metres.end());
+  double sum = 0.0;
+  for (double d : metres) sum += d;
+  auto quantile = [&](double q) { return metres[static_cast<size_t>(q * static_cast<double>(metres.size() - 1) + 0.5)]; };
+  s.mean = 1e3 * sum / static_cast<double>(metres.size());
+  s.median = 1e3 * quantile(0.5);
+  s.p95 = 1e3 * quantile(0.95);
+  s.max = 1e3 * metres.back();
+  return s;
+}
+
+}  // namespace
+
+FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const cleaning::PointCloud& scan,
+                       model::PoseCorrectives correctives) {
+  model::EvaluateOptions options;
+  options.correctives = correctives;
+  const Eigen::MatrixX3d vertices = model::evaluate(model, params, options).vertices;
+  FitMetrics metrics;
+  if (scan.empty()) return metrics;
+  std::vector<double> distances;
+  for (const SurfacePoint& p : closest_surface_points(vertices, model.faces, scan.points)) distances.push_back(p.distance);
+  metrics.scan_to_mesh = stats_mm(std::move(distances));
+  std::vector<int> rows;
+  ScanIndex(scan.points, Eigen::MatrixX3d()).nearest(vertices, rows, distances);
+  metrics.mesh_to_scan = stats_mm(std::move(distances));
+  return metrics;
+}
+
+}  // namespace varen::registration

@@ -1,0 +1,125 @@
+// Noise-free scans sampled on the posed tube model with known parameters: the prototype fit must
+// recover the vertices to under a millimetre (the scan is exact, so only the priors' pull and
+// the solver's tolerance remain); tracking must stay within the issue's bounds.
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "tube_model.h"
+#include "varen/cleaning/surface_sampling.h"
+#include "varen/model/error.h"
+#include "varen/registration/fit.h"
+
+namespace varen::registration {
+namespace {
+
+using nlohmann::json;
+
+model::Params truth_params(const model::BodyModel& model) {
+  model::Params p = model::Params::zero(model);
+  p.global_orient = Eigen::Vector3d(0.1, 0.25, -0.15);
+  p.transl = Eigen::Vector3d(0.2, 0.05, -0.1);
+  p.body_pose << 0.05, 0.2, -0.1,  // Tail1
+      0.0, -0.1, 0.15,             // Spine
+      0.1, 0.05, 0.25,             // Neck
+      -0.1, 0.2, 0.1;              // Head
+  p.betas = Eigen::Vector3d(0.6, -0.8, 0.5);
+  return p;
+}
+
+cleaning::PointCloud scan_of(const model::BodyModel& model, const model::Params& params, int count) {
+  model::TriangleMesh mesh;
+  mesh.vertices = model::evaluate(model, params).vertices;
+  mesh.faces = model.faces;
+  return cleaning::sample_mesh_surface(mesh, count, 11);
+}
+
+Landmarks landmarks_of(const model::BodyModel& model, const model::Params& params) {
+  const Eigen::MatrixX3d v = model::evaluate(model, params).vertices;
+  Landmarks marks;
+  for (const auto& [name, id] : model.landmarks) marks[name] = v.row(id).transpose();
+  return marks;
+}
+
+double mean_vertex_error(const model::BodyModel& model, const model::Params& a, const model::Params& b) {
+  return (model::evaluate(model, a).vertices - model::evaluate(model, b).vertices).rowwise().norm().mean();
+}
+
+Schedule test_schedule(const model::BodyModel& model) {
+  return parse_schedule(json::parse(R"({
+    "pose_prior_epsilon": 0.05, "robust_loss": "cauchy", "robust_scale_mm": 20,
+    "stages": [
+      {"name": "rigid", "free": ["global_orient", "transl"], "outer_iterations": 3, "max_iterations": 10,
+       "max_distance_mm": 100, "weights": {"scan_to_mesh": 1, "mesh_to_scan": 1, "landmarks": 10}},
+      {"name": "coarse", "free": ["global_orient", "transl", "body_pose", "betas"], "outer_iterations": 5,
+       "max_iterations": 10, "max_distance_mm": 50,
+       "weights": {"scan_to_mesh": 1, "mesh_to_scan": 1, "landmarks": 5, "shape_prior": 0.1, "pose_prior": 1}},
+      {"name": "fine", "free": ["global_orient", "transl", "body_pose", "betas"], "outer_iterations": 20,
+       "max_iterations": 15, "max_distance_mm": 20, "scan_samples": 0,
+       "weights": {"scan_to_mesh": 4, "mesh_to_scan": 4, "landmarks": 1, "shape_prior": 1e-5, "pose_prior": 1e-5}}
+    ]})"),
+                        "test schedule", model);
+}
+
+TEST(FitPrototype, RecoversNoiseFreeScanWithLandmarksFromFarAway) {
+  const model::BodyModel model = testing::make_tube_model();
+  const model::Params truth = truth_params(model);
+  const cleaning::PointCloud scan = scan_of(model, truth, 5000);
+  // Start 20 degrees and 10 cm off (the rigid initialisation from the landmarks removes most of it).
+  model::Params start = model::Params::zero(model);
+  start.global_orient = truth.global_orient + Eigen::Vector3d(0.0, 20.0 * M_PI / 180.0, 0.0);
+  start.transl = truth.transl + Eigen::Vector3d(0.1, 0.0, 0.0);
+  FitOptions options;
+  options.threads = 1;
+  const FitResult fit = fit_prototype(model, scan, landmarks_of(model, truth), test_schedule(model), options, &start);
+  EXPECT_LT(mean_vertex_error(model, fit.params, truth), 1e-3);
+  EXPECT_LT(fit.metrics.scan_to_mesh.mean, 1.0);
+  ASSERT_EQ(fit.stages.size(), 3u);
+  EXPECT_LE(fit.stages.back().final_cost, fit.stages.back().initial_cost);
+}
+
+TEST(FitPrototype, UnknownLandmarkNameIsAnError) {
+  const model::BodyModel model = testing::make_tube_model();
+  const cleaning::PointCloud scan = scan_of(model, model::Params::zero(model), 500);
+  EXPECT_THROW(fit_prototype(model, scan, {{"horn_tip", Eigen::Vector3d::Zero()}}, test_schedule(model)), Error);
+}
+
+TEST(TrackSequence, FollowsAMovingTubeWithShapeFixed) {
+  const model::BodyModel model = testing::make_tube_model();
+  model::Params prototype = truth_params(model);
+  std::vector<model::Params> truths;
+  std::vector<cleaning::PointCloud> frames;
+  for (int f = 0; f < 4; ++f) {
+    model::Params p = prototype;
+    p.body_pose.row(2) += Eigen::RowVector3d(0.0, 0.0, 0.06 * (f + 1));  // The neck nods.
+    p.body_pose.row(0) += Eigen::RowVector3d(0.0, 0.05 * (f + 1), 0.0);  // The tail swings.
+    p.transl += Eigen::Vector3d(0.02, 0.01, 0.01) * (f + 1);            // Drifting.
+    truths.push_back(p);
+    frames.push_back(scan_of(model, p, 2500));
+  }
+  const Schedule schedule = parse_schedule(json::parse(R"({
+    "stages": [{"name": "pose", "free": ["global_orient", "transl", "body_pose", "betas"], "outer_iterations": 20,
+                "max_iterations": 10, "max_distance_mm": 60,
+                "weights": {"scan_to_mesh": 4, "mesh_to_scan": 4, "pose_prior": 1e-4}}]})"),
+                                           "tracking", model);
+  FitOptions options;
+  options.threads = 1;
+  size_t seen = 0;
+  const std::vector<FitResult> results =
+      track_sequence(model, frames, {}, prototype, schedule, options, [&](size_t i, const FitResult&) { seen = i + 1; });
+  ASSERT_EQ(results.size(), frames.size());
+  EXPECT_EQ(seen, frames.size());
+  // The issue's tracking bounds: mean vertex error <= 6 mm over the sequence, no frame above 15 mm.
+  double sum = 0.0;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const double error = mean_vertex_error(model, results[f].params, truths[f]);
+    sum += error;
+    EXPECT_LT(error, 15e-3) << "frame " << f;
+    EXPECT_EQ(results[f].params.betas, prototype.betas) << "the shape stays the prototype's";
+  }
+  EXPECT_LE(sum / static_cast<double>(frames.size()), 6e-3);
+}
+
+}  // namespace
+}  // namespace varen::registration

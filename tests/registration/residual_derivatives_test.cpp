@@ -1,0 +1,119 @@
+// Each cost term's analytic Jacobian against Ceres' numeric differentiation (GradientChecker,
+// Ridders' extrapolation from a small initial step: ~1e-9 relative on these smooth functions,
+// so 1e-5 leaves a wide margin while any wrong term (errors of order one) fails).
+
+#include <ceres/gradient_checker.h>
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "support/test_models.h"
+#include "tube_model.h"
+#include "varen/registration/model_point_cost.h"
+#include "varen/registration/parameter_blocks.h"
+#include "varen/registration/priors.h"
+
+namespace varen::registration {
+namespace {
+
+void expect_matches_numeric(const ceres::CostFunction& cost, const std::vector<double*>& parameters) {
+  ceres::NumericDiffOptions numeric;
+  numeric.relative_step_size = 1e-7;
+  numeric.ridders_relative_initial_step_size = 1e-4;
+  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+  ceres::GradientChecker checker(&cost, no_manifolds, numeric);
+  ceres::GradientChecker::ProbeResults results;
+  const bool ok = checker.Probe(parameters.data(), 1e-5, &results);
+  EXPECT_TRUE(ok) << results.error_log;
+  EXPECT_LT(results.maximum_relative_error, 1e-5);
+}
+
+std::vector<PointTarget> random_targets(const model::BodyModel& model, int count, bool planar, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> vertex(0, model.num_vertices() - 1);
+  std::uniform_real_distribution<double> unit(0.05, 1.0), coordinate(-0.5, 0.5);
+  std::vector<PointTarget> targets;
+  for (int t = 0; t < count; ++t) {
+    PointTarget target;
+    target.corners = Eigen::Vector3i(vertex(rng), vertex(rng), vertex(rng));
+    target.barycentric = Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    target.barycentric /= target.barycentric.sum();
+    target.target = Eigen::Vector3d(coordinate(rng), coordinate(rng), coordinate(rng));
+    if (planar) {
+      const Eigen::Vector3d n = Eigen::Vector3d(coordinate(rng), coordinate(rng), coordinate(rng)).normalized();
+      target.projection = n * n.transpose();
+    }
+    target.scale = 3.0 * unit(rng);
+    targets.push_back(target);
+  }
+  return targets;
+}
+
+TEST(ModelPointCost, JacobianMatchesNumericDifferentiationWithMuscles) {
+  const model::BodyModel model = testing::make_random_model(testing::RandomModelSpec::small());
+  ParameterBlocks blocks(model, testing::make_random_params(model, 3, 0.5, 1.0));
+  const ModelPointCost cost(model, random_targets(model, 12, false, 1), {});
+  expect_matches_numeric(cost, blocks.blocks());
+}
+
+TEST(ModelPointCost, PointToPlaneJacobianMatchesNumericDifferentiation) {
+  const model::BodyModel model = testing::make_random_model(testing::RandomModelSpec::small());
+  ParameterBlocks blocks(model, testing::make_random_params(model, 4, 0.5, 1.0));
+  model::EvaluateOptions options;
+  options.correctives = model::PoseCorrectives::PoseBlendShapes;
+  const ModelPointCost cost(model, random_targets(model, 12, true, 2), options);
+  expect_matches_numeric(cost, blocks.blocks());
+}
+
+TEST(ModelPointCost, ResidualIsScaledProjectedDifference) {
+  const model::BodyModel model = testing::make_tube_model();
+  const model::Params params = model::Params::zero(model);
+  ParameterBlocks blocks(model, params);
+  const Eigen::Vector3d target(0.1, 0.2, 0.3);
+  const ModelPointCost cost(model, {PointTarget::vertex(7, target, 2.0)}, {});
+  Eigen::Vector3d residual;
+  ASSERT_TRUE(cost.Evaluate(blocks.blocks().data(), residual.data(), nullptr));
+  const Eigen::Vector3d expected = 2.0 * (model.v_template.row(7).transpose() - target);
+  EXPECT_LT((residual - expected).norm(), 1e-12);
+}
+
+TEST(PosePriorCost, SquaredResidualIsSmoothL1AndJacobianMatches) {
+  const double epsilon = 0.05, weight = 4.0;
+  const Eigen::Vector3d reference(0.1, -0.2, 0.0);
+  const PosePriorCost cost(reference, weight, epsilon);
+  for (const Eigen::Vector3d& x : {Eigen::Vector3d(0.1, -0.2, 0.0), Eigen::Vector3d(0.5, -0.21, 1e-4),
+                                   Eigen::Vector3d(-2.0, 0.3, 0.04)}) {
+    Eigen::Vector3d x_copy = x;
+    std::vector<double*> parameters = {x_copy.data()};
+    Eigen::Vector3d residual;
+    ASSERT_TRUE(cost.Evaluate(parameters.data(), residual.data(), nullptr));
+    for (int c = 0; c < 3; ++c) {
+      const double d = x[c] - reference[c];
+      EXPECT_NEAR(residual[c] * residual[c], weight * (std::sqrt(d * d + epsilon * epsilon) - epsilon), 1e-12);
+    }
+    expect_matches_numeric(cost, parameters);
+  }
+}
+
+TEST(PosePriorCost, GrowsLinearlyFarFromTheReference) {
+  // rho(d) = sqrt(d^2 + eps^2) - eps: doubling a large deviation doubles the penalty, up to
+  // (2 - eps) / (1 - eps) - 2 = O(eps); near zero it is quadratic, d^2 / (2 eps).
+  const double eps = 1e-3;
+  const double r1 = smooth_l1_residual(1.0, eps), r2 = smooth_l1_residual(2.0, eps);
+  EXPECT_NEAR(r2 * r2 / (r1 * r1), 2.0, 2.0 * eps);
+  const double small = smooth_l1_residual(1e-5, eps);
+  EXPECT_NEAR(small * small, 1e-10 / (2.0 * eps), 1e-11);  // Next term: d^4 / (8 eps^3).
+}
+
+TEST(ShapePriorCost, JacobianMatchesNumericDifferentiation) {
+  const ShapePriorCost cost(4, 2.5);
+  Eigen::Vector4d betas(0.3, -1.0, 2.0, 0.0);
+  std::vector<double*> parameters = {betas.data()};
+  Eigen::Vector4d residual;
+  ASSERT_TRUE(cost.Evaluate(parameters.data(), residual.data(), nullptr));
+  EXPECT_NEAR(residual.squaredNorm(), 2.5 * betas.squaredNorm(), 1e-12);
+  expect_matches_numeric(cost, parameters);
+}
+
+}  // namespace
+}  // namespace varen::registration

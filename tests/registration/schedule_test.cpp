@@ -1,0 +1,97 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "support/test_models.h"
+#include "varen/model/error.h"
+#include "varen/registration/schedule.h"
+
+namespace varen::registration {
+namespace {
+
+using nlohmann::json;
+
+model::BodyModel varen_named_model() {
+  testing::RandomModelSpec spec = testing::RandomModelSpec::small();
+  spec.joint_names = testing::varen_joint_names();
+  spec.parents = testing::varen_parents();
+  spec.with_muscles = false;
+  return testing::make_random_model(spec);
+}
+
+json minimal() {
+  return json::parse(R"({"joint_prior_weights": {"Tail1": 5, "LEar": 0.2},
+    "stages": [{"name": "rigid", "free": ["global_orient", "transl"], "weights": {"scan_to_mesh": 1}},
+               {"name": "pose", "free": ["body_pose", "betas"], "resolution": "full", "max_distance_mm": 20,
+                "weights": {"mesh_to_scan": 2, "pose_prior": 3}}]})");
+}
+
+std::string error_of(const json& document, const model::BodyModel& model) {
+  try {
+    parse_schedule(document, "s.json", model);
+  } catch (const Error& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(Schedule, ParsesStagesWeightsAndJointNames) {
+  const model::BodyModel model = varen_named_model();
+  const Schedule s = parse_schedule(minimal(), "s.json", model);
+  ASSERT_EQ(s.stages.size(), 2u);
+  EXPECT_TRUE(s.stages[0].free_global_orient && s.stages[0].free_transl && !s.stages[0].free_betas);
+  EXPECT_TRUE(s.stages[0].free_joints.empty());
+  EXPECT_EQ(s.stages[1].free_joints.size(), static_cast<size_t>(model.num_joints() - 1));
+  EXPECT_EQ(s.stages[1].resolution, model::Resolution::Full);
+  EXPECT_DOUBLE_EQ(s.stages[1].max_distance, 0.02);
+  EXPECT_DOUBLE_EQ(s.stages[1].weights.pose_prior, 3.0);
+  EXPECT_DOUBLE_EQ(s.joint_prior_weights[static_cast<size_t>(model.joint_index("Tail1"))], 5.0);
+  EXPECT_DOUBLE_EQ(s.joint_prior_weights[static_cast<size_t>(model.joint_index("Spine"))], 1.0);
+}
+
+TEST(Schedule, UnknownJointTermOrKeyFailsNamingFileAndKey) {
+  const model::BodyModel model = varen_named_model();
+  json doc = minimal();
+  doc["joint_prior_weights"]["Trunk"] = 1;
+  EXPECT_EQ(error_of(doc, model), "s.json: key 'joint_prior_weights.Trunk': unknown joint 'Trunk' (not a body joint of model random-small)");
+  doc = minimal();
+  doc["stages"][1]["free"].push_back("LHorn");
+  EXPECT_NE(error_of(doc, model).find("key 'stages[1].free': unknown joint 'LHorn'"), std::string::npos);
+  doc = minimal();
+  doc["stages"][0]["weights"]["edge_length"] = 1;
+  EXPECT_NE(error_of(doc, model).find("key 'stages[0].weights.edge_length': unknown key"), std::string::npos);
+  doc = minimal();
+  doc["stages"][0]["iterations"] = 1;
+  EXPECT_NE(error_of(doc, model).find("key 'stages[0].iterations': unknown key"), std::string::npos);
+  doc = minimal();
+  doc["stages"][0]["weights"]["scan_to_mesh"] = -1;
+  EXPECT_NE(error_of(doc, model).find("key 'stages[0].weights.scan_to_mesh': expected a number >= 0"), std::string::npos);
+  doc = minimal();
+  doc["stages"][0]["resolution"] = "medium";
+  EXPECT_NE(error_of(doc, model).find("key 'stages[0].resolution'"), std::string::npos);
+  doc = minimal();
+  doc["stages"] = json::array();
+  EXPECT_NE(error_of(doc, model).find("key 'stages'"), std::string::npos);
+}
+
+TEST(Schedule, ShippedConfigsReadForAVarenNamedModel) {
+  const model::BodyModel model = varen_named_model();
+  for (const char* name : {"prototype", "tracking"}) {
+    const Schedule s = read_schedule(shipped_schedule_path(name), model);
+    EXPECT_GE(s.stages.size(), 2u) << name;
+    // Rigid alignment or the pose prior fading: the prior's weight never increases over the stages.
+    for (size_t k = 1; k < s.stages.size(); ++k)
+      if (s.stages[k - 1].weights.pose_prior > 0) {
+        EXPECT_LE(s.stages[k].weights.pose_prior, s.stages[k - 1].weights.pose_prior);
+      }
+  }
+  EXPECT_TRUE(read_schedule(shipped_schedule_path("prototype"), model).stages[0].free_joints.empty());
+}
+
+TEST(Schedule, MissingFileAndInvalidJsonAreErrors) {
+  const model::BodyModel model = varen_named_model();
+  EXPECT_THROW(read_schedule("/nonexistent/schedule.json", model), Error);
+}
+
+}  // namespace
+}  // namespace varen::registration

@@ -1,0 +1,57 @@
+// `varen fit SCAN --out DIR`: prototype fit of shape and pose to one scan (registration/fit.h).
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "varen/cleaning/point_cloud_io.h"
+#include "varen/model/error.h"
+#include "varen/registration/fit.h"
+#include "varen/registration/fit_io.h"
+#include "varen/registration/landmarks.h"
+#include "varen/registration/schedule.h"
+
+namespace varen::cli {
+namespace {
+
+struct FitFlags {
+  std::string scan, landmarks, config, model_path, out;
+  model::Units units = model::Units::Auto;
+  int threads = 0;
+};
+
+}  // namespace
+
+void add_fit_command(CLI::App& app) {
+  auto flags = std::make_shared<FitFlags>();
+  CLI::App* fit = app.add_subcommand("fit", "Fit shape and pose of the model to one scan (prototype fit); writes "
+                                            "<stem>.params.json, <stem>.ply and <stem>.metrics.json into --out");
+  fit->add_option("scan", flags->scan, "Scan (PLY, OBJ, OFF or PCD), ideally cleaned with `varen clean`")->required();
+  fit->add_option("--landmarks", flags->landmarks,
+                  "Landmarks JSON (>= 3 for the rigid initialisation; without, a principal-axes search)");
+  fit->add_option("--config", flags->config, "Annealing schedule JSON (default: share/configs/prototype.json)");
+  fit->add_option("--out", flags->out, "Output folder")->required();
+  add_model_flag(*fit, flags->model_path);
+  add_units_flag(*fit, flags->units);
+  add_threads_flag(*fit, flags->threads);
+  fit->callback([flags] {
+    const model::BodyModel body = load_model_flag(flags->model_path);
+    const cleaning::PointCloud scan = cleaning::read_point_cloud(flags->scan, flags->units);
+    if (scan.empty()) throw file_error(flags->scan, "the scan has no points");
+    const registration::Landmarks landmarks =
+        flags->landmarks.empty() ? registration::Landmarks{} : registration::read_landmarks(flags->landmarks, &body);
+    const registration::Schedule schedule = registration::read_schedule(
+        flags->config.empty() ? registration::shipped_schedule_path("prototype") : flags->config, body);
+    registration::FitOptions options;
+    options.threads = resolve_threads(flags->threads);
+    const registration::FitResult result = registration::fit_prototype(body, scan, landmarks, schedule, options);
+    const std::string stem = std::filesystem::path(flags->scan).stem().string();
+    registration::write_fit_outputs(flags->out, stem, body, result);
+    std::cout << stem << ": scan-to-mesh mean " << result.metrics.scan_to_mesh.mean << " mm, mesh-to-scan mean "
+              << result.metrics.mesh_to_scan.mean << " mm, " << result.seconds << " s\n";
+  });
+}
+
+}  // namespace varen::cli

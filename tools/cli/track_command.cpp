@@ -1,0 +1,84 @@
+// `varen track SEQ_DIR --prototype PARAMS.json --out DIR`: track a sequence with the shape fixed.
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "varen/cleaning/point_cloud_io.h"
+#include "varen/model/error.h"
+#include "varen/model/params_io.h"
+#include "varen/registration/fit.h"
+#include "varen/registration/fit_io.h"
+#include "varen/registration/landmarks.h"
+#include "varen/registration/schedule.h"
+
+namespace varen::cli {
+namespace {
+
+struct TrackFlags {
+  std::string sequence, prototype, landmarks, config, model_path, out;
+  model::Units units = model::Units::Auto;
+  int threads = 0;
+};
+
+// The scans of a sequence folder in name order (frame stems sort in time order).
+std::vector<std::filesystem::path> frame_files(const std::string& dir) {
+  if (!std::filesystem::is_directory(dir)) throw file_error(dir, "not a folder of scans");
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    std::string ext = entry.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (entry.is_regular_file() && (ext == ".ply" || ext == ".pcd" || ext == ".obj" || ext == ".off"))
+      files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw file_error(dir, "no scans (.ply, .pcd, .obj, .off) in the folder");
+  return files;
+}
+
+}  // namespace
+
+void add_track_command(CLI::App& app) {
+  auto flags = std::make_shared<TrackFlags>();
+  CLI::App* track = app.add_subcommand("track", "Track the model through a sequence of scans with the prototype's shape; "
+                                                "writes <frame>.params.json, <frame>.ply, <frame>.metrics.json per frame");
+  track->add_option("sequence", flags->sequence, "Folder of scans, one per frame, in name order")->required();
+  track->add_option("--prototype", flags->prototype, "Prototype params JSON (from `varen fit`): shape and first pose")
+      ->required();
+  track->add_option("--landmarks", flags->landmarks, "Per-sequence landmarks JSON (frame stem -> landmarks)");
+  track->add_option("--config", flags->config, "Annealing schedule JSON (default: share/configs/tracking.json)");
+  track->add_option("--out", flags->out, "Output folder")->required();
+  add_model_flag(*track, flags->model_path);
+  add_units_flag(*track, flags->units);
+  add_threads_flag(*track, flags->threads);
+  track->callback([flags] {
+    const model::BodyModel body = load_model_flag(flags->model_path);
+    const std::vector<std::filesystem::path> files = frame_files(flags->sequence);
+    const model::Params prototype = model::read_params(flags->prototype, body);
+    std::map<std::string, registration::Landmarks> landmarks;
+    if (!flags->landmarks.empty()) landmarks = registration::read_sequence_landmarks(flags->landmarks, &body);
+    const registration::Schedule schedule = registration::read_schedule(
+        flags->config.empty() ? registration::shipped_schedule_path("tracking") : flags->config, body);
+    registration::FitOptions options;
+    options.threads = resolve_threads(flags->threads);
+    // Frames are read and fitted one at a time so a long sequence never sits in memory.
+    model::Params previous = prototype;
+    for (const std::filesystem::path& file : files) {
+      const std::string stem = file.stem().string();
+      const cleaning::PointCloud scan = cleaning::read_point_cloud(file.string(), flags->units);
+      if (scan.empty()) throw file_error(file.string(), "the scan has no points");
+      const auto marks = landmarks.find(stem);
+      const registration::FitResult result = registration::track_frame(
+          body, scan, marks == landmarks.end() ? registration::Landmarks{} : marks->second, previous, schedule, options);
+      registration::write_fit_outputs(flags->out, stem, body, result);
+      previous = result.params;
+      std::cout << stem << ": scan-to-mesh mean " << result.metrics.scan_to_mesh.mean << " mm, " << result.seconds
+                << " s\n";
+    }
+  });
+}
+
+}  // namespace varen::cli
