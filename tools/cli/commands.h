@@ -23,5 +23,10 @@ void add_fit_command(CLI::App& app);
 
 // `varen track` (track_command.cpp): track a sequence of scans with the shape fixed.
 void add_track_command(CLI::App& app);
+// `model convert PATH --out model.npz`, added to the `model` group (tools/cli/model_convert_command.cpp).
+void add_model_convert_command(CLI::App& model_group);
+
+// `varen clean`: floor, handler, rope and outlier removal, resampling (clean_command.cpp).
+void add_clean_command(CLI::App& app);
 
 }  // namespace varen::cli
