@@ -21,6 +21,11 @@ void add_model_build_command(CLI::App& model_group);
 // `varen render` (render_command.cpp).
 void add_render_command(CLI::App& app);
 
+// `varen fit` (fit_command.cpp): prototype fit of shape and pose to one scan.
+void add_fit_command(CLI::App& app);
+
+// `varen track` (track_command.cpp): track a sequence of scans with the shape fixed.
+void add_track_command(CLI::App& app);
 // `model convert PATH --out model.npz`, added to the `model` group (tools/cli/model_convert_command.cpp).
 void add_model_convert_command(CLI::App& model_group);
 

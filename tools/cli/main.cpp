@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   varen::cli::add_model_convert_command(model_group);
   varen::cli::add_model_build_command(model_group);
   varen::cli::add_render_command(app);
+  varen::cli::add_fit_command(app);
+  varen::cli::add_track_command(app);
   varen::cli::add_clean_command(app);
   try {
     app.parse(argc, argv);
