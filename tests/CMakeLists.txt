@@ -33,6 +33,8 @@ varen_module_tests(model varen_model)
 varen_module_tests(cleaning varen_cleaning)
 varen_module_tests(registration varen_registration)
 varen_module_tests(tools varen_tools)
+# Long end-to-end runs: tests/slow/*_test.cpp, label slow (tools/test.sh skips them; -L slow runs them).
+varen_module_tests(slow varen_tools)
 
 # The model file readers under AddressSanitizer (label asan) and libFuzzer (label fuzz).
 add_subdirectory(asan)
