@@ -4,9 +4,9 @@
 
 #include <set>
 
+#include "support/muscle_offsets.h"
 #include "tools/tube_rig.h"
 #include "varen/model/error.h"
-#include "varen/model/rotation.h"
 
 namespace {
 
@@ -31,21 +31,7 @@ nlohmann::json tube_recipe() {
     ]}})");
 }
 
-// dv by FORMATS.md section 2, written out directly: b = (quaternions of joints 1.., betas 0, 1),
-// beta_m,i = (A o W_m)_i o b, dv[I_i] = D_i beta_m,i.
-Eigen::MatrixX3d muscle_offsets(const BodyModel& model, const Eigen::MatrixX3d& body_pose) {
-  const int J = model.num_joints();
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(4 * (J - 1) + 2);
-  for (int k = 1; k < J; ++k) b.segment<4>(4 * (k - 1)) = varen::model::quaternion_wxyz(body_pose.row(k - 1).transpose());
-  Eigen::MatrixX3d dv = Eigen::MatrixX3d::Zero(model.num_vertices(), 3);
-  const auto& muscles = *model.muscles;
-  for (int i = 0; i < muscles.num_muscles(); ++i) {
-    const Eigen::VectorXd beta = muscles.A.row(i).cwiseProduct(muscles.W_m.row(i)).transpose().cwiseProduct(b);
-    const Eigen::VectorXd offsets = muscles.decoders[i] * beta;
-    for (size_t r = 0; r < muscles.vertex_lists[i].size(); ++r) dv.row(muscles.vertex_lists[i][r]) += offsets.segment<3>(3 * r).transpose();
-  }
-  return dv;
-}
+using varen::testing::muscle_offsets;
 
 BodyModel tube_with_muscles(varen::tools::HorseMusclesReport* report = nullptr) {
   varen::testing::TubeRigSpec spec;

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "varen/model/error.h"
+#include "varen/tools/horse_fixed_vertices.h"
 
 namespace varen::tools {
 
@@ -13,6 +14,7 @@ void complete_default_model(model::BodyModel& rig, const nlohmann::json& recipe,
   DefaultModelReport& out = report ? *report : local_report;
   if (recipe.contains("shape_variation")) add_horse_shape_space(rig, recipe, &out.shape, source);
   if (recipe.contains("muscles")) add_horse_muscles(rig, recipe, &out.muscles, source);
+  if (recipe.contains("fixed_vertices")) rig.fixed_vertices = select_fixed_vertices(rig, recipe["fixed_vertices"], source);
   rig.validate(source);
 }
 

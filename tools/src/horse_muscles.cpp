@@ -7,12 +7,15 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <queue>
 #include <set>
 #include <tuple>
 
 #include "json_fields.h"
 #include "varen/tools/bone_scaling.h"
+#include "varen/tools/ray_caster.h"
+#include "varen/tools/scene_mesh.h"
 
 namespace varen::tools {
 namespace {
@@ -30,7 +33,7 @@ struct Seed {
 struct Region {
   std::string name;
   std::vector<Seed> seeds;
-  std::set<int> allowed_parts;  // Joint indices whose parts the muscle may claim.
+  std::set<int> allowed_parts;  // Joint indices whose parts the muscle may claim: its seeds' parts and the extras.
 };
 
 // L <-> R for joint names of a pair ("LFLeg1" <-> "RFLeg1"); other names unchanged.
@@ -95,7 +98,6 @@ std::vector<Region> parse_regions(const model::BodyModel& rig, const nlohmann::j
         if (!(seed.direction.norm() > 0.0)) throw key_error(source, seed_path + "[2]", "direction must be non-zero");
         seed.direction.normalize();
         region.seeds.push_back(seed);
-        region.allowed_parts.insert(seed.joint);
       }
       for (const std::string& part : extra) {
         region.allowed_parts.insert(joint_at(rig, right ? mirrored_name(rig, part) : part, join(at, "parts"), source));
@@ -169,18 +171,18 @@ double smoothstep(double t) {
   return t * t * (3.0 - 2.0 * t);
 }
 
-// Falloff of region `label` over `list`: smoothstep of the border distance over
-// min(falloff_width, deepest), then Jacobi averaging with the border held at 0 (vertices outside
-// the region count as 0), which rounds the ridges a distance field has; rescaled to peak at 1.
+// Falloff of region `label` over `list`: smoothstep of the border distance over falloff_width,
+// then Jacobi averaging with the border held at 0 (vertices outside the region count as 0), which
+// rounds the ridges a distance field has; rescaled so its peak is the unsmoothed one. A region
+// narrower than twice the width never reaches 1: stretching its ramp to full strength would make
+// it rise from 0 to the peak across an edge or two, a step where it meets its neighbours.
 Eigen::VectorXd region_falloff(const Adjacency& adjacency, const Eigen::VectorXi& labels, const Eigen::VectorXd& border_distance,
                                int label, const std::vector<int>& list, double falloff_width, int iterations) {
-  double deepest = 0.0;
-  for (int v : list) deepest = std::max(deepest, border_distance(v));
-  const double width = std::min(falloff_width, deepest);
+  const double width = falloff_width;
   std::map<int, int> row;
   for (size_t r = 0; r < list.size(); ++r) row[list[r]] = static_cast<int>(r);
   Eigen::VectorXd falloff(list.size());
-  for (size_t r = 0; r < list.size(); ++r) falloff(r) = width > 0.0 ? smoothstep(border_distance(list[r]) / width) : 0.0;
+  for (size_t r = 0; r < list.size(); ++r) falloff(r) = smoothstep(border_distance(list[r]) / width);
   for (int iteration = 0; iteration < iterations; ++iteration) {
     Eigen::VectorXd next = falloff;
     for (size_t r = 0; r < list.size(); ++r) {
@@ -194,8 +196,10 @@ Eigen::VectorXd region_falloff(const Adjacency& adjacency, const Eigen::VectorXi
     }
     falloff = next;
   }
+  double unsmoothed_peak = 0.0;
+  for (int v : list) unsmoothed_peak = std::max(unsmoothed_peak, smoothstep(border_distance(v) / width));
   const double peak = falloff.maxCoeff();
-  if (peak > 0.0) falloff /= peak;
+  if (peak > 0.0) falloff *= unsmoothed_peak / peak;
   return falloff;
 }
 
@@ -228,18 +232,25 @@ void add_horse_muscles(model::BodyModel& rig, const nlohmann::json& recipe, Hors
   for (const std::string& name : texts(member(spec, "parts", kKey, source), join(kKey, "parts"), source)) {
     muscle_part[joint_at(rig, name, join(kKey, "parts"), source)] = true;
   }
-  const std::vector<Region> regions =
+  std::vector<Region> regions =
       parse_regions(rig, member(spec, "regions", kKey, source), left_side_sign(rig, joints), source);
   const int M = static_cast<int>(regions.size());
 
-  // Seeds: the part vertex closest to the ray from the bone point.
+  // Seeds: where the ray from the bone point leaves the skin (the first hit on the closed mesh),
+  // snapped to the nearest corner of the face it meets. A seed lies in that vertex's part, so the
+  // recipe names a bone and a direction, not which part the skin there happens to belong to.
   const std::vector<Eigen::Matrix3d> frames = bone_frames(rig, joints);
   const std::vector<int> main = main_children(rig.parents);
   std::vector<std::vector<int>> part_vertices(J);
   for (int v = 0; v < V; ++v) {
     if (part_of(v) >= 0) part_vertices[part_of(v)].push_back(v);
   }
+  SceneMesh skin;
+  append_to_scene(skin, rig.v_template, rig.faces, PointLabel::Horse);
+  const RayCaster caster(skin);
+  auto in_muscle_part = [&](int v) { return part_of(v) >= 0 && muscle_part[part_of(v)]; };
   std::vector<std::pair<int, int>> sources;
+  std::vector<std::string> misses;  // Every bad seed, reported together: one recipe edit fixes them all.
   for (int m = 0; m < M; ++m) {
     for (const Seed& seed : regions[m].seeds) {
       const Eigen::Vector3d start = joints.row(seed.joint).transpose();
@@ -254,29 +265,40 @@ void add_horse_muscles(model::BodyModel& rig, const nlohmann::json& recipe, Hors
         end = start + reach * frames[seed.joint].col(0);
       }
       const Eigen::Vector3d origin = start + seed.along * (end - start);
+      const std::string where = "muscle '" + regions[m].name + "': the seed ray from joint '" +
+                                rig.joint_names[seed.joint] + "' at " + std::to_string(seed.along) + " along its bone";
+      const std::optional<RayHit> hit = caster.first_hit(origin, seed.direction);
+      if (!hit || hit->horse_face < 0) {
+        misses.push_back(where + " meets no skin");
+        continue;
+      }
+      const Eigen::Vector3d point = origin + hit->distance * seed.direction;
       int best = -1;
-      double best_distance = std::numeric_limits<double>::infinity();
-      for (int v : part_vertices[seed.joint]) {
-        const Eigen::Vector3d offset = rig.v_template.row(v).transpose() - origin;
-        const double forward = offset.dot(seed.direction);
-        if (forward <= 0.0) continue;
-        const double off_ray = (offset - forward * seed.direction).norm();
-        if (off_ray < best_distance) {
-          best_distance = off_ray;
+      for (int k = 0; k < 3; ++k) {
+        const int v = rig.faces(hit->horse_face, k);
+        if (best < 0 || (rig.v_template.row(v).transpose() - point).squaredNorm() <
+                            (rig.v_template.row(best).transpose() - point).squaredNorm()) {
           best = v;
         }
       }
-      if (best < 0) {
-        throw key_error(source, join(kKey, "regions"), "muscle '" + regions[m].name + "': a seed ray from joint '" +
-                                                           rig.joint_names[seed.joint] + "' meets no vertex of its part");
+      if (!in_muscle_part(best)) {
+        misses.push_back(where + " meets the skin in part '" +
+                         (part_of(best) >= 0 ? rig.joint_names[part_of(best)] : std::string("none")) +
+                         "', which is not in muscles.parts");
+        continue;
       }
+      regions[m].allowed_parts.insert(part_of(best));
       sources.push_back({best, m});
     }
+  }
+  if (!misses.empty()) {
+    std::string message;
+    for (const std::string& miss : misses) message += (message.empty() ? "" : "; ") + miss;
+    throw key_error(source, join(kKey, "regions"), message);
   }
 
   // Regions: restricted growth, then unclaimed muscle-part vertices join their nearest region.
   const Adjacency adjacency = mesh_adjacency(rig.v_template, rig.faces);
-  auto in_muscle_part = [&](int v) { return part_of(v) >= 0 && muscle_part[part_of(v)]; };
   Eigen::VectorXi labels;
   Eigen::VectorXd distance;
   grow_labels(adjacency, sources,

@@ -8,7 +8,12 @@
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Surface_mesh.h>
-#include <CGAL/Surface_mesh_default_triangulation_3.h>
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Delaunay_triangulation_cell_base_with_circumcenter_3.h>
+#include <CGAL/Robust_circumcenter_traits_3.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh_cell_base_3.h>
+#include <CGAL/Surface_mesh_vertex_base_3.h>
 #include <CGAL/make_surface_mesh.h>
 
 #include <cmath>
@@ -19,7 +24,33 @@
 namespace varen::tools {
 namespace {
 
-using Triangulation = CGAL::Surface_mesh_default_triangulation_3;
+// Surface_mesher keeps its refinement queues in std::set / std::map keyed by vertex and cell
+// handles, which compare by address unless the element carries a time stamp. By address, the
+// mesh depended on the heap's history: the same body meshed differently after other work in the
+// process (a test binary's earlier tests). With a time stamp (as Mesh_3's own bases have) handles
+// compare in creation order and the mesh is a function of the body alone.
+template <class Base>
+class TimeStamped : public Base {
+ public:
+  using Base::Base;
+  using Has_timestamp = CGAL::Tag_true;
+  template <class Tds>
+  struct Rebind_TDS {
+    using Other = TimeStamped<typename Base::template Rebind_TDS<Tds>::Other>;
+  };
+  std::size_t time_stamp() const { return time_stamp_; }
+  void set_time_stamp(const std::size_t& stamp) { time_stamp_ = stamp; }
+
+ private:
+  std::size_t time_stamp_ = std::size_t(-1);
+};
+
+// CGAL::Surface_mesh_default_triangulation_3 with time-stamped vertices and cells.
+using Kernel = CGAL::Robust_circumcenter_traits_3<CGAL::Exact_predicates_inexact_constructions_kernel>;
+using VertexBase = TimeStamped<CGAL::Surface_mesh_vertex_base_3<Kernel>>;
+using CellBase = TimeStamped<
+    CGAL::Delaunay_triangulation_cell_base_with_circumcenter_3<Kernel, CGAL::Surface_mesh_cell_base_3<Kernel>>>;
+using Triangulation = CGAL::Delaunay_triangulation_3<Kernel, CGAL::Triangulation_data_structure_3<VertexBase, CellBase>>;
 using Complex = CGAL::Complex_2_in_triangulation_3<Triangulation>;
 using Traits = Triangulation::Geom_traits;
 using Point = Traits::Point_3;

@@ -1,8 +1,9 @@
 #pragma once
 // The default horse model from its recipe (share/models/horse-default/recipe.json): the rig
 // (horse_rig.h: mesh at two resolutions, skeleton, skinning weights, parts, joint regressor,
-// landmarks), then the shape space and the muscles where the recipe has "shape_variation" and
-// "muscles", then BodyModel::validate. `varen model build` and tools/build-default-model.sh call it.
+// landmarks), then the shape space, the muscles and the fixed vertices where the recipe has
+// "shape_variation", "muscles" and "fixed_vertices" (horse_fixed_vertices.h), then
+// BodyModel::validate. `varen model build` and tools/build-default-model.sh call it.
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -26,8 +27,8 @@ struct DefaultModelReport {
 model::BodyModel build_default_model(const nlohmann::json& recipe, DefaultModelReport* report = nullptr,
                                      const std::string& source = "recipe");
 
-// The steps after the rig: shape space and muscles (where the recipe has their keys), then
-// validation. build_default_model == build_horse_rig followed by this.
+// The steps after the rig: shape space, muscles and fixed vertices (where the recipe has their
+// keys), then validation. build_default_model == build_horse_rig followed by this.
 void complete_default_model(model::BodyModel& rig, const nlohmann::json& recipe, DefaultModelReport* report = nullptr,
                             const std::string& source = "recipe");
 

@@ -5,7 +5,10 @@
 //
 // Regions. Each muscle has seeds: points on the surface found by casting a ray from a point of a
 // bone (joint, fraction along the bone towards its main child) in a direction given as
-// (forward, up, lateral towards the muscle's side). A multi-source Dijkstra over the mesh edges
+// (forward, up, lateral towards the muscle's side); the seed is the nearest corner of the face
+// where the ray first leaves the skin (CGAL AABB tree), and it lies in that vertex's part, which
+// need not be the bone's own part (the chest skin below Spine2 belongs to the legs' parts).
+// A multi-source Dijkstra over the mesh edges
 // grows all muscles at once; a muscle may only claim vertices of the parts its seeds lie in (and
 // of the extra parts it lists), so every vertex of a muscle part ends up in the muscle whose seed
 // is nearest along the surface. "paired" muscles are defined for the left side and mirrored
@@ -20,10 +23,11 @@
 //   D_i row (vertex v, coordinate c), column (x/y/z component a of joint k) =
 //     amplitude / sin(22.5 deg) * f_v * n_v[c] * (nbar_i . (e_a x bone_k)),
 //   with n_v the template normal, nbar_i the muscle's mean normal, bone_k the direction of joint
-//   k's bone (bone_scaling.h) and f_v the falloff: smoothstep(d_v / width_i), with d_v the geodesic
-//   distance to the region's border and width_i = min(falloff_width, max_v d_v), smoothed by a few
-//   Jacobi averaging steps with the border held at 0 and rescaled to peak at 1, so f is 0 on the
-//   border (no steps between neighbouring muscles) and rises smoothly to 1 inside.
+//   k's bone (bone_scaling.h) and f_v the falloff: smoothstep(d_v / falloff_width), with d_v the
+//   geodesic distance to the region's border, smoothed by a few Jacobi averaging steps with the
+//   border held at 0 and rescaled to its unsmoothed peak, so f is 0 on the border (no steps
+//   between neighbouring muscles) and rises smoothly inside, by at most 1.5 edge / falloff_width
+//   per edge: to 1 in regions wider than 2 falloff_width, to less in narrower ones.
 // Flexing joint k by theta about axis a moves its bone tip towards a x bone_k: muscles facing
 // that side bulge along their normals, muscles on the other side flatten, by up to
 // amplitude * c_ik * sin(theta / 2) / sin(22.5 deg): `amplitude` at 45 degrees. Over any pose
@@ -59,7 +63,7 @@ struct HorseMusclesReport {
 // Sets rig.muscle_labels and rig.muscles. Needs the rig's template, faces, skinning weights,
 // parts (joint names), parents and joint regressor. `source` names the recipe in errors. Throws
 // varen::Error naming the key for a missing or malformed field, an unknown joint, a seed whose
-// ray misses its part, or a muscle that ends up with no vertices.
+// ray leaves the skin outside the muscle parts (or not at all), or a muscle that ends up with no vertices.
 void add_horse_muscles(model::BodyModel& rig, const nlohmann::json& recipe, HorseMusclesReport* report = nullptr,
                        const std::string& source = "recipe");
 
