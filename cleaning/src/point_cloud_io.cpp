@@ -68,4 +68,11 @@ void write_point_cloud_pcd(const std::string& path, const PointCloud& cloud, boo
   detail::write_pcd(path, cloud, binary);
 }
 
+void write_point_cloud(const std::string& path, const PointCloud& cloud) {
+  const std::string extension = lower_extension(path);
+  if (extension == ".pcd") return write_point_cloud_pcd(path, cloud);
+  if (extension == ".ply") return write_point_cloud_ply(path, cloud);
+  throw file_error(path, "unsupported output extension '" + extension + "' (expected .ply or .pcd)");
+}
+
 }  // namespace varen::cleaning

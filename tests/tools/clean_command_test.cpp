@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/cleaning_scenes.h"
+#include "support/cli_run.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/atomic_file.h"
 
@@ -25,14 +26,7 @@ struct CleanCli : ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir); }
   // Runs `varen clean ARGS`; returns the exit code, stderr in `error`.
-  int run(const std::string& args, std::string* error = nullptr) {
-    const fs::path err = dir / "stderr.txt";
-    const std::string command = std::string(VAREN_CLI) + " clean " + args + " > " + (dir / "stdout.txt").string() +
-                                " 2> " + err.string();
-    const int status = std::system(command.c_str());
-    if (error) *error = read_file(err.string());
-    return WEXITSTATUS(status);
-  }
+  int run(const std::string& args, std::string* error = nullptr) { return testing::run_varen("clean " + args, dir, error); }
 };
 
 cleaning::PointCloud horse_scene() {

@@ -62,14 +62,6 @@ std::string output_path(const CleanFlags& flags, const std::string& input) {
   return (fs::path(flags.out) / (fs::path(input).stem().string() + ".ply")).string();
 }
 
-void write_cleaned(const std::string& path, const cleaning::PointCloud& cloud) {
-  std::string extension = fs::path(path).extension().string();
-  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (extension == ".pcd") cleaning::write_point_cloud_pcd(path, cloud);
-  else if (extension == ".ply") cleaning::write_point_cloud_ply(path, cloud);
-  else throw file_error(path, "unsupported output extension '" + extension + "' (expected .ply or .pcd)");
-}
-
 void run_clean(const CleanFlags& flags) {
   cleaning::CleanOptions options;
   options.resample.points = flags.points;
@@ -89,7 +81,7 @@ void run_clean(const CleanFlags& flags) {
     options.source = input;
     const cleaning::CleanResult result = cleaning::clean_scan(raw, options);
     const std::string out = output_path(flags, input);
-    write_cleaned(out, result.cloud);
+    cleaning::write_point_cloud(out, result.cloud);
     for (const auto& [key, message] : result.warnings) std::cerr << "warning: " << input << ": " << message << "\n";
     std::cout << input << " -> " << out << ": " << result.raw_points << " raw, " << result.horse_points
               << " horse, " << result.cloud.size() << " written (" << result.seconds << " s)\n";

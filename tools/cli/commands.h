@@ -31,5 +31,7 @@ void add_model_convert_command(CLI::App& model_group);
 
 // `varen clean`: floor, handler, rope and outlier removal, resampling (clean_command.cpp).
 void add_clean_command(CLI::App& app);
+// `varen postclean`: boxes around the registered parts, scan-to-mesh flag (postclean_command.cpp).
+void add_postclean_command(CLI::App& app);
 
 }  // namespace varen::cli

@@ -47,5 +47,8 @@ PointCloud read_point_cloud(const std::string& path, model::Units units);
 // or the file cannot be written.
 void write_point_cloud_ply(const std::string& path, const PointCloud& cloud, bool binary = true);
 void write_point_cloud_pcd(const std::string& path, const PointCloud& cloud, bool binary = true);
+// Either of the two, binary, chosen by the extension of `path` (.ply or .pcd, case-insensitive).
+// Throws varen::Error naming the path for any other extension.
+void write_point_cloud(const std::string& path, const PointCloud& cloud);
 
 }  // namespace varen::cleaning

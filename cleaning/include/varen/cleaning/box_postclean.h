@@ -1,0 +1,99 @@
+#pragma once
+// Post-alignment cleaning (paper section 3.2, Figure 8): once a frame is registered, the scan
+// points that belong to the horse lie near its registered body parts. One box around the whole
+// horse still holds pieces of the handler standing by the head or the shoulder; a set of boxes,
+// one around each group of parts (legs, body, neck, head, tail), does not. Each box is oriented
+// along its group's principal axes, inflated by a margin, and every scan point outside all
+// boxes is dropped. What remains is then measured against the registered mesh: a large maximum
+// scan-to-mesh distance means the registration (or the cleaning) went wrong, and the frame is
+// flagged.
+//
+// Frames: the scan and the registration mesh share one frame (the scan's, metres). The mesh is
+// in the model's vertex order, at full resolution (V vertices) or low resolution (the model's
+// low_res_vertex_count prefix); parts are BodyModel::parts, the model's dominant-joint parts
+// keyed by joint name.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "varen/cleaning/point_cloud.h"
+#include "varen/model/body_model.h"
+#include "varen/model/mesh.h"
+
+namespace varen::cleaning {
+
+// Parts that share one box. A limb bends at its joints, so a limb gets one box per stiff
+// segment rather than one around all of it.
+struct BoxGroup {
+  std::string name;                // e.g. "head", "left_front_lower_leg".
+  std::vector<std::string> parts;  // Names of BodyModel::parts (joint names).
+};
+
+struct PostcleanOptions {
+  // The boxes. The shipped set (share/configs/postclean.json, read_postclean_config) covers
+  // every part of the VAREN joint tree in 13 groups. Every non-empty part of the model must be
+  // in a group: a part without a box would lose all its points.
+  std::vector<BoxGroup> groups;
+  // Distance (metres) each box grows by on every side. Covers the scan noise, the registration
+  // error and the surface between neighbouring groups; larger keeps more of what stands close to
+  // the horse (a rope by the head).
+  double margin = 0.03;
+  // A frame whose maximum scan-to-mesh distance (metres, over the points kept) exceeds this is
+  // flagged. Default: above the largest maximum measured on simulated frames with the
+  // ground-truth mesh as the registration (docs/BENCHMARKS.md, "Post-cleaning"); lower it to
+  // catch smaller registration failures at the price of flagging noisy frames.
+  double max_distance_threshold = 0.05;
+  // Threads for the box test and the distances; <= 0: all cores.
+  int threads = 0;
+  // Names used in error messages (the scan and the registration files).
+  std::string source;
+  std::string registration_source;
+};
+
+// A box around part of the registered mesh: the points x with |axes^T (x - center)| <= half_extents.
+struct OrientedBox {
+  std::string name;                                      // The group's name.
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();      // Scan frame, metres.
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();    // Columns: unit axes, longest extent first.
+  Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  // Metres along each axis, margin included.
+
+  bool contains(const Eigen::Vector3d& point) const;
+};
+
+struct PostcleanResult {
+  std::vector<OrientedBox> boxes;    // One per group, in options.groups order.
+  std::vector<int> box_points;       // Scan points inside each box (a point may be in several).
+  std::vector<unsigned char> kept_mask;  // Per scan point: 1 inside at least one box.
+  std::vector<int> kept;             // Ascending indices of the points kept.
+  // Distance (metres) from each kept point to the registered surface, in `kept` order.
+  std::vector<double> distances;
+  double max_distance = 0.0;         // Largest of `distances` (0 when nothing is kept).
+  int farthest_point = -1;           // Scan index of the point at max_distance (-1: none).
+  bool flagged = false;              // max_distance > options.max_distance_threshold.
+  std::string flag_reason;           // A sentence when flagged, else empty.
+  double seconds = 0.0;
+};
+
+// The boxes of `registration` for `groups`, inflated by `margin`. Throws varen::Error naming
+// options.registration_source when the mesh has neither the model's V nor its low-resolution
+// vertex count, a group names a part the model lacks, a non-empty part is in no group, or a group
+// has no vertex at the mesh's resolution.
+std::vector<OrientedBox> part_boxes(const model::TriangleMesh& registration, const model::BodyModel& model,
+                                    const PostcleanOptions& options);
+
+// Drops the points of `scan` outside every box and measures what remains against
+// `registration`. Throws varen::Error as part_boxes does, when the scan holds a NaN or infinite
+// coordinate (naming options.source), or when the registration has no faces.
+PostcleanResult postclean_scan(const PointCloud& scan, const model::TriangleMesh& registration,
+                               const model::BodyModel& model, const PostcleanOptions& options);
+
+// Options from a JSON file: {"margin": m, "max_distance_threshold": m, "groups": [{"name": ...,
+// "parts": [...]}, ...]} (docs/FORMATS.md, "Post-cleaning config"); absent keys keep the
+// defaults of PostcleanOptions. Throws varen::Error naming the file and the key.
+PostcleanOptions read_postclean_config(const std::string& path);
+
+// share/configs/postclean.json of the source tree ($VAREN_POSTCLEAN_CONFIG when set).
+std::string default_postclean_config_path();
+
+}  // namespace varen::cleaning

@@ -1,0 +1,100 @@
+#include "varen/cleaning/box_postclean.h"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "parallel.h"
+#include "varen/model/error.h"
+
+namespace varen::cleaning {
+
+namespace {
+
+using Kernel = CGAL::Simple_cartesian<double>;
+using Point = Kernel::Point_3;
+using Triangle = Kernel::Triangle_3;
+using TriangleIterator = std::vector<Triangle>::const_iterator;
+using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+
+Point to_point(const Eigen::Vector3d& p) { return Point(p.x(), p.y(), p.z()); }
+
+std::vector<Triangle> mesh_triangles(const model::TriangleMesh& mesh) {
+  std::vector<Triangle> triangles;
+  triangles.reserve(static_cast<std::size_t>(mesh.num_faces()));
+  for (Eigen::Index f = 0; f < mesh.faces.rows(); ++f)
+    triangles.emplace_back(to_point(mesh.vertices.row(mesh.faces(f, 0)).transpose()),
+                           to_point(mesh.vertices.row(mesh.faces(f, 1)).transpose()),
+                           to_point(mesh.vertices.row(mesh.faces(f, 2)).transpose()));
+  return triangles;
+}
+
+}  // namespace
+
+PostcleanResult postclean_scan(const PointCloud& scan, const model::TriangleMesh& registration,
+                               const model::BodyModel& model, const PostcleanOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  validate_point_cloud(scan, options.source);
+  model::validate_mesh(registration, options.registration_source);
+  PostcleanResult result;
+  result.boxes = part_boxes(registration, model, options);
+  if (registration.num_faces() == 0)
+    throw file_error(options.registration_source, "the registration has no faces: scan-to-mesh distances need a surface");
+  const int n = static_cast<int>(scan.size());
+  const int box_count = static_cast<int>(result.boxes.size());
+  // One bit per box and point: the per-box counts then come without a shared counter.
+  if (box_count > 32)
+    throw Error("postclean: at most 32 box groups are supported, got " + std::to_string(box_count));
+  std::vector<std::uint32_t> inside(static_cast<std::size_t>(n), 0);
+  detail::parallel_for(n, options.threads, [&](int i) {
+    const Eigen::Vector3d p = scan.points.row(i).transpose();
+    std::uint32_t bits = 0;
+    for (int b = 0; b < box_count; ++b)
+      if (result.boxes[static_cast<std::size_t>(b)].contains(p)) bits |= 1u << b;
+    inside[static_cast<std::size_t>(i)] = bits;
+  });
+  result.box_points.assign(static_cast<std::size_t>(box_count), 0);
+  result.kept_mask.assign(static_cast<std::size_t>(n), 0);
+  for (int i = 0; i < n; ++i) {
+    const std::uint32_t bits = inside[static_cast<std::size_t>(i)];
+    if (bits == 0) continue;
+    result.kept_mask[static_cast<std::size_t>(i)] = 1;
+    result.kept.push_back(i);
+    for (int b = 0; b < box_count; ++b)
+      if (bits & (1u << b)) ++result.box_points[static_cast<std::size_t>(b)];
+  }
+
+  const std::vector<Triangle> triangles = mesh_triangles(registration);
+  Tree tree(triangles.begin(), triangles.end());
+  // Built here, before the threads query it: the lazy build is not thread-safe.
+  tree.accelerate_distance_queries();
+  const int kept_count = static_cast<int>(result.kept.size());
+  result.distances.assign(static_cast<std::size_t>(kept_count), 0.0);
+  detail::parallel_for(kept_count, options.threads, [&](int k) {
+    const Eigen::Vector3d p = scan.points.row(result.kept[static_cast<std::size_t>(k)]).transpose();
+    result.distances[static_cast<std::size_t>(k)] = std::sqrt(tree.squared_distance(to_point(p)));
+  });
+  for (int k = 0; k < kept_count; ++k) {
+    if (result.distances[static_cast<std::size_t>(k)] > result.max_distance || result.farthest_point < 0) {
+      result.max_distance = result.distances[static_cast<std::size_t>(k)];
+      result.farthest_point = result.kept[static_cast<std::size_t>(k)];
+    }
+  }
+  if (result.max_distance > options.max_distance_threshold) {
+    char text[160];
+    std::snprintf(text, sizeof(text), "scan point %d lies %.4g m from the registration, more than the %.4g m threshold",
+                  result.farthest_point, result.max_distance, options.max_distance_threshold);
+    result.flagged = true;
+    result.flag_reason = text;
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace varen::cleaning
