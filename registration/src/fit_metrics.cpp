@@ -4,9 +4,7 @@
 #include "varen/registration/fit.h"
 
 namespace varen::registration {
-namespace {
-
-DistanceStats stats_mm(std::vector<double> metres) {
+DistanceStats distance_stats_mm(std::vector<double> metres) {
   DistanceStats s;
   s.count = static_cast<int>(metres.size());
   if (metres.empty()) return s;
@@ -21,8 +19,6 @@ DistanceStats stats_mm(std::vector<double> metres) {
   return s;
 }
 
-}  // namespace
-
 FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const cleaning::PointCloud& scan,
                        model::PoseCorrectives correctives) {
   model::EvaluateOptions options;
@@ -32,10 +28,10 @@ FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& param
   if (scan.empty()) return metrics;
   std::vector<double> distances;
   for (const SurfacePoint& p : closest_surface_points(vertices, model.faces, scan.points)) distances.push_back(p.distance);
-  metrics.scan_to_mesh = stats_mm(std::move(distances));
+  metrics.scan_to_mesh = distance_stats_mm(std::move(distances));
   std::vector<int> rows;
   ScanIndex(scan.points, Eigen::MatrixX3d()).nearest(vertices, rows, distances);
-  metrics.mesh_to_scan = stats_mm(std::move(distances));
+  metrics.mesh_to_scan = distance_stats_mm(std::move(distances));
   return metrics;
 }
 

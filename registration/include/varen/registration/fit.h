@@ -46,6 +46,9 @@ struct DistanceStats {
   int count = 0;
 };
 
+// Mean, median, 95th percentile and max of `metres`, in millimetres (all zero when empty).
+DistanceStats distance_stats_mm(std::vector<double> metres);
+
 struct FitMetrics {
   DistanceStats scan_to_mesh;  // Every scan point to the posed full-resolution surface.
   DistanceStats mesh_to_scan;  // Every full-resolution vertex to its nearest scan point.
