@@ -212,6 +212,23 @@ FitResult track_frame(const model::BodyModel& model, const cleaning::PointCloud&
   return run_stages(fit, start, started);
 }
 
+FitResult track_sequence_frame(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
+                               const model::Params& previous, bool first_frame, const Schedule& schedule,
+                               const FitOptions& options) {
+  const Clock::time_point started = Clock::now();
+  if (scan.empty()) throw Error("track: the scan has no points");
+  check_landmarks(model, landmarks);
+  FitResult result = track_frame(model, scan, landmarks,
+                                 first_frame ? place_rigidly(model, previous, scan, landmarks) : previous, schedule, options);
+  const bool check = options.compute_metrics && options.slip_scan_to_mesh_mm > 0.0;
+  if (check && result.metrics.scan_to_mesh.median > options.slip_scan_to_mesh_mm) {
+    FitResult rescue = track_frame(model, scan, landmarks, place_rigidly(model, previous, scan, landmarks), schedule, options);
+    if (rescue.metrics.scan_to_mesh.median < result.metrics.scan_to_mesh.median) result = std::move(rescue);
+  }
+  result.seconds = seconds_since(started);
+  return result;
+}
+
 std::vector<FitResult> track_sequence(const model::BodyModel& model, const std::vector<cleaning::PointCloud>& frames,
                                       const std::vector<Landmarks>& landmarks, const model::Params& prototype,
                                       const Schedule& schedule, const FitOptions& options,
@@ -220,7 +237,8 @@ std::vector<FitResult> track_sequence(const model::BodyModel& model, const std::
   const Landmarks none;
   model::Params previous = prototype;
   for (size_t i = 0; i < frames.size(); ++i) {
-    results.push_back(track_frame(model, frames[i], i < landmarks.size() ? landmarks[i] : none, previous, schedule, options));
+    results.push_back(track_sequence_frame(model, frames[i], i < landmarks.size() ? landmarks[i] : none, previous, i == 0,
+                                           schedule, options));
     previous = results.back().params;
     if (on_frame) on_frame(i, results.back());
   }

@@ -64,19 +64,24 @@ void add_track_command(CLI::App& app) {
         flags->config.empty() ? registration::shipped_schedule_path("tracking") : flags->config, body);
     registration::FitOptions options;
     options.threads = resolve_threads(flags->threads);
-    // Frames are read and fitted one at a time so a long sequence never sits in memory.
+    // Every frame is read and checked before the first is fitted, so a bad frame fails the command
+    // before it writes anything; then frames are read again one at a time so a long sequence never
+    // sits in memory.
+    for (const std::filesystem::path& file : files)
+      if (cleaning::read_point_cloud(file.string(), flags->units).empty())
+        throw file_error(file.string(), "the scan has no points");
     model::Params previous = prototype;
-    for (const std::filesystem::path& file : files) {
-      const std::string stem = file.stem().string();
-      const cleaning::PointCloud scan = cleaning::read_point_cloud(file.string(), flags->units);
-      if (scan.empty()) throw file_error(file.string(), "the scan has no points");
+    for (size_t i = 0; i < files.size(); ++i) {
+      const std::string stem = files[i].stem().string();
+      const cleaning::PointCloud scan = cleaning::read_point_cloud(files[i].string(), flags->units);
       const auto marks = landmarks.find(stem);
-      const registration::FitResult result = registration::track_frame(
-          body, scan, marks == landmarks.end() ? registration::Landmarks{} : marks->second, previous, schedule, options);
+      const registration::FitResult result = registration::track_sequence_frame(
+          body, scan, marks == landmarks.end() ? registration::Landmarks{} : marks->second, previous, i == 0, schedule,
+          options);
       registration::write_fit_outputs(flags->out, stem, body, result);
       previous = result.params;
-      std::cout << stem << ": scan-to-mesh mean " << result.metrics.scan_to_mesh.mean << " mm, " << result.seconds
-                << " s\n";
+      std::cout << stem << ": scan-to-mesh median " << result.metrics.scan_to_mesh.median << " mm, mean "
+                << result.metrics.scan_to_mesh.mean << " mm, " << result.seconds << " s\n";
     }
   });
 }

@@ -30,6 +30,13 @@ struct FitOptions {
   bool rigid_initialisation = true;
   // Compute FitResult::metrics at the end (costs a closest-point query per scan point).
   bool compute_metrics = true;
+  // Tracking (track_sequence_frame): a frame whose scan-to-mesh MEDIAN exceeds this many mm is
+  // taken to have slipped and is fitted again from a rigid re-search (place_rigidly); the result
+  // with the lower median is kept. The median, not the mean: leftovers of the handler or the rope
+  // in a cleaned frame put the mean at 10-20 mm even when the horse fits. Well-tracked frames sit
+  // at 1-2 mm; a frame that slipped by a leg or turned is far above. 0 turns the check off. Needs
+  // compute_metrics.
+  double slip_scan_to_mesh_mm = 6.0;
 };
 
 struct StageReport {
@@ -73,8 +80,17 @@ FitResult fit_prototype(const model::BodyModel& model, const cleaning::PointClou
 FitResult track_frame(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
                       const model::Params& previous, const Schedule& schedule, const FitOptions& options = {});
 
-// Tracks frames in order: frame 0 starts from `prototype`, each next frame from the previous
-// solution. `landmarks[i]` are frame i's (empty when absent; the vector may be shorter). `on_frame`
+// One frame of a sequence with its safeguards. `first_frame`: the start is placed rigidly first
+// (place_rigidly: the landmarks when >= 3, else a rigid search that includes `previous`'s own
+// placement), because a sequence need not put the animal where its prototype scan did. Every
+// frame: when the fit slipped (FitOptions::slip_scan_to_mesh_mm) it is fitted again from
+// place_rigidly(previous) and the better result kept. Throws like track_frame.
+FitResult track_sequence_frame(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
+                               const model::Params& previous, bool first_frame, const Schedule& schedule,
+                               const FitOptions& options = {});
+
+// Tracks frames in order with track_sequence_frame: frame 0 starts from `prototype` (placed
+// rigidly), each next frame from the previous solution. `landmarks[i]` are frame i's (empty when absent; the vector may be shorter). `on_frame`
 // (optional) sees each result as it is done, e.g. to write it.
 std::vector<FitResult> track_sequence(const model::BodyModel& model, const std::vector<cleaning::PointCloud>& frames,
                                       const std::vector<Landmarks>& landmarks, const model::Params& prototype,
@@ -86,10 +102,18 @@ std::vector<FitResult> track_sequence(const model::BodyModel& model, const std::
 model::Params align_to_landmarks(const model::BodyModel& model, const model::Params& params, const Landmarks& landmarks);
 
 // Coarse rigid alignment without landmarks: the model's principal axes onto the scan's, trying
-// the four proper rotations that flip the body axis and the second axis, keeping the one with
-// the smallest mean distance between the two point sets.
+// the four proper rotations that flip the body axis and the second axis (so both rolls of the
+// body), each refined by rigid ICP (trimmed closest pairs both ways, Umeyama without scale);
+// keeps the one whose symmetric mean distance (each distance capped at 10 cm) is smallest.
 model::Params align_principal_axes(const model::BodyModel& model, const model::Params& params,
                                    const cleaning::PointCloud& scan);
+
+// A rigid placement of `params` on `scan` when its current one cannot be trusted (the first frame
+// of a sequence, a frame that slipped): align_to_landmarks with >= 3 landmarks, else the best of
+// the principal-axes candidates and `params` as it is, each refined by rigid ICP. Only
+// global_orient and transl change.
+model::Params place_rigidly(const model::BodyModel& model, const model::Params& params, const cleaning::PointCloud& scan,
+                            const Landmarks& landmarks);
 
 // Scan-to-mesh and mesh-to-scan distances of `params` on the full-resolution mesh.
 FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const cleaning::PointCloud& scan,

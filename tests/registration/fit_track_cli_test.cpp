@@ -1,0 +1,213 @@
+// `varen fit` and `varen track` end to end on the tube model (tube_model.h) saved as a model file:
+// noise-free scans of known parameters, short schedules. Asserts accuracy against the known
+// parameters, the output files, and one clear error with no output for bad input.
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tube_model.h"
+#include "varen/cleaning/point_cloud_io.h"
+#include "varen/cleaning/surface_sampling.h"
+#include "varen/model/atomic_file.h"
+#include "varen/model/evaluate.h"
+#include "varen/model/mesh_io.h"
+#include "varen/model/model_files.h"
+#include "varen/model/params_io.h"
+#include "varen/registration/landmarks.h"
+
+namespace varen::registration {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kFitConfig = R"({
+  "robust_loss": "cauchy", "robust_scale_mm": 20,
+  "stages": [
+    {"name": "rigid", "free": ["global_orient", "transl"], "outer_iterations": 3, "max_iterations": 10,
+     "max_distance_mm": 100, "weights": {"scan_to_mesh": 1, "mesh_to_scan": 1, "landmarks": 10}},
+    {"name": "coarse", "free": ["global_orient", "transl", "body_pose", "betas"], "outer_iterations": 5,
+     "max_iterations": 10, "max_distance_mm": 50,
+     "weights": {"scan_to_mesh": 1, "mesh_to_scan": 1, "landmarks": 5, "shape_prior": 0.1, "pose_prior": 1}},
+    {"name": "fine", "free": ["global_orient", "transl", "body_pose", "betas"], "outer_iterations": 20,
+     "max_iterations": 15, "max_distance_mm": 20, "scan_samples": 0,
+     "weights": {"scan_to_mesh": 4, "mesh_to_scan": 4, "landmarks": 1, "shape_prior": 1e-5, "pose_prior": 1e-5}}]})";
+
+constexpr const char* kTrackConfig = R"({
+  "stages": [{"name": "pose", "free": ["global_orient", "transl", "body_pose"], "outer_iterations": 10,
+              "max_iterations": 10, "max_distance_mm": 60, "scan_samples": 0,
+              "weights": {"scan_to_mesh": 4, "mesh_to_scan": 4, "landmarks": 1, "pose_prior": 1e-4}}]})";
+
+model::Params truth_params(const model::BodyModel& model) {
+  model::Params p = model::Params::zero(model);
+  p.global_orient = Eigen::Vector3d(0.05, -0.2, 0.1);
+  p.transl = Eigen::Vector3d(0.1, 0.3, -0.2);
+  p.body_pose << -0.1, 0.15, 0.05,  // Tail1
+      0.05, 0.1, -0.1,              // Spine
+      0.0, -0.05, 0.2,              // Neck
+      0.1, 0.0, -0.15;              // Head
+  p.betas = Eigen::Vector3d(-0.5, 0.7, 0.4);
+  return p;
+}
+
+struct FitTrackCli : ::testing::Test {
+  fs::path dir;
+  model::BodyModel tube = testing::make_tube_model();
+
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("varen_fit_track_cli_" + std::to_string(::getpid()) + "_" +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    model::save_model_npz(tube, (dir / "tube.npz").string());
+    write_file_atomically((dir / "fit.json").string(), kFitConfig);
+    write_file_atomically((dir / "track.json").string(), kTrackConfig);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+
+  std::string path(const std::string& name) const { return (dir / name).string(); }
+
+  // Runs `varen ARGS --model tube.npz --threads 2`; returns the exit code, stderr in `error`.
+  int run(const std::string& args, std::string* error = nullptr) const {
+    const std::string command = std::string(VAREN_CLI) + " " + args + " --model " + path("tube.npz") +
+                                " --threads 2 > " + path("stdout.txt") + " 2> " + path("stderr.txt");
+    const int status = std::system(command.c_str());
+    if (error) *error = read_file(path("stderr.txt"));
+    return WEXITSTATUS(status);
+  }
+
+  Eigen::MatrixX3d posed(const model::Params& params) const { return model::evaluate(tube, params).vertices; }
+
+  void write_scan(const std::string& name, const model::Params& params, int count, unsigned seed) const {
+    model::TriangleMesh mesh;
+    mesh.vertices = posed(params);
+    mesh.faces = tube.faces;
+    cleaning::write_point_cloud_ply(path(name), cleaning::sample_mesh_surface(mesh, count, seed));
+  }
+
+  Landmarks landmarks_of(const model::Params& params) const {
+    const Eigen::MatrixX3d v = posed(params);
+    Landmarks marks;
+    for (const auto& [name, id] : tube.landmarks) marks[name] = v.row(id).transpose();
+    return marks;
+  }
+
+  double mean_vertex_error_mm(const std::string& params_file, const model::Params& truth) const {
+    return 1e3 * (posed(model::read_params(params_file, tube)) - posed(truth)).rowwise().norm().mean();
+  }
+};
+
+TEST_F(FitTrackCli, FitRecoversKnownParametersAndWritesTheThreeOutputsIntoANewFolder) {
+  const model::Params truth = truth_params(tube);
+  write_scan("scan.ply", truth, 4000, 5);
+  write_landmarks(path("scan.landmarks.json"), landmarks_of(truth));
+  const std::string out = path("out/fit");  // out/ does not exist yet.
+  std::string error;
+  ASSERT_EQ(run("fit " + path("scan.ply") + " --landmarks " + path("scan.landmarks.json") + " --config " +
+                    path("fit.json") + " --out " + out,
+                &error),
+            0)
+      << error;
+  EXPECT_LT(mean_vertex_error_mm(out + "/scan.params.json", truth), 1.0);
+  const model::TriangleMesh mesh = model::read_mesh(out + "/scan.ply");
+  EXPECT_EQ(mesh.vertices.rows(), tube.num_vertices());
+  EXPECT_EQ(mesh.faces.rows(), tube.faces.rows());
+  EXPECT_LT(1e3 * (mesh.vertices - posed(truth)).rowwise().norm().mean(), 1.0);
+  const nlohmann::json metrics = nlohmann::json::parse(read_file(out + "/scan.metrics.json"));
+  EXPECT_LT(metrics["scan_to_mesh_mm"]["mean"].get<double>(), 1.0);
+  EXPECT_EQ(metrics["scan_to_mesh_mm"]["count"].get<int>(), 4000);
+  ASSERT_EQ(metrics["stages"].size(), 3u);
+  EXPECT_EQ(metrics["stages"][2]["name"], "fine");
+}
+
+TEST_F(FitTrackCli, TrackFollowsASequencePlacedElsewhereThanThePrototype) {
+  const model::Params prototype = truth_params(tube);
+  model::write_params(path("prototype.params.json"), prototype, tube);
+  fs::create_directories(dir / "seq");
+  std::vector<model::Params> truths;
+  std::map<std::string, Landmarks> sequence_landmarks;
+  for (int f = 0; f < 3; ++f) {
+    model::Params p = prototype;
+    // The sequence turns the tube by 90 degrees and moves it 0.6 m from where the prototype was.
+    p.global_orient = Eigen::Vector3d(0.0, M_PI / 2 + 0.03 * f, 0.0);
+    p.transl = Eigen::Vector3d(0.6 + 0.02 * f, 0.3, 0.4);
+    p.body_pose.row(2) += Eigen::RowVector3d(0.0, 0.0, 0.05 * f);  // The neck nods.
+    truths.push_back(p);
+    const std::string stem = "frame_00000" + std::to_string(f);
+    write_scan("seq/" + stem + ".ply", p, 3000, 20 + f);
+    if (f == 0) sequence_landmarks[stem] = landmarks_of(p);
+  }
+  write_sequence_landmarks(path("seq.landmarks.json"), sequence_landmarks);
+  std::string error;
+  ASSERT_EQ(run("track " + path("seq") + " --prototype " + path("prototype.params.json") + " --landmarks " +
+                    path("seq.landmarks.json") + " --config " + path("track.json") + " --out " + path("out/track"),
+                &error),
+            0)
+      << error;
+  for (int f = 0; f < 3; ++f) {
+    const std::string base = path("out/track/frame_00000" + std::to_string(f));
+    EXPECT_LT(mean_vertex_error_mm(base + ".params.json", truths[static_cast<size_t>(f)]), 2.0) << "frame " << f;
+    EXPECT_EQ(model::read_params(base + ".params.json", tube).betas, prototype.betas);
+    EXPECT_TRUE(fs::exists(base + ".ply"));
+    EXPECT_LT(nlohmann::json::parse(read_file(base + ".metrics.json"))["scan_to_mesh_mm"]["median"].get<double>(), 1.0);
+  }
+}
+
+TEST_F(FitTrackCli, BadInputFailsWithOneClearErrorAndNoOutput) {
+  const model::Params truth = truth_params(tube);
+  write_scan("scan.ply", truth, 500, 1);
+  write_file_atomically(path("unknown_landmark.json"), R"({"landmarks": {"horn_tip": [0, 0, 0]}})");
+  write_file_atomically(path("unknown_joint.json"),
+                        R"({"stages": [{"free": ["Wing"], "weights": {"scan_to_mesh": 1}}]})");
+  write_file_atomically(path("unknown_term.json"),
+                        R"({"stages": [{"free": ["transl"], "weights": {"smoothness": 1}}]})");
+  cleaning::write_point_cloud_ply(path("empty.ply"), cleaning::PointCloud{});
+  write_file_atomically(path("nan.ply"), "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                                         "property float z\nend_header\n0 0 0\nnan 1 2\n");
+  const std::string out = path("out");
+  struct Case {
+    std::string args, needle;
+  };
+  const std::vector<Case> cases = {
+      {"fit " + path("scan.ply") + " --landmarks " + path("unknown_landmark.json"), "horn_tip"},
+      {"fit " + path("scan.ply") + " --config " + path("unknown_joint.json"), "Wing"},
+      {"fit " + path("scan.ply") + " --config " + path("unknown_term.json"), "smoothness"},
+      {"fit " + path("empty.ply") + " --config " + path("fit.json"), "no points"},
+      {"fit " + path("nan.ply") + " --config " + path("fit.json"), "nan.ply"},
+      {"track " + dir.string() + " --prototype " + path("missing.params.json") + " --config " + path("track.json"),
+       "missing.params.json"},
+      {"track " + dir.string() + " --prototype " + path("fit.json") + " --config " + path("track.json"), "fit.json"},
+  };
+  for (const Case& c : cases) {
+    std::string error;
+    EXPECT_EQ(run(c.args + " --out " + out, &error), 1) << c.args;
+    EXPECT_EQ(error.rfind("error: ", 0), 0u) << error;
+    EXPECT_NE(error.find(c.needle), std::string::npos) << c.args << ": " << error;
+    EXPECT_EQ(std::count(error.begin(), error.end(), '\n'), 1) << error;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+}
+
+TEST_F(FitTrackCli, TrackChecksEveryFrameBeforeWritingAny) {
+  const model::Params prototype = truth_params(tube);
+  model::write_params(path("prototype.params.json"), prototype, tube);
+  fs::create_directories(dir / "seq");
+  write_scan("seq/frame_000000.ply", prototype, 500, 2);
+  cleaning::write_point_cloud_ply(path("seq/frame_000001.ply"), cleaning::PointCloud{});
+  std::string error;
+  EXPECT_EQ(run("track " + path("seq") + " --prototype " + path("prototype.params.json") + " --config " +
+                    path("track.json") + " --out " + path("out"),
+                &error),
+            1);
+  EXPECT_NE(error.find("frame_000001.ply"), std::string::npos) << error;
+  EXPECT_FALSE(fs::exists(path("out")));
+}
+
+}  // namespace
+}  // namespace varen::registration
