@@ -121,10 +121,37 @@ Cylinder fit_cylinder(const std::vector<Eigen::Vector3d>& points) {
     const Eigen::Vector3d d = p - c.centre;
     radial.push_back((d - d.dot(c.axis) * c.axis).norm());
   }
-  const auto middle = radial.begin() + static_cast<std::ptrdiff_t>(radial.size() / 2);
-  std::nth_element(radial.begin(), middle, radial.end());
-  c.radius = *middle;
+  // The scanner sees one side of a rope, so the axis through the points' centroid is off the
+  // rope's own axis towards the pods; the median radial distance then underestimates the
+  // radius. The 90th percentile spans the visible half-tube from side to side.
+  const auto high = radial.begin() + static_cast<std::ptrdiff_t>((radial.size() * 9) / 10);
+  std::nth_element(radial.begin(), high, radial.end());
+  c.radius = *high;
   return c;
+}
+
+// Where a sagging rope meets the head its last centimetres bend away from the fitted stub
+// axis: rounds of growth from the removed rope points take the `candidates` (points near the
+// bridge's end) within `stub_growth_radius` of the points removed in the round before. Few rounds
+// of a radius below the rope's diameter follow the rope but stop within centimetres on the head.
+void grow_stub(const PointCloud& cluster, const HandlerOptions& options, const std::vector<int>& candidates,
+               std::vector<Eigen::Vector3d> frontier, std::vector<char>& point_removed, int& removed) {
+  const double radius2 = options.stub_growth_radius * options.stub_growth_radius;
+  for (int round = 0; round < options.stub_growth_rounds && !frontier.empty(); ++round) {
+    std::vector<Eigen::Vector3d> next;
+    for (int i : candidates) {
+      if (point_removed[static_cast<std::size_t>(i)]) continue;
+      const Eigen::Vector3d p = cluster.points.row(i).transpose();
+      for (const Eigen::Vector3d& q : frontier) {
+        if ((p - q).squaredNorm() > radius2) continue;
+        point_removed[static_cast<std::size_t>(i)] = 1;
+        ++removed;
+        next.push_back(p);
+        break;
+      }
+    }
+    frontier = std::move(next);
+  }
 }
 
 }  // namespace
@@ -349,6 +376,9 @@ HandlerResult remove_handler(const PointCloud& cluster, const HandlerOptions& op
     const double reach = options.shape_radius + options.voxel_size;
     const double radius = rope.radius + options.stub_margin;
     const double near2 = std::pow(t_end + reach + radius + options.voxel_size, 2);
+    // The bridge's end and the stub seed the growth; the points near them that stayed may follow.
+    std::vector<Eigen::Vector3d> frontier = end_points;
+    std::vector<int> candidates;
     for (int v = 0; v < nv; ++v) {
       const std::size_t s = static_cast<std::size_t>(v);
       if (fate[s] != 0 || (grid.centroids().row(v).transpose() - rope.centre).squaredNorm() > near2) continue;
@@ -356,13 +386,18 @@ HandlerResult remove_handler(const PointCloud& cluster, const HandlerOptions& op
         const int i = grid.members()[static_cast<std::size_t>(m)];
         const Eigen::Vector3d d = cluster.points.row(i).transpose() - rope.centre;
         const double t = d.dot(rope.axis);
-        if (t < t_end - options.stub_fit_length || t > t_end + reach) continue;
-        if ((d - t * rope.axis).norm() <= radius && !point_removed[static_cast<std::size_t>(i)]) {
+        const bool in_stub = t >= t_end - options.stub_fit_length && t <= t_end + reach &&
+                             (d - t * rope.axis).norm() <= radius;
+        if (in_stub && !point_removed[static_cast<std::size_t>(i)]) {
           point_removed[static_cast<std::size_t>(i)] = 1;
           ++result.removed_stubs;
+          frontier.push_back(cluster.points.row(i).transpose());
+        } else {
+          candidates.push_back(i);
         }
       }
     }
+    grow_stub(cluster, options, candidates, frontier, point_removed, result.removed_stubs);
   }
 
   result.removal.assign(static_cast<std::size_t>(n), HandlerRemoval::None);

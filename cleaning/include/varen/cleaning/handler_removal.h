@@ -21,7 +21,8 @@
 //    shortest horse-to-body path, and those nearer a body than the horse, are removed.
 //  - Where a bridge enters the horse the rope's last centimetres look thick (their neighbourhood
 //    includes the head): a cylinder fitted to the bridge's end is extended into the horse by
-//    `shape_radius` plus a voxel, and the points inside it are removed.
+//    `shape_radius` plus a voxel, and the points inside it are removed; a few rounds of growth
+//    from the removed rope points then take what the rope's last bend left outside the cylinder.
 //  - With a prior, finally, every voxel farther than `prior_margin` from the prior is removed.
 
 #include <Eigen/Core>
@@ -64,6 +65,12 @@ struct HandlerOptions {
   double stub_fit_length = 0.06;
   // Radial margin (metres) added to the fitted rope radius when removing the stub.
   double stub_margin = 0.004;
+  // After the stub cylinder, rounds of growth from the removed rope points take the points near
+  // the bridge's end within `stub_growth_radius` (metres) of a point removed in the round before:
+  // they follow the rope's last bend into the head. Each round also takes about a radius of head
+  // surface around the contact, so keep rounds * radius near the rope's diameter.
+  int stub_growth_rounds = 2;
+  double stub_growth_radius = 0.012;
   // With a prior: distance (metres) from the prior surface within which points may be horse.
   // Covers the motion between the prior's frame and this one.
   double prior_margin = 0.08;
