@@ -40,6 +40,7 @@ std::vector<Triangle> mesh_triangles(const model::TriangleMesh& mesh) {
 PostcleanResult postclean_scan(const PointCloud& scan, const model::TriangleMesh& registration,
                                const model::BodyModel& model, const PostcleanOptions& options) {
   const auto start = std::chrono::steady_clock::now();
+  if (scan.empty()) throw file_error(options.source, "the scan has no points");
   validate_point_cloud(scan, options.source);
   model::validate_mesh(registration, options.registration_source);
   PostcleanResult result;
@@ -86,7 +87,10 @@ PostcleanResult postclean_scan(const PointCloud& scan, const model::TriangleMesh
       result.farthest_point = result.kept[static_cast<std::size_t>(k)];
     }
   }
-  if (result.max_distance > options.max_distance_threshold) {
+  if (result.kept.empty()) {
+    result.flagged = true;
+    result.flag_reason = "no scan point lies inside a box: is the registration in the scan's frame and units?";
+  } else if (result.max_distance > options.max_distance_threshold) {
     char text[160];
     std::snprintf(text, sizeof(text), "scan point %d lies %.4g m from the registration, more than the %.4g m threshold",
                   result.farthest_point, result.max_distance, options.max_distance_threshold);

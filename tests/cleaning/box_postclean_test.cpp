@@ -120,6 +120,16 @@ TEST(PostcleanScan, KeepsPointsInAnyBoxAndMeasuresTheirDistance) {
   EXPECT_NE(flagged.flag_reason.find("0.01 m threshold"), std::string::npos) << flagged.flag_reason;
 }
 
+TEST(PostcleanScan, FlagsAScanWithNoPointInAnyBox) {
+  const Scene scene = two_part_scene();
+  PointCloud scan;
+  scan.points = Eigen::MatrixX3d::Constant(3, 3, 5.0);  // 5 m away: another frame or other units.
+  const PostcleanResult result = postclean_scan(scan, scene.mesh, scene.model, two_group_options());
+  EXPECT_TRUE(result.kept.empty());
+  EXPECT_TRUE(result.flagged);
+  EXPECT_NE(result.flag_reason.find("no scan point lies inside a box"), std::string::npos);
+}
+
 TEST(PartBoxes, UseTheLowResolutionPrefix) {
   Scene scene = two_part_scene();
   model::TriangleMesh low;
@@ -151,13 +161,15 @@ TEST(PartBoxes, RejectMeshesAndGroupsThatDoNotFitTheModel) {
             "fit.ply: part 'Leg' of model 'cuboids' is in no box group: its points would all be dropped");
 }
 
-TEST(PostcleanScan, RejectsNonFiniteScansAndFacelessRegistrations) {
+TEST(PostcleanScan, RejectsEmptyAndNonFiniteScansAndFacelessRegistrations) {
   const Scene scene = two_part_scene();
   PointCloud scan;
   scan.points = Eigen::MatrixX3d::Zero(2, 3);
   scan.points(1, 2) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(message_of([&] { postclean_scan(scan, scene.mesh, scene.model, two_group_options()); }).find("scan.ply"),
             std::string::npos);
+  EXPECT_EQ(message_of([&] { postclean_scan(PointCloud{}, scene.mesh, scene.model, two_group_options()); }),
+            "scan.ply: the scan has no points");
   model::TriangleMesh points_only = scene.mesh;
   points_only.faces.resize(0, 3);
   scan.points(1, 2) = 0.0;

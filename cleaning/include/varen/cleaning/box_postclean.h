@@ -40,10 +40,11 @@ struct PostcleanOptions {
   // the horse (a rope by the head).
   double margin = 0.03;
   // A frame whose maximum scan-to-mesh distance (metres, over the points kept) exceeds this is
-  // flagged. Default: above the largest maximum measured on simulated frames with the
-  // ground-truth mesh as the registration (docs/BENCHMARKS.md, "Post-cleaning"); lower it to
-  // catch smaller registration failures at the price of flagging noisy frames.
-  double max_distance_threshold = 0.05;
+  // flagged. Default: above the largest maximum (0.051 m, scanner outliers that survive the
+  // cleaning inside the boxes) measured on 24 simulated frames with the ground-truth mesh as the
+  // registration (docs/BENCHMARKS.md, "Cleaning"); lower it to catch smaller registration
+  // failures at the price of flagging frames for their residual outliers.
+  double max_distance_threshold = 0.06;
   // Threads for the box test and the distances; <= 0: all cores.
   int threads = 0;
   // Names used in error messages (the scan and the registration files).
@@ -70,7 +71,7 @@ struct PostcleanResult {
   std::vector<double> distances;
   double max_distance = 0.0;         // Largest of `distances` (0 when nothing is kept).
   int farthest_point = -1;           // Scan index of the point at max_distance (-1: none).
-  bool flagged = false;              // max_distance > options.max_distance_threshold.
+  bool flagged = false;              // max_distance > options.max_distance_threshold, or nothing kept.
   std::string flag_reason;           // A sentence when flagged, else empty.
   double seconds = 0.0;
 };
@@ -83,8 +84,8 @@ std::vector<OrientedBox> part_boxes(const model::TriangleMesh& registration, con
                                     const PostcleanOptions& options);
 
 // Drops the points of `scan` outside every box and measures what remains against
-// `registration`. Throws varen::Error as part_boxes does, when the scan holds a NaN or infinite
-// coordinate (naming options.source), or when the registration has no faces.
+// `registration`. Throws varen::Error as part_boxes does, when the scan is empty or holds a NaN
+// or infinite coordinate (naming options.source), or when the registration has no faces.
 PostcleanResult postclean_scan(const PointCloud& scan, const model::TriangleMesh& registration,
                                const model::BodyModel& model, const PostcleanOptions& options);
 
