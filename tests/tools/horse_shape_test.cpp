@@ -101,9 +101,9 @@ TEST_F(HorseShape, ShapesAtTwoSigmaOnTheFirstFiveBetasDoNotSelfIntersect) {
   const BodyModel& model = default_model();
   for (int beta = 0; beta < 5; ++beta) {
     for (double value : {-2.0, 2.0}) {
+      // The faces are the template's, so the shape is as closed and manifold as the template
+      // (DefaultHorse checks it); what moving the vertices can break is the embedding.
       const Eigen::MatrixX3d vertices = shaped(model, beta, value);
-      const varen::tools::MeshTopology topology = varen::tools::mesh_topology(vertices, model.faces);
-      EXPECT_TRUE(topology.manifold && topology.closed) << beta << " " << value;
       EXPECT_FALSE(varen::tools::mesh_self_intersects(vertices, model.faces)) << "beta " << beta << " = " << value;
     }
   }
