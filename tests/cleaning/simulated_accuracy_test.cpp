@@ -62,13 +62,7 @@ TEST(SimulatedCleaning, RemovesFloorHandlerAndRopeAndKeepsTheHorsesThinParts) {
   ASSERT_GT(total.handler.total, 1000);
   ASSERT_GT(total.rope.total, 100);
   ASSERT_GT(total.ears.total, 100);
-  EXPECT_GE(total.floor.removed_fraction(), 0.995);
-  EXPECT_GE(total.handler.removed_fraction(), 0.995);
-  EXPECT_GE(total.rope.removed_fraction(), 0.995);
-  EXPECT_GE(total.horse.kept_fraction(), 0.99);
-  EXPECT_GE(total.ears.kept_fraction(), 0.97);
-  EXPECT_GE(total.tail.kept_fraction(), 0.97);
-  EXPECT_GE(total.hooves.kept_fraction(), 0.97);
+  testing::expect_cleaning_targets(total);
 }
 
 // Input: every point but the floor, as if the cleaning had kept the handler and rope whole, so
@@ -82,9 +76,7 @@ TEST(SimulatedPostclean, BoxesDropTheHandlerAndRopeAndKeepTheHorse) {
       input[i] = frame.capture.labels[static_cast<Eigen::Index>(i)] != static_cast<std::uint8_t>(tools::PointLabel::Floor);
     total.add(testing::postclean_tally(frame, f.model, input, shipped_postclean_options()));
   }
-  const double leftovers_removed =
-      1.0 - static_cast<double>(total.handler.kept + total.rope.kept) / (total.handler.total + total.rope.total);
-  EXPECT_GE(leftovers_removed, 0.99);
+  EXPECT_GE(testing::handler_and_rope_removed(total), 0.99);
   EXPECT_GE(total.horse.kept_fraction(), 0.995);
 }
 

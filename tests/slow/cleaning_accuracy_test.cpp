@@ -73,25 +73,16 @@ TEST(SlowCleaningAccuracy, DefaultHorseOnTwentyFourFrames) {
   print_row("postclean, floor-free raw", "handler removed", boxed_unclean.handler, true);
   print_row("postclean, floor-free raw", "rope removed", boxed_unclean.rope, true);
   print_row("postclean, floor-free raw", "horse kept", boxed_unclean.horse, false);
-  const auto leftovers_removed = [](const CleaningTally& t) {
-    return 1.0 - static_cast<double>(t.handler.kept + t.rope.kept) / std::max(1LL, t.handler.total + t.rope.total);
-  };
   std::printf("| postclean after clean | handler and rope left by clean removed | %lld | %.3f%% |\n",
-              boxed.handler.total + boxed.rope.total, 100.0 * leftovers_removed(boxed));
+              boxed.handler.total + boxed.rope.total, 100.0 * testing::handler_and_rope_removed(boxed));
   std::printf("| postclean, floor-free raw | handler and rope removed | %lld | %.3f%% |\n",
-              boxed_unclean.handler.total + boxed_unclean.rope.total, 100.0 * leftovers_removed(boxed_unclean));
+              boxed_unclean.handler.total + boxed_unclean.rope.total, 100.0 * testing::handler_and_rope_removed(boxed_unclean));
   std::printf("\nslowest clean_scan: %.3f s; largest postclean max distance: %.4f m after clean, %.4f m on raw\n",
               slowest, worst_distance, worst_unclean_distance);
 
-  EXPECT_GE(cleaned.floor.removed_fraction(), 0.995);
-  EXPECT_GE(cleaned.handler.removed_fraction(), 0.995);
-  EXPECT_GE(cleaned.rope.removed_fraction(), 0.995);
-  EXPECT_GE(cleaned.horse.kept_fraction(), 0.99);
-  EXPECT_GE(cleaned.ears.kept_fraction(), 0.97);
-  EXPECT_GE(cleaned.tail.kept_fraction(), 0.97);
-  EXPECT_GE(cleaned.hooves.kept_fraction(), 0.97);
+  testing::expect_cleaning_targets(cleaned);
   EXPECT_GE(boxed.horse.kept_fraction(), 0.995);
-  EXPECT_GE(leftovers_removed(boxed_unclean), 0.99);
+  EXPECT_GE(testing::handler_and_rope_removed(boxed_unclean), 0.99);
   EXPECT_GE(boxed_unclean.horse.kept_fraction(), 0.995);
   EXPECT_LT(worst_distance, postclean.max_distance_threshold);
 }

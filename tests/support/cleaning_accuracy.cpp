@@ -1,5 +1,7 @@
 #include "support/cleaning_accuracy.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 
 #include "varen/tools/scene_mesh.h"
@@ -51,6 +53,21 @@ CleaningTally tally_kept(const SimulatedFrame& frame, const std::vector<std::str
     }
   }
   return tally;
+}
+
+double handler_and_rope_removed(const CleaningTally& tally) {
+  const long long total = tally.handler.total + tally.rope.total;
+  return total == 0 ? 1.0 : 1.0 - static_cast<double>(tally.handler.kept + tally.rope.kept) / total;
+}
+
+void expect_cleaning_targets(const CleaningTally& tally) {
+  EXPECT_GE(tally.floor.removed_fraction(), 0.995);
+  EXPECT_GE(tally.handler.removed_fraction(), 0.995);
+  EXPECT_GE(tally.rope.removed_fraction(), 0.995);
+  EXPECT_GE(tally.horse.kept_fraction(), 0.99);
+  EXPECT_GE(tally.ears.kept_fraction(), 0.97);
+  EXPECT_GE(tally.tail.kept_fraction(), 0.97);
+  EXPECT_GE(tally.hooves.kept_fraction(), 0.97);
 }
 
 std::vector<unsigned char> kept_by_cleaning(const cleaning::CleanResult& result) {

@@ -39,6 +39,13 @@ extern const std::vector<std::string> kHoofParts;
 CleaningTally tally_kept(const SimulatedFrame& frame, const std::vector<std::string>& point_parts,
                          const std::vector<unsigned char>& kept, const std::vector<unsigned char>& considered = {});
 
+// Share of the handler and rope points together that the step removed (1 when there were none).
+double handler_and_rope_removed(const CleaningTally& tally);
+
+// The targets of issue 6 as GoogleTest expectations: floor, handler and rope each removed
+// >= 99.5%; horse kept >= 99.0%; ears, tail and hooves each kept >= 97%.
+void expect_cleaning_targets(const CleaningTally& tally);
+
 // Per raw point: 1 when clean_scan kept it (before resampling).
 std::vector<unsigned char> kept_by_cleaning(const cleaning::CleanResult& result);
 
