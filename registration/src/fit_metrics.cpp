@@ -4,9 +4,8 @@
 #include "varen/registration/fit.h"
 
 namespace varen::registration {
-namespace {
 
-DistanceStats stats_mm(std::vector<double> metres) {
+DistanceStats distance_stats_mm(std::vector<double> metres) {
   DistanceStats s;
   s.count = static_cast<int>(metres.size());
   if (metres.empty()) return s;
@@ -21,21 +20,23 @@ DistanceStats stats_mm(std::vector<double> metres) {
   return s;
 }
 
-}  // namespace
-
 FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const cleaning::PointCloud& scan,
                        model::PoseCorrectives correctives) {
   model::EvaluateOptions options;
   options.correctives = correctives;
-  const Eigen::MatrixX3d vertices = model::evaluate(model, params, options).vertices;
+  return surface_metrics(model::evaluate(model, params, options).vertices, model.faces, scan);
+}
+
+FitMetrics surface_metrics(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
+                           const cleaning::PointCloud& scan) {
   FitMetrics metrics;
   if (scan.empty()) return metrics;
   std::vector<double> distances;
-  for (const SurfacePoint& p : closest_surface_points(vertices, model.faces, scan.points)) distances.push_back(p.distance);
-  metrics.scan_to_mesh = stats_mm(std::move(distances));
+  for (const SurfacePoint& p : closest_surface_points(vertices, faces, scan.points)) distances.push_back(p.distance);
+  metrics.scan_to_mesh = distance_stats_mm(std::move(distances));
   std::vector<int> rows;
   ScanIndex(scan.points, Eigen::MatrixX3d()).nearest(vertices, rows, distances);
-  metrics.mesh_to_scan = stats_mm(std::move(distances));
+  metrics.mesh_to_scan = distance_stats_mm(std::move(distances));
   return metrics;
 }
 

@@ -32,4 +32,7 @@ void add_model_convert_command(CLI::App& model_group);
 // `varen clean`: floor, handler, rope and outlier removal, resampling (clean_command.cpp).
 void add_clean_command(CLI::App& app);
 
+// `varen refine`: model-free refinement of a fit and the frame's quality flags (refine_command.cpp).
+void add_refine_command(CLI::App& app);
+
 }  // namespace varen::cli

@@ -91,5 +91,10 @@ model::Params align_principal_axes(const model::BodyModel& model, const model::P
 // Scan-to-mesh and mesh-to-scan distances of `params` on the full-resolution mesh.
 FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const cleaning::PointCloud& scan,
                        model::PoseCorrectives correctives = model::PoseCorrectives::Auto);
+// The same distances for any mesh (`vertices` V x 3, `faces` F x 3), e.g. a refined registration.
+FitMetrics surface_metrics(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
+                           const cleaning::PointCloud& scan);
+// Statistics in millimetres of distances given in metres.
+DistanceStats distance_stats_mm(std::vector<double> metres);
 
 }  // namespace varen::registration

@@ -1,0 +1,175 @@
+#include "varen/registration/refine.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <thread>
+
+#include "parallel_for.h"
+#include "refine_ceres.h"
+#include "refine_system.h"
+#include "varen/model/error.h"
+#include "varen/registration/arap.h"
+#include "varen/registration/correspondences.h"
+
+namespace varen::registration {
+namespace {
+
+using detail::PointTerm;
+
+int resolve_threads(int threads) {
+  return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+double cauchy_weight(double distance, double scale) { return 1.0 / (1.0 + distance * distance / (scale * scale)); }
+
+// Closest surface points of every scan point, the scan split over `threads` (one AABB tree each).
+std::vector<SurfacePoint> closest_points(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
+                                         const Eigen::MatrixX3d& scan, int threads) {
+  std::vector<SurfacePoint> all(static_cast<size_t>(scan.rows()));
+  detail::parallel_for(
+      scan.rows(), threads,
+      [&](long long begin, long long end) {
+        std::vector<int> rows;
+        for (long long r = begin; r < end; ++r) rows.push_back(static_cast<int>(r));
+        const std::vector<SurfacePoint> part = closest_surface_points(vertices, faces, scan, rows);
+        std::copy(part.begin(), part.end(), all.begin() + begin);
+      },
+      4000);
+  return all;
+}
+
+struct Pairing {
+  std::vector<PointTerm> terms;
+  Eigen::VectorXi has_data;
+};
+
+// The data terms of the current surface and which vertices have data.
+Pairing pair_with_scan(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces, const ScanIndex& index,
+                       const RefineOptions& options, int threads) {
+  const Eigen::MatrixX3d& scan = index.points();
+  const bool scan_normals = index.has_normals();
+  const double min_cosine = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
+  const Eigen::Index V = vertices.rows();
+  Pairing pairing;
+  pairing.has_data = Eigen::VectorXi::Zero(V);
+
+  const double s2m_scale = options.scan_to_mesh_weight * static_cast<double>(V) / static_cast<double>(scan.rows());
+  for (const SurfacePoint& p : closest_points(vertices, faces, scan, threads)) {
+    if (p.distance > options.max_distance) continue;
+    if (scan_normals) {
+      const Eigen::Vector3d a = vertices.row(p.corners[0]), b = vertices.row(p.corners[1]), c = vertices.row(p.corners[2]);
+      const Eigen::Vector3d n = (b - a).cross(c - a);
+      if (n.dot(index.normals().row(p.scan_point).transpose()) < min_cosine * n.norm()) continue;
+    }
+    PointTerm term;
+    term.corners = p.corners;
+    term.barycentric = p.barycentric;
+    term.target = scan.row(p.scan_point).transpose();
+    term.weight = s2m_scale * cauchy_weight(p.distance, options.robust_scale);
+    for (int k = 0; k < 3; ++k) pairing.has_data[p.corners[k]] = 1;
+    pairing.terms.push_back(term);
+  }
+
+  std::vector<int> ids(static_cast<size_t>(V));
+  for (Eigen::Index v = 0; v < V; ++v) ids[static_cast<size_t>(v)] = static_cast<int>(v);
+  NearestScanOptions nearest;
+  nearest.max_distance = options.max_distance;
+  nearest.max_normal_angle_deg = options.max_normal_angle_deg;
+  const Eigen::MatrixX3d normals = vertex_normals(vertices, faces);
+  for (const VertexMatch& match : index.match_vertices(ids, vertices, normals, nearest)) {
+    const Eigen::Vector3d x = vertices.row(match.vertex).transpose();
+    const Eigen::Vector3d q = scan.row(match.scan_point).transpose();
+    PointTerm term;
+    term.corners = Eigen::Vector3i::Constant(match.vertex);
+    double distance = match.distance;
+    term.target = q;
+    if (scan_normals) {
+      const Eigen::Vector3d n = index.normals().row(match.scan_point).transpose();
+      distance = std::abs(n.dot(x - q));
+      term.target = x - n * n.dot(x - q);
+    }
+    term.weight = options.mesh_to_scan_weight * cauchy_weight(distance, options.robust_scale);
+    if (match.distance <= options.data_radius) pairing.has_data[match.vertex] = 1;
+    pairing.terms.push_back(term);
+  }
+  return pairing;
+}
+
+void check_inputs(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i& faces, const std::vector<int>& fixed,
+                  const cleaning::PointCloud& scan) {
+  if (scan.empty()) throw Error("refinement: the scan has no points");
+  if (faces.rows() == 0) throw Error("refinement: the mesh has no faces");
+  const Eigen::Index V = model_vertices.rows();
+  if (faces.minCoeff() < 0 || faces.maxCoeff() >= V)
+    throw Error("refinement: a face index is outside the mesh's " + std::to_string(V) + " vertices");
+  for (int v : fixed)
+    if (v < 0 || v >= V)
+      throw Error("refinement: fixed vertex " + std::to_string(v) + " is outside the mesh's " + std::to_string(V) +
+                  " vertices");
+}
+
+}  // namespace
+
+RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i& faces,
+                         const std::vector<int>& fixed, const cleaning::PointCloud& scan,
+                         const RefineOptions& options) {
+  check_inputs(model_vertices, faces, fixed, scan);
+  const auto start = std::chrono::steady_clock::now();
+  const int threads = resolve_threads(options.threads);
+  const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
+  const Eigen::SparseMatrix<double> weights = cotangent_weights(model_vertices, faces);
+  detail::RefineSystem system(cotangent_laplacian(weights), options.arap_weight, fixed, model_vertices);
+
+  RefineResult result;
+  result.model_vertices = model_vertices;
+  Eigen::MatrixX3d current = model_vertices;
+  for (int outer = 0; outer < options.outer_iterations; ++outer) {
+    const Pairing pairing = pair_with_scan(current, faces, index, options, threads);
+    Eigen::VectorXd coupling(current.rows());
+    for (Eigen::Index v = 0; v < coupling.size(); ++v)
+      coupling[v] = pairing.has_data[v] ? options.coupling_weight : options.coupling_weight_no_data;
+    const Eigen::MatrixX3d before = current;
+    if (options.solver == RefineSolver::Ceres) {
+      current = detail::solve_with_ceres(weights, model_vertices, current,
+                                         arap_rotations(weights, model_vertices, current, threads), pairing.terms,
+                                         coupling, fixed, options.arap_weight, 3 * options.arap_iterations, threads);
+    } else {
+      system.factorize(pairing.terms, coupling);
+      for (int step = 0; step < options.arap_iterations; ++step)
+        current =
+            system.solve(arap_rhs(weights, model_vertices, arap_rotations(weights, model_vertices, current, threads)));
+    }
+    result.has_data = pairing.has_data;
+    result.iterations = outer + 1;
+    if ((current - before).rowwise().norm().maxCoeff() < options.tolerance) break;
+  }
+  result.vertices = current;
+  result.displacement = current - model_vertices;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  if (options.compute_metrics) {
+    result.metrics = surface_metrics(current, faces, scan);
+    result.model_metrics = surface_metrics(model_vertices, faces, scan);
+    std::vector<int> rows;
+    std::vector<double> distances, with_data;
+    index.nearest(current, rows, distances);
+    for (size_t v = 0; v < distances.size(); ++v)
+      if (result.has_data[static_cast<Eigen::Index>(v)]) with_data.push_back(distances[v]);
+    result.mesh_to_scan_data = distance_stats_mm(std::move(with_data));
+    result.check = check_deformation(model_vertices, current, faces);
+  }
+  return result;
+}
+
+RefineResult refine_registration(const model::BodyModel& model, const model::Params& params,
+                                 const cleaning::PointCloud& scan, const RefineOptions& options) {
+  if (scan.empty()) throw Error("refinement: the scan has no points");
+  model::EvaluateOptions evaluate_options;
+  evaluate_options.correctives = options.correctives;
+  const Eigen::MatrixX3d posed = model::evaluate(model, params, evaluate_options).vertices;
+  return refine_mesh(posed, model.faces, model.fixed_vertices, scan, options);
+}
+
+}  // namespace varen::registration

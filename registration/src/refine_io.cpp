@@ -1,0 +1,58 @@
+#include "varen/registration/refine_io.h"
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "varen/model/atomic_file.h"
+#include "varen/model/error.h"
+#include "varen/model/mesh_io.h"
+#include "varen/model/ndarray.h"
+#include "varen/model/npy.h"
+
+namespace varen::registration {
+namespace {
+
+nlohmann::json stats_json(const DistanceStats& s) {
+  nlohmann::json out = {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}};
+  out["count"] = s.count;
+  return out;
+}
+
+nlohmann::json distances_json(const FitMetrics& metrics) {
+  return {{"scan_to_mesh_mm", stats_json(metrics.scan_to_mesh)}, {"mesh_to_scan_mm", stats_json(metrics.mesh_to_scan)}};
+}
+
+}  // namespace
+
+nlohmann::json refine_metrics_json(const RefineResult& result, const FrameQuality* quality) {
+  nlohmann::json out = distances_json(result.metrics);
+  out["mesh_to_scan_data_mm"] = stats_json(result.mesh_to_scan_data);
+  out["model_fit"] = distances_json(result.model_metrics);
+  const Eigen::VectorXd lengths = result.displacement.rowwise().norm();
+  out["displacement_mm"] = stats_json(distance_stats_mm(std::vector<double>(lengths.data(), lengths.data() + lengths.size())));
+  out["vertices_with_data"] = result.has_data.sum();
+  out["flipped_faces"] = result.check.flipped_faces;
+  out["new_self_intersections"] = result.check.new_self_intersections;
+  out["iterations"] = result.iterations;
+  out["seconds"] = result.seconds;
+  if (quality != nullptr) out["quality"] = frame_quality_json(*quality);
+  return out;
+}
+
+void write_refine_outputs(const std::string& dir, const std::string& stem, const Eigen::MatrixX3i& faces,
+                          const RefineResult& result, const FrameQuality* quality) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) throw file_error(dir, "cannot create the output folder: " + error.message());
+  const std::string base = (std::filesystem::path(dir) / stem).string();
+  model::TriangleMesh mesh;
+  mesh.vertices = result.vertices;
+  mesh.faces = faces;
+  mesh.vertex_properties["displacement_mm"] = 1e3 * result.displacement.rowwise().norm();
+  model::write_mesh_ply(base + ".ply", mesh);
+  write_file_atomically(base + ".displacement.npy",
+                        serialize_npy(NdArray::from_matrix(result.displacement, DType::Float32)));
+  write_file_atomically(base + ".metrics.json", refine_metrics_json(result, quality).dump(2) + "\n");
+}
+
+}  // namespace varen::registration
