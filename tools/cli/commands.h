@@ -31,6 +31,8 @@ void add_model_convert_command(CLI::App& model_group);
 
 // `varen clean`: floor, handler, rope and outlier removal, resampling (clean_command.cpp).
 void add_clean_command(CLI::App& app);
+// `varen postclean`: boxes around the registered parts, scan-to-mesh flag (postclean_command.cpp).
+void add_postclean_command(CLI::App& app);
 
 // `varen refine`: model-free refinement of a fit and the frame's quality flags (refine_command.cpp).
 void add_refine_command(CLI::App& app);
