@@ -22,7 +22,7 @@ using namespace varen;
 
 struct Bench {
   model::BodyModel model;
-  testing::SimulatedFrame frame;
+  testing::RefineFrame frame;
   model::Params start;
   double noise_floor = 0.0;
 };
@@ -43,7 +43,7 @@ const Bench& bench() {
       result.model = testing::make_capsule_horse_model(16);
     }
     result.frame = testing::simulate_refine_frame(result.model, 11);
-    result.start = testing::perturbed(result.frame.truth, 111);
+    result.start = testing::perturbed_params(result.frame.truth, 111);
     result.noise_floor = mean_distance(result.frame.truth_vertices, result.model.faces, result.frame.horse_points);
     return result;
   }();

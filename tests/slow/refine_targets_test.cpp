@@ -15,9 +15,9 @@
 namespace varen::registration {
 namespace {
 
-using testing::perturbed;
+using testing::perturbed_params;
 using testing::simulate_refine_frame;
-using testing::SimulatedFrame;
+using testing::RefineFrame;
 
 double mean_distance_to(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces, const Eigen::MatrixX3d& points) {
   double sum = 0.0;
@@ -39,10 +39,10 @@ class RefineTargets : public ::testing::Test {
 
 TEST_F(RefineTargets, RefinedSurfaceIsWithinTheNoiseFloorAndTheVerticesWithin3mm) {
   for (std::uint64_t seed : {11u, 12u}) {
-    const SimulatedFrame frame = simulate_refine_frame(model_, seed, {});
+    const RefineFrame frame = simulate_refine_frame(model_, seed, {});
     RefineOptions options;
     options.threads = 2;
-    const model::Params start = perturbed(frame.truth, seed + 100);
+    const model::Params start = perturbed_params(frame.truth, seed + 100);
     const RefineResult result = refine_registration(model_, start, frame.scan, options);
     // The noise floor: the horse returns' mean distance to the true surface (the range noise
     // projected on the surface normal).
@@ -73,16 +73,16 @@ TEST_F(RefineTargets, RefinedSurfaceIsWithinTheNoiseFloorAndTheVerticesWithin3mm
 }
 
 TEST_F(RefineTargets, FrameWithoutItsHeadIsFlagged) {
-  const SimulatedFrame frame = simulate_refine_frame(model_, 21, {"Head"});
-  const RefineResult result = refine_registration(model_, perturbed(frame.truth, 121), frame.scan);
+  const RefineFrame frame = simulate_refine_frame(model_, 21, {"Head"});
+  const RefineResult result = refine_registration(model_, perturbed_params(frame.truth, 121), frame.scan);
   const FrameQuality quality = assess_frame_quality(model_, result.vertices, frame.scan,
                                                     read_quality_config(shipped_quality_config_path(), model_));
   std::cout << "head removed: head coverage " << quality.group_coverage.at("head") << "\n";
   ASSERT_EQ(quality.flags.size(), 1u);
   EXPECT_EQ(quality.flags[0].group, "head");
-  const SimulatedFrame whole = simulate_refine_frame(model_, 22, {});
+  const RefineFrame whole = simulate_refine_frame(model_, 22, {});
   const FrameQuality whole_quality = assess_frame_quality(
-      model_, refine_registration(model_, perturbed(whole.truth, 122), whole.scan).vertices, whole.scan,
+      model_, refine_registration(model_, perturbed_params(whole.truth, 122), whole.scan).vertices, whole.scan,
       read_quality_config(shipped_quality_config_path(), model_));
   for (const auto& [group, coverage] : whole_quality.group_coverage) std::cout << group << " " << coverage << "\n";
   EXPECT_TRUE(whole_quality.flags.empty());

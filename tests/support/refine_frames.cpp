@@ -12,9 +12,9 @@ namespace varen::testing {
 
 using registration::vertex_normals;
 
-SimulatedFrame simulate_refine_frame(const model::BodyModel& model, std::uint64_t seed, const std::vector<std::string>& removed) {
+RefineFrame simulate_refine_frame(const model::BodyModel& model, std::uint64_t seed, const std::vector<std::string>& removed) {
   tools::SynthRandom random(seed);
-  SimulatedFrame frame;
+  RefineFrame frame;
   frame.truth = model::Params::zero(model);
   for (Eigen::Index b = 0; b < frame.truth.betas.size(); ++b) frame.truth.betas[b] = random.normal();
   for (Eigen::Index i = 0; i < frame.truth.body_pose.size(); ++i)
@@ -47,7 +47,7 @@ SimulatedFrame simulate_refine_frame(const model::BodyModel& model, std::uint64_
   return frame;
 }
 
-model::Params perturbed(const model::Params& truth, std::uint64_t seed) {
+model::Params perturbed_params(const model::Params& truth, std::uint64_t seed) {
   tools::SynthRandom random(seed);
   model::Params p = truth;
   const double degree = M_PI / 180.0;

@@ -15,7 +15,7 @@
 
 namespace varen::testing {
 
-struct SimulatedFrame {
+struct RefineFrame {
   model::Params truth;
   Eigen::MatrixX3d truth_vertices;  // V x 3: posed model + offsets, the scanned surface (metres).
   cleaning::PointCloud scan;        // Horse returns and outliers, estimated normals.
@@ -23,11 +23,11 @@ struct SimulatedFrame {
 };
 
 // `removed`: parts (with their descendants, tools::part_vertices) that return no points.
-SimulatedFrame simulate_refine_frame(const model::BodyModel& model, std::uint64_t seed,
+RefineFrame simulate_refine_frame(const model::BodyModel& model, std::uint64_t seed,
                                      const std::vector<std::string>& removed = {});
 
 // `truth` perturbed like a good model fit: N(0, 1 degree) per body_pose component, N(0, 0.5
 // degree) per global_orient component, N(0, 3 mm) per transl component, N(0, 0.1) per beta.
-model::Params perturbed(const model::Params& truth, std::uint64_t seed);
+model::Params perturbed_params(const model::Params& truth, std::uint64_t seed);
 
 }  // namespace varen::testing
