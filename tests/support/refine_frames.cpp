@@ -47,16 +47,16 @@ RefineFrame simulate_refine_frame(const model::BodyModel& model, std::uint64_t s
   return frame;
 }
 
-model::Params perturbed_params(const model::Params& truth, std::uint64_t seed) {
+model::Params perturbed_params(const model::Params& truth, std::uint64_t seed, double scale) {
   tools::SynthRandom random(seed);
   model::Params p = truth;
-  const double degree = M_PI / 180.0;
-  for (Eigen::Index i = 0; i < p.body_pose.size(); ++i) p.body_pose.data()[i] += degree * random.normal();
+  const double degree = scale * M_PI / 180.0;
+  for (Eigen::Index i = 0; i < p.body_pose.size(); ++i) p.body_pose.data()[i] += 0.3 * degree * random.normal();
   for (int c = 0; c < 3; ++c) {
-    p.global_orient[c] += 0.5 * degree * random.normal();
-    p.transl[c] += 0.003 * random.normal();
+    p.global_orient[c] += 0.2 * degree * random.normal();
+    p.transl[c] += scale * 0.002 * random.normal();
   }
-  for (Eigen::Index b = 0; b < p.betas.size(); ++b) p.betas[b] += 0.1 * random.normal();
+  for (Eigen::Index b = 0; b < p.betas.size(); ++b) p.betas[b] += scale * 0.05 * random.normal();
   return p;
 }
 

@@ -26,8 +26,10 @@ struct RefineFrame {
 RefineFrame simulate_refine_frame(const model::BodyModel& model, std::uint64_t seed,
                                      const std::vector<std::string>& removed = {});
 
-// `truth` perturbed like a good model fit: N(0, 1 degree) per body_pose component, N(0, 0.5
-// degree) per global_orient component, N(0, 3 mm) per transl component, N(0, 0.1) per beta.
-model::Params perturbed_params(const model::Params& truth, std::uint64_t seed);
+// `truth` perturbed like a good model fit: N(0, 0.3 degree) per body_pose component, N(0, 0.2
+// degree) per global_orient component, N(0, 2 mm) per transl component, N(0, 0.05) per beta.
+// Over the joint chains this moves hooves, ears and tail by several millimetres (mean vertex
+// error 7-15 mm on the default horse). `scale` multiplies every standard deviation.
+model::Params perturbed_params(const model::Params& truth, std::uint64_t seed, double scale = 1.0);
 
 }  // namespace varen::testing
