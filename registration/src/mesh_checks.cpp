@@ -65,8 +65,14 @@ DeformationCheck check_deformation(const Eigen::MatrixX3d& reference, const Eige
                                    const Eigen::MatrixX3i& faces) {
   DeformationCheck check;
   check.flipped_faces = count_flipped_faces(reference, deformed, faces);
-  const std::vector<std::pair<int, int>> before = self_intersecting_face_pairs(reference, faces);
-  const std::vector<std::pair<int, int>> after = self_intersecting_face_pairs(deformed, faces);
+  std::vector<std::pair<int, int>> before, after;
+  try {
+    before = self_intersecting_face_pairs(reference, faces);
+    after = self_intersecting_face_pairs(deformed, faces);
+  } catch (const Error&) {
+    check.reference_self_intersections = check.new_self_intersections = -1;
+    return check;
+  }
   std::vector<std::pair<int, int>> added;
   std::set_difference(after.begin(), after.end(), before.begin(), before.end(), std::back_inserter(added));
   check.reference_self_intersections = static_cast<int>(before.size());

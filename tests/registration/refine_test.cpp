@@ -205,6 +205,11 @@ TEST(MeshChecks, FlipsAndSelfIntersectionsAreFound) {
   const DeformationCheck check = check_deformation(tube.v_template, dented, tube.faces);
   EXPECT_EQ(check.reference_self_intersections, 0);
   EXPECT_GT(check.new_self_intersections, 0);
+  // A non-manifold face set (one face repeated three times on an edge) cannot be checked: -1, no throw.
+  Eigen::MatrixX3i fan(3, 3);
+  fan << 0, 1, 2, 0, 1, 3, 0, 1, 4;
+  EXPECT_THROW(self_intersecting_face_pairs(tube.v_template, fan), Error);
+  EXPECT_EQ(check_deformation(tube.v_template, tube.v_template, fan).new_self_intersections, -1);
 }
 
 }  // namespace

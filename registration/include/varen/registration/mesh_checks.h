@@ -21,10 +21,13 @@ std::vector<std::pair<int, int>> self_intersecting_face_pairs(const Eigen::Matri
 
 struct DeformationCheck {
   int flipped_faces = 0;                // count_flipped_faces(reference, deformed).
-  int reference_self_intersections = 0; // Intersecting face pairs of the reference.
-  int new_self_intersections = 0;       // Pairs intersecting in the deformed mesh but not in the reference.
+  // Intersecting face pairs of the reference, and pairs intersecting in the deformed mesh but not
+  // in the reference; both -1 when the faces are not a polygon mesh CGAL can check (non-manifold).
+  int reference_self_intersections = 0;
+  int new_self_intersections = 0;
 };
 
+// Never throws for non-manifold faces: the self-intersection counts are -1 then.
 DeformationCheck check_deformation(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3d& deformed,
                                    const Eigen::MatrixX3i& faces);
 
