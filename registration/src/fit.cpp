@@ -24,10 +24,8 @@ double seconds_since(Clock::time_point start) {
 // Data residuals are in millimetres and averaged over the correspondences (schedule.h).
 constexpr double kMillimetresPerMetre = 1000.0;
 
-double robust_weight(double distance, const Schedule& schedule) {
-  if (!schedule.robust) return 1.0;
-  const double u = distance / schedule.robust_scale;
-  return 1.0 / (1.0 + u * u);
+double correspondence_weight(const Schedule& schedule, const Stage& stage, double distance) {
+  return robust_weight(schedule.robust_loss, distance, stage.robust_scale > 0.0 ? stage.robust_scale : schedule.robust_scale);
 }
 
 std::vector<int> strided_rows(Eigen::Index count, int samples) {
@@ -69,22 +67,26 @@ std::vector<PointTarget> data_targets(const FitContext& fit, const Stage& stage,
       t.corners = p.corners;
       t.barycentric = p.barycentric;
       t.target = fit.scan.points.row(p.scan_point).transpose();
-      t.scale = kMillimetresPerMetre * std::sqrt(base * robust_weight(p.distance, fit.schedule));
+      t.scale = kMillimetresPerMetre * std::sqrt(base * correspondence_weight(fit.schedule, stage, p.distance));
       targets.push_back(t);
     }
   }
   if (stage.weights.mesh_to_scan > 0.0) {
-    std::vector<int> ids(static_cast<size_t>(vertices.rows()));
-    for (size_t v = 0; v < ids.size(); ++v) ids[v] = static_cast<int>(v);
+    const std::vector<int> ids = strided_rows(vertices.rows(), stage.mesh_samples);
+    const Eigen::MatrixX3d normals = vertex_normals(vertices, faces);
+    Eigen::MatrixX3d positions(static_cast<Eigen::Index>(ids.size()), 3), id_normals(positions.rows(), 3);
+    for (size_t r = 0; r < ids.size(); ++r) {
+      positions.row(static_cast<Eigen::Index>(r)) = vertices.row(ids[r]);
+      id_normals.row(static_cast<Eigen::Index>(r)) = normals.row(ids[r]);
+    }
     NearestScanOptions nearest;
     nearest.max_distance = stage.max_distance;
     nearest.max_normal_angle_deg = stage.max_normal_angle_deg;
-    const std::vector<VertexMatch> matches =
-        fit.scan_index.match_vertices(ids, vertices, vertex_normals(vertices, faces), nearest);
+    const std::vector<VertexMatch> matches = fit.scan_index.match_vertices(ids, positions, id_normals, nearest);
     const double base = stage.weights.mesh_to_scan / static_cast<double>(std::max<size_t>(1, matches.size()));
     for (const VertexMatch& m : matches) {
       PointTarget t = PointTarget::vertex(m.vertex, fit.scan.points.row(m.scan_point).transpose(),
-                                          kMillimetresPerMetre * std::sqrt(base * robust_weight(m.distance, fit.schedule)));
+                                          kMillimetresPerMetre * std::sqrt(base * correspondence_weight(fit.schedule, stage, m.distance)));
       // Point-to-plane when the scan has normals: sliding along the surface costs nothing, so the
       // sampling pattern of the scan does not bias the vertices.
       if (fit.scan.has_normals()) {

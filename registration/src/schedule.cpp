@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <set>
 
 #include "varen/model/atomic_file.h"
@@ -60,7 +61,7 @@ TermWeights parse_weights(const json& object, const std::string& source, const s
 Stage parse_stage(const json& object, const std::string& source, const std::string& key, const model::BodyModel& model) {
   check_keys(object,
              {"name", "free", "resolution", "outer_iterations", "max_iterations", "weights", "max_distance_mm",
-              "max_normal_angle_deg", "scan_samples"},
+              "max_normal_angle_deg", "scan_samples", "mesh_samples", "robust_scale_mm"},
              source, key);
   Stage stage;
   stage.name = object.value("name", key);
@@ -95,10 +96,30 @@ Stage parse_stage(const json& object, const std::string& source, const std::stri
   if (object.contains("max_normal_angle_deg"))
     stage.max_normal_angle_deg = number(object["max_normal_angle_deg"], source, key + ".max_normal_angle_deg", 0.0);
   if (object.contains("scan_samples")) stage.scan_samples = integer(object["scan_samples"], source, key + ".scan_samples", 0);
+  if (object.contains("robust_scale_mm")) {
+    stage.robust_scale = 1e-3 * number(object["robust_scale_mm"], source, key + ".robust_scale_mm", 0.0);
+    if (stage.robust_scale == 0.0) throw key_error(source, key + ".robust_scale_mm", "must be > 0");
+  }
+  if (object.contains("mesh_samples")) stage.mesh_samples = integer(object["mesh_samples"], source, key + ".mesh_samples", 0);
   return stage;
 }
 
 }  // namespace
+
+double robust_weight(RobustLoss loss, double distance, double scale) {
+  const double u = distance / scale;
+  switch (loss) {
+    case RobustLoss::None:
+      return 1.0;
+    case RobustLoss::Huber:
+      return u <= 1.0 ? 1.0 : 1.0 / u;
+    case RobustLoss::Cauchy:
+      return 1.0 / (1.0 + u * u);
+    case RobustLoss::SoftL1:
+      return 1.0 / std::sqrt(1.0 + u * u);
+  }
+  return 1.0;
+}
 
 Schedule parse_schedule(const json& document, const std::string& source, const model::BodyModel& model) {
   check_keys(document, {"description", "pose_prior_epsilon", "joint_prior_weights", "robust_loss", "robust_scale_mm", "stages"},
@@ -121,9 +142,11 @@ Schedule parse_schedule(const json& document, const std::string& source, const m
   }
   if (document.contains("robust_loss")) {
     const json& loss = document["robust_loss"];
-    if (loss == "cauchy") schedule.robust = true;
-    else if (loss == "none") schedule.robust = false;
-    else throw key_error(source, "robust_loss", "expected \"cauchy\" or \"none\", got " + loss.dump());
+    if (loss == "none") schedule.robust_loss = RobustLoss::None;
+    else if (loss == "huber") schedule.robust_loss = RobustLoss::Huber;
+    else if (loss == "cauchy") schedule.robust_loss = RobustLoss::Cauchy;
+    else if (loss == "soft_l1") schedule.robust_loss = RobustLoss::SoftL1;
+    else throw key_error(source, "robust_loss", "expected \"none\", \"huber\", \"cauchy\" or \"soft_l1\", got " + loss.dump());
   }
   if (document.contains("robust_scale_mm")) {
     schedule.robust_scale = 1e-3 * number(document["robust_scale_mm"], source, "robust_scale_mm", 0.0);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "tube_model.h"
@@ -77,6 +78,34 @@ TEST(FitPrototype, RecoversNoiseFreeScanWithLandmarksFromFarAway) {
   EXPECT_LT(fit.metrics.scan_to_mesh.mean, 1.0);
   ASSERT_EQ(fit.stages.size(), 3u);
   EXPECT_LE(fit.stages.back().final_cost, fit.stages.back().initial_cost);
+}
+
+TEST(RigidSearch, FindsARolledAndTurnedBodyWithoutLandmarks) {
+  const model::BodyModel model = testing::make_tube_model();
+  model::Params truth = truth_params(model);
+  // Upside down (rolled 180 degrees about the body axis), turned 100 degrees and moved 1 m away.
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(100.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+                            Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::AngleAxisd rotation(R);
+  truth.global_orient = rotation.angle() * rotation.axis();
+  truth.transl = Eigen::Vector3d(1.0, 0.2, -0.5);
+  const cleaning::PointCloud scan = scan_of(model, truth, 3000);
+  model::Params start = truth;
+  start.global_orient.setZero();
+  start.transl.setZero();
+  // Both the search without the current placement and the one that also tries it land upright
+  // (the rolled candidate is off by the cross-section's asymmetry, ~7 cm, and 180 degrees) and
+  // within a coarse start's accuracy: point-to-point ICP slides slowly along a tube.
+  auto angle_to_truth_deg = [&](const model::Params& p) {
+    const Eigen::AngleAxisd a(p.global_orient.norm(), p.global_orient.normalized());
+    return Eigen::AngleAxisd(a.toRotationMatrix().transpose() * R).angle() * 180.0 / M_PI;
+  };
+  for (const model::Params& found : {align_principal_axes(model, start, scan), place_rigidly(model, start, scan, {})}) {
+    EXPECT_LT(angle_to_truth_deg(found), 10.0);  // The other candidates are 90 and 180 degrees off.
+    EXPECT_LT(mean_vertex_error(model, found, truth), 0.02);
+  }
+  // A placement already right is kept.
+  EXPECT_LT(mean_vertex_error(model, place_rigidly(model, truth, scan, {}), truth), 1e-3);
 }
 
 TEST(FitPrototype, UnknownLandmarkNameIsAnError) {

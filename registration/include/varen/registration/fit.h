@@ -3,8 +3,8 @@
 // scan, and tracking of a sequence with the shape fixed.
 //
 // Each stage of the schedule is a loop of `outer_iterations`: pose the model, find the
-// correspondences (correspondences.h), weight them (Cauchy reweighting of the data terms when
-// the schedule asks for it: w = 1 / (1 + d^2 / scale^2), fixed within one Ceres solve), then one
+// correspondences (correspondences.h), weight them (the schedule's robust loss as weights fixed
+// within one Ceres solve, schedule.h), then one
 // Ceres problem over the parameter blocks of parameter_blocks.h (the stage's free ones vary).
 // Units: metres and radians, in the scan's frame.
 

@@ -5,7 +5,7 @@
 //
 //   { "pose_prior_epsilon": 0.05,                       radians, smooth-L1 knee (priors.h)
 //     "joint_prior_weights": { "Tail1": 10, "LEar": 0.1 },  multiplies pose_prior per joint; others 1
-//     "robust_loss": "cauchy" | "none",  "robust_scale_mm": 10,
+//     "robust_loss": "none" | "huber" | "cauchy" | "soft_l1",  "robust_scale_mm": 10,
 //     "stages": [ { "name": "rigid",
 //                   "free": ["global_orient", "transl", "body_pose", "betas", "<joint name>", ...],
 //                   "resolution": "low" | "full",
@@ -13,7 +13,8 @@
 //                   "max_iterations": 10,           Ceres iterations per update
 //                   "weights": { "scan_to_mesh": 1, "mesh_to_scan": 1, "landmarks": 10,
 //                                "shape_prior": 1, "pose_prior": 10 },
-//                   "max_distance_mm": 50, "max_normal_angle_deg": 60, "scan_samples": 4000 }, ... ] }
+//                   "max_distance_mm": 50, "max_normal_angle_deg": 60, "scan_samples": 4000,
+//                   "mesh_samples": 0, "robust_scale_mm": 50 }, ... ] }
 //
 // Energies (units chosen so weights are of order one): a data term with weight w contributes
 // w * mean over its correspondences of |d|^2 with d in millimetres; the shape prior w * |betas|^2;
@@ -51,14 +52,32 @@ struct Stage {
   double max_distance = 0.05;    // Metres: mesh-to-scan cut-off.
   double max_normal_angle_deg = 60.0;
   int scan_samples = 4000;       // Scan points used by scan-to-mesh (evenly strided; 0 = all).
+  // Model vertices used by mesh-to-scan (evenly strided over the stage's resolution; 0 = all).
+  // Full-resolution stages need not match all 14k vertices: the Ceres cost grows with the
+  // residual count, and a few thousand spread vertices pin the pose as well.
+  int mesh_samples = 0;
+  // Robust scale of this stage's data terms (metres); 0 = the schedule's robust_scale. Early
+  // stages want a wide one, so a limb that moved far since the start still pulls; late stages a
+  // narrow one, so leftovers do not.
+  double robust_scale = 0.0;
 };
+
+// Robust losses of the data terms, applied as weights of each correspondence fixed for one Ceres
+// solve (iteratively reweighted least squares): with u = d / scale, the weight is rho'(u^2) of
+// Ceres' loss of the same name: none 1, huber min(1, 1/u), cauchy 1 / (1 + u^2),
+// soft_l1 1 / sqrt(1 + u^2). The correspondences change every outer iteration anyway, so
+// reweighting there costs nothing and keeps the one-evaluation cost function (model_point_cost.h).
+enum class RobustLoss { None, Huber, Cauchy, SoftL1 };
+
+// The weight above for a correspondence at `distance` (metres) with `scale` (metres, > 0).
+double robust_weight(RobustLoss loss, double distance, double scale);
 
 struct Schedule {
   std::string source;                 // File it came from (for messages).
   std::vector<Stage> stages;
   std::vector<double> joint_prior_weights;  // J entries (index 0 unused), default 1.
   double pose_prior_epsilon = 0.05;   // Radians.
-  bool robust = true;                 // Cauchy reweighting of the data terms.
+  RobustLoss robust_loss = RobustLoss::Cauchy;  // Of the data terms.
   double robust_scale = 0.01;         // Metres.
 };
 
