@@ -32,4 +32,10 @@ void add_model_convert_command(CLI::App& model_group);
 // `varen clean`: floor, handler, rope and outlier removal, resampling (clean_command.cpp).
 void add_clean_command(CLI::App& app);
 
+// `varen eval OUT`: accuracy of a `varen register` output tree, eval.json + eval.csv (eval_command.cpp).
+void add_batch_eval_command(CLI::App& app);
+
+// `varen report OUT`: a self-contained report.html of a `varen register` output tree (report_command.cpp).
+void add_report_command(CLI::App& app);
+
 }  // namespace varen::cli

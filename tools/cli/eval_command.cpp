@@ -1,0 +1,71 @@
+// `varen eval OUT [--ground-truth GT] [--config C.json] [--model M]`: accuracy of a batch run.
+//
+// Measures every frame of the output tree of `varen register` against its scan (Chamfer,
+// mesh-to-scan and scan-to-mesh distances over the evaluation vertex subset) and, with
+// --ground-truth, against the simulator's ground truth (vertex errors); writes OUT/eval.json
+// and OUT/eval.csv (docs/FORMATS.md "Evaluation outputs").
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "varen/tools/batch_outputs.h"
+#include "varen/tools/evaluation.h"
+#include "varen/tools/evaluation_io.h"
+#include "varen/tools/evaluation_subset.h"
+
+namespace varen::cli {
+namespace {
+
+struct EvalFlags {
+  std::string out, ground_truth, config, model_path;
+  int threads = 0;
+};
+
+void print_group(const std::string& name, const tools::GroupSummary& g) {
+  std::printf("%s: %d frames, %d ok, %d failed", name.c_str(), g.frames, g.ok_frames, g.failed_frames);
+  if (g.ok_frames > 0) {
+    std::printf("; Chamfer %.2f mm, mesh-to-scan %.2f mm (max %.2f), scan-to-mesh %.2f mm", g.chamfer_mm,
+                g.mesh_to_scan_mean_mm, g.mesh_to_scan_max_mm, g.scan_to_mesh_mean_mm);
+  }
+  if (g.vertex_error_frames > 0) {
+    std::printf("; vertex error %.2f mm (max %.2f)", g.vertex_error_mean_mm, g.vertex_error_max_mm);
+  }
+  std::printf("\n");
+}
+
+}  // namespace
+
+void add_batch_eval_command(CLI::App& app) {
+  auto flags = std::make_shared<EvalFlags>();
+  CLI::App* eval = app.add_subcommand(
+      "eval", "Chamfer and mesh-to-scan distances (and vertex errors against ground truth) of a `varen register` "
+              "output tree over the evaluation vertex subset; writes OUT/eval.json and OUT/eval.csv");
+  eval->add_option("out", flags->out, "Output folder of `varen register`")->required();
+  eval->add_option("--ground-truth", flags->ground_truth,
+                   "Ground-truth tree of the simulator (e.g. examples/horses/ground-truth): adds vertex errors");
+  eval->add_option("--config", flags->config, "Evaluation subset JSON (default: share/configs/evaluation.json)");
+  add_model_flag(*eval, flags->model_path);
+  add_threads_flag(*eval, flags->threads);
+  eval->callback([flags] {
+    const tools::BatchOutputs outputs = tools::read_batch_outputs(flags->out);
+    const model::BodyModel body = load_model_flag(flags->model_path);
+    const tools::EvaluationConfig config =
+        tools::read_evaluation_config(flags->config.empty() ? tools::default_evaluation_config_path() : flags->config);
+    tools::EvaluationOptions options;
+    options.ground_truth_dir = flags->ground_truth;
+    options.threads = resolve_threads(flags->threads);
+    const tools::EvaluationResult result = tools::evaluate_batch_outputs(outputs, body, config, options);
+    tools::write_evaluation(flags->out, result);
+    print_group("sequences", result.run);
+    if (result.prototype_summary.frames > 0) print_group("prototypes", result.prototype_summary);
+    for (const std::string& note : result.notes) std::cout << "note: " << note << "\n";
+    const std::filesystem::path dir(flags->out);
+    std::cout << "wrote " << (dir / "eval.json").string() << " and " << (dir / "eval.csv").string() << "\n";
+  });
+}
+
+}  // namespace varen::cli

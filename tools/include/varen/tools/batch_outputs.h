@@ -1,0 +1,57 @@
+#pragma once
+// Reading the output tree of `varen register` (issue 9):
+//   OUT/summary.json
+//   OUT/<horse>/prototype/{params.json, model.ply, scan.ply, metrics.json}
+//   OUT/<horse>/sequences/<seq>/<frame>/{params.json, model.ply, refined.ply (optional), scan.ply, metrics.json}
+// Only the layout is relied on. Reading is tolerant: a frame folder whose metrics.json is
+// missing, unreadable or says "failed", or whose meshes are missing, is listed as failed with
+// the reason; it never stops the reading of the rest.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace varen::tools {
+
+// One registered scan: a sequence frame, or a horse's prototype.
+struct FrameOutputs {
+  std::string horse;
+  std::string sequence;  // Empty for a prototype.
+  std::string frame;     // The frame folder's name; "prototype" for a prototype.
+  std::string dir;       // The folder holding the frame's files.
+  bool ok = false;       // metrics.json says "ok" and the registration mesh and the scan exist.
+  std::string reason;    // Why the frame failed (metrics.json's "reason", or the missing file); empty when ok.
+  std::vector<std::string> flags;  // metrics.json's quality flags (names), in the file's order.
+  // The registration the evaluation measures: refined.ply when present, else model.ply; empty
+  // when neither exists.
+  std::string mesh_path;
+  std::string mesh_source;  // "refined", "model" or "" (none).
+  std::string scan_path;    // scan.ply, or empty when missing.
+};
+
+struct SequenceOutputs {
+  std::string horse;
+  std::string name;
+  std::string dir;
+  std::vector<FrameOutputs> frames;  // Sorted by frame folder name.
+};
+
+struct HorseOutputs {
+  std::string name;
+  bool has_prototype = false;
+  FrameOutputs prototype;                // Valid when has_prototype.
+  std::vector<SequenceOutputs> sequences;  // Sorted by name.
+};
+
+struct BatchOutputs {
+  std::string root;
+  std::vector<HorseOutputs> horses;  // Sorted by name.
+  nlohmann::json summary;            // OUT/summary.json as read; null when absent or invalid.
+  std::vector<std::string> notes;    // What was skipped and why (unknown entries, invalid summary.json).
+};
+
+// Reads the tree at `out_dir`. Throws varen::Error naming the folder when it does not exist, is
+// not a folder, or holds no horse folder (a folder with prototype/ or sequences/).
+BatchOutputs read_batch_outputs(const std::string& out_dir);
+
+}  // namespace varen::tools

@@ -1,0 +1,278 @@
+#include "varen/tools/evaluation.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "varen/cleaning/point_cloud_io.h"
+#include "varen/model/error.h"
+#include "varen/model/evaluate.h"
+#include "varen/model/mesh_io.h"
+#include "varen/model/params_io.h"
+#include "varen/registration/correspondences.h"
+
+namespace varen::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+void check_subset(const std::vector<int>& subset, int vertex_count, const std::string& what) {
+  for (int v : subset) {
+    if (v < 0 || v >= vertex_count) {
+      throw Error(what + ": evaluation vertex " + std::to_string(v) + " is outside the mesh's " +
+                  std::to_string(vertex_count) + " vertices (is it the model's topology?)");
+    }
+  }
+}
+
+double mean_of(const std::vector<double>& values) {
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
+}
+
+// The ground-truth file of a frame: the mesh when the simulator wrote one (it carries the
+// offsets that params alone do not), else the params.
+std::string find_ground_truth(const fs::path& root, const FrameOutputs& frame) {
+  const fs::path dir = frame.sequence.empty() ? root / frame.horse / "prototype"
+                                              : root / frame.horse / "sequences" / frame.sequence;
+  const std::string stem = frame.sequence.empty() ? "scan" : frame.frame;
+  for (const char* suffix : {".mesh.ply", ".params.json"}) {
+    if (fs::is_regular_file(dir / (stem + suffix))) return (dir / (stem + suffix)).string();
+  }
+  return "";
+}
+
+Eigen::MatrixX3d ground_truth_vertices(const std::string& path, const model::BodyModel& model) {
+  const std::string suffix = ".params.json";
+  if (path.size() > suffix.size() && path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    return model::evaluate(model, model::read_params(path, model)).vertices;
+  }
+  return model::read_mesh(path).vertices;
+}
+
+FrameEvaluation evaluate_frame(const FrameOutputs& frame, const model::BodyModel& model,
+                               const std::vector<int>& subset, const std::string& ground_truth_dir) {
+  FrameEvaluation result;
+  result.horse = frame.horse;
+  result.sequence = frame.sequence;
+  result.frame = frame.frame;
+  result.flags = frame.flags;
+  result.mesh_source = frame.mesh_source;
+  result.reason = frame.reason;
+  if (!frame.ok) return result;
+  model::TriangleMesh mesh;
+  cleaning::PointCloud scan;
+  try {
+    mesh = model::read_mesh(frame.mesh_path);
+    scan = cleaning::read_point_cloud(frame.scan_path, model::Units::Metres);
+  } catch (const Error& error) {
+    result.reason = error.what();
+    return result;
+  }
+  if (mesh.num_vertices() != model.num_vertices() || mesh.num_faces() == 0) {
+    result.reason = frame.mesh_path + ": expected a mesh of the model's " + std::to_string(model.num_vertices()) +
+                    " vertices with faces, got " + std::to_string(mesh.num_vertices()) + " vertices and " +
+                    std::to_string(mesh.num_faces()) + " faces";
+    return result;
+  }
+  if (scan.empty()) {
+    result.reason = frame.scan_path + ": the scan has no points";
+    return result;
+  }
+  result.surface = surface_errors(mesh, scan, subset);
+  result.ok = true;
+  if (!ground_truth_dir.empty()) {
+    result.ground_truth = find_ground_truth(ground_truth_dir, frame);
+    if (!result.ground_truth.empty()) {
+      const Eigen::MatrixX3d truth = ground_truth_vertices(result.ground_truth, model);
+      if (truth.rows() != mesh.vertices.rows()) {
+        throw file_error(result.ground_truth, "expected " + std::to_string(mesh.vertices.rows()) +
+                                                  " vertices (the registration's), got " + std::to_string(truth.rows()));
+      }
+      result.vertex_error = vertex_errors(mesh.vertices, truth, subset);
+    }
+  }
+  return result;
+}
+
+// Runs `work(i)` for i in [0, count) on `threads` threads; the first exception is rethrown.
+template <typename Work>
+void parallel_for(int count, int threads, const Work& work) {
+  std::atomic<int> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto worker = [&] {
+    for (int i = next++; i < count; i = next++) {
+      try {
+        work(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(threads, count); ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& thread : pool) thread.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
+}  // namespace
+
+DistanceSummary summarize_mm(std::vector<double> metres) {
+  DistanceSummary summary;
+  summary.count = static_cast<int>(metres.size());
+  if (metres.empty()) return summary;
+  std::sort(metres.begin(), metres.end());
+  const auto rank = [&](double q) {
+    return 1e3 * metres[static_cast<size_t>(std::ceil(q * static_cast<double>(metres.size())) - 1.0)];
+  };
+  summary.mean = 1e3 * mean_of(metres);
+  summary.median = rank(0.5);
+  summary.p95 = rank(0.95);
+  summary.max = 1e3 * metres.back();
+  return summary;
+}
+
+Eigen::VectorXd nearest_scan_distances(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3d& scan) {
+  if (scan.rows() == 0) throw Error("nearest_scan_distances: the scan has no points");
+  std::vector<int> rows;
+  std::vector<double> distances;
+  registration::ScanIndex(scan, Eigen::MatrixX3d()).nearest(vertices, rows, distances);
+  return Eigen::Map<const Eigen::VectorXd>(distances.data(), static_cast<Eigen::Index>(distances.size()));
+}
+
+SurfaceErrors surface_errors(const model::TriangleMesh& mesh, const cleaning::PointCloud& scan,
+                             const std::vector<int>& subset) {
+  if (mesh.num_faces() == 0) throw Error("surface_errors: the registration mesh has no faces");
+  if (scan.empty()) throw Error("surface_errors: the scan has no points");
+  check_subset(subset, mesh.num_vertices(), "surface_errors");
+  std::vector<bool> in_subset(static_cast<size_t>(mesh.num_vertices()), false);
+  for (int v : subset) in_subset[static_cast<size_t>(v)] = true;
+
+  Eigen::MatrixX3d subset_vertices(static_cast<Eigen::Index>(subset.size()), 3);
+  for (size_t r = 0; r < subset.size(); ++r) subset_vertices.row(static_cast<Eigen::Index>(r)) = mesh.vertices.row(subset[r]);
+  const Eigen::VectorXd to_scan = nearest_scan_distances(subset_vertices, scan.points);
+
+  std::vector<double> to_mesh;
+  for (const registration::SurfacePoint& p : registration::closest_surface_points(mesh.vertices, mesh.faces, scan.points)) {
+    if (in_subset[static_cast<size_t>(p.corners(0))] && in_subset[static_cast<size_t>(p.corners(1))] &&
+        in_subset[static_cast<size_t>(p.corners(2))]) {
+      to_mesh.push_back(p.distance);
+    }
+  }
+  SurfaceErrors errors;
+  errors.mesh_to_scan = summarize_mm(std::vector<double>(to_scan.data(), to_scan.data() + to_scan.size()));
+  errors.scan_to_mesh = summarize_mm(std::move(to_mesh));
+  errors.chamfer_mm = 0.5 * (errors.mesh_to_scan.mean + errors.scan_to_mesh.mean);
+  return errors;
+}
+
+DistanceSummary vertex_errors(const Eigen::MatrixX3d& registration, const Eigen::MatrixX3d& ground_truth,
+                              const std::vector<int>& subset) {
+  if (registration.rows() != ground_truth.rows()) {
+    throw Error("vertex_errors: the registration has " + std::to_string(registration.rows()) +
+                " vertices, the ground truth " + std::to_string(ground_truth.rows()));
+  }
+  check_subset(subset, static_cast<int>(registration.rows()), "vertex_errors");
+  std::vector<double> errors;
+  errors.reserve(subset.size());
+  for (int v : subset) errors.push_back((registration.row(v) - ground_truth.row(v)).norm());
+  return summarize_mm(std::move(errors));
+}
+
+GroupSummary summarize_frames(const std::vector<FrameEvaluation>& frames) {
+  GroupSummary summary;
+  summary.frames = static_cast<int>(frames.size());
+  std::vector<const FrameEvaluation*> ok;
+  for (const FrameEvaluation& frame : frames) {
+    if (frame.ok) ok.push_back(&frame);
+  }
+  summary.ok_frames = static_cast<int>(ok.size());
+  summary.failed_frames = summary.frames - summary.ok_frames;
+  if (ok.empty()) return summary;
+  std::vector<double> chamfer, to_scan, to_mesh, vertex_mean;
+  for (const FrameEvaluation* frame : ok) {
+    chamfer.push_back(frame->surface.chamfer_mm);
+    to_scan.push_back(frame->surface.mesh_to_scan.mean);
+    to_mesh.push_back(frame->surface.scan_to_mesh.mean);
+    summary.mesh_to_scan_max_mm = std::max(summary.mesh_to_scan_max_mm, frame->surface.mesh_to_scan.max);
+    if (frame->vertex_error) {
+      vertex_mean.push_back(frame->vertex_error->mean);
+      summary.vertex_error_max_mm = std::max(summary.vertex_error_max_mm, frame->vertex_error->max);
+    }
+  }
+  summary.chamfer_mm = mean_of(chamfer);
+  summary.mesh_to_scan_mean_mm = mean_of(to_scan);
+  summary.scan_to_mesh_mean_mm = mean_of(to_mesh);
+  summary.vertex_error_frames = static_cast<int>(vertex_mean.size());
+  summary.vertex_error_mean_mm = mean_of(vertex_mean);
+  // Stable sort by the error keeps frame order among ties, so the choice is reproducible.
+  std::stable_sort(ok.begin(), ok.end(), [](const FrameEvaluation* a, const FrameEvaluation* b) {
+    return a->surface.mesh_to_scan.mean < b->surface.mesh_to_scan.mean;
+  });
+  summary.worst_frame = ok.back()->frame;
+  summary.median_frame = ok[(ok.size() - 1) / 2]->frame;
+  return summary;
+}
+
+EvaluationResult evaluate_batch_outputs(const BatchOutputs& outputs, const model::BodyModel& model,
+                                        const EvaluationConfig& config, const EvaluationOptions& options) {
+  EvaluationResult result;
+  const std::vector<int> subset = evaluation_vertices(model, config);
+  result.excluded_parts = config.exclude_parts;
+  result.subset_vertices = static_cast<int>(subset.size());
+  result.ground_truth_dir = options.ground_truth_dir;
+  result.notes = outputs.notes;
+  if (!options.ground_truth_dir.empty() && !fs::is_directory(options.ground_truth_dir)) {
+    throw file_error(options.ground_truth_dir, "no such ground-truth folder");
+  }
+
+  std::vector<const FrameOutputs*> frames;
+  for (const HorseOutputs& horse : outputs.horses) {
+    if (horse.has_prototype) frames.push_back(&horse.prototype);
+    for (const SequenceOutputs& sequence : horse.sequences) {
+      for (const FrameOutputs& frame : sequence.frames) frames.push_back(&frame);
+    }
+  }
+  std::vector<FrameEvaluation> evaluated(frames.size());
+  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  parallel_for(static_cast<int>(frames.size()), threads, [&](int i) {
+    evaluated[static_cast<size_t>(i)] = evaluate_frame(*frames[static_cast<size_t>(i)], model, subset, options.ground_truth_dir);
+  });
+
+  size_t next = 0;
+  for (const HorseOutputs& horse : outputs.horses) {
+    if (horse.has_prototype) result.prototypes.push_back(std::move(evaluated[next++]));
+    for (const SequenceOutputs& sequence : horse.sequences) {
+      SequenceEvaluation sequence_result;
+      sequence_result.horse = horse.name;
+      sequence_result.sequence = sequence.name;
+      for (size_t f = 0; f < sequence.frames.size(); ++f) sequence_result.frames.push_back(std::move(evaluated[next++]));
+      sequence_result.summary = summarize_frames(sequence_result.frames);
+      result.sequences.push_back(std::move(sequence_result));
+    }
+  }
+  std::vector<FrameEvaluation> all_frames;
+  for (const SequenceEvaluation& sequence : result.sequences) {
+    all_frames.insert(all_frames.end(), sequence.frames.begin(), sequence.frames.end());
+    if (!options.ground_truth_dir.empty()) {
+      for (const FrameEvaluation& frame : sequence.frames) {
+        if (frame.ok && frame.ground_truth.empty()) {
+          result.notes.push_back(frame.horse + "/" + frame.sequence + "/" + frame.frame + ": no ground truth found");
+        }
+      }
+    }
+  }
+  result.run = summarize_frames(all_frames);
+  result.prototype_summary = summarize_frames(result.prototypes);
+  return result;
+}
+
+}  // namespace varen::tools
