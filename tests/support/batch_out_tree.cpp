@@ -38,7 +38,9 @@ std::string BatchOutTree::write_frame(const std::string& horse, const std::strin
   cleaning::PointCloud cloud;
   cloud.points = scan;
   cleaning::write_point_cloud_ply((dir / "scan.ply").string(), cloud);
-  const nlohmann::json metrics = {{"status", status}, {"reason", reason}, {"flags", flags}};
+  nlohmann::json flag_objects = nlohmann::json::array();
+  for (const std::string& flag : flags) flag_objects.push_back({{"name", flag}, {"reason", "raised by the test"}});
+  const nlohmann::json metrics = {{"status", status}, {"reason", reason}, {"flags", flag_objects}};
   write_file_atomically((dir / "metrics.json").string(), metrics.dump(2));
   return dir.string();
 }

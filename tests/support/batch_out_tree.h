@@ -25,7 +25,8 @@ class BatchOutTree {
 
   // Writes OUT/<horse>/sequences/<sequence>/<frame>/ (OUT/<horse>/prototype/ when `sequence` is
   // empty): `registration` as `mesh_file` (model.ply or refined.ply), `scan` (N x 3, metres) as
-  // scan.ply, and metrics.json with `status`, `reason` and `flags`. Returns the frame folder.
+  // scan.ply, and metrics.json with `status`, `reason` and `flags` (as {"name", "reason"} objects,
+  // the way `varen register` writes them). Returns the frame folder.
   std::string write_frame(const std::string& horse, const std::string& sequence, const std::string& frame,
                           const model::TriangleMesh& registration, const Eigen::MatrixX3d& scan,
                           const std::string& status = "ok", const std::string& reason = "",

@@ -29,8 +29,10 @@ bool is_file(const fs::path& path) {
 std::vector<std::string> flag_names(const nlohmann::json& flags) {
   std::vector<std::string> names;
   if (flags.is_array()) {
+    // Names, or objects {"name", "reason"} as `varen register` writes them.
     for (const auto& flag : flags) {
       if (flag.is_string()) names.push_back(flag.get<std::string>());
+      if (flag.is_object() && flag.contains("name") && flag["name"].is_string()) names.push_back(flag["name"].get<std::string>());
     }
   } else if (flags.is_object()) {
     // {"name": true, ...}: a flag is raised when its value is true (or any non-false, non-null value).

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cmath>
 #include <exception>
 #include <filesystem>
 #include <mutex>
@@ -14,6 +13,7 @@
 #include "varen/model/mesh_io.h"
 #include "varen/model/params_io.h"
 #include "varen/registration/correspondences.h"
+#include "varen/registration/vertex_error.h"
 
 namespace varen::tools {
 namespace {
@@ -94,7 +94,7 @@ FrameEvaluation evaluate_frame(const FrameOutputs& frame, const model::BodyModel
         throw file_error(result.ground_truth, "expected " + std::to_string(mesh.vertices.rows()) +
                                                   " vertices (the registration's), got " + std::to_string(truth.rows()));
       }
-      result.vertex_error = vertex_errors(mesh.vertices, truth, subset);
+      result.vertex_error = registration::vertex_error(mesh.vertices, truth, subset);
     }
   }
   return result;
@@ -125,21 +125,6 @@ void parallel_for(int count, int threads, const Work& work) {
 
 }  // namespace
 
-DistanceSummary summarize_mm(std::vector<double> metres) {
-  DistanceSummary summary;
-  summary.count = static_cast<int>(metres.size());
-  if (metres.empty()) return summary;
-  std::sort(metres.begin(), metres.end());
-  const auto rank = [&](double q) {
-    return 1e3 * metres[static_cast<size_t>(std::ceil(q * static_cast<double>(metres.size())) - 1.0)];
-  };
-  summary.mean = 1e3 * mean_of(metres);
-  summary.median = rank(0.5);
-  summary.p95 = rank(0.95);
-  summary.max = 1e3 * metres.back();
-  return summary;
-}
-
 Eigen::VectorXd nearest_scan_distances(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3d& scan) {
   if (scan.rows() == 0) throw Error("nearest_scan_distances: the scan has no points");
   std::vector<int> rows;
@@ -168,23 +153,10 @@ SurfaceErrors surface_errors(const model::TriangleMesh& mesh, const cleaning::Po
     }
   }
   SurfaceErrors errors;
-  errors.mesh_to_scan = summarize_mm(std::vector<double>(to_scan.data(), to_scan.data() + to_scan.size()));
-  errors.scan_to_mesh = summarize_mm(std::move(to_mesh));
+  errors.mesh_to_scan = registration::distance_stats_mm(std::vector<double>(to_scan.data(), to_scan.data() + to_scan.size()));
+  errors.scan_to_mesh = registration::distance_stats_mm(std::move(to_mesh));
   errors.chamfer_mm = 0.5 * (errors.mesh_to_scan.mean + errors.scan_to_mesh.mean);
   return errors;
-}
-
-DistanceSummary vertex_errors(const Eigen::MatrixX3d& registration, const Eigen::MatrixX3d& ground_truth,
-                              const std::vector<int>& subset) {
-  if (registration.rows() != ground_truth.rows()) {
-    throw Error("vertex_errors: the registration has " + std::to_string(registration.rows()) +
-                " vertices, the ground truth " + std::to_string(ground_truth.rows()));
-  }
-  check_subset(subset, static_cast<int>(registration.rows()), "vertex_errors");
-  std::vector<double> errors;
-  errors.reserve(subset.size());
-  for (int v : subset) errors.push_back((registration.row(v) - ground_truth.row(v)).norm());
-  return summarize_mm(std::move(errors));
 }
 
 GroupSummary summarize_frames(const std::vector<FrameEvaluation>& frames) {

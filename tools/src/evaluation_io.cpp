@@ -14,7 +14,7 @@ namespace {
 using nlohmann::json;
 namespace jf = json_fields;
 
-json summary_json(const DistanceSummary& s) {
+json summary_json(const DistanceStats& s) {
   return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}, {"count", s.count}};
 }
 
@@ -62,8 +62,8 @@ struct Reader {
     return jf::text(jf::member(object, key, path, source), jf::join(path, key), source);
   }
 
-  DistanceSummary summary(const json& value, const std::string& path) const {
-    DistanceSummary s;
+  DistanceStats summary(const json& value, const std::string& path) const {
+    DistanceStats s;
     s.mean = number(value, "mean", path);
     s.median = number(value, "median", path);
     s.p95 = number(value, "p95", path);

@@ -1,12 +1,12 @@
 #include "varen/tools/evaluation_subset.h"
 
-#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "json_fields.h"
 #include "varen/model/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/registration/vertex_error.h"
 
 namespace varen::tools {
 
@@ -34,24 +34,16 @@ EvaluationConfig read_evaluation_config(const std::string& path) {
 }
 
 std::vector<int> evaluation_vertices(const model::BodyModel& model, const EvaluationConfig& config) {
-  std::vector<bool> excluded(static_cast<size_t>(model.num_vertices()), false);
   for (size_t i = 0; i < config.exclude_parts.size(); ++i) {
     const std::string& name = config.exclude_parts[i];
-    const auto part = model.parts.find(name);
-    if (part == model.parts.end()) {
+    if (model.parts.count(name) == 0) {
       std::string known;
       for (const auto& [other, ids] : model.parts) known += (known.empty() ? "" : ", ") + other;
       throw key_error(config.source, "exclude_parts[" + std::to_string(i) + "]",
                       "'" + name + "' is not a part of model '" + model.name + "' (known: " + known + ")");
     }
-    for (int v : part->second) {
-      if (v >= 0 && v < model.num_vertices()) excluded[static_cast<size_t>(v)] = true;
-    }
   }
-  std::vector<int> kept;
-  for (int v = 0; v < model.num_vertices(); ++v) {
-    if (!excluded[static_cast<size_t>(v)]) kept.push_back(v);
-  }
+  std::vector<int> kept = registration::vertices_outside_parts(model, config.exclude_parts);
   if (kept.empty()) throw key_error(config.source, "exclude_parts", "leaves no vertex of model '" + model.name + "'");
   return kept;
 }

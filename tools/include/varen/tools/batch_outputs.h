@@ -21,7 +21,8 @@ struct FrameOutputs {
   std::string dir;       // The folder holding the frame's files.
   bool ok = false;       // metrics.json says "ok" and the registration mesh and the scan exist.
   std::string reason;    // Why the frame failed (metrics.json's "reason", or the missing file); empty when ok.
-  std::vector<std::string> flags;  // metrics.json's quality flags (names), in the file's order.
+  // The names of metrics.json's quality flags (strings or {"name", "reason"} objects), in order.
+  std::vector<std::string> flags;
   // The registration the evaluation measures: refined.ply when present, else model.ply; empty
   // when neither exists.
   std::string mesh_path;

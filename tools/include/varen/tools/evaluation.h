@@ -7,7 +7,8 @@
 //    scan points whose closest triangle has all three corners in the subset (points that belong to
 //    the excluded head, tail or hooves are not counted);
 //  - Chamfer distance: the symmetric mean (mean scan-to-mesh + mean mesh-to-scan) / 2;
-//  - vertex error: |registration vertex - ground-truth vertex| over the subset (same topology).
+//  - vertex error: |registration vertex - ground-truth vertex| over the subset (same topology;
+//    registration::vertex_error).
 
 #include <Eigen/Core>
 #include <optional>
@@ -17,27 +18,22 @@
 #include "varen/cleaning/point_cloud.h"
 #include "varen/model/body_model.h"
 #include "varen/model/mesh.h"
+#include "varen/registration/fit.h"
 #include "varen/tools/batch_outputs.h"
 #include "varen/tools/evaluation_subset.h"
 
 namespace varen::tools {
 
-// Order statistics of a set of distances, in millimetres.
-struct DistanceSummary {
-  double mean = 0.0, median = 0.0, p95 = 0.0, max = 0.0;
-  int count = 0;  // Distances summarised; 0 leaves every statistic at 0.
-};
-
-// Summary of `metres` (any order), converted to millimetres. Quantiles are nearest-rank.
-DistanceSummary summarize_mm(std::vector<double> metres);
+// Distances are summarised as registration::DistanceStats (mean, median, p95, max in mm, count).
+using registration::DistanceStats;
 
 // Per-vertex distance (metres) from every row of `vertices` (V x 3) to its nearest row of
 // `scan` (N x 3). Throws varen::Error when the scan is empty.
 Eigen::VectorXd nearest_scan_distances(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3d& scan);
 
 struct SurfaceErrors {
-  DistanceSummary mesh_to_scan;  // Over the subset vertices (mm).
-  DistanceSummary scan_to_mesh;  // Over the scan points attached to subset triangles (mm).
+  DistanceStats mesh_to_scan;  // Over the subset vertices (mm).
+  DistanceStats scan_to_mesh;  // Over the scan points attached to subset triangles (mm).
   double chamfer_mm = 0.0;       // (scan_to_mesh.mean + mesh_to_scan.mean) / 2.
 };
 
@@ -47,11 +43,6 @@ struct SurfaceErrors {
 SurfaceErrors surface_errors(const model::TriangleMesh& mesh, const cleaning::PointCloud& scan,
                              const std::vector<int>& subset);
 
-// |registration - ground_truth| per subset vertex (both V x 3, metres), summarised in mm. Throws
-// varen::Error when the vertex counts differ or a subset id is outside the meshes.
-DistanceSummary vertex_errors(const Eigen::MatrixX3d& registration, const Eigen::MatrixX3d& ground_truth,
-                              const std::vector<int>& subset);
-
 struct FrameEvaluation {
   std::string horse, sequence, frame;  // As in FrameOutputs (sequence empty for a prototype).
   bool ok = false;                     // Registered and measured; false: `reason` says why.
@@ -59,7 +50,7 @@ struct FrameEvaluation {
   std::vector<std::string> flags;  // The registration's quality flags (metrics.json).
   std::string mesh_source;         // "refined" or "model": which mesh was measured.
   SurfaceErrors surface;           // Valid when ok.
-  std::optional<DistanceSummary> vertex_error;  // When ok and the ground truth was found.
+  std::optional<DistanceStats> vertex_error;  // When ok and the ground truth was found.
   std::string ground_truth;        // The ground-truth file used, or empty.
 };
 
