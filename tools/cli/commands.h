@@ -35,6 +35,7 @@ void add_clean_command(CLI::App& app);
 void add_postclean_command(CLI::App& app);
 
 // `varen eval OUT`: accuracy of a `varen register` output tree, eval.json + eval.csv (eval_command.cpp).
+// Named apart from model_command.cpp's own add_eval_command (`varen model eval`).
 void add_batch_eval_command(CLI::App& app);
 
 // `varen report OUT`: a self-contained report.html of a `varen register` output tree (report_command.cpp).

@@ -34,7 +34,7 @@ Eigen::VectorXd nearest_scan_distances(const Eigen::MatrixX3d& vertices, const E
 struct SurfaceErrors {
   DistanceStats mesh_to_scan;  // Over the subset vertices (mm).
   DistanceStats scan_to_mesh;  // Over the scan points attached to subset triangles (mm).
-  double chamfer_mm = 0.0;       // (scan_to_mesh.mean + mesh_to_scan.mean) / 2.
+  double chamfer_mm = 0.0;     // (scan_to_mesh.mean + mesh_to_scan.mean) / 2.
 };
 
 // The registration `mesh` (metres, with faces) against `scan` (metres, same frame) over the
