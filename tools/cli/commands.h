@@ -41,4 +41,7 @@ void add_batch_eval_command(CLI::App& app);
 // `varen report OUT`: a self-contained report.html of a `varen register` output tree (report_command.cpp).
 void add_report_command(CLI::App& app);
 
+// `varen refine`: model-free refinement of a fit and the frame's quality flags (refine_command.cpp).
+void add_refine_command(CLI::App& app);
+
 }  // namespace varen::cli

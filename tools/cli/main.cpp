@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   varen::cli::add_batch_eval_command(app);
   varen::cli::add_report_command(app);
   varen::cli::add_postclean_command(app);
+  varen::cli::add_refine_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
