@@ -34,6 +34,13 @@ void add_clean_command(CLI::App& app);
 // `varen postclean`: boxes around the registered parts, scan-to-mesh flag (postclean_command.cpp).
 void add_postclean_command(CLI::App& app);
 
+// `varen eval OUT`: accuracy of a `varen register` output tree, eval.json + eval.csv (eval_command.cpp).
+// Named apart from model_command.cpp's own add_eval_command (`varen model eval`).
+void add_batch_eval_command(CLI::App& app);
+
+// `varen report OUT`: a self-contained report.html of a `varen register` output tree (report_command.cpp).
+void add_report_command(CLI::App& app);
+
 // `varen refine`: model-free refinement of a fit and the frame's quality flags (refine_command.cpp).
 void add_refine_command(CLI::App& app);
 
