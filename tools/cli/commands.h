@@ -32,4 +32,7 @@ void add_model_convert_command(CLI::App& model_group);
 // `varen clean`: floor, handler, rope and outlier removal, resampling (clean_command.cpp).
 void add_clean_command(CLI::App& app);
 
+// `varen register DATASET --out OUT`: batch registration of a dataset (register_command.cpp).
+void add_register_command(CLI::App& app);
+
 }  // namespace varen::cli

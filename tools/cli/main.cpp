@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   varen::cli::add_fit_command(app);
   varen::cli::add_track_command(app);
   varen::cli::add_clean_command(app);
+  varen::cli::add_register_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

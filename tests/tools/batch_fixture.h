@@ -1,0 +1,133 @@
+#pragma once
+// A tiny simulated dataset for the batch tests: the capsule horse (tests/support), 2 horses with
+// one 3-frame sequence each, every frame annotated with landmarks, no offset field (the model
+// explains the scans up to the 1.5 mm range noise), a short schedule on low-resolution meshes and
+// 1500-point cleaned scans, so a whole run takes seconds. Built once per test binary run.
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "support/capsule_horse_model.h"
+#include "varen/model/atomic_file.h"
+#include "varen/model/model_files.h"
+#include "varen/tools/motions.h"
+#include "varen/tools/synth_dataset.h"
+
+namespace varen::testing {
+
+namespace batch_fs = std::filesystem;
+
+class BatchScratch {
+ public:
+  explicit BatchScratch(const std::string& tag) {
+    static std::atomic<int> counter{0};
+    path_ = batch_fs::temp_directory_path() /
+            ("varen-batch-" + tag + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    batch_fs::remove_all(path_);
+    batch_fs::create_directories(path_);
+  }
+  ~BatchScratch() {
+    std::error_code ignored;
+    batch_fs::remove_all(path_, ignored);
+  }
+  BatchScratch(const BatchScratch&) = delete;
+  BatchScratch& operator=(const BatchScratch&) = delete;
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  batch_fs::path path_;
+};
+
+// The capsule horse with 8 segments per capsule (a few thousand vertices).
+inline const model::BodyModel& batch_model() {
+  static const model::BodyModel model = make_capsule_horse_model(8);
+  return model;
+}
+
+struct BatchFixture {
+  BatchScratch scratch{"fixture"};
+  const model::BodyModel& model = batch_model();
+  std::string model_path = scratch.file("model.npz");
+  std::string dataset = scratch.file("dataset");
+  std::string config_path = scratch.file("register.json");
+
+  BatchFixture() {
+    model::save_model_npz(model, model_path);
+    tools::SynthDatasetOptions options;
+    options.horses = 2;
+    options.frames = 3;
+    options.sequences_per_horse = 1;
+    options.motions = {"lift-front", "neck-side"};
+    options.landmark_frame_fraction = 1.0;
+    options.offsets.amplitude = 0.0;
+    options.capture.points_per_frame = 6000;
+    options.capture.threads = 2;
+    options.seed = 5;
+    generate_synth_dataset(model, tools::read_motions(tools::default_motions_path()), dataset, options);
+    const nlohmann::json stage = {{"name", "low"},
+                                  {"free", {"global_orient", "transl", "body_pose"}},
+                                  {"resolution", "low"},
+                                  {"outer_iterations", 2},
+                                  {"max_iterations", 6},
+                                  {"max_distance_mm", 80},
+                                  {"scan_samples", 800},
+                                  {"weights", {{"scan_to_mesh", 1}, {"mesh_to_scan", 1}, {"landmarks", 5}, {"pose_prior", 1}}}};
+    nlohmann::json shape_stage = stage;
+    shape_stage["name"] = "shape";
+    shape_stage["free"] = {"global_orient", "transl", "body_pose", "betas"};
+    shape_stage["weights"]["shape_prior"] = 0.1;
+    const nlohmann::json config = {
+        {"prototype_schedule", {{"robust_loss", "cauchy"}, {"robust_scale_mm", 20}, {"stages", {stage, shape_stage}}}},
+        {"tracking_schedule", {{"robust_loss", "cauchy"}, {"robust_scale_mm", 20}, {"stages", {stage}}}},
+        {"scan_points", 1500},
+        {"max_scan_to_mesh_mm", 60}};
+    write_file_atomically(config_path, config.dump(2));
+  }
+};
+
+// The fixture, built on first use.
+inline const BatchFixture& batch_fixture() {
+  static const BatchFixture fixture;
+  return fixture;
+}
+
+// Runs the `varen` CLI with `arguments`; returns its exit status (-signal when killed).
+// `on_started(pid)` (optional) runs in the parent while the child works, e.g. to kill it.
+template <typename OnStarted>
+int run_varen(const std::vector<std::string>& arguments, const std::string& log, OnStarted on_started) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    std::string program = VAREN_CLI;
+    argv.push_back(program.data());
+    std::vector<std::string> copy = arguments;
+    for (std::string& argument : copy) argv.push_back(argument.data());
+    argv.push_back(nullptr);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+    }
+    ::execv(program.c_str(), argv.data());
+    ::_exit(127);
+  }
+  on_started(pid);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (WIFSIGNALED(status)) return -WTERMSIG(status);
+  return WEXITSTATUS(status);
+}
+
+inline int run_varen(const std::vector<std::string>& arguments, const std::string& log) {
+  return run_varen(arguments, log, [](pid_t) {});
+}
+
+}  // namespace varen::testing

@@ -1,0 +1,221 @@
+// `varen register` end to end on the tiny simulated dataset of batch_fixture.h: accuracy against
+// the simulator's ground truth, kill-and-resume equality, shards, bad frames.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "tools/batch_fixture.h"
+#include "varen/model/atomic_file.h"
+#include "varen/model/evaluate.h"
+#include "varen/model/npz.h"
+#include "varen/model/params_io.h"
+#include "varen/tools/batch_register.h"
+
+namespace varen::tools {
+namespace {
+
+using testing::batch_fixture;
+using testing::BatchScratch;
+namespace batch_fs = std::filesystem;
+using testing::run_varen;
+
+const char* const kFrames[] = {"frame_000000", "frame_000001", "frame_000002"};
+
+// Every item folder of a finished run over the fixture: "<horse>/prototype", "<horse>/sequences/<seq>/<frame>".
+std::vector<std::string> item_dirs() {
+  std::vector<std::string> items;
+  for (const DatasetHorse& horse : read_dataset_layout(batch_fixture().dataset).horses) {
+    items.push_back(horse.name + "/prototype");
+    for (const DatasetSequence& sequence : horse.sequences)
+      for (const DatasetFrame& frame : sequence.frames)
+        items.push_back(horse.name + "/sequences/" + sequence.name + "/" + frame.name);
+  }
+  return items;
+}
+
+std::vector<std::string> register_arguments(const std::string& dataset, const std::string& out) {
+  const testing::BatchFixture& fixture = batch_fixture();
+  return {"register", dataset, "--out", out, "--model", fixture.model_path, "--config", fixture.config_path,
+          "--threads", "2", "--jobs", "2"};
+}
+
+std::vector<std::string> with(std::vector<std::string> arguments, const std::vector<std::string>& more) {
+  arguments.insert(arguments.end(), more.begin(), more.end());
+  return arguments;
+}
+
+nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse(read_file(path)); }
+
+// The reference run, uninterrupted, shared by the tests that compare against it.
+const std::string& reference_out() {
+  static BatchScratch scratch("reference");
+  static const std::string out = [] {
+    const std::string path = scratch.file("out");
+    const int status = run_varen(register_arguments(batch_fixture().dataset, path), scratch.file("log.txt"));
+    EXPECT_EQ(status, 0) << read_file(scratch.file("log.txt"));
+    return path;
+  }();
+  return out;
+}
+
+// Mean distance between the vertices of two parameter sets (millimetres).
+double mean_vertex_error_mm(const model::BodyModel& model, const model::Params& a, const model::Params& b) {
+  const Eigen::MatrixX3d va = model::evaluate(model, a).vertices, vb = model::evaluate(model, b).vertices;
+  return 1000.0 * (va - vb).rowwise().norm().mean();
+}
+
+TEST(BatchRegister, RegistersEveryFrameWithinTheNoiseOfTheGroundTruth) {
+  const testing::BatchFixture& fixture = batch_fixture();
+  const std::string& out = reference_out();
+  const nlohmann::json summary = read_json(out + "/summary.json");
+  EXPECT_EQ(summary["counts"]["frames"], 6);
+  EXPECT_EQ(summary["counts"]["frames_ok"], 6);
+  EXPECT_EQ(summary["counts"]["frames_exported"], 6);
+  EXPECT_EQ(summary["counts"]["prototypes_ok"], 2);
+  EXPECT_TRUE(summary["failures"].empty()) << summary["failures"].dump();
+  EXPECT_EQ(summary["model"]["crc32"].get<std::string>().size(), 8u);
+  bool noted_ground_truth = false;
+  for (const auto& note : summary["notes"]) noted_ground_truth |= note.get<std::string>().find("ground-truth") != std::string::npos;
+  EXPECT_TRUE(noted_ground_truth);
+
+  // Range noise 1.5 mm and 5 mm RMS landmarks on every frame: a converged fit lies within a few
+  // millimetres; a fit in a wrong basin (a flipped limb, the prototype's placement) is off by
+  // tens of millimetres. 10 mm separates the two.
+  const std::string truth = fixture.dataset + "/ground-truth";
+  for (const DatasetHorse& horse : read_dataset_layout(fixture.dataset).horses) {
+    const model::Params fitted = model::read_params(out + "/" + horse.name + "/prototype/params.json", fixture.model);
+    const model::Params expected = model::read_params(truth + "/" + horse.name + "/prototype/scan.params.json", fixture.model);
+    EXPECT_LT(mean_vertex_error_mm(fixture.model, fitted, expected), 10.0) << horse.name;
+    for (const DatasetSequence& sequence : horse.sequences) {
+      const std::string seq_out = out + "/" + horse.name + "/sequences/" + sequence.name;
+      for (const char* frame : kFrames) {
+        const model::Params tracked = model::read_params(seq_out + "/" + frame + "/params.json", fixture.model);
+        const model::Params gt = model::read_params(
+            truth + "/" + horse.name + "/sequences/" + sequence.name + "/" + frame + ".params.json", fixture.model);
+        EXPECT_LT(mean_vertex_error_mm(fixture.model, tracked, gt), 10.0) << sequence.key() << "/" << frame;
+        // Tracking keeps the prototype's shape.
+        EXPECT_EQ(tracked.betas, fitted.betas);
+        const nlohmann::json metrics = read_json(seq_out + "/" + frame + "/metrics.json");
+        EXPECT_EQ(metrics["status"], "ok");
+        EXPECT_LT(metrics["fit"]["scan_to_mesh_mm"]["mean"].get<double>(), 10.0);
+      }
+      const std::map<std::string, NdArray> arrays = read_npz(seq_out + "/alignments.npz");
+      EXPECT_EQ(arrays.at("frame_names").to_strings(), (std::vector<std::string>(std::begin(kFrames), std::end(kFrames))));
+      EXPECT_EQ(arrays.at("scan_points").shape, (std::vector<std::int64_t>{3, 1500, 3}));
+      const std::string csv = read_file(seq_out + "/summary.csv");
+      EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4) << csv;
+    }
+  }
+}
+
+// Waits until `count` tracked frames of the run in `out` are complete, then SIGKILLs it.
+void kill_after_frames(pid_t pid, const std::string& out, int count) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < deadline) {
+    int done = 0;
+    if (batch_fs::exists(out))
+      for (const auto& entry : batch_fs::recursive_directory_iterator(out))
+        done += entry.path().filename() == "metrics.json" && entry.path().parent_path().filename().string().rfind("frame_", 0) == 0;
+    if (done >= count) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(pid, SIGKILL);
+}
+
+TEST(BatchRegister, AKilledRunResumedGivesTheSameParamsBytes) {
+  BatchScratch scratch("kill");
+  const std::string out = scratch.file("out");
+  const std::vector<std::string> arguments = register_arguments(batch_fixture().dataset, out);
+  const int killed = run_varen(arguments, scratch.file("killed.txt"), [&](pid_t pid) { kill_after_frames(pid, out, 2); });
+  ASSERT_EQ(killed, -SIGKILL) << "the run ended before it could be killed: " << read_file(scratch.file("killed.txt"));
+  EXPECT_FALSE(batch_fs::exists(out + "/summary.json"));
+  ASSERT_EQ(run_varen(with(arguments, {"--resume"}), scratch.file("resumed.txt")), 0) << read_file(scratch.file("resumed.txt"));
+
+  const nlohmann::json summary = read_json(out + "/summary.json");
+  EXPECT_GE(summary["counts"]["frames_resumed"].get<int>(), 2);
+  EXPECT_EQ(summary["counts"]["frames_ok"], 6);
+  for (const std::string& item : item_dirs()) {
+    EXPECT_EQ(read_file(out + "/" + item + "/params.json"), read_file(reference_out() + "/" + item + "/params.json")) << item;
+    EXPECT_EQ(read_file(out + "/" + item + "/scan.ply"), read_file(reference_out() + "/" + item + "/scan.ply")) << item;
+  }
+  for (const auto& entry : batch_fs::recursive_directory_iterator(out))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+}
+
+TEST(BatchRegister, TwoShardsIntoOneFolderDoTheWholeRunOnce) {
+  BatchScratch scratch("shards");
+  const std::string out = scratch.file("out");
+  const std::vector<std::string> arguments = register_arguments(batch_fixture().dataset, out);
+  ASSERT_EQ(run_varen(with(arguments, {"--shard", "0/2"}), scratch.file("0.txt")), 0) << read_file(scratch.file("0.txt"));
+  ASSERT_EQ(run_varen(with(arguments, {"--shard", "1/2"}), scratch.file("1.txt")), 0) << read_file(scratch.file("1.txt"));
+  const nlohmann::json first = read_json(out + "/summary-shard-0-of-2.json");
+  const nlohmann::json second = read_json(out + "/summary-shard-1-of-2.json");
+  EXPECT_EQ(first["counts"]["sequences"], 1);
+  EXPECT_EQ(second["counts"]["sequences"], 1);
+  EXPECT_EQ(first["counts"]["horses"].get<int>() + second["counts"]["horses"].get<int>(), 2);
+  // The unsharded run over the same folder then finds everything done and only writes the summary.
+  ASSERT_EQ(run_varen(with(arguments, {"--resume"}), scratch.file("all.txt")), 0);
+  const nlohmann::json all = read_json(out + "/summary.json");
+  EXPECT_EQ(all["counts"]["frames_resumed"], 6);
+  for (const std::string& item : item_dirs())
+    EXPECT_EQ(read_file(out + "/" + item + "/params.json"), read_file(reference_out() + "/" + item + "/params.json")) << item;
+}
+
+TEST(BatchRegister, ACorruptAndAnEmptyFrameAreReportedAndTheRunGoesOn) {
+  const testing::BatchFixture& fixture = batch_fixture();
+  BatchScratch scratch("bad");
+  const std::string dataset = scratch.file("dataset");
+  batch_fs::copy(fixture.dataset, dataset, batch_fs::copy_options::recursive);
+  const DatasetLayout layout = read_dataset_layout(dataset);
+  const DatasetSequence& first = layout.horses[0].sequences[0];
+  const DatasetSequence& second = layout.horses[1].sequences[0];
+  write_file_atomically(first.frames[1].path, "ply\nformat binary_little_endian 1.0\nelement vertex 900\nproperty float x\nend_header\n\x01\x02");
+  write_file_atomically(second.frames[0].path,
+                        "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n");
+  const std::string out = scratch.file("out");
+  const std::vector<std::string> arguments = register_arguments(dataset, out);
+  EXPECT_EQ(run_varen(arguments, scratch.file("log.txt")), 0) << read_file(scratch.file("log.txt"));
+  const nlohmann::json summary = read_json(out + "/summary.json");
+  EXPECT_EQ(summary["counts"]["frames_failed"], 2);
+  EXPECT_EQ(summary["counts"]["frames_ok"], 4);
+  ASSERT_EQ(summary["failures"].size(), 2u) << summary["failures"].dump();
+  std::set<std::string> failed;
+  for (const auto& failure : summary["failures"]) {
+    failed.insert(failure["item"].get<std::string>());
+    EXPECT_FALSE(failure["reason"].get<std::string>().empty());
+  }
+  EXPECT_EQ(failed, (std::set<std::string>{first.key() + "/" + first.frames[1].name, second.key() + "/" + second.frames[0].name}));
+  const nlohmann::json empty = read_json(out + "/" + second.horse + "/sequences/" + second.name + "/" + second.frames[0].name + "/metrics.json");
+  EXPECT_EQ(empty["status"], "failed");
+  EXPECT_NE(empty["reason"].get<std::string>().find("no points"), std::string::npos) << empty["reason"];
+  EXPECT_FALSE(batch_fs::exists(out + "/" + second.horse + "/sequences/" + second.name + "/" + second.frames[0].name + "/params.json"));
+  // The frames after a bad one are tracked from the last good frame, and exported without the bad one.
+  const std::map<std::string, NdArray> arrays = read_npz(out + "/" + first.horse + "/sequences/" + first.name + "/alignments.npz");
+  EXPECT_EQ(arrays.at("frame_names").to_strings(), (std::vector<std::string>{first.frames[0].name, first.frames[2].name}));
+  const std::string csv = read_file(out + "/" + first.horse + "/sequences/" + first.name + "/summary.csv");
+  EXPECT_NE(csv.find(first.frames[1].name + ",failed,"), std::string::npos) << csv;
+  // --strict turns any failure into a non-zero exit; --resume recomputes only the failed frames.
+  EXPECT_NE(run_varen(with(arguments, {"--strict", "--resume"}), scratch.file("strict.txt")), 0);
+  EXPECT_EQ(read_json(out + "/summary.json")["counts"]["frames_resumed"], 4);
+}
+
+TEST(BatchRegister, ADatasetWhereNothingSucceedsExitsNonZero) {
+  BatchScratch scratch("nothing");
+  const std::string dataset = scratch.file("dataset");
+  batch_fs::create_directories(dataset + "/h/prototype");
+  write_file_atomically(dataset + "/h/prototype/scan.ply", "not a ply");
+  batch_fs::create_directories(dataset + "/h/sequences/s");
+  write_file_atomically(dataset + "/h/sequences/s/f0.ply", "not a ply");
+  EXPECT_NE(run_varen(register_arguments(dataset, scratch.file("out")), scratch.file("log.txt")), 0);
+  const nlohmann::json summary = read_json(scratch.file("out") + "/summary.json");
+  EXPECT_EQ(summary["counts"]["prototypes_failed"], 1);
+  EXPECT_EQ(summary["counts"]["frames_failed"], 1);
+}
+
+}  // namespace
+}  // namespace varen::tools

@@ -1,0 +1,97 @@
+// `varen register DATASET --out OUT`: batch registration of a dataset (tools/batch_register.h).
+
+#include <unistd.h>
+
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "varen/model/error.h"
+#include "varen/model/model_files.h"
+#include "varen/tools/batch_register.h"
+#include "varen/tools/dataset_layout.h"
+#include "varen/tools/progress.h"
+#include "varen/tools/register_config.h"
+
+namespace varen::cli {
+namespace {
+
+struct RegisterFlags {
+  std::string dataset, out, model_path, config, shard = "0/1";
+  model::Units units = model::Units::Auto;
+  int threads = 0;
+  int jobs = 1;
+  bool resume = false, strict = false, quiet = false, log_json = false;
+  std::vector<std::string> command_line;
+};
+
+void run_register(const RegisterFlags& flags) {
+  tools::BatchOptions options;
+  options.shard = tools::parse_shard(flags.shard);
+  if (flags.jobs < 1) throw Error("--jobs: expected a positive count, got " + std::to_string(flags.jobs));
+  options.jobs = flags.jobs;
+  options.threads = resolve_threads(flags.threads);
+  options.resume = flags.resume;
+  options.units = flags.units;
+  options.model_path = model::resolve_model_path(flags.model_path);
+  options.command_line = flags.command_line;
+  const model::BodyModel body = load_model_flag(options.model_path);
+  const tools::RegisterConfig config = tools::read_register_config(flags.config, body);
+  const tools::DatasetLayout layout = tools::read_dataset_layout(flags.dataset);
+
+  const tools::ProgressStyle style =
+      tools::choose_progress_style(::isatty(STDERR_FILENO) != 0, flags.quiet, flags.log_json);
+  // Progress and the final line go to stderr, like every other log of the toolkit.
+  tools::ProgressReporter progress(std::cerr, style, tools::plan_batch(layout, options.shard).work_items());
+  const tools::BatchSummary summary = tools::register_dataset(body, layout, flags.out, config, options, progress);
+  const std::string line = std::to_string(summary.frames_ok) + " of " + std::to_string(summary.frames) +
+                           " frames registered (" + std::to_string(summary.frames_resumed) + " from an earlier run), " +
+                           std::to_string(summary.frames_failed) + " failed, " + std::to_string(summary.prototypes_failed) +
+                           " prototypes failed; " + summary.summary_path;
+  progress.finish(line);
+  const bool nothing_succeeded = summary.frames_ok == 0 && (summary.frames > 0 || summary.prototypes_ok == 0);
+  if (nothing_succeeded) throw Error("nothing was registered (see " + summary.summary_path + ")");
+  if (flags.strict && summary.any_failure())
+    throw Error("--strict: " + std::to_string(summary.failures.size()) + " failures (see " + summary.summary_path + ")");
+}
+
+// The process's own argument list, for summary.json (Linux: /proc/self/cmdline; empty elsewhere).
+std::vector<std::string> own_command_line() {
+  std::vector<std::string> arguments;
+  std::ifstream file("/proc/self/cmdline", std::ios::binary);
+  std::string argument;
+  while (std::getline(file, argument, '\0')) arguments.push_back(argument);
+  return arguments;
+}
+
+}  // namespace
+
+void add_register_command(CLI::App& app) {
+  auto flags = std::make_shared<RegisterFlags>();
+  CLI::App* command = app.add_subcommand(
+      "register", "Register a whole dataset: fit each horse's prototype, track every sequence; per-frame params, "
+                  "meshes and metrics, per-sequence summary.csv and alignments.npz, summary.json");
+  command->add_option("dataset", flags->dataset, "Dataset folder: <horse>/prototype/<scan>, <horse>/sequences/<seq>/<frame>")
+      ->required();
+  command->add_option("--out", flags->out, "Output folder")->required();
+  command->add_option("--config", flags->config, "Run config JSON naming the schedules (default: share/configs/register.json)");
+  command->add_option("--jobs", flags->jobs, "Sequences registered in parallel (threads per job: --threads / --jobs)")
+      ->capture_default_str();
+  command->add_option("--shard", flags->shard, "Do shard i of N (0 <= i < N) of the sequences, e.g. $SLURM_ARRAY_TASK_ID/8")
+      ->capture_default_str();
+  command->add_flag("--resume", flags->resume, "Keep complete, valid outputs of an earlier run; recompute the rest");
+  command->add_flag("--strict", flags->strict, "Exit non-zero when any prototype or frame failed");
+  command->add_flag("--quiet", flags->quiet, "No progress output, only the final line");
+  command->add_flag("--log-json", flags->log_json, "Progress as one JSON object per line (stderr)");
+  add_model_flag(*command, flags->model_path);
+  add_units_flag(*command, flags->units);
+  add_threads_flag(*command, flags->threads);
+  command->callback([flags] {
+    flags->command_line = own_command_line();
+    run_register(*flags);
+  });
+}
+
+}  // namespace varen::cli

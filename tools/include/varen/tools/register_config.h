@@ -1,0 +1,44 @@
+#pragma once
+// The run config of `varen register` (share/configs/register.json; docs/FORMATS.md "Batch outputs"):
+//
+//   { "prototype_schedule": "prototype.json" | { ...a schedule... },   registration/schedule.h
+//     "tracking_schedule":  "tracking.json"  | { ... },                 paths relative to this file
+//     "scan_points": 20000,            points of every cleaned scan (cleaning/resampling.h)
+//     "clean_seed": 0,                 seed of the resampling
+//     "max_scan_to_mesh_mm": 150 }     a fit whose mean scan-to-mesh distance exceeds it has diverged
+//
+// Every key is optional (the values above are the defaults); "description" is free text.
+
+#include <cstdint>
+#include <string>
+
+#include "varen/model/body_model.h"
+#include "varen/registration/schedule.h"
+
+namespace varen::tools {
+
+struct RegisterConfig {
+  std::string source;  // The run config's path.
+  registration::Schedule prototype;
+  registration::Schedule tracking;
+  std::string prototype_source;  // File the schedule came from, or "<source>:prototype_schedule" when inline.
+  std::string tracking_source;
+  int scan_points = 20000;
+  std::uint64_t clean_seed = 0;
+  double max_scan_to_mesh_mm = 150.0;
+  // CRC-32 (hex) of each schedule's JSON (parsed and re-serialised, so formatting does not
+  // count) and of everything above together: outputs carry `hash`, and --resume trusts only
+  // outputs with the same one.
+  std::string prototype_hash;
+  std::string tracking_hash;
+  std::string hash;
+};
+
+// Reads the run config at `path` (empty: the shipped share/configs/register.json) and the
+// schedules it names, checked against `model`. Throws varen::Error naming the file and the key.
+RegisterConfig read_register_config(const std::string& path, const model::BodyModel& model);
+
+// share/configs/register.json in the source tree.
+std::string shipped_register_config_path();
+
+}  // namespace varen::tools

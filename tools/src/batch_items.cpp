@@ -1,0 +1,301 @@
+#include "batch_items.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <limits>
+
+#include "varen/cleaning/clean_scan.h"
+#include "varen/cleaning/point_cloud_io.h"
+#include "varen/model/error.h"
+#include "varen/model/params_io.h"
+#include "varen/registration/fit.h"
+#include "varen/registration/fit_io.h"
+#include "varen/registration/landmarks.h"
+
+namespace varen::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// What a fit of one cleaned scan returns to register_scan: the result and how it was started.
+struct FitAttempt {
+  registration::FitResult result;
+  std::string initialisation;
+};
+using FitStep = std::function<FitAttempt(const cleaning::PointCloud&)>;
+
+struct ItemResult {
+  bool ok = false;
+  std::string reason;
+  model::Params params;
+  double scan_to_mesh_mm = std::numeric_limits<double>::quiet_NaN();
+  nlohmann::json metrics;
+};
+
+bool params_finite(const model::Params& params) {
+  return params.betas.allFinite() && params.global_orient.allFinite() && params.transl.allFinite() &&
+         params.body_pose.allFinite();
+}
+
+nlohmann::json clean_json(const cleaning::CleanResult& clean) {
+  nlohmann::json warnings = nlohmann::json::array();
+  for (const auto& [name, message] : clean.warnings) warnings.push_back({{"name", name}, {"message", message}});
+  return {{"raw_points", clean.raw_points}, {"horse_points", clean.horse_points},
+          {"points", static_cast<int>(clean.cloud.size())}, {"warnings", warnings}};
+}
+
+// Read, clean, fit, check and write one scan into `dir`; failures are recorded there, not thrown.
+ItemResult register_scan(const BatchContext& context, const std::string& scan_path, const std::string& item,
+                         const std::string& dir, int landmark_count, const FitStep& fit) {
+  const Clock::time_point started = Clock::now();
+  ItemResult out;
+  out.metrics = {{"item", item}, {"scan", scan_path}, {"status", "failed"}, {"reason", ""},
+                 {"flags", nlohmann::json::array()}, {"run", fingerprint_json(context.fingerprint)},
+                 {"landmarks", landmark_count}};
+  nlohmann::json timings;
+  try {
+    Clock::time_point step = Clock::now();
+    const cleaning::PointCloud raw = cleaning::read_point_cloud(scan_path, context.options.units);
+    timings["read"] = seconds_since(step);
+    if (raw.empty()) throw file_error(scan_path, "the scan has no points");
+    step = Clock::now();
+    cleaning::CleanOptions clean_options;
+    clean_options.resample.points = context.config.scan_points;
+    clean_options.resample.seed = context.config.clean_seed;
+    clean_options.threads = context.threads_per_job;
+    clean_options.source = scan_path;
+    const cleaning::CleanResult clean = cleaning::clean_scan(raw, clean_options);
+    timings["clean"] = seconds_since(step);
+    out.metrics["clean"] = clean_json(clean);
+    step = Clock::now();
+    const FitAttempt attempt = fit(clean.cloud);
+    timings["fit"] = seconds_since(step);
+    out.metrics["initialisation"] = attempt.initialisation;
+    out.metrics["fit"] = registration::fit_metrics_json(attempt.result);
+    const double scan_to_mesh = attempt.result.metrics.scan_to_mesh.mean;
+    if (!params_finite(attempt.result.params) || !std::isfinite(scan_to_mesh))
+      throw Error("diverged: the fit produced non-finite parameters or distances");
+    if (scan_to_mesh > context.config.max_scan_to_mesh_mm)
+      throw Error("diverged: mean scan-to-mesh distance " + std::to_string(scan_to_mesh) + " mm exceeds max_scan_to_mesh_mm " +
+                  std::to_string(context.config.max_scan_to_mesh_mm) + " (" + context.config.source + ")");
+    out.ok = true;
+    out.params = attempt.result.params;
+    out.scan_to_mesh_mm = scan_to_mesh;
+    out.metrics["status"] = "ok";
+    step = Clock::now();
+    write_item_files(dir, context.model, out.params, clean.cloud);
+    timings["write"] = seconds_since(step);
+    timings["total"] = seconds_since(started);
+    out.metrics["timings"] = timings;
+    write_item_metrics(dir, out.metrics);
+  } catch (const std::exception& error) {
+    out.ok = false;
+    out.reason = error.what();
+    out.metrics["status"] = "failed";
+    out.metrics["reason"] = out.reason;
+    timings["total"] = seconds_since(started);
+    out.metrics["timings"] = timings;
+    write_item_failure(dir, out.metrics);
+  }
+  return out;
+}
+
+ProgressEvent event_of(const std::string& item, const ItemResult& result, double seconds) {
+  return {item, result.ok ? "ok" : "failed", result.reason, result.ok ? result.scan_to_mesh_mm : -1.0, seconds};
+}
+
+ProgressEvent resumed_event(const std::string& item, const ItemOutputs& outputs) {
+  const nlohmann::json& fit = outputs.metrics.value("fit", nlohmann::json::object());
+  const double distance = fit.contains("scan_to_mesh_mm") ? fit["scan_to_mesh_mm"].value("mean", -1.0) : -1.0;
+  return {item, "skipped", "", distance, 0.0};
+}
+
+double metric(const nlohmann::json& metrics, const char* side, const char* statistic) {
+  const nlohmann::json fit = metrics.value("fit", nlohmann::json::object());
+  if (!fit.contains(side) || !fit[side].contains(statistic)) return std::numeric_limits<double>::quiet_NaN();
+  return fit[side][statistic].get<double>();
+}
+
+SummaryRow summary_row(const std::string& frame, const nlohmann::json& metrics) {
+  SummaryRow row;
+  row.frame = frame;
+  row.status = metrics.value("status", "failed");
+  row.reason = metrics.value("reason", "");
+  for (const nlohmann::json& flag : metrics.value("flags", nlohmann::json::array())) row.flags.push_back(flag.value("name", ""));
+  row.scan_to_mesh_mean = metric(metrics, "scan_to_mesh_mm", "mean");
+  row.scan_to_mesh_p95 = metric(metrics, "scan_to_mesh_mm", "p95");
+  row.mesh_to_scan_mean = metric(metrics, "mesh_to_scan_mm", "mean");
+  row.mesh_to_scan_p95 = metric(metrics, "mesh_to_scan_mm", "p95");
+  const nlohmann::json timings = metrics.value("timings", nlohmann::json::object());
+  row.seconds = timings.value("total", std::numeric_limits<double>::quiet_NaN());
+  return row;
+}
+
+// Frames flagged so (frame quality, issue 8) stay out of the training export.
+bool excluded_from_export(const std::vector<std::string>& flags) {
+  for (const std::string& flag : flags)
+    if (flag == "missing_part") return true;
+  return false;
+}
+
+// summary.csv and alignments.npz from the frames' files, so a resumed run writes the same.
+void write_sequence_outputs(const BatchContext& context, const std::string& seq_dir,
+                            const std::vector<std::pair<std::string, nlohmann::json>>& frames, SequenceOutcome& outcome) {
+  std::vector<SummaryRow> rows;
+  std::vector<ExportFrame> exported;
+  for (const auto& [name, metrics] : frames) {
+    SummaryRow row = summary_row(name, metrics);
+    if (row.status == "ok" && !excluded_from_export(row.flags)) {
+      const fs::path dir = fs::path(seq_dir) / name;
+      ExportFrame frame;
+      frame.name = name;
+      frame.params = model::read_params((dir / "params.json").string(), context.model);
+      frame.scan_points = cleaning::read_point_cloud((dir / "scan.ply").string(), model::Units::Metres).points.cast<float>();
+      frame.flags = row.flags;
+      exported.push_back(std::move(frame));
+      row.exported = true;
+    }
+    rows.push_back(std::move(row));
+  }
+  write_sequence_summary_csv((fs::path(seq_dir) / "summary.csv").string(), rows);
+  write_alignments_npz((fs::path(seq_dir) / "alignments.npz").string(), exported, context.config.scan_points,
+                       context.model);
+  outcome.frames_exported = static_cast<int>(exported.size());
+}
+
+}  // namespace
+
+PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& horse) {
+  const std::string item = horse.name + "/prototype";
+  const std::string dir = (fs::path(context.out_dir) / horse.name / "prototype").string();
+  PrototypeOutcome outcome;
+  if (context.options.resume) {
+    if (std::optional<ItemOutputs> outputs =
+            read_valid_item_outputs(dir, context.model, context.fingerprint, context.config.scan_points)) {
+      outcome.ok = outcome.resumed = true;
+      outcome.params = outputs->params;
+      context.progress.report(resumed_event(item, *outputs));
+      return outcome;
+    }
+  }
+  const Clock::time_point started = Clock::now();
+  ItemResult result;
+  if (horse.prototype_scan.empty()) {
+    result.reason = "no prototype scan in " + horse.name + "/prototype/";
+    nlohmann::json metrics = {{"item", item}, {"status", "failed"}, {"reason", result.reason},
+                              {"flags", nlohmann::json::array()}, {"run", fingerprint_json(context.fingerprint)}};
+    write_item_failure(dir, metrics);
+  } else {
+    registration::Landmarks landmarks;
+    std::string landmark_error;
+    try {
+      if (!horse.prototype_landmarks.empty())
+        landmarks = registration::read_landmarks(horse.prototype_landmarks, &context.model);
+    } catch (const Error& error) {
+      landmark_error = error.what();
+    }
+    result = register_scan(context, horse.prototype_scan, item, dir, static_cast<int>(landmarks.size()),
+                           [&](const cleaning::PointCloud& scan) {
+                             if (!landmark_error.empty()) throw Error(landmark_error);
+                             registration::FitOptions fit_options;
+                             fit_options.threads = context.threads_per_job;
+                             return FitAttempt{registration::fit_prototype(context.model, scan, landmarks,
+                                                                           context.config.prototype, fit_options),
+                                               landmarks.size() >= 3 ? "landmarks" : "principal_axes"};
+                           });
+  }
+  context.progress.report(event_of(item, result, seconds_since(started)));
+  outcome.ok = result.ok;
+  outcome.params = result.params;
+  outcome.reason = result.reason;
+  return outcome;
+}
+
+SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence& sequence,
+                             const PrototypeOutcome& prototype) {
+  SequenceOutcome outcome;
+  const std::string seq_dir = (fs::path(context.out_dir) / sequence.horse / "sequences" / sequence.name).string();
+  std::string sequence_error;
+  if (!prototype.ok) sequence_error = "no prototype for " + sequence.horse + ": " + prototype.reason;
+  std::map<std::string, registration::Landmarks> landmarks;
+  if (sequence_error.empty() && !sequence.landmarks_path.empty()) {
+    try {
+      landmarks = registration::read_sequence_landmarks(sequence.landmarks_path, &context.model);
+    } catch (const Error& error) {
+      sequence_error = error.what();
+    }
+  }
+  if (!sequence_error.empty()) outcome.failures.push_back({sequence.key(), sequence_error});
+
+  std::vector<std::pair<std::string, nlohmann::json>> frames;
+  model::Params previous = prototype.params;
+  bool tracked_any = false;  // An ok frame of this sequence precedes: start from it, not the prototype's placement.
+  for (const DatasetFrame& frame : sequence.frames) {
+    const std::string item = sequence.key() + "/" + frame.name;
+    const std::string dir = (fs::path(seq_dir) / frame.name).string();
+    if (!sequence_error.empty()) {
+      const nlohmann::json metrics = {{"item", item}, {"status", "failed"}, {"reason", sequence_error},
+                                      {"flags", nlohmann::json::array()}};
+      frames.emplace_back(frame.name, metrics);
+      ++outcome.frames_failed;
+      context.progress.report({item, "failed", sequence_error, -1.0, 0.0});
+      continue;
+    }
+    if (context.options.resume) {
+      if (std::optional<ItemOutputs> outputs =
+              read_valid_item_outputs(dir, context.model, context.fingerprint, context.config.scan_points)) {
+        previous = outputs->params;
+        tracked_any = true;
+        ++outcome.frames_ok;
+        ++outcome.frames_resumed;
+        frames.emplace_back(frame.name, outputs->metrics);
+        context.progress.report(resumed_event(item, *outputs));
+        continue;
+      }
+    }
+    const Clock::time_point started = Clock::now();
+    const auto marks = landmarks.find(frame.name);
+    const registration::Landmarks frame_landmarks =
+        marks == landmarks.end() ? registration::Landmarks{} : marks->second;
+    const ItemResult result = register_scan(
+        context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()),
+        [&](const cleaning::PointCloud& scan) {
+          registration::FitOptions fit_options;
+          fit_options.threads = context.threads_per_job;
+          model::Params start = previous;
+          std::string initialisation = tracked_any ? "previous_frame" : "prototype";
+          // The sequence places the horse anew: without a tracked frame before, annotated
+          // landmarks give the rigid placement (the prototype's is of another capture).
+          if (!tracked_any && frame_landmarks.size() >= 3) {
+            start = registration::align_to_landmarks(context.model, previous, frame_landmarks);
+            initialisation = "prototype_aligned_to_landmarks";
+          }
+          return FitAttempt{registration::track_frame(context.model, scan, frame_landmarks, start,
+                                                      context.config.tracking, fit_options),
+                            initialisation};
+        });
+    if (result.ok) {
+      previous = result.params;
+      tracked_any = true;
+      ++outcome.frames_ok;
+    } else {
+      ++outcome.frames_failed;
+      outcome.failures.push_back({item, result.reason});
+    }
+    frames.emplace_back(frame.name, result.metrics);
+    context.progress.report(event_of(item, result, seconds_since(started)));
+  }
+  try {
+    write_sequence_outputs(context, seq_dir, frames, outcome);
+  } catch (const Error& error) {
+    outcome.failures.push_back({sequence.key(), std::string("sequence outputs: ") + error.what()});
+  }
+  return outcome;
+}
+
+}  // namespace varen::tools

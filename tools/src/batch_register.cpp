@@ -1,0 +1,188 @@
+#include "varen/tools/batch_register.h"
+
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "batch_items.h"
+#include "varen/model/atomic_file.h"
+#include "varen/model/error.h"
+#include "varen/model/units.h"
+#include "varen/model/version.h"
+#include "varen/tools/content_hash.h"
+
+namespace varen::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+int all_cores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+// Calls work(i) for i in [0, count) on `jobs` threads, each taking the next index when free. The
+// first exception (a whole-run problem: outputs that cannot be written) is rethrown here after
+// every worker has stopped taking work.
+void run_jobs(int count, int jobs, const std::function<void(int)>& work) {
+  std::atomic<int> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto worker = [&] {
+    for (int i = next++; i < count; i = next++) {
+      try {
+        work(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+        next = count;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 1; j < std::min(jobs, count); ++j) pool.emplace_back(worker);
+  worker();
+  for (std::thread& thread : pool) thread.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return text;
+}
+
+nlohmann::json summary_json(const BatchSummary& summary, const BatchOptions& options, const RegisterConfig& config,
+                            const RunFingerprint& fingerprint, const DatasetLayout& layout, const std::string& out_dir,
+                            int threads, int threads_per_job, const std::string& started, double prototype_seconds,
+                            double sequence_seconds) {
+  nlohmann::json failures = nlohmann::json::array();
+  for (const BatchFailure& failure : summary.failures) failures.push_back({{"item", failure.item}, {"reason", failure.reason}});
+  return {
+      {"varen_version", version()},
+      {"command_line", options.command_line},
+      {"dataset", layout.root},
+      {"out", out_dir},
+      {"started", started},
+      {"finished", utc_now()},
+      {"shard", {{"index", options.shard.index}, {"count", options.shard.count}}},
+      {"resume", options.resume},
+      {"units", model::units_name(options.units)},
+      {"threads", threads},
+      {"jobs", options.jobs},
+      {"threads_per_job", threads_per_job},
+      {"model", {{"path", options.model_path}, {"crc32", fingerprint.model_crc32}}},
+      {"configs",
+       {{"run", {{"path", config.source}, {"crc32", config.hash}}},
+        {"prototype_schedule", {{"path", config.prototype_source}, {"crc32", config.prototype_hash}}},
+        {"tracking_schedule", {{"path", config.tracking_source}, {"crc32", config.tracking_hash}}}}},
+      {"counts",
+       {{"horses", summary.horses},
+        {"sequences", summary.sequences},
+        {"frames", summary.frames},
+        {"frames_ok", summary.frames_ok},
+        {"frames_failed", summary.frames_failed},
+        {"frames_resumed", summary.frames_resumed},
+        {"frames_exported", summary.frames_exported},
+        {"prototypes_ok", summary.prototypes_ok},
+        {"prototypes_failed", summary.prototypes_failed}}},
+      {"failures", failures},
+      {"notes", summary.notes},
+      {"timings",
+       {{"total_seconds", summary.seconds},
+        {"prototypes_seconds", prototype_seconds},
+        {"sequences_seconds", sequence_seconds},
+        {"frames_per_minute", sequence_seconds > 0.0 ? 60.0 * (summary.frames - summary.frames_resumed) / sequence_seconds : 0.0}}}};
+}
+
+}  // namespace
+
+int BatchPlan::work_items() const {
+  int count = static_cast<int>(horses.size());
+  for (const DatasetSequence* sequence : sequences) count += static_cast<int>(sequence->frames.size());
+  return count;
+}
+
+BatchPlan plan_batch(const DatasetLayout& layout, const Shard& shard) {
+  BatchPlan plan;
+  plan.sequences = shard_sequences(layout, shard);
+  std::set<std::string> needed;
+  for (const DatasetSequence* sequence : plan.sequences) needed.insert(sequence->horse);
+  for (const DatasetHorse& horse : layout.horses)
+    if (shard.count <= 1 || needed.count(horse.name)) plan.horses.push_back(&horse);
+  return plan;
+}
+
+std::string summary_file_name(const Shard& shard) {
+  if (shard.count <= 1) return "summary.json";
+  return "summary-shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".json";
+}
+
+BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout& layout, const std::string& out_dir,
+                              const RegisterConfig& config, const BatchOptions& options, ProgressReporter& progress) {
+  if (options.model_path.empty()) throw Error("register_dataset: BatchOptions::model_path is empty (the model file fingerprints the outputs)");
+  const Clock::time_point started = Clock::now();
+  const std::string started_utc = utc_now();
+  std::error_code error;
+  fs::create_directories(out_dir, error);
+  if (error) throw file_error(out_dir, "cannot create the output folder: " + error.message());
+
+  const int threads = options.threads > 0 ? options.threads : all_cores();
+  const int jobs = std::max(1, options.jobs);
+  const int threads_per_job = std::max(1, threads / jobs);
+  const RunFingerprint fingerprint{path_crc32_hex(options.model_path), config.hash, threads_per_job};
+  const BatchContext context{model, config, options, out_dir, fingerprint, threads_per_job, progress};
+
+  const BatchPlan plan = plan_batch(layout, options.shard);
+  const std::vector<const DatasetHorse*>& horses = plan.horses;
+  const std::vector<const DatasetSequence*>& sequences = plan.sequences;
+
+  BatchSummary summary;
+  summary.notes = layout.notes;
+  for (const std::string& note : layout.notes) progress.note(note);
+  summary.horses = static_cast<int>(horses.size());
+  summary.sequences = static_cast<int>(sequences.size());
+  for (const DatasetSequence* sequence : sequences) summary.frames += static_cast<int>(sequence->frames.size());
+
+  std::vector<PrototypeOutcome> prototypes(horses.size());
+  run_jobs(static_cast<int>(horses.size()), jobs, [&](int h) { prototypes[static_cast<size_t>(h)] = run_prototype(context, *horses[static_cast<size_t>(h)]); });
+  const double prototype_seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  std::map<std::string, const PrototypeOutcome*> prototype_of;
+  for (size_t h = 0; h < horses.size(); ++h) {
+    prototype_of[horses[h]->name] = &prototypes[h];
+    if (prototypes[h].ok) {
+      ++summary.prototypes_ok;
+    } else {
+      ++summary.prototypes_failed;
+      summary.failures.push_back({horses[h]->name + "/prototype", prototypes[h].reason});
+    }
+  }
+
+  const Clock::time_point sequences_started = Clock::now();
+  std::vector<SequenceOutcome> outcomes(sequences.size());
+  run_jobs(static_cast<int>(sequences.size()), jobs, [&](int s) {
+    const DatasetSequence& sequence = *sequences[static_cast<size_t>(s)];
+    outcomes[static_cast<size_t>(s)] = run_sequence(context, sequence, *prototype_of.at(sequence.horse));
+  });
+  const double sequence_seconds = std::chrono::duration<double>(Clock::now() - sequences_started).count();
+  for (const SequenceOutcome& outcome : outcomes) {
+    summary.frames_ok += outcome.frames_ok;
+    summary.frames_failed += outcome.frames_failed;
+    summary.frames_resumed += outcome.frames_resumed;
+    summary.frames_exported += outcome.frames_exported;
+    summary.failures.insert(summary.failures.end(), outcome.failures.begin(), outcome.failures.end());
+  }
+  summary.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  summary.summary_path = (fs::path(out_dir) / summary_file_name(options.shard)).string();
+  const nlohmann::json document = summary_json(summary, options, config, fingerprint, layout, out_dir, threads,
+                                               threads_per_job, started_utc, prototype_seconds, sequence_seconds);
+  write_file_atomically(summary.summary_path, document.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace varen::tools
