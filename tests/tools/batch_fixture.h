@@ -102,7 +102,7 @@ inline const BatchFixture& batch_fixture() {
 // Runs the `varen` CLI with `arguments`; returns its exit status (-signal when killed).
 // `on_started(pid)` (optional) runs in the parent while the child works, e.g. to kill it.
 template <typename OnStarted>
-int run_varen(const std::vector<std::string>& arguments, const std::string& log, OnStarted on_started) {
+int run_varen_process(const std::vector<std::string>& arguments, const std::string& log, OnStarted on_started) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     std::vector<char*> argv;
@@ -126,8 +126,8 @@ int run_varen(const std::vector<std::string>& arguments, const std::string& log,
   return WEXITSTATUS(status);
 }
 
-inline int run_varen(const std::vector<std::string>& arguments, const std::string& log) {
-  return run_varen(arguments, log, [](pid_t) {});
+inline int run_varen_process(const std::vector<std::string>& arguments, const std::string& log) {
+  return run_varen_process(arguments, log, [](pid_t) {});
 }
 
 }  // namespace varen::testing

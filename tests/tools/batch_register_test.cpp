@@ -22,7 +22,7 @@ namespace {
 using testing::batch_fixture;
 using testing::BatchScratch;
 namespace batch_fs = std::filesystem;
-using testing::run_varen;
+using testing::run_varen_process;
 
 const char* const kFrames[] = {"frame_000000", "frame_000001", "frame_000002"};
 
@@ -56,7 +56,7 @@ const std::string& reference_out() {
   static BatchScratch scratch("reference");
   static const std::string out = [] {
     const std::string path = scratch.file("out");
-    const int status = run_varen(register_arguments(batch_fixture().dataset, path), scratch.file("log.txt"));
+    const int status = run_varen_process(register_arguments(batch_fixture().dataset, path), scratch.file("log.txt"));
     EXPECT_EQ(status, 0) << read_file(scratch.file("log.txt"));
     return path;
   }();
@@ -131,10 +131,10 @@ TEST(BatchRegister, AKilledRunResumedGivesTheSameParamsBytes) {
   BatchScratch scratch("kill");
   const std::string out = scratch.file("out");
   const std::vector<std::string> arguments = register_arguments(batch_fixture().dataset, out);
-  const int killed = run_varen(arguments, scratch.file("killed.txt"), [&](pid_t pid) { kill_after_frames(pid, out, 2); });
+  const int killed = run_varen_process(arguments, scratch.file("killed.txt"), [&](pid_t pid) { kill_after_frames(pid, out, 2); });
   ASSERT_EQ(killed, -SIGKILL) << "the run ended before it could be killed: " << read_file(scratch.file("killed.txt"));
   EXPECT_FALSE(batch_fs::exists(out + "/summary.json"));
-  ASSERT_EQ(run_varen(with(arguments, {"--resume"}), scratch.file("resumed.txt")), 0) << read_file(scratch.file("resumed.txt"));
+  ASSERT_EQ(run_varen_process(with(arguments, {"--resume"}), scratch.file("resumed.txt")), 0) << read_file(scratch.file("resumed.txt"));
 
   const nlohmann::json summary = read_json(out + "/summary.json");
   EXPECT_GE(summary["counts"]["frames_resumed"].get<int>(), 2);
@@ -151,15 +151,15 @@ TEST(BatchRegister, TwoShardsIntoOneFolderDoTheWholeRunOnce) {
   BatchScratch scratch("shards");
   const std::string out = scratch.file("out");
   const std::vector<std::string> arguments = register_arguments(batch_fixture().dataset, out);
-  ASSERT_EQ(run_varen(with(arguments, {"--shard", "0/2"}), scratch.file("0.txt")), 0) << read_file(scratch.file("0.txt"));
-  ASSERT_EQ(run_varen(with(arguments, {"--shard", "1/2"}), scratch.file("1.txt")), 0) << read_file(scratch.file("1.txt"));
+  ASSERT_EQ(run_varen_process(with(arguments, {"--shard", "0/2"}), scratch.file("0.txt")), 0) << read_file(scratch.file("0.txt"));
+  ASSERT_EQ(run_varen_process(with(arguments, {"--shard", "1/2"}), scratch.file("1.txt")), 0) << read_file(scratch.file("1.txt"));
   const nlohmann::json first = read_json(out + "/summary-shard-0-of-2.json");
   const nlohmann::json second = read_json(out + "/summary-shard-1-of-2.json");
   EXPECT_EQ(first["counts"]["sequences"], 1);
   EXPECT_EQ(second["counts"]["sequences"], 1);
   EXPECT_EQ(first["counts"]["horses"].get<int>() + second["counts"]["horses"].get<int>(), 2);
   // The unsharded run over the same folder then finds everything done and only writes the summary.
-  ASSERT_EQ(run_varen(with(arguments, {"--resume"}), scratch.file("all.txt")), 0);
+  ASSERT_EQ(run_varen_process(with(arguments, {"--resume"}), scratch.file("all.txt")), 0);
   const nlohmann::json all = read_json(out + "/summary.json");
   EXPECT_EQ(all["counts"]["frames_resumed"], 6);
   for (const std::string& item : item_dirs())
@@ -179,7 +179,7 @@ TEST(BatchRegister, ACorruptAndAnEmptyFrameAreReportedAndTheRunGoesOn) {
                         "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n");
   const std::string out = scratch.file("out");
   const std::vector<std::string> arguments = register_arguments(dataset, out);
-  EXPECT_EQ(run_varen(arguments, scratch.file("log.txt")), 0) << read_file(scratch.file("log.txt"));
+  EXPECT_EQ(run_varen_process(arguments, scratch.file("log.txt")), 0) << read_file(scratch.file("log.txt"));
   const nlohmann::json summary = read_json(out + "/summary.json");
   EXPECT_EQ(summary["counts"]["frames_failed"], 2);
   EXPECT_EQ(summary["counts"]["frames_ok"], 4);
@@ -200,7 +200,7 @@ TEST(BatchRegister, ACorruptAndAnEmptyFrameAreReportedAndTheRunGoesOn) {
   const std::string csv = read_file(out + "/" + first.horse + "/sequences/" + first.name + "/summary.csv");
   EXPECT_NE(csv.find(first.frames[1].name + ",failed,"), std::string::npos) << csv;
   // --strict turns any failure into a non-zero exit; --resume recomputes only the failed frames.
-  EXPECT_NE(run_varen(with(arguments, {"--strict", "--resume"}), scratch.file("strict.txt")), 0);
+  EXPECT_NE(run_varen_process(with(arguments, {"--strict", "--resume"}), scratch.file("strict.txt")), 0);
   EXPECT_EQ(read_json(out + "/summary.json")["counts"]["frames_resumed"], 4);
 }
 
@@ -211,7 +211,7 @@ TEST(BatchRegister, ADatasetWhereNothingSucceedsExitsNonZero) {
   write_file_atomically(dataset + "/h/prototype/scan.ply", "not a ply");
   batch_fs::create_directories(dataset + "/h/sequences/s");
   write_file_atomically(dataset + "/h/sequences/s/f0.ply", "not a ply");
-  EXPECT_NE(run_varen(register_arguments(dataset, scratch.file("out")), scratch.file("log.txt")), 0);
+  EXPECT_NE(run_varen_process(register_arguments(dataset, scratch.file("out")), scratch.file("log.txt")), 0);
   const nlohmann::json summary = read_json(scratch.file("out") + "/summary.json");
   EXPECT_EQ(summary["counts"]["prototypes_failed"], 1);
   EXPECT_EQ(summary["counts"]["frames_failed"], 1);
