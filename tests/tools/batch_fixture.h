@@ -1,8 +1,9 @@
 #pragma once
 // A tiny simulated dataset for the batch tests: the capsule horse (tests/support), 2 horses with
-// one 3-frame sequence each, every frame annotated with landmarks, no offset field (the model
+// one 3-frame sequence each, every frame annotated with landmarks, no handler (cleaning has its
+// own tests), no offset field (the model
 // explains the scans up to the 1.5 mm range noise), a short schedule on low-resolution meshes and
-// 1500-point cleaned scans, so a whole run takes seconds. Built once per test binary run.
+// 1000-point cleaned scans, so a whole run takes seconds. Built once per test binary run.
 
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -68,26 +69,33 @@ struct BatchFixture {
     options.motions = {"lift-front", "neck-side"};
     options.landmark_frame_fraction = 1.0;
     options.offsets.amplitude = 0.0;
-    options.capture.points_per_frame = 6000;
+    options.capture.points_per_frame = 12000;
     options.capture.threads = 2;
+    options.capture.handler_enabled = false;
     options.seed = 5;
     generate_synth_dataset(model, tools::read_motions(tools::default_motions_path()), dataset, options);
-    const nlohmann::json stage = {{"name", "low"},
-                                  {"free", {"global_orient", "transl", "body_pose"}},
-                                  {"resolution", "low"},
-                                  {"outer_iterations", 2},
-                                  {"max_iterations", 6},
-                                  {"max_distance_mm", 80},
-                                  {"scan_samples", 800},
-                                  {"weights", {{"scan_to_mesh", 1}, {"mesh_to_scan", 1}, {"landmarks", 5}, {"pose_prior", 1}}}};
-    nlohmann::json shape_stage = stage;
-    shape_stage["name"] = "shape";
-    shape_stage["free"] = {"global_orient", "transl", "body_pose", "betas"};
-    shape_stage["weights"]["shape_prior"] = 0.1;
+    // The shipped prototype schedule's annealing (rigid, then shape and pose with the pose prior
+    // falling), shortened, on the low-resolution mesh and 800 scan samples.
+    auto stage = [](const char* name, nlohmann::json free, int outer, double max_distance_mm, nlohmann::json weights) {
+      return nlohmann::json{{"name", name}, {"free", std::move(free)}, {"resolution", "low"},
+                            {"outer_iterations", outer}, {"max_iterations", 10}, {"max_distance_mm", max_distance_mm},
+                            {"scan_samples", 800}, {"weights", std::move(weights)}};
+    };
+    const nlohmann::json rigid = {"global_orient", "transl"};
+    const nlohmann::json pose = {"global_orient", "transl", "body_pose"};
+    const nlohmann::json shape_pose = {"global_orient", "transl", "body_pose", "betas"};
+    const nlohmann::json prototype_stages = {
+        stage("rigid", rigid, 3, 100, {{"scan_to_mesh", 1}, {"mesh_to_scan", 1}, {"landmarks", 10}}),
+        stage("coarse", shape_pose, 4, 50,
+              {{"scan_to_mesh", 1}, {"mesh_to_scan", 1}, {"landmarks", 5}, {"shape_prior", 1}, {"pose_prior", 10}}),
+        stage("fine", shape_pose, 3, 30,
+              {{"scan_to_mesh", 2}, {"mesh_to_scan", 2}, {"landmarks", 2}, {"shape_prior", 0.1}, {"pose_prior", 1}})};
+    const nlohmann::json tracking_stages = {
+        stage("pose", pose, 3, 40, {{"scan_to_mesh", 1}, {"mesh_to_scan", 1}, {"landmarks", 5}, {"pose_prior", 1}})};
     const nlohmann::json config = {
-        {"prototype_schedule", {{"robust_loss", "cauchy"}, {"robust_scale_mm", 20}, {"stages", {stage, shape_stage}}}},
-        {"tracking_schedule", {{"robust_loss", "cauchy"}, {"robust_scale_mm", 20}, {"stages", {stage}}}},
-        {"scan_points", 1500},
+        {"prototype_schedule", {{"robust_loss", "cauchy"}, {"robust_scale_mm", 20}, {"stages", prototype_stages}}},
+        {"tracking_schedule", {{"robust_loss", "cauchy"}, {"robust_scale_mm", 20}, {"stages", tracking_stages}}},
+        {"scan_points", 1000},
         {"max_scan_to_mesh_mm", 60}};
     write_file_atomically(config_path, config.dump(2));
   }

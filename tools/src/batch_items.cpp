@@ -6,9 +6,13 @@
 #include <functional>
 #include <limits>
 
+#include "varen/cleaning/box_postclean.h"
 #include "varen/cleaning/clean_scan.h"
+#include "varen/cleaning/point_selection.h"
+#include "varen/cleaning/resampling.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
+#include "varen/model/evaluate.h"
 #include "varen/model/params_io.h"
 #include "varen/registration/fit.h"
 #include "varen/registration/fit_io.h"
@@ -49,6 +53,46 @@ nlohmann::json clean_json(const cleaning::CleanResult& clean) {
           {"points", static_cast<int>(clean.cloud.size())}, {"warnings", warnings}};
 }
 
+struct PostcleanedScan {
+  cleaning::PointCloud cloud;  // config.scan_points points.
+  nlohmann::json report;
+  std::string flag_reason;     // Non-empty: a kept point lies far from the registered mesh.
+};
+
+// The boxes around the registered parts (cleaning/box_postclean.h) applied to the horse points
+// the cleaning kept before its resampling, then the even resampling to scan_points again, so
+// the exported scan is both post-cleaned and of the fixed size training wants.
+PostcleanedScan postclean(const BatchContext& context, const std::string& scan_path, const cleaning::PointCloud& raw,
+                          const cleaning::CleanResult& clean, const model::Params& params) {
+  std::vector<int> horse_indices;
+  for (size_t i = 0; i < clean.fate.size(); ++i)
+    if (clean.fate[i] == cleaning::PointFate::Kept) horse_indices.push_back(static_cast<int>(i));
+  const cleaning::PointCloud horse = cleaning::select_points(raw, horse_indices);
+  model::TriangleMesh registration;
+  registration.vertices = model::evaluate(context.model, params).vertices;
+  registration.faces = context.model.faces;
+  cleaning::PostcleanOptions options = context.config.postclean;
+  options.threads = context.threads_per_job;
+  options.source = scan_path;
+  options.registration_source = scan_path + " (registration)";
+  const cleaning::PostcleanResult result = cleaning::postclean_scan(horse, registration, context.model, options);
+  if (static_cast<int>(result.kept.size()) < context.config.scan_points)
+    throw file_error(scan_path, "post-cleaning kept " + std::to_string(result.kept.size()) + " points, fewer than scan_points " +
+                                    std::to_string(context.config.scan_points));
+  const cleaning::PointCloud kept = cleaning::select_points(horse, result.kept);
+  cleaning::ResampleOptions resample;
+  resample.points = context.config.scan_points;
+  resample.seed = context.config.clean_seed;
+  PostcleanedScan out;
+  out.cloud = cleaning::select_points(kept, cleaning::resample_evenly(kept, resample).kept);
+  out.report = {{"input_points", static_cast<int>(horse.size())},
+                {"kept_points", static_cast<int>(result.kept.size())},
+                {"max_distance_mm", 1000.0 * result.max_distance},
+                {"flagged", result.flagged}};
+  if (result.flagged) out.flag_reason = result.flag_reason;
+  return out;
+}
+
 // Read, clean, fit, check and write one scan into `dir`; failures are recorded there, not thrown.
 ItemResult register_scan(const BatchContext& context, const std::string& scan_path, const std::string& item,
                          const std::string& dir, int landmark_count, const FitStep& fit) {
@@ -83,12 +127,18 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     if (scan_to_mesh > context.config.max_scan_to_mesh_mm)
       throw Error("diverged: mean scan-to-mesh distance " + std::to_string(scan_to_mesh) + " mm exceeds max_scan_to_mesh_mm " +
                   std::to_string(context.config.max_scan_to_mesh_mm) + " (" + context.config.source + ")");
+    step = Clock::now();
+    const PostcleanedScan post = postclean(context, scan_path, raw, clean, attempt.result.params);
+    timings["postclean"] = seconds_since(step);
+    out.metrics["postclean"] = post.report;
+    if (!post.flag_reason.empty())
+      out.metrics["flags"].push_back({{"name", "scan_far_from_mesh"}, {"reason", post.flag_reason}});
     out.ok = true;
     out.params = attempt.result.params;
     out.scan_to_mesh_mm = scan_to_mesh;
     out.metrics["status"] = "ok";
     step = Clock::now();
-    write_item_files(dir, context.model, out.params, clean.cloud);
+    write_item_files(dir, context.model, out.params, post.cloud);
     timings["write"] = seconds_since(step);
     timings["total"] = seconds_since(started);
     out.metrics["timings"] = timings;
@@ -146,6 +196,9 @@ bool excluded_from_export(const std::vector<std::string>& flags) {
 // summary.csv and alignments.npz from the frames' files, so a resumed run writes the same.
 void write_sequence_outputs(const BatchContext& context, const std::string& seq_dir,
                             const std::vector<std::pair<std::string, nlohmann::json>>& frames, SequenceOutcome& outcome) {
+  std::error_code error;
+  fs::create_directories(seq_dir, error);
+  if (error) throw file_error(seq_dir, "cannot create the output folder: " + error.message());
   std::vector<SummaryRow> rows;
   std::vector<ExportFrame> exported;
   for (const auto& [name, metrics] : frames) {
@@ -267,17 +320,11 @@ SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence&
         [&](const cleaning::PointCloud& scan) {
           registration::FitOptions fit_options;
           fit_options.threads = context.threads_per_job;
-          model::Params start = previous;
-          std::string initialisation = tracked_any ? "previous_frame" : "prototype";
-          // The sequence places the horse anew: without a tracked frame before, annotated
-          // landmarks give the rigid placement (the prototype's is of another capture).
-          if (!tracked_any && frame_landmarks.size() >= 3) {
-            start = registration::align_to_landmarks(context.model, previous, frame_landmarks);
-            initialisation = "prototype_aligned_to_landmarks";
-          }
-          return FitAttempt{registration::track_frame(context.model, scan, frame_landmarks, start,
-                                                      context.config.tracking, fit_options),
-                            initialisation};
+          // Without a tracked frame before, the frame is placed rigidly first (landmarks when
+          // annotated, else a rigid search): a sequence need not put the horse where its prototype was.
+          return FitAttempt{registration::track_sequence_frame(context.model, scan, frame_landmarks, previous, !tracked_any,
+                                                               context.config.tracking, fit_options),
+                            tracked_any ? "previous_frame" : "placed_rigidly"};
         });
     if (result.ok) {
       previous = result.params;

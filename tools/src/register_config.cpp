@@ -56,9 +56,9 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
   if (!document.is_object()) throw file_error(config.source, "expected a JSON object");
   for (const auto& [key, value] : document.items()) {
     if (key != "description" && key != "prototype_schedule" && key != "tracking_schedule" && key != "scan_points" &&
-        key != "clean_seed" && key != "max_scan_to_mesh_mm")
+        key != "clean_seed" && key != "max_scan_to_mesh_mm" && key != "postclean_config")
       throw key_error(config.source, key, "unknown key (known: prototype_schedule, tracking_schedule, scan_points, "
-                                          "clean_seed, max_scan_to_mesh_mm, description)");
+                                          "clean_seed, max_scan_to_mesh_mm, postclean_config, description)");
   }
   const std::string configs_dir = (fs::path(VAREN_SOURCE_DIR) / "share" / "configs").string();
   const nlohmann::json prototype = document.value("prototype_schedule", nlohmann::json(configs_dir + "/prototype.json"));
@@ -80,11 +80,21 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
     config.max_scan_to_mesh_mm = json_fields::number(document["max_scan_to_mesh_mm"], "max_scan_to_mesh_mm", config.source);
     if (!(config.max_scan_to_mesh_mm > 0.0)) throw key_error(config.source, "max_scan_to_mesh_mm", "expected a positive number");
   }
+  config.postclean_source = cleaning::default_postclean_config_path();
+  if (document.contains("postclean_config")) {
+    fs::path path = json_fields::text(document["postclean_config"], "postclean_config", config.source);
+    if (path.is_relative()) path = fs::path(config.source).parent_path() / path;
+    config.postclean_source = path.string();
+    if (!fs::is_regular_file(path)) throw key_error(config.source, "postclean_config", "no post-cleaning config " + config.postclean_source);
+  }
+  config.postclean = cleaning::read_postclean_config(config.postclean_source);
+  config.postclean_hash = file_crc32_hex(config.postclean_source);
   const nlohmann::json resolved = {{"prototype_schedule", config.prototype_hash},
                                    {"tracking_schedule", config.tracking_hash},
                                    {"scan_points", config.scan_points},
                                    {"clean_seed", config.clean_seed},
-                                   {"max_scan_to_mesh_mm", config.max_scan_to_mesh_mm}};
+                                   {"max_scan_to_mesh_mm", config.max_scan_to_mesh_mm},
+                                   {"postclean_config", config.postclean_hash}};
   config.hash = crc32_hex(resolved.dump());
   return config;
 }

@@ -5,13 +5,15 @@
 //     "tracking_schedule":  "tracking.json"  | { ... },                 paths relative to this file
 //     "scan_points": 20000,            points of every cleaned scan (cleaning/resampling.h)
 //     "clean_seed": 0,                 seed of the resampling
-//     "max_scan_to_mesh_mm": 150 }     a fit whose mean scan-to-mesh distance exceeds it has diverged
+//     "max_scan_to_mesh_mm": 150,      a fit whose mean scan-to-mesh distance exceeds it has diverged
+//     "postclean_config": "postclean.json" }   boxes of the post-cleaning (cleaning/box_postclean.h)
 //
 // Every key is optional (the values above are the defaults); "description" is free text.
 
 #include <cstdint>
 #include <string>
 
+#include "varen/cleaning/box_postclean.h"
 #include "varen/model/body_model.h"
 #include "varen/registration/schedule.h"
 
@@ -26,11 +28,14 @@ struct RegisterConfig {
   int scan_points = 20000;
   std::uint64_t clean_seed = 0;
   double max_scan_to_mesh_mm = 150.0;
+  cleaning::PostcleanOptions postclean;
+  std::string postclean_source;
   // CRC-32 (hex) of each schedule's JSON (parsed and re-serialised, so formatting does not
   // count) and of everything above together: outputs carry `hash`, and --resume trusts only
   // outputs with the same one.
   std::string prototype_hash;
   std::string tracking_hash;
+  std::string postclean_hash;  // Of the post-cleaning config file's bytes.
   std::string hash;
 };
 
