@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   varen::cli::add_track_command(app);
   varen::cli::add_clean_command(app);
   varen::cli::add_postclean_command(app);
+  varen::cli::add_refine_command(app);
   varen::cli::add_register_command(app);
   try {
     app.parse(argc, argv);
