@@ -1,9 +1,9 @@
 #pragma once
 // A tiny simulated dataset for the batch tests: the capsule horse (tests/support), 2 horses with
 // one 3-frame sequence each, every frame annotated with landmarks, no handler (cleaning has its
-// own tests), no offset field (the model
-// explains the scans up to the 1.5 mm range noise), a short schedule on low-resolution meshes and
-// 1000-point cleaned scans, so a whole run takes seconds. Built once per test binary run.
+// own tests), no offset field (the model explains the scans up to the 1.5 mm range noise), a
+// short schedule on low-resolution meshes and 1000-point cleaned scans, so a whole run takes
+// seconds of CPU. Built once per test binary run.
 
 #include <fcntl.h>
 #include <sys/wait.h>

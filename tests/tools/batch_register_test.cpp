@@ -71,7 +71,7 @@ double mean_joint_error_mm(const model::BodyModel& model, const model::Params& a
   return 1000.0 * (ja - jb).rowwise().norm().mean();
 }
 
-TEST(BatchRegister, RegistersEveryFrameWithinTheNoiseOfTheGroundTruth) {
+TEST(BatchRegister, RegistersEveryFrameNearTheGroundTruthJoints) {
   const testing::BatchFixture& fixture = batch_fixture();
   const std::string& out = reference_out();
   const nlohmann::json summary = read_json(out + "/summary.json");

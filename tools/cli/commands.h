@@ -34,12 +34,9 @@ void add_clean_command(CLI::App& app);
 // `varen postclean`: boxes around the registered parts, scan-to-mesh flag (postclean_command.cpp).
 void add_postclean_command(CLI::App& app);
 
-<<<<<<< HEAD
-// `varen register DATASET --out OUT`: batch registration of a dataset (register_command.cpp).
-void add_register_command(CLI::App& app);
-=======
 // `varen refine`: model-free refinement of a fit and the frame's quality flags (refine_command.cpp).
 void add_refine_command(CLI::App& app);
->>>>>>> main
+// `varen register DATASET --out OUT`: batch registration of a dataset (register_command.cpp).
+void add_register_command(CLI::App& app);
 
 }  // namespace varen::cli
