@@ -43,5 +43,7 @@ void add_report_command(CLI::App& app);
 
 // `varen refine`: model-free refinement of a fit and the frame's quality flags (refine_command.cpp).
 void add_refine_command(CLI::App& app);
+// `varen register DATASET --out OUT`: batch registration of a dataset (register_command.cpp).
+void add_register_command(CLI::App& app);
 
 }  // namespace varen::cli
