@@ -19,6 +19,7 @@
 #include "support/capsule_horse_model.h"
 #include "varen/model/atomic_file.h"
 #include "varen/model/model_files.h"
+#include "varen/registration/frame_quality.h"
 #include "varen/tools/motions.h"
 #include "varen/tools/synth_dataset.h"
 
@@ -59,6 +60,7 @@ struct BatchFixture {
   std::string model_path = scratch.file("model.npz");
   std::string dataset = scratch.file("dataset");
   std::string config_path = scratch.file("register.json");
+  std::string quality_path = scratch.file("quality.json");
 
   BatchFixture() {
     model::save_model_npz(model, model_path);
@@ -96,8 +98,14 @@ struct BatchFixture {
         {"prototype_schedule", {{"robust_loss", "cauchy"}, {"robust_scale_mm", 20}, {"stages", prototype_stages}}},
         {"tracking_schedule", {{"robust_loss", "cauchy"}, {"robust_scale_mm", 20}, {"stages", tracking_stages}}},
         {"scan_points", 1000},
-        {"max_scan_to_mesh_mm", 60}};
+        {"max_scan_to_mesh_mm", 60},
+        {"quality_config", quality_path}};
     write_file_atomically(config_path, config.dump(2));
+    // The shipped part groups, with a coverage radius for 1000-point scans (about 5 cm between
+    // points on this horse, where the shipped 1 cm suits 20000 points).
+    nlohmann::json quality = nlohmann::json::parse(read_file(registration::shipped_quality_config_path()));
+    quality["coverage_radius_mm"] = 60;
+    write_file_atomically(quality_path, quality.dump(2));
   }
 };
 

@@ -13,6 +13,7 @@
 #include "varen/model/atomic_file.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/npz.h"
+#include "varen/model/mesh_io.h"
 #include "varen/model/params_io.h"
 #include "varen/tools/batch_register.h"
 
@@ -77,7 +78,6 @@ TEST(BatchRegister, RegistersEveryFrameNearTheGroundTruthJoints) {
   const nlohmann::json summary = read_json(out + "/summary.json");
   EXPECT_EQ(summary["counts"]["frames"], 6);
   EXPECT_EQ(summary["counts"]["frames_ok"], 6);
-  EXPECT_EQ(summary["counts"]["frames_exported"], 6);
   EXPECT_EQ(summary["counts"]["prototypes_ok"], 2);
   EXPECT_TRUE(summary["failures"].empty()) << summary["failures"].dump();
   EXPECT_EQ(summary["model"]["crc32"].get<std::string>().size(), 8u);
@@ -91,12 +91,14 @@ TEST(BatchRegister, RegistersEveryFrameNearTheGroundTruthJoints) {
   // short schedule on 1000 points lands 20-48 mm from the true joints (measured; the tail and the
   // shape take the rest). 60 mm separates the two.
   const std::string truth = fixture.dataset + "/ground-truth";
+  int exported = 0;
   for (const DatasetHorse& horse : read_dataset_layout(fixture.dataset).horses) {
     const model::Params fitted = model::read_params(out + "/" + horse.name + "/prototype/params.json", fixture.model);
     const model::Params expected = model::read_params(truth + "/" + horse.name + "/prototype/scan.params.json", fixture.model);
     EXPECT_LT(mean_joint_error_mm(fixture.model, fitted, expected), 60.0) << horse.name;
     for (const DatasetSequence& sequence : horse.sequences) {
       const std::string seq_out = out + "/" + horse.name + "/sequences/" + sequence.name;
+      std::vector<std::string> expected_export;
       for (const char* frame : kFrames) {
         const model::Params tracked = model::read_params(seq_out + "/" + frame + "/params.json", fixture.model);
         const model::Params gt = model::read_params(
@@ -107,14 +109,30 @@ TEST(BatchRegister, RegistersEveryFrameNearTheGroundTruthJoints) {
         const nlohmann::json metrics = read_json(seq_out + "/" + frame + "/metrics.json");
         EXPECT_EQ(metrics["status"], "ok");
         EXPECT_LT(metrics["fit"]["scan_to_mesh_mm"]["median"].get<double>(), 10.0);
+        // Every tracked frame is refined: the refined mesh is in the model's vertex order and
+        // sits closer to the scan than the model fit it started from.
+        EXPECT_EQ(model::read_mesh(seq_out + "/" + frame + "/refined.ply").num_vertices(), fixture.model.num_vertices());
+        EXPECT_LT(metrics["refine"]["scan_to_mesh_mm"]["mean"].get<double>(),
+                  metrics["fit"]["scan_to_mesh_mm"]["mean"].get<double>());
+        // The short schedule leaves the head of some frames centimetres off (the quality flag
+        // then fires: measured head coverage 0.004-0.19, legs 0.54-0.93), so the export holds
+        // exactly the frames without the flag.
+        const bool missing_part = metrics["refine"]["quality"]["missing_part"].get<bool>();
+        bool flagged = false;
+        for (const auto& flag : metrics["flags"]) flagged |= flag["name"] == "missing_part";
+        EXPECT_EQ(flagged, missing_part);
+        if (!missing_part) expected_export.push_back(frame);
       }
       const std::map<std::string, NdArray> arrays = read_npz(seq_out + "/alignments.npz");
-      EXPECT_EQ(arrays.at("frame_names").to_strings(), (std::vector<std::string>(std::begin(kFrames), std::end(kFrames))));
-      EXPECT_EQ(arrays.at("scan_points").shape, (std::vector<std::int64_t>{3, 1000, 3}));
+      EXPECT_EQ(arrays.at("frame_names").to_strings(), expected_export);
+      EXPECT_EQ(arrays.at("scan_points").shape,
+                (std::vector<std::int64_t>{static_cast<std::int64_t>(expected_export.size()), 1000, 3}));
+      exported += static_cast<int>(expected_export.size());
       const std::string csv = read_file(seq_out + "/summary.csv");
       EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4) << csv;
     }
   }
+  EXPECT_EQ(summary["counts"]["frames_exported"], exported);
 }
 
 // Waits until `count` tracked frames of the run in `out` are complete, then SIGKILLs it.
@@ -200,7 +218,14 @@ TEST(BatchRegister, ACorruptAndAnEmptyFrameAreReportedAndTheRunGoesOn) {
   EXPECT_FALSE(batch_fs::exists(out + "/" + second.horse + "/sequences/" + second.name + "/" + second.frames[0].name + "/params.json"));
   // The frames after a bad one are tracked from the last good frame, and exported without the bad one.
   const std::map<std::string, NdArray> arrays = read_npz(out + "/" + first.horse + "/sequences/" + first.name + "/alignments.npz");
-  EXPECT_EQ(arrays.at("frame_names").to_strings(), (std::vector<std::string>{first.frames[0].name, first.frames[2].name}));
+  std::vector<std::string> expected_export;
+  for (const DatasetFrame* frame : {&first.frames[0], &first.frames[2]}) {
+    const nlohmann::json metrics =
+        read_json(out + "/" + first.horse + "/sequences/" + first.name + "/" + frame->name + "/metrics.json");
+    EXPECT_EQ(metrics["status"], "ok");
+    if (!metrics["refine"]["quality"]["missing_part"].get<bool>()) expected_export.push_back(frame->name);
+  }
+  EXPECT_EQ(arrays.at("frame_names").to_strings(), expected_export);
   const std::string csv = read_file(out + "/" + first.horse + "/sequences/" + first.name + "/summary.csv");
   EXPECT_NE(csv.find(first.frames[1].name + ",failed,"), std::string::npos) << csv;
   // --strict turns any failure into a non-zero exit; --resume recomputes only the failed frames.

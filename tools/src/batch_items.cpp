@@ -16,7 +16,10 @@
 #include "varen/model/params_io.h"
 #include "varen/registration/fit.h"
 #include "varen/registration/fit_io.h"
+#include "varen/registration/frame_quality.h"
 #include "varen/registration/landmarks.h"
+#include "varen/registration/refine.h"
+#include "varen/registration/refine_io.h"
 
 namespace varen::tools {
 namespace {
@@ -59,17 +62,18 @@ struct PostcleanedScan {
   std::string flag_reason;     // Non-empty: a kept point lies far from the registered mesh.
 };
 
-// The boxes around the registered parts (cleaning/box_postclean.h) applied to the horse points
-// the cleaning kept before its resampling, then the even resampling to scan_points again, so
-// the exported scan is both post-cleaned and of the fixed size training wants.
+// The boxes around the registered parts (cleaning/box_postclean.h; `registered` V x 3 in the
+// model's vertex order) applied to the horse points the cleaning kept before its resampling, then
+// the even resampling to scan_points again, so the exported scan is both post-cleaned and of the
+// fixed size training wants.
 PostcleanedScan postclean(const BatchContext& context, const std::string& scan_path, const cleaning::PointCloud& raw,
-                          const cleaning::CleanResult& clean, const model::Params& params) {
+                          const cleaning::CleanResult& clean, const Eigen::MatrixX3d& registered) {
   std::vector<int> horse_indices;
   for (size_t i = 0; i < clean.fate.size(); ++i)
     if (clean.fate[i] == cleaning::PointFate::Kept) horse_indices.push_back(static_cast<int>(i));
   const cleaning::PointCloud horse = cleaning::select_points(raw, horse_indices);
   model::TriangleMesh registration;
-  registration.vertices = model::evaluate(context.model, params).vertices;
+  registration.vertices = registered;
   registration.faces = context.model.faces;
   cleaning::PostcleanOptions options = context.config.postclean;
   options.threads = context.threads_per_job;
@@ -93,9 +97,10 @@ PostcleanedScan postclean(const BatchContext& context, const std::string& scan_p
   return out;
 }
 
-// Read, clean, fit, check and write one scan into `dir`; failures are recorded there, not thrown.
+// Read, clean, fit, check, refine (when `refine`: tracked frames), post-clean and write one scan
+// into `dir`; failures are recorded there, not thrown.
 ItemResult register_scan(const BatchContext& context, const std::string& scan_path, const std::string& item,
-                         const std::string& dir, int landmark_count, const FitStep& fit) {
+                         const std::string& dir, int landmark_count, bool refine, const FitStep& fit) {
   const Clock::time_point started = Clock::now();
   ItemResult out;
   out.metrics = {{"item", item}, {"scan", scan_path}, {"status", "failed"}, {"reason", ""},
@@ -127,8 +132,25 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     if (scan_to_mesh > context.config.max_scan_to_mesh_mm)
       throw Error("diverged: mean scan-to-mesh distance " + std::to_string(scan_to_mesh) + " mm exceeds max_scan_to_mesh_mm " +
                   std::to_string(context.config.max_scan_to_mesh_mm) + " (" + context.config.source + ")");
+    Eigen::MatrixX3d registered = model::evaluate(context.model, attempt.result.params).vertices;
+    std::optional<Eigen::MatrixX3d> refined;
+    if (refine) {
+      step = Clock::now();
+      registration::RefineOptions refine_options = context.config.refine;
+      refine_options.threads = context.threads_per_job;
+      const registration::RefineResult refinement =
+          registration::refine_registration(context.model, attempt.result.params, clean.cloud, refine_options);
+      const registration::FrameQuality quality =
+          registration::assess_frame_quality(context.model, refinement.vertices, clean.cloud, context.config.quality);
+      timings["refine"] = seconds_since(step);
+      out.metrics["refine"] = registration::refine_metrics_json(refinement, &quality);
+      for (const registration::QualityFlag& flag : quality.flags)
+        out.metrics["flags"].push_back({{"name", flag.code}, {"reason", flag.reason}});
+      refined = refinement.vertices;
+      registered = refinement.vertices;
+    }
     step = Clock::now();
-    const PostcleanedScan post = postclean(context, scan_path, raw, clean, attempt.result.params);
+    const PostcleanedScan post = postclean(context, scan_path, raw, clean, registered);
     timings["postclean"] = seconds_since(step);
     out.metrics["postclean"] = post.report;
     if (!post.flag_reason.empty())
@@ -138,7 +160,7 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     out.scan_to_mesh_mm = scan_to_mesh;
     out.metrics["status"] = "ok";
     step = Clock::now();
-    write_item_files(dir, context.model, out.params, post.cloud);
+    write_item_files(dir, context.model, out.params, post.cloud, refined ? &*refined : nullptr);
     timings["write"] = seconds_since(step);
     timings["total"] = seconds_since(started);
     out.metrics["timings"] = timings;
@@ -252,7 +274,7 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
     } catch (const Error& error) {
       landmark_error = error.what();
     }
-    result = register_scan(context, horse.prototype_scan, item, dir, static_cast<int>(landmarks.size()),
+    result = register_scan(context, horse.prototype_scan, item, dir, static_cast<int>(landmarks.size()), false,
                            [&](const cleaning::PointCloud& scan) {
                              if (!landmark_error.empty()) throw Error(landmark_error);
                              registration::FitOptions fit_options;
@@ -316,7 +338,7 @@ SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence&
     const registration::Landmarks frame_landmarks =
         marks == landmarks.end() ? registration::Landmarks{} : marks->second;
     const ItemResult result = register_scan(
-        context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()),
+        context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()), true,
         [&](const cleaning::PointCloud& scan) {
           registration::FitOptions fit_options;
           fit_options.threads = context.threads_per_job;

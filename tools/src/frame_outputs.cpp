@@ -14,7 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* const kItemFiles[] = {"params.json", "model.ply", "scan.ply"};
+const char* const kItemFiles[] = {"params.json", "model.ply", "scan.ply", "refined.ply"};
 
 void prepare_dir(const std::string& dir) {
   std::error_code error;
@@ -34,16 +34,21 @@ nlohmann::json fingerprint_json(const RunFingerprint& fingerprint) {
 }
 
 void write_item_files(const std::string& dir, const model::BodyModel& model, const model::Params& params,
-                      const cleaning::PointCloud& scan) {
+                      const cleaning::PointCloud& scan, const Eigen::MatrixX3d* refined) {
   prepare_dir(dir);
   const fs::path base(dir);
   fs::remove(base / "metrics.json");
+  fs::remove(base / "refined.ply");
   model::write_params((base / "params.json").string(), params, model);
   model::TriangleMesh mesh;
   mesh.vertices = model::evaluate(model, params).vertices;
   mesh.faces = model.faces;
   model::write_mesh_ply((base / "model.ply").string(), mesh);
   cleaning::write_point_cloud_ply((base / "scan.ply").string(), scan);
+  if (refined) {
+    mesh.vertices = *refined;
+    model::write_mesh_ply((base / "refined.ply").string(), mesh);
+  }
 }
 
 void write_item_metrics(const std::string& dir, const nlohmann::json& metrics) {
@@ -79,6 +84,9 @@ std::optional<ItemOutputs> read_valid_item_outputs(const std::string& dir, const
     const fs::path base(dir);
     ItemOutputs outputs{*metrics, model::read_params((base / "params.json").string(), model)};
     if (model::read_mesh((base / "model.ply").string()).num_vertices() != model.num_vertices()) return std::nullopt;
+    if (metrics->contains("refine") &&
+        model::read_mesh((base / "refined.ply").string()).num_vertices() != model.num_vertices())
+      return std::nullopt;
     if (cleaning::read_point_cloud((base / "scan.ply").string(), model::Units::Metres).size() != scan_points)
       return std::nullopt;
     return outputs;

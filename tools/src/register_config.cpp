@@ -6,6 +6,7 @@
 #include "json_fields.h"
 #include "varen/model/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/registration/refine_config.h"
 #include "varen/tools/content_hash.h"
 
 namespace varen::tools {
@@ -42,6 +43,16 @@ registration::Schedule read_named_schedule(const nlohmann::json& value, const st
   return registration::parse_schedule(document, source, model);
 }
 
+// The file a run config key names (a path relative to the config's folder), or `fallback`.
+std::string named_config_path(const nlohmann::json& document, const std::string& key, const std::string& fallback,
+                              const std::string& config_path) {
+  if (!document.contains(key)) return fallback;
+  fs::path path = json_fields::text(document[key], key, config_path);
+  if (path.is_relative()) path = fs::path(config_path).parent_path() / path;
+  if (!fs::is_regular_file(path)) throw key_error(config_path, key, "no such config file " + path.string());
+  return path.string();
+}
+
 }  // namespace
 
 std::string shipped_register_config_path() {
@@ -56,9 +67,11 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
   if (!document.is_object()) throw file_error(config.source, "expected a JSON object");
   for (const auto& [key, value] : document.items()) {
     if (key != "description" && key != "prototype_schedule" && key != "tracking_schedule" && key != "scan_points" &&
-        key != "clean_seed" && key != "max_scan_to_mesh_mm" && key != "postclean_config")
+        key != "clean_seed" && key != "max_scan_to_mesh_mm" && key != "postclean_config" && key != "refine_config" &&
+        key != "quality_config")
       throw key_error(config.source, key, "unknown key (known: prototype_schedule, tracking_schedule, scan_points, "
-                                          "clean_seed, max_scan_to_mesh_mm, postclean_config, description)");
+                                          "clean_seed, max_scan_to_mesh_mm, postclean_config, refine_config, "
+                                          "quality_config, description)");
   }
   const std::string configs_dir = (fs::path(VAREN_SOURCE_DIR) / "share" / "configs").string();
   const nlohmann::json prototype = document.value("prototype_schedule", nlohmann::json(configs_dir + "/prototype.json"));
@@ -80,21 +93,26 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
     config.max_scan_to_mesh_mm = json_fields::number(document["max_scan_to_mesh_mm"], "max_scan_to_mesh_mm", config.source);
     if (!(config.max_scan_to_mesh_mm > 0.0)) throw key_error(config.source, "max_scan_to_mesh_mm", "expected a positive number");
   }
-  config.postclean_source = cleaning::default_postclean_config_path();
-  if (document.contains("postclean_config")) {
-    fs::path path = json_fields::text(document["postclean_config"], "postclean_config", config.source);
-    if (path.is_relative()) path = fs::path(config.source).parent_path() / path;
-    config.postclean_source = path.string();
-    if (!fs::is_regular_file(path)) throw key_error(config.source, "postclean_config", "no post-cleaning config " + config.postclean_source);
-  }
+  config.postclean_source =
+      named_config_path(document, "postclean_config", cleaning::default_postclean_config_path(), config.source);
   config.postclean = cleaning::read_postclean_config(config.postclean_source);
   config.postclean_hash = file_crc32_hex(config.postclean_source);
+  config.refine_source =
+      named_config_path(document, "refine_config", registration::shipped_refine_config_path(), config.source);
+  config.refine = registration::read_refine_options(config.refine_source);
+  config.refine_hash = file_crc32_hex(config.refine_source);
+  config.quality_source =
+      named_config_path(document, "quality_config", registration::shipped_quality_config_path(), config.source);
+  config.quality = registration::read_quality_config(config.quality_source, model);
+  config.quality_hash = file_crc32_hex(config.quality_source);
   const nlohmann::json resolved = {{"prototype_schedule", config.prototype_hash},
                                    {"tracking_schedule", config.tracking_hash},
                                    {"scan_points", config.scan_points},
                                    {"clean_seed", config.clean_seed},
                                    {"max_scan_to_mesh_mm", config.max_scan_to_mesh_mm},
-                                   {"postclean_config", config.postclean_hash}};
+                                   {"postclean_config", config.postclean_hash},
+                                   {"refine_config", config.refine_hash},
+                                   {"quality_config", config.quality_hash}};
   config.hash = crc32_hex(resolved.dump());
   return config;
 }

@@ -30,11 +30,12 @@ struct RunFingerprint {
 
 nlohmann::json fingerprint_json(const RunFingerprint& fingerprint);
 
-// Writes params.json, model.ply and scan.ply atomically, after removing metrics.json (the folder
-// is incomplete until write_item_metrics) and left-over temporary files of an interrupted run;
-// creates `dir`.
+// Writes params.json, model.ply, scan.ply and, when `refined` is given (V x 3, metres, the
+// model's vertex order), refined.ply atomically, after removing metrics.json (the folder is
+// incomplete until write_item_metrics), a stale refined.ply and left-over temporary files of an
+// interrupted run; creates `dir`.
 void write_item_files(const std::string& dir, const model::BodyModel& model, const model::Params& params,
-                      const cleaning::PointCloud& scan);
+                      const cleaning::PointCloud& scan, const Eigen::MatrixX3d* refined = nullptr);
 // Writes `metrics` as metrics.json atomically: the last file of a complete item.
 void write_item_metrics(const std::string& dir, const nlohmann::json& metrics);
 

@@ -6,7 +6,9 @@
 //     "scan_points": 20000,            points of every cleaned scan (cleaning/resampling.h)
 //     "clean_seed": 0,                 seed of the resampling
 //     "max_scan_to_mesh_mm": 150,      a fit whose mean scan-to-mesh distance exceeds it has diverged
-//     "postclean_config": "postclean.json" }   boxes of the post-cleaning (cleaning/box_postclean.h)
+//     "postclean_config": "postclean.json",    boxes of the post-cleaning (cleaning/box_postclean.h)
+//     "refine_config": "refine.json",          model-free refinement of each tracked frame (registration/refine.h)
+//     "quality_config": "quality.json" }       part coverage and missing-part flags (registration/frame_quality.h)
 //
 // Every key is optional (the values above are the defaults); "description" is free text.
 
@@ -15,6 +17,8 @@
 
 #include "varen/cleaning/box_postclean.h"
 #include "varen/model/body_model.h"
+#include "varen/registration/frame_quality.h"
+#include "varen/registration/refine.h"
 #include "varen/registration/schedule.h"
 
 namespace varen::tools {
@@ -30,12 +34,18 @@ struct RegisterConfig {
   double max_scan_to_mesh_mm = 150.0;
   cleaning::PostcleanOptions postclean;
   std::string postclean_source;
+  registration::RefineOptions refine;
+  std::string refine_source;
+  registration::QualityConfig quality;
+  std::string quality_source;
   // CRC-32 (hex) of each schedule's JSON (parsed and re-serialised, so formatting does not
   // count) and of everything above together: outputs carry `hash`, and --resume trusts only
   // outputs with the same one.
   std::string prototype_hash;
   std::string tracking_hash;
   std::string postclean_hash;  // Of the post-cleaning config file's bytes.
+  std::string refine_hash;     // Of the refinement config file's bytes.
+  std::string quality_hash;    // Of the quality config file's bytes.
   std::string hash;
 };
 
