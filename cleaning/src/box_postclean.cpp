@@ -9,8 +9,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "parallel.h"
 #include "varen/model/error.h"
+#include "varen/model/parallel_for.h"
 
 namespace varen::cleaning {
 
@@ -53,7 +53,7 @@ PostcleanResult postclean_scan(const PointCloud& scan, const model::TriangleMesh
   if (box_count > 32)
     throw Error("postclean: at most 32 box groups are supported, got " + std::to_string(box_count));
   std::vector<std::uint32_t> inside(static_cast<std::size_t>(n), 0);
-  detail::parallel_for(n, options.threads, [&](int i) {
+  model::parallel_for(n, options.threads, [&](int i) {
     const Eigen::Vector3d p = scan.points.row(i).transpose();
     std::uint32_t bits = 0;
     for (int b = 0; b < box_count; ++b)
@@ -77,7 +77,7 @@ PostcleanResult postclean_scan(const PointCloud& scan, const model::TriangleMesh
   tree.accelerate_distance_queries();
   const int kept_count = static_cast<int>(result.kept.size());
   result.distances.assign(static_cast<std::size_t>(kept_count), 0.0);
-  detail::parallel_for(kept_count, options.threads, [&](int k) {
+  model::parallel_for(kept_count, options.threads, [&](int k) {
     const Eigen::Vector3d p = scan.points.row(result.kept[static_cast<std::size_t>(k)]).transpose();
     result.distances[static_cast<std::size_t>(k)] = std::sqrt(tree.squared_distance(to_point(p)));
   });

@@ -10,9 +10,9 @@
 #include <numeric>
 #include <queue>
 
-#include "parallel.h"
 #include "pcl_bridge.h"
 #include "varen/model/error.h"
+#include "varen/model/parallel_for.h"
 #include "voxel_grid.h"
 
 namespace varen::cleaning {
@@ -200,7 +200,7 @@ HandlerResult remove_handler(const PointCloud& cluster, const HandlerOptions& op
   std::vector<std::vector<Edge>> adjacency(static_cast<std::size_t>(nv));
   std::vector<char> thin(static_cast<std::size_t>(nv), 0);
   const double adjacency2 = options.adjacency_radius * options.adjacency_radius;
-  detail::parallel_for(nv, options.threads, [&](int v) {
+  model::parallel_for(nv, options.threads, [&](int v) {
     std::vector<int> ids;
     std::vector<float> d2;
     tree.radiusSearch((*centroids)[static_cast<std::size_t>(v)], options.shape_radius, ids, d2);
@@ -237,7 +237,7 @@ HandlerResult remove_handler(const PointCloud& cluster, const HandlerOptions& op
     prior_tree.setInputCloud(prior_cloud);
     near_prior.assign(static_cast<std::size_t>(nv), 0);
     const double margin2 = options.prior_margin * options.prior_margin;
-    detail::parallel_for(nv, options.threads, [&](int v) {
+    model::parallel_for(nv, options.threads, [&](int v) {
       std::vector<int> ids(1);
       std::vector<float> d2(1);
       if (prior_tree.nearestKSearch((*centroids)[static_cast<std::size_t>(v)], 1, ids, d2) > 0)

@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "parallel.h"
 #include "pcl_bridge.h"
 #include "varen/model/error.h"
+#include "varen/model/parallel_for.h"
 #include "voxel_grid.h"
 
 namespace varen::cleaning {
@@ -31,7 +31,7 @@ Eigen::MatrixX3d estimate_normals(const PointCloud& points, const PointCloud& su
   // each axis): a ball query per point would cost more than the normals themselves.
   const double cell = options.orientation_radius * 2.0 / 3.0;
   const detail::VoxelGrid coarse(surface.points, cell);
-  detail::parallel_for(n, options.threads, [&](int i) {
+  model::parallel_for(n, options.threads, [&](int i) {
     const Eigen::Vector3d p = points.points.row(i).transpose();
     const Eigen::Vector3i c = (p / cell).array().floor().cast<int>();
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();

@@ -4,7 +4,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 
-#include "parallel_for.h"
+#include "varen/model/parallel_for.h"
 
 namespace varen::registration {
 
@@ -47,7 +47,7 @@ Eigen::SparseMatrix<double> cotangent_laplacian(const Eigen::SparseMatrix<double
 Rotations arap_rotations(const Eigen::SparseMatrix<double>& weights, const Eigen::MatrixX3d& rest,
                          const Eigen::MatrixX3d& current, int threads) {
   Rotations rotations(static_cast<size_t>(rest.rows()), Eigen::Matrix3d::Identity());
-  detail::parallel_for(rest.rows(), threads, [&](long long begin, long long end) {
+  model::parallel_for_chunks(rest.rows(), threads, [&](long long begin, long long end) {
     for (Eigen::Index i = begin; i < end; ++i) {
       Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
       for (Eigen::SparseMatrix<double>::InnerIterator it(weights, i); it; ++it) {

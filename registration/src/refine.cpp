@@ -4,12 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <string>
-#include <thread>
 
-#include "parallel_for.h"
 #include "refine_ceres.h"
 #include "refine_system.h"
 #include "varen/model/error.h"
+#include "varen/model/parallel_for.h"
 #include "varen/registration/arap.h"
 #include "varen/registration/correspondences.h"
 
@@ -18,17 +17,13 @@ namespace {
 
 using detail::PointTerm;
 
-int resolve_threads(int threads) {
-  return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
-
 double cauchy_weight(double distance, double scale) { return 1.0 / (1.0 + distance * distance / (scale * scale)); }
 
 // Closest surface points of every scan point, the scan split over `threads` (one AABB tree each).
 std::vector<SurfacePoint> closest_points(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
                                          const Eigen::MatrixX3d& scan, int threads) {
   std::vector<SurfacePoint> all(static_cast<size_t>(scan.rows()));
-  detail::parallel_for(
+  model::parallel_for_chunks(
       scan.rows(), threads,
       [&](long long begin, long long end) {
         std::vector<int> rows;
@@ -117,7 +112,7 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
                          const RefineOptions& options) {
   check_inputs(model_vertices, faces, fixed, scan);
   const auto start = std::chrono::steady_clock::now();
-  const int threads = resolve_threads(options.threads);
+  const int threads = model::resolve_threads(options.threads);
   const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
   const Eigen::SparseMatrix<double> weights = cotangent_weights(model_vertices, faces);
   detail::RefineSystem system(cotangent_laplacian(weights), options.arap_weight, fixed, model_vertices);

@@ -1,7 +1,6 @@
 #include "cli_common.h"
 
 #include <algorithm>
-#include <thread>
 
 #include "varen/model/model_files.h"
 
@@ -16,11 +15,6 @@ model::BodyModel load_model_flag(const std::string& path) { return model::load_m
 
 void add_threads_flag(CLI::App& command, int& threads) {
   command.add_option("--threads", threads, "Worker threads (0: every core)")->check(CLI::NonNegativeNumber)->capture_default_str();
-}
-
-int resolve_threads(int threads) {
-  if (threads > 0) return threads;
-  return std::max(1u, std::thread::hardware_concurrency());
 }
 
 void add_units_flag(CLI::App& command, model::Units& units) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "varen/model/body_model.h"
+#include "varen/model/parallel_for.h"
 #include "varen/model/units.h"
 
 namespace varen::cli {
@@ -18,7 +19,7 @@ model::BodyModel load_model_flag(const std::string& path);
 // `--threads N`: worker threads; 0 (the default) means every core. Read with resolve_threads.
 void add_threads_flag(CLI::App& command, int& threads);
 // `threads`, or the number of cores when it is 0.
-int resolve_threads(int threads);
+using model::resolve_threads;
 
 // `--units mm|m|auto` for commands that read scans; `units` keeps its value when absent. A
 // bad value throws varen::Error ("--units: expected m, mm or auto, got ...") during parsing.

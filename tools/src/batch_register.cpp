@@ -1,18 +1,15 @@
 #include "varen/tools/batch_register.h"
 
-#include <atomic>
 #include <chrono>
-#include <exception>
 #include <filesystem>
 #include <map>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <thread>
 
 #include "batch_items.h"
 #include "varen/model/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/parallel_for.h"
 #include "varen/model/units.h"
 #include "varen/model/version.h"
 #include "varen/tools/content_hash.h"
@@ -22,33 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-int all_cores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
-
-// Calls work(i) for i in [0, count) on `jobs` threads, each taking the next index when free. The
-// first exception (a whole-run problem: outputs that cannot be written) is rethrown here after
-// every worker has stopped taking work.
-void run_jobs(int count, int jobs, const std::function<void(int)>& work) {
-  std::atomic<int> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto worker = [&] {
-    for (int i = next++; i < count; i = next++) {
-      try {
-        work(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        next = count;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 1; j < std::min(jobs, count); ++j) pool.emplace_back(worker);
-  worker();
-  for (std::thread& thread : pool) thread.join();
-  if (failure) std::rethrow_exception(failure);
-}
 
 std::string utc_now() {
   const std::time_t now = std::time(nullptr);
@@ -135,7 +105,7 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
   fs::create_directories(out_dir, error);
   if (error) throw file_error(out_dir, "cannot create the output folder: " + error.message());
 
-  const int threads = options.threads > 0 ? options.threads : all_cores();
+  const int threads = model::resolve_threads(options.threads);
   const int jobs = std::max(1, options.jobs);
   const int threads_per_job = std::max(1, threads / jobs);
   const RunFingerprint fingerprint{path_crc32_hex(options.model_path), config.hash, threads_per_job};
@@ -153,7 +123,7 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
   for (const DatasetSequence* sequence : sequences) summary.frames += static_cast<int>(sequence->frames.size());
 
   std::vector<PrototypeOutcome> prototypes(horses.size());
-  run_jobs(static_cast<int>(horses.size()), jobs, [&](int h) { prototypes[static_cast<size_t>(h)] = run_prototype(context, *horses[static_cast<size_t>(h)]); });
+  model::parallel_for_each_index(static_cast<int>(horses.size()), jobs, [&](int h) { prototypes[static_cast<size_t>(h)] = run_prototype(context, *horses[static_cast<size_t>(h)]); });
   const double prototype_seconds = std::chrono::duration<double>(Clock::now() - started).count();
   std::map<std::string, const PrototypeOutcome*> prototype_of;
   for (size_t h = 0; h < horses.size(); ++h) {
@@ -168,7 +138,7 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
 
   const Clock::time_point sequences_started = Clock::now();
   std::vector<SequenceOutcome> outcomes(sequences.size());
-  run_jobs(static_cast<int>(sequences.size()), jobs, [&](int s) {
+  model::parallel_for_each_index(static_cast<int>(sequences.size()), jobs, [&](int s) {
     const DatasetSequence& sequence = *sequences[static_cast<size_t>(s)];
     outcomes[static_cast<size_t>(s)] = run_sequence(context, sequence, *prototype_of.at(sequence.horse));
   });

@@ -1,16 +1,13 @@
 #include "varen/tools/evaluation.h"
 
 #include <algorithm>
-#include <atomic>
-#include <exception>
 #include <filesystem>
-#include <mutex>
-#include <thread>
 
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/mesh_io.h"
+#include "varen/model/parallel_for.h"
 #include "varen/model/params_io.h"
 #include "varen/registration/correspondences.h"
 #include "varen/registration/vertex_error.h"
@@ -98,29 +95,6 @@ FrameEvaluation evaluate_frame(const FrameOutputs& frame, const model::BodyModel
     }
   }
   return result;
-}
-
-// Runs `work(i)` for i in [0, count) on `threads` threads; the first exception is rethrown.
-template <typename Work>
-void parallel_for(int count, int threads, const Work& work) {
-  std::atomic<int> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto worker = [&] {
-    for (int i = next++; i < count; i = next++) {
-      try {
-        work(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(threads, count); ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& thread : pool) thread.join();
-  if (failure) std::rethrow_exception(failure);
 }
 
 }  // namespace
@@ -214,8 +188,8 @@ EvaluationResult evaluate_batch_outputs(const BatchOutputs& outputs, const model
     }
   }
   std::vector<FrameEvaluation> evaluated(frames.size());
-  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  parallel_for(static_cast<int>(frames.size()), threads, [&](int i) {
+  const int threads = model::resolve_threads(options.threads);
+  model::parallel_for_each_index(static_cast<int>(frames.size()), threads, [&](int i) {
     evaluated[static_cast<size_t>(i)] = evaluate_frame(*frames[static_cast<size_t>(i)], model, subset, options.ground_truth_dir);
   });
 

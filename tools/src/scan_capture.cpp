@@ -1,12 +1,11 @@
 #include "varen/tools/scan_capture.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <thread>
 #include <unordered_set>
 
 #include "varen/model/error.h"
+#include "varen/model/parallel_for.h"
 #include "varen/tools/ray_caster.h"
 #include "varen/tools/synth_random.h"
 
@@ -24,11 +23,6 @@ struct RowResult {
   long long dropped_grazing = 0;
   long long dropped_holes = 0;
 };
-
-int thread_count(int requested) {
-  if (requested > 0) return requested;
-  return std::max(1u, std::thread::hardware_concurrency());
-}
 
 }  // namespace
 
@@ -48,56 +42,47 @@ ScanCapture capture_scan(const SceneMesh& scene, const std::vector<CameraPod>& p
     for (int row = 0; row < pods[p].height; ++row) items.emplace_back(p, row);
   }
   std::vector<RowResult> results(items.size());
-  std::atomic<std::size_t> next{0};
-
-  auto work = [&]() {
-    for (std::size_t item = next++; item < items.size(); item = next++) {
-      const auto [p, row] = items[item];
-      const CameraPod& pod = pods[p];
-      RowResult& result = results[item];
-      for (int column = 0; column < pod.width; ++column) {
-        const Eigen::Vector3d direction = pod.ray_direction(column, row);
-        const auto hit = caster.first_hit(pod.position, direction);
-        if (!hit) continue;
-        const PointLabel label = hit->label;
-        const int horse_face = hit->horse_face;
-        if (-direction.dot(hit->normal) < min_cos) {
-          ++result.dropped_grazing;
+  model::parallel_for_each_index(static_cast<int>(items.size()), options.threads, [&](int item) {
+    const auto [p, row] = items[static_cast<std::size_t>(item)];
+    const CameraPod& pod = pods[p];
+    RowResult& result = results[static_cast<std::size_t>(item)];
+    for (int column = 0; column < pod.width; ++column) {
+      const Eigen::Vector3d direction = pod.ray_direction(column, row);
+      const auto hit = caster.first_hit(pod.position, direction);
+      if (!hit) continue;
+      const PointLabel label = hit->label;
+      const int horse_face = hit->horse_face;
+      if (-direction.dot(hit->normal) < min_cos) {
+        ++result.dropped_grazing;
+        continue;
+      }
+      const Eigen::Vector3d surface = pod.position + hit->distance * direction;
+      if (label == PointLabel::Horse) {
+        bool in_hole = removed.count(horse_face) > 0;
+        for (const ScanHole& hole : options.holes) {
+          if (in_hole) break;
+          in_hole = (surface - hole.center).squaredNorm() < hole.radius * hole.radius;
+        }
+        if (in_hole) {
+          ++result.dropped_holes;
           continue;
         }
-        const Eigen::Vector3d surface = pod.position + hit->distance * direction;
-        if (label == PointLabel::Horse) {
-          bool in_hole = removed.count(horse_face) > 0;
-          for (const ScanHole& hole : options.holes) {
-            if (in_hole) break;
-            in_hole = (surface - hole.center).squaredNorm() < hole.radius * hole.radius;
-          }
-          if (in_hole) {
-            ++result.dropped_holes;
-            continue;
-          }
-        }
-        SynthRandom random(options.seed, {static_cast<std::uint64_t>(p), static_cast<std::uint64_t>(row),
-                                          static_cast<std::uint64_t>(column)});
-        const double sigma = label == PointLabel::Floor ? noise.floor_range_sigma : noise.range_sigma;
-        double range = hit->distance + sigma * random.normal();
-        std::uint8_t stored_label = static_cast<std::uint8_t>(label);
-        if (random.uniform() < noise.outlier_fraction) {
-          const double offset = random.uniform(noise.outlier_min_offset, noise.outlier_max_offset);
-          range = random.uniform() < 0.5 ? std::max(0.05, range - offset) : range + offset;
-          stored_label = static_cast<std::uint8_t>(PointLabel::Outlier);
-        }
-        if (range > noise.max_range) continue;
-        result.returns.push_back({pod.position + range * direction, stored_label,
-                                  stored_label == static_cast<std::uint8_t>(PointLabel::Outlier) ? -1 : horse_face});
       }
+      SynthRandom random(options.seed, {static_cast<std::uint64_t>(p), static_cast<std::uint64_t>(row),
+                                        static_cast<std::uint64_t>(column)});
+      const double sigma = label == PointLabel::Floor ? noise.floor_range_sigma : noise.range_sigma;
+      double range = hit->distance + sigma * random.normal();
+      std::uint8_t stored_label = static_cast<std::uint8_t>(label);
+      if (random.uniform() < noise.outlier_fraction) {
+        const double offset = random.uniform(noise.outlier_min_offset, noise.outlier_max_offset);
+        range = random.uniform() < 0.5 ? std::max(0.05, range - offset) : range + offset;
+        stored_label = static_cast<std::uint8_t>(PointLabel::Outlier);
+      }
+      if (range > noise.max_range) continue;
+      result.returns.push_back({pod.position + range * direction, stored_label,
+                                stored_label == static_cast<std::uint8_t>(PointLabel::Outlier) ? -1 : horse_face});
     }
-  };
-  const int threads = std::min<int>(thread_count(options.threads), static_cast<int>(items.size()));
-  std::vector<std::thread> workers;
-  for (int t = 1; t < threads; ++t) workers.emplace_back(work);
-  work();
-  for (std::thread& worker : workers) worker.join();
+  });
 
   ScanCapture capture;
   std::size_t total = 0;
