@@ -8,6 +8,7 @@
 #include "varen/model/atomic_file.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/mesh_io.h"
 #include "varen/tools/evaluation_io.h"
 
 namespace {
@@ -20,12 +21,18 @@ tools::EvaluationResult evaluated_tree(const varen::testing::BatchOutTree& tree)
   mesh.vertices = varen::model::evaluate(horse, varen::model::Params::zero(horse)).vertices;
   mesh.faces = horse.faces;
   tree.write_frame("horse_a", "", "prototype", mesh, mesh.vertices);
-  tree.write_frame("horse_a", "walk", "frame_000000", varen::testing::offset_along_normals(mesh, 0.001), mesh.vertices,
-                   "ok", "", {"large_residual"});
+  const std::string refined_frame =
+      tree.write_frame("horse_a", "walk", "frame_000000", varen::testing::offset_along_normals(mesh, 0.001), mesh.vertices,
+                       "ok", "", {"large_residual"});
+  varen::model::write_mesh_ply(refined_frame + "/refined.ply", varen::testing::offset_along_normals(mesh, 0.0005));
+  std::filesystem::create_directories(tree.root() / "gt" / "horse_a" / "sequences" / "walk");
+  varen::model::write_mesh_ply(tree.path("gt/horse_a/sequences/walk/frame_000000.mesh.ply"), mesh);
   tree.write_frame("horse_a", "walk", "frame_000001", mesh, mesh.vertices, "failed", "diverged, fit \"lost\"");
   tools::EvaluationConfig config;
   config.exclude_parts = {"Head"};
-  return tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()), horse, config);
+  tools::EvaluationOptions options;
+  options.ground_truth_dir = tree.path("gt");
+  return tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()), horse, config, options);
 }
 
 TEST(EvaluationFiles, JsonReadsBackWhatWasWritten) {
@@ -36,7 +43,11 @@ TEST(EvaluationFiles, JsonReadsBackWhatWasWritten) {
   EXPECT_EQ(tools::evaluation_json(back), tools::evaluation_json(result));
   ASSERT_EQ(back.sequences.size(), 1u);
   EXPECT_EQ(back.sequences[0].frames[1].reason, "diverged, fit \"lost\"");
-  EXPECT_NEAR(back.sequences[0].frames[0].surface.mesh_to_scan.median, 1.0, 1e-3);
+  EXPECT_NEAR(back.sequences[0].frames[0].surface.mesh_to_scan.median, 0.5, 1e-3);
+  ASSERT_TRUE(back.sequences[0].frames[0].truth_errors.has_value());
+  EXPECT_NEAR(back.sequences[0].frames[0].truth_errors->model_fit.mean, 1.0, 1e-3);
+  ASSERT_TRUE(back.sequences[0].frames[0].truth_errors->refined_with_data.has_value());
+  EXPECT_NEAR(back.sequences[0].frames[0].truth_errors->refined_with_data->mean, 0.5, 1e-3);
 }
 
 TEST(EvaluationFiles, CsvHasAHeaderAndOneRowPerFrame) {
@@ -50,8 +61,12 @@ TEST(EvaluationFiles, CsvHasAHeaderAndOneRowPerFrame) {
   EXPECT_EQ(lines[0].substr(0, 37), "horse,sequence,frame,status,mesh,cham");
   EXPECT_EQ(lines[1].substr(0, 28), "horse_a,,prototype,ok,model,");
   EXPECT_NE(lines[2].find(",large_residual,"), std::string::npos) << lines[2];
+  // The refined mesh 0.5 mm, the model fit 1 mm from the truth, side by side, on every vertex
+  // (the scan is the truth's vertices, within the 1 cm coverage radius of each).
+  EXPECT_NE(lines[2].find(",refined,"), std::string::npos) << lines[2];
+  EXPECT_NE(lines[2].find(",1.0000,0.5000,"), std::string::npos) << lines[2];
   // A reason with a comma and quotes is one quoted cell.
-  EXPECT_NE(lines[3].find("failed,model,,,,,,,,,\"diverged, fit \"\"lost\"\"\""), std::string::npos) << lines[3];
+  EXPECT_NE(lines[3].find("failed,model,,,,,,,,,,,,,,\"diverged, fit \"\"lost\"\"\""), std::string::npos) << lines[3];
 }
 
 TEST(EvaluationFiles, MalformedEvalJsonIsAnErrorNamingTheKey) {

@@ -165,6 +165,66 @@ TEST(Evaluation, RefinedMeshIsMeasuredWhenPresentAndNamed) {
   EXPECT_NEAR(frame.surface.mesh_to_scan.max, 0.0, kFloatMm);
 }
 
+// The model fit and the refined mesh side by side, over the subset and where the scan has data.
+// The scan is the truth's vertices outside the Pelvis: within a 1.5 mm coverage radius each
+// refined vertex (1 mm off its truth) has data exactly when it is not a Pelvis vertex (vertex
+// spacing is centimetres). The model fit is 2 mm off outside the Pelvis and 6 mm inside it.
+TEST(Evaluation, ModelFitAndRefinedErrorsSideBySideWhereTheScanHasData) {
+  BatchOutTree tree;
+  const model::TriangleMesh truth = posed_horse(0.1);
+  const std::vector<int>& pelvis = horse().parts.at("Pelvis");
+  const std::set<int> in_pelvis(pelvis.begin(), pelvis.end());
+  model::TriangleMesh model_fit = offset_along_normals(truth, 0.002);
+  const model::TriangleMesh far = offset_along_normals(truth, 0.006);
+  for (int v : pelvis) model_fit.vertices.row(v) = far.vertices.row(v);
+  Eigen::MatrixX3d scan(truth.num_vertices() - static_cast<Eigen::Index>(pelvis.size()), 3);
+  for (Eigen::Index v = 0, row = 0; v < truth.num_vertices(); ++v)
+    if (!in_pelvis.count(static_cast<int>(v))) scan.row(row++) = truth.vertices.row(v);
+  const std::string dir = tree.write_frame("horse_a", "walk", "frame_000000", model_fit, scan);
+  model::write_mesh_ply(dir + "/refined.ply", offset_along_normals(truth, 0.001));
+  write_truth(tree, "walk", "frame_000000", truth);
+  tools::EvaluationOptions options;
+  options.ground_truth_dir = tree.path("gt");
+  options.coverage_radius = 0.0015;
+  const tools::EvaluationResult result = tools::evaluate_batch_outputs(
+      tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({"Head"}), options);
+  const tools::FrameEvaluation& frame = result.sequences.at(0).frames.at(0);
+  ASSERT_TRUE(frame.truth_errors.has_value()) << frame.reason;
+  const tools::TruthErrors& t = *frame.truth_errors;
+  const double subset = result.subset_vertices, with_pelvis = static_cast<double>(pelvis.size());
+  EXPECT_NEAR(t.model_fit.mean, (2.0 * (subset - with_pelvis) + 6.0 * with_pelvis) / subset, kFloatMm);
+  ASSERT_TRUE(t.refined.has_value());
+  EXPECT_NEAR(t.refined->mean, 1.0, kFloatMm);
+  EXPECT_EQ(t.with_data_vertices, result.subset_vertices - static_cast<int>(pelvis.size()));
+  EXPECT_NEAR(t.model_fit_with_data.mean, 2.0, kFloatMm);
+  EXPECT_NEAR(t.model_fit_with_data.max, 2.0, kFloatMm);
+  ASSERT_TRUE(t.refined_with_data.has_value());
+  EXPECT_NEAR(t.refined_with_data->mean, 1.0, kFloatMm);
+  // The measured mesh's vertex error is the refined one's; the summary carries both.
+  EXPECT_NEAR(frame.vertex_error->mean, 1.0, kFloatMm);
+  const tools::GroupSummary& s = result.sequences[0].summary;
+  EXPECT_EQ(s.refined_frames, 1);
+  EXPECT_EQ(s.with_data_frames, 1);
+  EXPECT_NEAR(s.model_with_data_mean_mm, 2.0, kFloatMm);
+  EXPECT_NEAR(s.refined_with_data_mean_mm, 1.0, kFloatMm);
+  EXPECT_NEAR(s.model_vertex_error_mean_mm, t.model_fit.mean, 1e-12);
+  EXPECT_NEAR(result.coverage_radius_mm, 1.5, 1e-12);
+}
+
+TEST(Evaluation, ARefinedFrameWithoutItsModelFitIsFailedWithTheReason) {
+  BatchOutTree tree;
+  const model::TriangleMesh truth = posed_horse(0.0);
+  tree.write_frame("horse_a", "walk", "frame_000000", truth, truth.vertices, "ok", "", {}, "refined.ply");
+  write_truth(tree, "walk", "frame_000000", truth);
+  tools::EvaluationOptions options;
+  options.ground_truth_dir = tree.path("gt");
+  const tools::EvaluationResult result = tools::evaluate_batch_outputs(
+      tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({}), options);
+  const tools::FrameEvaluation& frame = result.sequences.at(0).frames.at(0);
+  EXPECT_FALSE(frame.ok);
+  EXPECT_NE(frame.reason.find("model.ply missing"), std::string::npos) << frame.reason;
+}
+
 TEST(Evaluation, PrototypeGroundTruthFromParamsIsEvaluatedWithTheModel) {
   BatchOutTree tree;
   model::Params params = model::Params::zero(horse());

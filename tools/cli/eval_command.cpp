@@ -1,8 +1,11 @@
-// `varen eval OUT [--ground-truth GT] [--config C.json] [--model M]`: accuracy of a batch run.
+// `varen eval OUT [--ground-truth GT] [--config C.json] [--quality-config Q.json] [--model M]`:
+// accuracy of a batch run.
 //
 // Measures every frame of the output tree of `varen register` against its scan (Chamfer,
 // mesh-to-scan and scan-to-mesh distances over the evaluation vertex subset) and, with
-// --ground-truth, against the simulator's ground truth (vertex errors); writes OUT/eval.json
+// --ground-truth, against the simulator's ground truth (vertex errors of the model fit and the
+// refined mesh, over the subset and where the scan has data: a scan point within the quality
+// config's coverage radius, by default the run's quality config); writes OUT/eval.json
 // and OUT/eval.csv (docs/FORMATS.md "Evaluation outputs").
 
 #include <cstdio>
@@ -12,6 +15,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "varen/registration/frame_quality.h"
 #include "varen/tools/batch_outputs.h"
 #include "varen/tools/evaluation.h"
 #include "varen/tools/evaluation_io.h"
@@ -21,7 +25,7 @@ namespace varen::cli {
 namespace {
 
 struct EvalFlags {
-  std::string out, ground_truth, config, model_path;
+  std::string out, ground_truth, config, quality_config, model_path;
   int threads = 0;
 };
 
@@ -32,7 +36,13 @@ void print_group(const std::string& name, const tools::GroupSummary& g) {
                 g.mesh_to_scan_mean_mm, g.mesh_to_scan_max_mm, g.scan_to_mesh_mean_mm);
   }
   if (g.vertex_error_frames > 0) {
-    std::printf("; vertex error %.2f mm (max %.2f)", g.vertex_error_mean_mm, g.vertex_error_max_mm);
+    std::printf("; vertex error %.2f mm (max %.2f): model fit %.2f mm", g.vertex_error_mean_mm, g.vertex_error_max_mm,
+                g.model_vertex_error_mean_mm);
+    if (g.refined_frames > 0) std::printf(", refined %.2f mm", g.refined_vertex_error_mean_mm);
+    if (g.with_data_frames > 0) {
+      std::printf("; where the scan has data: model fit %.2f mm", g.model_with_data_mean_mm);
+      if (g.refined_frames > 0) std::printf(", refined %.2f mm", g.refined_with_data_mean_mm);
+    }
   }
   std::printf("\n");
 }
@@ -48,6 +58,9 @@ void add_batch_eval_command(CLI::App& app) {
   eval->add_option("--ground-truth", flags->ground_truth,
                    "Ground-truth tree of the simulator (e.g. examples/horses/ground-truth): adds vertex errors");
   eval->add_option("--config", flags->config, "Evaluation subset JSON (default: share/configs/evaluation.json)");
+  eval->add_option("--quality-config", flags->quality_config,
+                   "Frame quality JSON whose coverage_radius_mm says where the scan has data (default: the run's, from "
+                   "summary.json, else share/configs/quality.json)");
   add_model_flag(*eval, flags->model_path);
   add_threads_flag(*eval, flags->threads);
   eval->callback([flags] {
@@ -57,11 +70,16 @@ void add_batch_eval_command(CLI::App& app) {
         tools::read_evaluation_config(flags->config.empty() ? tools::default_evaluation_config_path() : flags->config);
     tools::EvaluationOptions options;
     options.ground_truth_dir = flags->ground_truth;
+    const std::string quality_path = flags->quality_config.empty() ? tools::run_quality_config_path(outputs) : flags->quality_config;
+    options.coverage_radius = registration::read_quality_config(quality_path, body).coverage_radius;
     options.threads = resolve_threads(flags->threads);
     const tools::EvaluationResult result = tools::evaluate_batch_outputs(outputs, body, config, options);
     tools::write_evaluation(flags->out, result);
     print_group("sequences", result.run);
     if (result.prototype_summary.frames > 0) print_group("prototypes", result.prototype_summary);
+    if (!options.ground_truth_dir.empty())
+      std::printf("where the scan has data: a scan point within %.1f mm (%s)\n", 1e3 * options.coverage_radius,
+                  quality_path.c_str());
     for (const std::string& note : result.notes) std::cout << "note: " << note << "\n";
     const std::filesystem::path dir(flags->out);
     std::cout << "wrote " << (dir / "eval.json").string() << " and " << (dir / "eval.csv").string() << "\n";

@@ -10,6 +10,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "varen/model/atomic_file.h"
+#include "varen/registration/frame_quality.h"
 #include "varen/tools/batch_outputs.h"
 #include "varen/tools/evaluation.h"
 #include "varen/tools/evaluation_io.h"
@@ -58,6 +59,8 @@ void add_report_command(CLI::App& app) {
       tools::EvaluationOptions evaluation_options;
       evaluation_options.ground_truth_dir = flags->ground_truth;
       evaluation_options.threads = resolve_threads(flags->threads);
+      evaluation_options.coverage_radius =
+          registration::read_quality_config(tools::run_quality_config_path(outputs), body).coverage_radius;
       evaluation = tools::evaluate_batch_outputs(outputs, body, config, evaluation_options);
     }
     const std::string path = flags->html.empty() ? (std::filesystem::path(flags->out) / "report.html").string() : flags->html;

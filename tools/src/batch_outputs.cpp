@@ -5,6 +5,7 @@
 
 #include "varen/model/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/registration/frame_quality.h"
 
 namespace varen::tools {
 namespace {
@@ -58,6 +59,7 @@ FrameOutputs read_frame(const fs::path& dir, const std::string& horse, const std
     out.mesh_path = (dir / "model.ply").string();
     out.mesh_source = "model";
   }
+  if (is_file(dir / "model.ply")) out.model_mesh_path = (dir / "model.ply").string();
   if (is_file(dir / "scan.ply")) out.scan_path = (dir / "scan.ply").string();
 
   const fs::path metrics_path = dir / "metrics.json";
@@ -140,6 +142,15 @@ BatchOutputs read_batch_outputs(const std::string& out_dir) {
     throw file_error(out_dir, "no registration outputs (expected <horse>/prototype/ or <horse>/sequences/ folders)");
   }
   return outputs;
+}
+
+std::string run_quality_config_path(const BatchOutputs& outputs) {
+  const nlohmann::json::json_pointer recorded("/configs/quality_config/path");
+  if (outputs.summary.is_object() && outputs.summary.contains(recorded)) {
+    const nlohmann::json& path = outputs.summary.at(recorded);
+    if (path.is_string() && is_file(path.get<std::string>())) return path.get<std::string>();
+  }
+  return registration::shipped_quality_config_path();
 }
 
 }  // namespace varen::tools

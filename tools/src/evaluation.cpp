@@ -55,8 +55,49 @@ Eigen::MatrixX3d ground_truth_vertices(const std::string& path, const model::Bod
   return model::read_mesh(path).vertices;
 }
 
-FrameEvaluation evaluate_frame(const FrameOutputs& frame, const model::BodyModel& model,
-                               const std::vector<int>& subset, const std::string& ground_truth_dir) {
+std::vector<int> rows_of(const std::vector<int>& subset, const std::vector<bool>& keep) {
+  std::vector<int> kept;
+  for (size_t i = 0; i < subset.size(); ++i)
+    if (keep[i]) kept.push_back(subset[i]);
+  return kept;
+}
+
+// The subset vertices of `mesh` with a scan point within `radius` (frame_quality.h's coverage).
+std::vector<int> vertices_with_data(const model::TriangleMesh& mesh, const cleaning::PointCloud& scan,
+                                    const std::vector<int>& subset, double radius) {
+  Eigen::MatrixX3d rows(static_cast<Eigen::Index>(subset.size()), 3);
+  for (size_t r = 0; r < subset.size(); ++r) rows.row(static_cast<Eigen::Index>(r)) = mesh.vertices.row(subset[r]);
+  const Eigen::VectorXd distances = nearest_scan_distances(rows, scan.points);
+  std::vector<bool> covered(subset.size());
+  for (size_t r = 0; r < subset.size(); ++r) covered[r] = distances(static_cast<Eigen::Index>(r)) <= radius;
+  return rows_of(subset, covered);
+}
+
+// The model fit's and the refined mesh's errors against `truth`; `mesh` is the measured one.
+TruthErrors truth_errors(const FrameOutputs& frame, const model::TriangleMesh& mesh, const cleaning::PointCloud& scan,
+                         const Eigen::MatrixX3d& truth, const std::vector<int>& subset, double coverage_radius) {
+  const bool refined = frame.mesh_source == "refined";
+  if (refined && frame.model_mesh_path.empty())
+    throw Error(frame.dir + ": model.ply missing (the model fit the refined mesh is compared with)");
+  const Eigen::MatrixX3d model_fit = refined ? model::read_mesh(frame.model_mesh_path).vertices : mesh.vertices;
+  if (model_fit.rows() != truth.rows())
+    throw file_error(frame.model_mesh_path, "expected " + std::to_string(truth.rows()) + " vertices (the ground truth's), got " +
+                                                std::to_string(model_fit.rows()));
+  const std::vector<int> with_data = vertices_with_data(mesh, scan, subset, coverage_radius);
+  TruthErrors errors;
+  errors.model_fit = registration::vertex_error(model_fit, truth, subset);
+  errors.with_data_vertices = static_cast<int>(with_data.size());
+  // An empty list means "every vertex" to vertex_error: no vertex with data gives zeros instead.
+  if (!with_data.empty()) errors.model_fit_with_data = registration::vertex_error(model_fit, truth, with_data);
+  if (refined) {
+    errors.refined = registration::vertex_error(mesh.vertices, truth, subset);
+    errors.refined_with_data = with_data.empty() ? DistanceStats{} : registration::vertex_error(mesh.vertices, truth, with_data);
+  }
+  return errors;
+}
+
+FrameEvaluation evaluate_frame(const FrameOutputs& frame, const model::BodyModel& model, const std::vector<int>& subset,
+                               const EvaluationOptions& options) {
   FrameEvaluation result;
   result.horse = frame.horse;
   result.sequence = frame.sequence;
@@ -85,18 +126,24 @@ FrameEvaluation evaluate_frame(const FrameOutputs& frame, const model::BodyModel
     return result;
   }
   result.surface = surface_errors(mesh, scan, subset);
-  result.ok = true;
-  if (!ground_truth_dir.empty()) {
-    result.ground_truth = find_ground_truth(ground_truth_dir, frame);
+  if (!options.ground_truth_dir.empty()) {
+    result.ground_truth = find_ground_truth(options.ground_truth_dir, frame);
     if (!result.ground_truth.empty()) {
       const Eigen::MatrixX3d truth = ground_truth_vertices(result.ground_truth, model);
       if (truth.rows() != mesh.vertices.rows()) {
         throw file_error(result.ground_truth, "expected " + std::to_string(mesh.vertices.rows()) +
                                                   " vertices (the registration's), got " + std::to_string(truth.rows()));
       }
-      result.vertex_error = registration::vertex_error(mesh.vertices, truth, subset);
+      try {
+        result.truth_errors = truth_errors(frame, mesh, scan, truth, subset, options.coverage_radius);
+      } catch (const Error& error) {
+        result.reason = error.what();
+        return result;
+      }
+      result.vertex_error = result.truth_errors->refined ? *result.truth_errors->refined : result.truth_errors->model_fit;
     }
   }
+  result.ok = true;
   return result;
 }
 
@@ -169,7 +216,7 @@ GroupSummary summarize_frames(const std::vector<FrameEvaluation>& frames) {
   summary.ok_frames = static_cast<int>(ok.size());
   summary.failed_frames = summary.frames - summary.ok_frames;
   if (ok.empty()) return summary;
-  std::vector<double> chamfer, to_scan, to_mesh, vertex_mean;
+  std::vector<double> chamfer, to_scan, to_mesh, vertex_mean, model_mean, refined_mean, model_data, refined_data;
   for (const FrameEvaluation* frame : ok) {
     chamfer.push_back(frame->surface.chamfer_mm);
     to_scan.push_back(frame->surface.mesh_to_scan.mean);
@@ -179,12 +226,26 @@ GroupSummary summarize_frames(const std::vector<FrameEvaluation>& frames) {
       vertex_mean.push_back(frame->vertex_error->mean);
       summary.vertex_error_max_mm = std::max(summary.vertex_error_max_mm, frame->vertex_error->max);
     }
+    if (const std::optional<TruthErrors>& truth = frame->truth_errors) {
+      model_mean.push_back(truth->model_fit.mean);
+      if (truth->refined) refined_mean.push_back(truth->refined->mean);
+      if (truth->with_data_vertices > 0) {
+        model_data.push_back(truth->model_fit_with_data.mean);
+        if (truth->refined_with_data) refined_data.push_back(truth->refined_with_data->mean);
+      }
+    }
   }
   summary.chamfer_mm = mean_of(chamfer);
   summary.mesh_to_scan_mean_mm = mean_of(to_scan);
   summary.scan_to_mesh_mean_mm = mean_of(to_mesh);
   summary.vertex_error_frames = static_cast<int>(vertex_mean.size());
   summary.vertex_error_mean_mm = mean_of(vertex_mean);
+  summary.refined_frames = static_cast<int>(refined_mean.size());
+  summary.with_data_frames = static_cast<int>(model_data.size());
+  summary.model_vertex_error_mean_mm = mean_of(model_mean);
+  summary.refined_vertex_error_mean_mm = mean_of(refined_mean);
+  summary.model_with_data_mean_mm = mean_of(model_data);
+  summary.refined_with_data_mean_mm = mean_of(refined_data);
   // Stable sort by the error keeps frame order among ties, so the choice is reproducible.
   std::stable_sort(ok.begin(), ok.end(), [](const FrameEvaluation* a, const FrameEvaluation* b) {
     return a->surface.mesh_to_scan.mean < b->surface.mesh_to_scan.mean;
@@ -201,7 +262,12 @@ EvaluationResult evaluate_batch_outputs(const BatchOutputs& outputs, const model
   result.excluded_parts = config.exclude_parts;
   result.subset_vertices = static_cast<int>(subset.size());
   result.ground_truth_dir = options.ground_truth_dir;
+  result.coverage_radius_mm = 1e3 * options.coverage_radius;
   result.notes = outputs.notes;
+  if (!(options.coverage_radius > 0.0)) {
+    throw Error("evaluate_batch_outputs: EvaluationOptions::coverage_radius must be > 0 metres, got " +
+                std::to_string(options.coverage_radius));
+  }
   if (!options.ground_truth_dir.empty() && !fs::is_directory(options.ground_truth_dir)) {
     throw file_error(options.ground_truth_dir, "no such ground-truth folder");
   }
@@ -216,7 +282,7 @@ EvaluationResult evaluate_batch_outputs(const BatchOutputs& outputs, const model
   std::vector<FrameEvaluation> evaluated(frames.size());
   const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   parallel_for(static_cast<int>(frames.size()), threads, [&](int i) {
-    evaluated[static_cast<size_t>(i)] = evaluate_frame(*frames[static_cast<size_t>(i)], model, subset, options.ground_truth_dir);
+    evaluated[static_cast<size_t>(i)] = evaluate_frame(*frames[static_cast<size_t>(i)], model, subset, options);
   });
 
   size_t next = 0;

@@ -18,6 +18,17 @@ json summary_json(const DistanceStats& s) {
   return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}, {"count", s.count}};
 }
 
+json optional_summary_json(const std::optional<DistanceStats>& s) { return s ? summary_json(*s) : json(nullptr); }
+
+json truth_json(const TruthErrors& t) {
+  return {{"model_fit_mm", summary_json(t.model_fit)},
+          {"refined_mm", optional_summary_json(t.refined)},
+          {"with_data",
+           {{"vertices", t.with_data_vertices},
+            {"model_fit_mm", summary_json(t.model_fit_with_data)},
+            {"refined_mm", optional_summary_json(t.refined_with_data)}}}};
+}
+
 json frame_json(const FrameEvaluation& frame) {
   json out = {{"horse", frame.horse},   {"sequence", frame.sequence},
               {"frame", frame.frame},   {"status", frame.ok ? "ok" : "failed"},
@@ -29,6 +40,7 @@ json frame_json(const FrameEvaluation& frame) {
     out["chamfer_mm"] = frame.surface.chamfer_mm;
   }
   out["vertex_error_mm"] = frame.vertex_error ? summary_json(*frame.vertex_error) : json(nullptr);
+  out["truth_errors"] = frame.truth_errors ? truth_json(*frame.truth_errors) : json(nullptr);
   out["ground_truth"] = frame.ground_truth;
   return out;
 }
@@ -44,6 +56,12 @@ json group_json(const GroupSummary& g) {
           {"vertex_error_frames", g.vertex_error_frames},
           {"vertex_error_mean_mm", g.vertex_error_mean_mm},
           {"vertex_error_max_mm", g.vertex_error_max_mm},
+          {"refined_frames", g.refined_frames},
+          {"with_data_frames", g.with_data_frames},
+          {"model_vertex_error_mean_mm", g.model_vertex_error_mean_mm},
+          {"refined_vertex_error_mean_mm", g.refined_vertex_error_mean_mm},
+          {"model_with_data_mean_mm", g.model_with_data_mean_mm},
+          {"refined_with_data_mean_mm", g.refined_with_data_mean_mm},
           {"worst_frame", g.worst_frame},
           {"median_frame", g.median_frame}};
 }
@@ -72,6 +90,24 @@ struct Reader {
     return s;
   }
 
+  std::optional<DistanceStats> optional_summary(const json& object, const std::string& key, const std::string& path) const {
+    const json& value = jf::member(object, key, path, source);
+    if (value.is_null()) return std::nullopt;
+    return summary(value, jf::join(path, key));
+  }
+
+  TruthErrors truth(const json& value, const std::string& path) const {
+    TruthErrors t;
+    t.model_fit = summary(jf::member(value, "model_fit_mm", path, source), jf::join(path, "model_fit_mm"));
+    t.refined = optional_summary(value, "refined_mm", path);
+    const std::string data_path = jf::join(path, "with_data");
+    const json& data = jf::member(value, "with_data", path, source);
+    t.with_data_vertices = integer(data, "vertices", data_path);
+    t.model_fit_with_data = summary(jf::member(data, "model_fit_mm", data_path, source), jf::join(data_path, "model_fit_mm"));
+    t.refined_with_data = optional_summary(data, "refined_mm", data_path);
+    return t;
+  }
+
   FrameEvaluation frame(const json& value, const std::string& path) const {
     FrameEvaluation f;
     f.horse = text(value, "horse", path);
@@ -88,6 +124,8 @@ struct Reader {
     }
     const json& vertex = jf::member(value, "vertex_error_mm", path, source);
     if (!vertex.is_null()) f.vertex_error = summary(vertex, jf::join(path, "vertex_error_mm"));
+    const json& truth_errors = jf::member(value, "truth_errors", path, source);
+    if (!truth_errors.is_null()) f.truth_errors = truth(truth_errors, jf::join(path, "truth_errors"));
     f.ground_truth = text(value, "ground_truth", path);
     return f;
   }
@@ -111,6 +149,12 @@ struct Reader {
     g.vertex_error_frames = integer(value, "vertex_error_frames", path);
     g.vertex_error_mean_mm = number(value, "vertex_error_mean_mm", path);
     g.vertex_error_max_mm = number(value, "vertex_error_max_mm", path);
+    g.refined_frames = integer(value, "refined_frames", path);
+    g.with_data_frames = integer(value, "with_data_frames", path);
+    g.model_vertex_error_mean_mm = number(value, "model_vertex_error_mean_mm", path);
+    g.refined_vertex_error_mean_mm = number(value, "refined_vertex_error_mean_mm", path);
+    g.model_with_data_mean_mm = number(value, "model_with_data_mean_mm", path);
+    g.refined_with_data_mean_mm = number(value, "refined_with_data_mean_mm", path);
     g.worst_frame = text(value, "worst_frame", path);
     g.median_frame = text(value, "median_frame", path);
     return g;
@@ -146,6 +190,13 @@ void csv_row(std::ostringstream& out, const FrameEvaluation& f) {
   } else {
     out << ',';
   }
+  if (const std::optional<TruthErrors>& t = f.truth_errors) {
+    out << ',' << mm(t->model_fit.mean) << ',' << (t->refined ? mm(t->refined->mean) : "") << ',' << t->with_data_vertices
+        << ',' << (t->with_data_vertices > 0 ? mm(t->model_fit_with_data.mean) : "") << ','
+        << (t->refined_with_data && t->with_data_vertices > 0 ? mm(t->refined_with_data->mean) : "");
+  } else {
+    out << ",,,,,";
+  }
   out << ',' << csv_cell(flags) << ',' << csv_cell(f.reason) << '\n';
 }
 
@@ -166,6 +217,7 @@ json evaluation_json(const EvaluationResult& result) {
   return {{"units", "mm"},
           {"chamfer", "(mean scan-to-mesh + mean mesh-to-scan) / 2"},
           {"subset", {{"excluded_parts", result.excluded_parts}, {"vertices", result.subset_vertices}}},
+          {"coverage_radius_mm", result.coverage_radius_mm},
           {"ground_truth", result.ground_truth_dir},
           {"run", group_json(result.run)},
           {"prototypes", {{"summary", group_json(result.prototype_summary)}, {"frames", prototypes}}},
@@ -176,7 +228,9 @@ json evaluation_json(const EvaluationResult& result) {
 std::string evaluation_csv(const EvaluationResult& result) {
   std::ostringstream out;
   out << "horse,sequence,frame,status,mesh,chamfer_mm,mesh_to_scan_mean_mm,mesh_to_scan_median_mm,"
-         "mesh_to_scan_max_mm,scan_to_mesh_mean_mm,vertex_error_mean_mm,vertex_error_max_mm,flags,reason\n";
+         "mesh_to_scan_max_mm,scan_to_mesh_mean_mm,vertex_error_mean_mm,vertex_error_max_mm,"
+         "model_vertex_error_mean_mm,refined_vertex_error_mean_mm,with_data_vertices,model_with_data_mean_mm,"
+         "refined_with_data_mean_mm,flags,reason\n";
   for (const FrameEvaluation& frame : result.prototypes) csv_row(out, frame);
   for (const SequenceEvaluation& sequence : result.sequences) {
     for (const FrameEvaluation& frame : sequence.frames) csv_row(out, frame);
@@ -204,6 +258,7 @@ EvaluationResult read_evaluation_json(const std::string& path) {
   const json& subset = jf::member(root, "subset", "", path);
   result.excluded_parts = jf::texts(jf::member(subset, "excluded_parts", "subset", path), "subset.excluded_parts", path);
   result.subset_vertices = read.integer(subset, "vertices", "subset");
+  result.coverage_radius_mm = read.number(root, "coverage_radius_mm", "");
   result.ground_truth_dir = read.text(root, "ground_truth", "");
   result.run = read.group(jf::member(root, "run", "", path), "run");
   const json& prototypes = jf::member(root, "prototypes", "", path);

@@ -48,16 +48,27 @@ std::string join(const std::vector<std::string>& items, const std::string& separ
   return out;
 }
 
+std::string empty_cells(int count) {
+  std::string cells;
+  for (int i = 0; i < count; ++i) cells += "<td></td>";
+  return cells;
+}
+
+std::string cell_if(bool known, double value_mm) { return known ? "<td>" + mm(value_mm) + "</td>" : "<td></td>"; }
+
 std::string group_cells(const GroupSummary& g) {
   std::ostringstream row;
   row << "<td>" << g.frames << "</td><td>" << g.ok_frames << "</td><td>" << g.failed_frames << "</td>";
-  if (g.ok_frames == 0) return row.str() + "<td></td><td></td><td></td><td></td><td></td><td></td>";
+  if (g.ok_frames == 0) return row.str() + empty_cells(10);
   row << "<td>" << mm(g.chamfer_mm) << "</td><td>" << mm(g.mesh_to_scan_mean_mm) << "</td><td>"
       << mm(g.mesh_to_scan_max_mm) << "</td><td>" << mm(g.scan_to_mesh_mean_mm) << "</td>";
   if (g.vertex_error_frames > 0) {
-    row << "<td>" << mm(g.vertex_error_mean_mm) << "</td><td>" << mm(g.vertex_error_max_mm) << "</td>";
+    row << "<td>" << mm(g.vertex_error_mean_mm) << "</td><td>" << mm(g.vertex_error_max_mm) << "</td><td>"
+        << mm(g.model_vertex_error_mean_mm) << "</td>" << cell_if(g.refined_frames > 0, g.refined_vertex_error_mean_mm)
+        << cell_if(g.with_data_frames > 0, g.model_with_data_mean_mm)
+        << cell_if(g.with_data_frames > 0 && g.refined_frames > 0, g.refined_with_data_mean_mm);
   } else {
-    row << "<td></td><td></td>";
+    row << empty_cells(6);
   }
   return row.str();
 }
@@ -65,13 +76,16 @@ std::string group_cells(const GroupSummary& g) {
 const char* const kGroupHeader =
     "<th>frames</th><th>ok</th><th>failed</th><th>Chamfer (mm)</th><th>mesh-to-scan mean (mm)</th>"
     "<th>mesh-to-scan max (mm)</th><th>scan-to-mesh mean (mm)</th><th>vertex error mean (mm)</th>"
-    "<th>vertex error max (mm)</th>";
+    "<th>vertex error max (mm)</th><th>model fit vertex error (mm)</th><th>refined vertex error (mm)</th>"
+    "<th>model fit where the scan has data (mm)</th><th>refined where the scan has data (mm)</th>";
 
 std::string frame_table(const std::vector<FrameEvaluation>& frames) {
   std::ostringstream out;
   out << "<table>\n<tr><th class=\"text\">frame</th><th class=\"text\">status</th><th class=\"text\">mesh</th>"
          "<th>Chamfer (mm)</th><th>mesh-to-scan mean</th><th>median</th><th>max</th><th>scan-to-mesh mean</th>"
-         "<th>vertex error mean</th><th>max</th><th class=\"text\">flags</th><th class=\"text\">reason</th></tr>\n";
+         "<th>vertex error mean</th><th>max</th><th>model fit</th><th>refined</th><th>vertices with data</th>"
+         "<th>model fit with data</th><th>refined with data</th><th class=\"text\">flags</th>"
+         "<th class=\"text\">reason</th></tr>\n";
   for (const FrameEvaluation& f : frames) {
     out << "<tr" << (f.ok ? "" : " class=\"failed\"") << "><td class=\"text\">"
         << escape_html(f.sequence.empty() ? f.horse : f.frame) << "</td><td class=\"text\">" << (f.ok ? "ok" : "failed")
@@ -81,12 +95,20 @@ std::string frame_table(const std::vector<FrameEvaluation>& frames) {
           << mm(f.surface.mesh_to_scan.median) << "</td><td>" << mm(f.surface.mesh_to_scan.max) << "</td><td>"
           << mm(f.surface.scan_to_mesh.mean) << "</td>";
     } else {
-      out << "<td></td><td></td><td></td><td></td><td></td>";
+      out << empty_cells(5);
     }
     if (f.vertex_error) {
       out << "<td>" << mm(f.vertex_error->mean) << "</td><td>" << mm(f.vertex_error->max) << "</td>";
     } else {
-      out << "<td></td><td></td>";
+      out << empty_cells(2);
+    }
+    if (const std::optional<TruthErrors>& t = f.truth_errors) {
+      const bool data = t->with_data_vertices > 0;
+      out << "<td>" << mm(t->model_fit.mean) << "</td>" << cell_if(t->refined.has_value(), t->refined ? t->refined->mean : 0.0)
+          << "<td>" << t->with_data_vertices << "</td>" << cell_if(data, t->model_fit_with_data.mean)
+          << cell_if(data && t->refined_with_data, t->refined_with_data ? t->refined_with_data->mean : 0.0);
+    } else {
+      out << empty_cells(5);
     }
     out << "<td class=\"text\">" << escape_html(join(f.flags, ", ")) << "</td><td class=\"text\">"
         << escape_html(f.reason) << "</td></tr>\n";
@@ -98,21 +120,24 @@ std::string frame_table(const std::vector<FrameEvaluation>& frames) {
 std::string error_plot(const SequenceEvaluation& sequence) {
   const double gap = std::numeric_limits<double>::quiet_NaN();
   PlotSeries to_scan{"mesh-to-scan mean", "#1f77b4", {}}, chamfer{"Chamfer", "#ff7f0e", {}},
-      vertex{"vertex error mean", "#2ca02c", {}};
+      vertex{"vertex error mean", "#2ca02c", {}}, model_fit{"model fit vertex error mean", "#9467bd", {}};
   std::vector<std::string> labels;
   PlotOptions options;
-  bool any_vertex = false;
+  bool any_vertex = false, any_model_fit = false;
   for (size_t i = 0; i < sequence.frames.size(); ++i) {
     const FrameEvaluation& f = sequence.frames[i];
     labels.push_back(f.frame);
     to_scan.values.push_back(f.ok ? f.surface.mesh_to_scan.mean : gap);
     chamfer.values.push_back(f.ok ? f.surface.chamfer_mm : gap);
     vertex.values.push_back(f.vertex_error ? f.vertex_error->mean : gap);
+    model_fit.values.push_back(f.truth_errors && f.truth_errors->refined ? f.truth_errors->model_fit.mean : gap);
+    any_model_fit = any_model_fit || (f.truth_errors && f.truth_errors->refined);
     any_vertex = any_vertex || f.vertex_error.has_value();
     if (!f.ok) options.marked.push_back(static_cast<int>(i));
   }
   std::vector<PlotSeries> series{to_scan, chamfer};
   if (any_vertex) series.push_back(vertex);
+  if (any_model_fit) series.push_back(model_fit);
   return svg_line_plot(series, labels, options);
 }
 
@@ -219,7 +244,11 @@ std::string report_html(const BatchOutputs& outputs, const EvaluationResult& eva
        << "). Mesh-to-scan: subset vertex to nearest scan point. Scan-to-mesh: scan point to the registration's "
           "surface, for points closest to subset triangles. Chamfer: (mean scan-to-mesh + mean mesh-to-scan) / 2. "
           "Vertex error: distance to the ground-truth vertex. The measured mesh is refined.ply when present, else "
-          "model.ply (column \"mesh\"). Group values are means of per-frame means and maxima of per-frame maxima.</p>\n";
+          "model.ply (column \"mesh\"); the model fit (model.ply) and the refined mesh are also shown side by side, over "
+          "the subset and over its vertices where the scan has data (a scan point within "
+       << mm(evaluation.coverage_radius_mm)
+       << " mm of the measured mesh's vertex). Group values are means of per-frame means and maxima of per-frame "
+          "maxima.</p>\n";
 
   html << "<h2>Sequences</h2>\n<table>\n<tr><th class=\"text\">horse</th><th class=\"text\">sequence</th>" << kGroupHeader
        << "<th class=\"text\">worst frame</th><th class=\"text\">median frame</th></tr>\n";

@@ -27,6 +27,7 @@ struct FrameOutputs {
   // when neither exists.
   std::string mesh_path;
   std::string mesh_source;  // "refined", "model" or "" (none).
+  std::string model_mesh_path;  // model.ply (the model fit), or empty when missing.
   std::string scan_path;    // scan.ply, or empty when missing.
 };
 
@@ -54,5 +55,10 @@ struct BatchOutputs {
 // Reads the tree at `out_dir`. Throws varen::Error naming the folder when it does not exist, is
 // not a folder, or holds no horse folder (a folder with prototype/ or sequences/).
 BatchOutputs read_batch_outputs(const std::string& out_dir);
+
+// The frame quality config the run used (summary.json's configs.quality_config.path) when that is
+// a readable file, else the shipped share/configs/quality.json: its coverage radius says where a
+// scan has data when the run is evaluated.
+std::string run_quality_config_path(const BatchOutputs& outputs);
 
 }  // namespace varen::tools

@@ -8,7 +8,10 @@
 //    the excluded head, tail or hooves are not counted);
 //  - Chamfer distance: the symmetric mean (mean scan-to-mesh + mean mesh-to-scan) / 2;
 //  - vertex error: |registration vertex - ground-truth vertex| over the subset (same topology;
-//    registration::vertex_error).
+//    registration::vertex_error), for the model fit (model.ply) and the refined mesh
+//    (refined.ply) side by side, and again over the subset vertices "where the scan has data":
+//    those of the measured mesh with a scan point within the coverage radius, the coverage of
+//    registration/frame_quality.h (issue 8's refinement target is stated there).
 
 #include <Eigen/Core>
 #include <optional>
@@ -43,6 +46,18 @@ struct SurfaceErrors {
 SurfaceErrors surface_errors(const model::TriangleMesh& mesh, const cleaning::PointCloud& scan,
                              const std::vector<int>& subset);
 
+// Ground-truth vertex errors of a frame's model fit and refined mesh (mm), over the subset and
+// over its vertices where the scan has data. Both meshes are measured on the same vertices.
+struct TruthErrors {
+  DistanceStats model_fit;               // model.ply.
+  std::optional<DistanceStats> refined;  // refined.ply, when the frame was refined.
+  // Subset vertices of the measured mesh (refined.ply when present, else model.ply) with a scan
+  // point within EvaluationOptions::coverage_radius; the two statistics below are over them.
+  int with_data_vertices = 0;
+  DistanceStats model_fit_with_data;
+  std::optional<DistanceStats> refined_with_data;
+};
+
 struct FrameEvaluation {
   std::string horse, sequence, frame;  // As in FrameOutputs (sequence empty for a prototype).
   bool ok = false;                     // Registered and measured; false: `reason` says why.
@@ -50,7 +65,10 @@ struct FrameEvaluation {
   std::vector<std::string> flags;  // The registration's quality flags (metrics.json).
   std::string mesh_source;         // "refined" or "model": which mesh was measured.
   SurfaceErrors surface;           // Valid when ok.
-  std::optional<DistanceStats> vertex_error;  // When ok and the ground truth was found.
+  // When ok and the ground truth was found: the measured mesh's vertex error (refined.ply when
+  // present), and both meshes' errors side by side.
+  std::optional<DistanceStats> vertex_error;
+  std::optional<TruthErrors> truth_errors;
   std::string ground_truth;        // The ground-truth file used, or empty.
 };
 
@@ -63,6 +81,12 @@ struct GroupSummary {
   double scan_to_mesh_mean_mm = 0.0;
   int vertex_error_frames = 0;  // Ok frames with a vertex error; the two fields below cover them.
   double vertex_error_mean_mm = 0.0, vertex_error_max_mm = 0.0;
+  // TruthErrors side by side, means of the per-frame means: the model fit over the
+  // vertex_error_frames, the refined mesh over the `refined_frames` among them; the "with data"
+  // values over the `with_data_frames` (frames with at least one such vertex).
+  int refined_frames = 0, with_data_frames = 0;
+  double model_vertex_error_mean_mm = 0.0, refined_vertex_error_mean_mm = 0.0;
+  double model_with_data_mean_mm = 0.0, refined_with_data_mean_mm = 0.0;
   // The ok frames with the largest and the median mesh-to-scan mean (the lower median for an
   // even count, so two frames give two pictures); empty when no frame is ok.
   std::string worst_frame, median_frame;
@@ -81,6 +105,7 @@ struct EvaluationResult {
   GroupSummary run;  // Over every sequence frame (prototypes apart).
   std::vector<std::string> excluded_parts;
   int subset_vertices = 0;
+  double coverage_radius_mm = 0.0;  // EvaluationOptions::coverage_radius, in mm.
   std::string ground_truth_dir;   // Empty without ground truth.
   std::vector<std::string> notes; // Ground truth that was not found, batch-tree notes.
 };
@@ -89,6 +114,10 @@ struct EvaluationOptions {
   // The simulator's ground-truth tree (GT/<horse>/sequences/<seq>/<frame>.mesh.ply or
   // .params.json, GT/<horse>/prototype/scan.mesh.ply or scan.params.json); empty: no vertex errors.
   std::string ground_truth_dir;
+  // A subset vertex is "where the scan has data" when a scan point lies within this distance
+  // (metres) of it: registration::QualityConfig::coverage_radius of the run (the shipped 1 cm
+  // suits 20000-point scans; sparser scans need more).
+  double coverage_radius = 0.01;
   // Frames measured at once; 0 means every core.
   int threads = 0;
 };
