@@ -1,5 +1,7 @@
 #include "batch_items.h"
 
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -28,6 +30,40 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+double process_cpu_seconds() {
+  timespec now{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+// Wall and process CPU seconds of the phases of one item (metrics.json "timings" and
+// "cpu_timings"). Process CPU counts every thread of the process: exact for the item when it is
+// the only one running (--jobs 1), an upper bound when other jobs run at the same time.
+class PhaseClock {
+ public:
+  PhaseClock() : started_(Clock::now()), cpu_started_(process_cpu_seconds()) { start(); }
+  void start() {
+    step_ = Clock::now();
+    cpu_step_ = process_cpu_seconds();
+  }
+  void stop(const char* phase) {
+    wall_[phase] = seconds_since(step_);
+    cpu_[phase] = process_cpu_seconds() - cpu_step_;
+  }
+  // Writes both with their "total" into `metrics`.
+  void write(nlohmann::json& metrics) {
+    wall_["total"] = seconds_since(started_);
+    cpu_["total"] = process_cpu_seconds() - cpu_started_;
+    metrics["timings"] = wall_;
+    metrics["cpu_timings"] = cpu_;
+  }
+
+ private:
+  Clock::time_point started_, step_;
+  double cpu_started_, cpu_step_;
+  nlohmann::json wall_ = nlohmann::json::object(), cpu_ = nlohmann::json::object();
+};
 
 // What a fit of one cleaned scan returns to register_scan: the result and how it was started.
 struct FitAttempt {
@@ -101,29 +137,27 @@ PostcleanedScan postclean(const BatchContext& context, const std::string& scan_p
 // into `dir`; failures are recorded there, not thrown.
 ItemResult register_scan(const BatchContext& context, const std::string& scan_path, const std::string& item,
                          const std::string& dir, int landmark_count, bool refine, const FitStep& fit) {
-  const Clock::time_point started = Clock::now();
   ItemResult out;
   out.metrics = {{"item", item}, {"scan", scan_path}, {"status", "failed"}, {"reason", ""},
                  {"flags", nlohmann::json::array()}, {"run", fingerprint_json(context.fingerprint)},
                  {"landmarks", landmark_count}};
-  nlohmann::json timings;
+  PhaseClock clock;
   try {
-    Clock::time_point step = Clock::now();
     const cleaning::PointCloud raw = cleaning::read_point_cloud(scan_path, context.options.units);
-    timings["read"] = seconds_since(step);
+    clock.stop("read");
     if (raw.empty()) throw file_error(scan_path, "the scan has no points");
-    step = Clock::now();
+    clock.start();
     cleaning::CleanOptions clean_options;
     clean_options.resample.points = context.config.scan_points;
     clean_options.resample.seed = context.config.clean_seed;
     clean_options.threads = context.threads_per_job;
     clean_options.source = scan_path;
     const cleaning::CleanResult clean = cleaning::clean_scan(raw, clean_options);
-    timings["clean"] = seconds_since(step);
+    clock.stop("clean");
     out.metrics["clean"] = clean_json(clean);
-    step = Clock::now();
+    clock.start();
     const FitAttempt attempt = fit(clean.cloud);
-    timings["fit"] = seconds_since(step);
+    clock.stop("fit");
     out.metrics["initialisation"] = attempt.initialisation;
     out.metrics["fit"] = registration::fit_metrics_json(attempt.result);
     const double scan_to_mesh = attempt.result.metrics.scan_to_mesh.mean;
@@ -135,23 +169,23 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     Eigen::MatrixX3d registered = model::evaluate(context.model, attempt.result.params).vertices;
     std::optional<Eigen::MatrixX3d> refined;
     if (refine) {
-      step = Clock::now();
+      clock.start();
       registration::RefineOptions refine_options = context.config.refine;
       refine_options.threads = context.threads_per_job;
       const registration::RefineResult refinement =
           registration::refine_registration(context.model, attempt.result.params, clean.cloud, refine_options);
       const registration::FrameQuality quality =
           registration::assess_frame_quality(context.model, refinement.vertices, clean.cloud, context.config.quality);
-      timings["refine"] = seconds_since(step);
+      clock.stop("refine");
       out.metrics["refine"] = registration::refine_metrics_json(refinement, &quality);
       for (const registration::QualityFlag& flag : quality.flags)
         out.metrics["flags"].push_back({{"name", flag.code}, {"reason", flag.reason}});
       refined = refinement.vertices;
       registered = refinement.vertices;
     }
-    step = Clock::now();
+    clock.start();
     const PostcleanedScan post = postclean(context, scan_path, raw, clean, registered);
-    timings["postclean"] = seconds_since(step);
+    clock.stop("postclean");
     out.metrics["postclean"] = post.report;
     if (!post.flag_reason.empty())
       out.metrics["flags"].push_back({{"name", "scan_far_from_mesh"}, {"reason", post.flag_reason}});
@@ -159,19 +193,17 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     out.params = attempt.result.params;
     out.scan_to_mesh_mm = scan_to_mesh;
     out.metrics["status"] = "ok";
-    step = Clock::now();
+    clock.start();
     write_item_files(dir, context.model, out.params, post.cloud, refined ? &*refined : nullptr);
-    timings["write"] = seconds_since(step);
-    timings["total"] = seconds_since(started);
-    out.metrics["timings"] = timings;
+    clock.stop("write");
+    clock.write(out.metrics);
     write_item_metrics(dir, out.metrics);
   } catch (const std::exception& error) {
     out.ok = false;
     out.reason = error.what();
     out.metrics["status"] = "failed";
     out.metrics["reason"] = out.reason;
-    timings["total"] = seconds_since(started);
-    out.metrics["timings"] = timings;
+    clock.write(out.metrics);
     write_item_failure(dir, out.metrics);
   }
   return out;
@@ -245,6 +277,40 @@ void write_sequence_outputs(const BatchContext& context, const std::string& seq_
 
 }  // namespace
 
+void PhaseTimes::add(const nlohmann::json& metrics) {
+  ++items;
+  for (const auto& [key, sums] : {std::pair<const char*, std::map<std::string, double>*>{"timings", &seconds},
+                                  {"cpu_timings", &cpu_seconds}}) {
+    if (!metrics.contains(key)) continue;
+    for (const auto& [phase, value] : metrics[key].items())
+      if (value.is_number()) (*sums)[phase] += value.get<double>();
+  }
+}
+
+void PhaseTimes::add(const PhaseTimes& other) {
+  items += other.items;
+  for (const auto& [phase, value] : other.seconds) seconds[phase] += value;
+  for (const auto& [phase, value] : other.cpu_seconds) cpu_seconds[phase] += value;
+}
+
+nlohmann::json PhaseTimes::to_json() const {
+  const auto sums = [](const std::map<std::string, double>& values) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [phase, value] : values) out[phase] = value;
+    return out;
+  };
+  const auto per_item = [&](const std::map<std::string, double>& values) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [phase, value] : values) out[phase] = value / items;
+    return out;
+  };
+  return {{"items", items},
+          {"seconds", sums(seconds)},
+          {"seconds_per_item", per_item(seconds)},
+          {"cpu_seconds", sums(cpu_seconds)},
+          {"cpu_seconds_per_item", per_item(cpu_seconds)}};
+}
+
 PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& horse) {
   const std::string item = horse.name + "/prototype";
   const std::string dir = (fs::path(context.out_dir) / horse.name / "prototype").string();
@@ -285,6 +351,7 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
                            });
   }
   context.progress.report(event_of(item, result, seconds_since(started)));
+  if (result.metrics.contains("timings")) outcome.times.add(result.metrics);
   outcome.ok = result.ok;
   outcome.params = result.params;
   outcome.reason = result.reason;
@@ -357,6 +424,7 @@ SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence&
       outcome.failures.push_back({item, result.reason});
     }
     frames.emplace_back(frame.name, result.metrics);
+    outcome.times.add(result.metrics);
     context.progress.report(event_of(item, result, seconds_since(started)));
   }
   try {

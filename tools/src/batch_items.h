@@ -2,6 +2,8 @@
 // The two kinds of work of a batch run (batch_register.cpp schedules them): one prototype and
 // one sequence. Each records its own failures and never throws for a bad input.
 
+#include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -22,11 +24,26 @@ struct BatchContext {
   ProgressReporter& progress;
 };
 
+// Wall and process CPU seconds per phase of the items a run computed (resumed ones cost
+// nothing), summed: the keys of an item's metrics.json "timings" and "cpu_timings" ("read",
+// "clean", "fit", "refine", "postclean", "write", "total").
+struct PhaseTimes {
+  int items = 0;
+  std::map<std::string, double> seconds, cpu_seconds;
+  // Adds one item's metrics.json (its "timings" and "cpu_timings").
+  void add(const nlohmann::json& metrics);
+  void add(const PhaseTimes& other);
+  // {"items", "seconds", "seconds_per_item", "cpu_seconds", "cpu_seconds_per_item"}, each
+  // {phase: value}.
+  nlohmann::json to_json() const;
+};
+
 struct PrototypeOutcome {
   bool ok = false;
   bool resumed = false;
   model::Params params;
   std::string reason;
+  PhaseTimes times;
 };
 
 PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& horse);
@@ -34,6 +51,7 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
 struct SequenceOutcome {
   int frames_ok = 0, frames_failed = 0, frames_resumed = 0, frames_exported = 0;
   std::vector<BatchFailure> failures;
+  PhaseTimes times;  // Of the frames computed.
 };
 
 // Tracks the frames of `sequence` in order from `prototype` (which must be ok) and writes the

@@ -60,7 +60,7 @@ std::string utc_now() {
 nlohmann::json summary_json(const BatchSummary& summary, const BatchOptions& options, const RegisterConfig& config,
                             const RunFingerprint& fingerprint, const DatasetLayout& layout, const std::string& out_dir,
                             int threads, int threads_per_job, const std::string& started, double prototype_seconds,
-                            double sequence_seconds) {
+                            double sequence_seconds, const PhaseTimes& prototype_phases, const PhaseTimes& frame_phases) {
   nlohmann::json failures = nlohmann::json::array();
   for (const BatchFailure& failure : summary.failures) failures.push_back({{"item", failure.item}, {"reason", failure.reason}});
   return {
@@ -100,7 +100,9 @@ nlohmann::json summary_json(const BatchSummary& summary, const BatchOptions& opt
        {{"total_seconds", summary.seconds},
         {"prototypes_seconds", prototype_seconds},
         {"sequences_seconds", sequence_seconds},
-        {"frames_per_minute", sequence_seconds > 0.0 ? 60.0 * (summary.frames - summary.frames_resumed) / sequence_seconds : 0.0}}}};
+        {"frames_per_minute", sequence_seconds > 0.0 ? 60.0 * (summary.frames - summary.frames_resumed) / sequence_seconds : 0.0},
+        {"prototype_phases", prototype_phases.to_json()},
+        {"frame_phases", frame_phases.to_json()}}}};
 }
 
 }  // namespace
@@ -156,8 +158,10 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
   run_jobs(static_cast<int>(horses.size()), jobs, [&](int h) { prototypes[static_cast<size_t>(h)] = run_prototype(context, *horses[static_cast<size_t>(h)]); });
   const double prototype_seconds = std::chrono::duration<double>(Clock::now() - started).count();
   std::map<std::string, const PrototypeOutcome*> prototype_of;
+  PhaseTimes prototype_phases, frame_phases;
   for (size_t h = 0; h < horses.size(); ++h) {
     prototype_of[horses[h]->name] = &prototypes[h];
+    prototype_phases.add(prototypes[h].times);
     if (prototypes[h].ok) {
       ++summary.prototypes_ok;
     } else {
@@ -178,12 +182,14 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
     summary.frames_failed += outcome.frames_failed;
     summary.frames_resumed += outcome.frames_resumed;
     summary.frames_exported += outcome.frames_exported;
+    frame_phases.add(outcome.times);
     summary.failures.insert(summary.failures.end(), outcome.failures.begin(), outcome.failures.end());
   }
   summary.seconds = std::chrono::duration<double>(Clock::now() - started).count();
   summary.summary_path = (fs::path(out_dir) / summary_file_name(options.shard)).string();
   const nlohmann::json document = summary_json(summary, options, config, fingerprint, layout, out_dir, threads,
-                                               threads_per_job, started_utc, prototype_seconds, sequence_seconds);
+                                               threads_per_job, started_utc, prototype_seconds, sequence_seconds,
+                                               prototype_phases, frame_phases);
   write_file_atomically(summary.summary_path, document.dump(2) + "\n");
   return summary;
 }
