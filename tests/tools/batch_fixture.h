@@ -1,9 +1,10 @@
 #pragma once
-// A tiny simulated dataset for the batch tests: the capsule horse (tests/support), 2 horses with
-// one 3-frame sequence each, every frame annotated with landmarks, no handler (cleaning has its
-// own tests), no offset field (the model explains the scans up to the 1.5 mm range noise), a
-// short schedule on low-resolution meshes and 1000-point cleaned scans, so a whole run takes
-// seconds of CPU. Built once per test binary run.
+// A tiny simulated dataset for the batch tests: the capsule horse (tests/support) with 6 segments
+// per capsule (about 2300 vertices), 2 horses with one 3-frame sequence each, every frame
+// annotated with landmarks, no handler (cleaning has its own tests), no offset field (the model
+// explains the scans up to the 1.5 mm range noise). The run uses the shipped prototype and
+// tracking schedules on 1000-point cleaned scans, so a whole run takes seconds of CPU. Built
+// once per test binary run.
 
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -48,9 +49,9 @@ class BatchScratch {
   batch_fs::path path_;
 };
 
-// The capsule horse with 8 segments per capsule (a few thousand vertices).
+// The capsule horse with 6 segments per capsule.
 inline const model::BodyModel& batch_model() {
-  static const model::BodyModel model = make_capsule_horse_model(8);
+  static const model::BodyModel model = make_capsule_horse_model(6);
   return model;
 }
 
@@ -71,38 +72,23 @@ struct BatchFixture {
     options.motions = {"lift-front", "neck-side"};
     options.landmark_frame_fraction = 1.0;
     options.offsets.amplitude = 0.0;
-    options.capture.points_per_frame = 12000;
+    // 25000 raw points (about 11000 on the horse): at 12000 the capsule horse's surface is so
+    // sparse that the handler removal takes its thin neck for a rope and cuts the head off.
+    options.capture.points_per_frame = 25000;
     options.capture.threads = 2;
     options.capture.handler_enabled = false;
     options.seed = 5;
     generate_synth_dataset(model, tools::read_motions(tools::default_motions_path()), dataset, options);
-    // The shipped prototype schedule's annealing (rigid, then shape and pose with the pose prior
-    // falling), shortened, on the low-resolution mesh and 800 scan samples.
-    auto stage = [](const char* name, nlohmann::json free, int outer, double max_distance_mm, nlohmann::json weights) {
-      return nlohmann::json{{"name", name}, {"free", std::move(free)}, {"resolution", "low"},
-                            {"outer_iterations", outer}, {"max_iterations", 10}, {"max_distance_mm", max_distance_mm},
-                            {"scan_samples", 800}, {"weights", std::move(weights)}};
-    };
-    const nlohmann::json rigid = {"global_orient", "transl"};
-    const nlohmann::json pose = {"global_orient", "transl", "body_pose"};
-    const nlohmann::json shape_pose = {"global_orient", "transl", "body_pose", "betas"};
-    const nlohmann::json prototype_stages = {
-        stage("rigid", rigid, 3, 100, {{"scan_to_mesh", 1}, {"mesh_to_scan", 1}, {"landmarks", 10}}),
-        stage("coarse", shape_pose, 4, 50,
-              {{"scan_to_mesh", 1}, {"mesh_to_scan", 1}, {"landmarks", 5}, {"shape_prior", 1}, {"pose_prior", 10}}),
-        stage("fine", shape_pose, 3, 30,
-              {{"scan_to_mesh", 2}, {"mesh_to_scan", 2}, {"landmarks", 2}, {"shape_prior", 0.1}, {"pose_prior", 1}})};
-    const nlohmann::json tracking_stages = {
-        stage("pose", pose, 3, 40, {{"scan_to_mesh", 1}, {"mesh_to_scan", 1}, {"landmarks", 5}, {"pose_prior", 1}})};
-    const nlohmann::json config = {
-        {"prototype_schedule", {{"robust_loss", "cauchy"}, {"robust_scale_mm", 20}, {"stages", prototype_stages}}},
-        {"tracking_schedule", {{"robust_loss", "cauchy"}, {"robust_scale_mm", 20}, {"stages", tracking_stages}}},
-        {"scan_points", 1000},
-        {"max_scan_to_mesh_mm", 60},
-        {"quality_config", quality_path}};
+    const std::string configs = std::string(VAREN_SOURCE_DIR) + "/share/configs/";
+    const nlohmann::json config = {{"prototype_schedule", configs + "prototype.json"},
+                                   {"tracking_schedule", configs + "tracking.json"},
+                                   {"scan_points", 1000},
+                                   {"max_scan_to_mesh_mm", 60},
+                                   {"quality_config", quality_path}};
     write_file_atomically(config_path, config.dump(2));
     // The shipped part groups, with a coverage radius for 1000-point scans (about 5 cm between
-    // points on this horse, where the shipped 1 cm suits 20000 points).
+    // points on this horse, where the shipped 1 cm suits 20000 points): the true meshes' head
+    // coverage is then about 0.75, far above the head group's 0.25.
     nlohmann::json quality = nlohmann::json::parse(read_file(registration::shipped_quality_config_path()));
     quality["coverage_radius_mm"] = 60;
     write_file_atomically(quality_path, quality.dump(2));
