@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "varen/model/error.h"
+#include "varen/model/joint_dependencies.h"
 #include "varen/registration/correspondences.h"
 #include "varen/registration/model_point_cost.h"
 #include "varen/registration/parameter_blocks.h"
@@ -48,7 +49,13 @@ struct FitContext {
   const FitOptions& options;
   Eigen::MatrixX3d reference_pose;  // (J-1) x 3 pose prior target.
   bool shape_fixed = false;
+  std::vector<std::vector<int>> dependencies;  // model::vertex_joint_dependencies for the fit's correctives.
 };
+
+// At most this many targets share one data cost, so Ceres has several to evaluate in parallel.
+// Larger blocks pay the per-call cost of posing the skeleton less often; 512 measured best
+// against 128 and 256 on the tracking bench (docs/BENCHMARKS.md "Registration").
+constexpr int kTargetsPerBlock = 512;
 
 std::vector<PointTarget> data_targets(const FitContext& fit, const Stage& stage, const model::Params& params) {
   model::EvaluateOptions evaluate_options;
@@ -89,10 +96,7 @@ std::vector<PointTarget> data_targets(const FitContext& fit, const Stage& stage,
                                           kMillimetresPerMetre * std::sqrt(base * correspondence_weight(fit.schedule, stage, m.distance)));
       // Point-to-plane when the scan has normals: sliding along the surface costs nothing, so the
       // sampling pattern of the scan does not bias the vertices.
-      if (fit.scan.has_normals()) {
-        const Eigen::Vector3d n = fit.scan.normals.row(m.scan_point).transpose();
-        t.projection = n * n.transpose();
-      }
+      if (fit.scan.has_normals()) t.normal = fit.scan.normals.row(m.scan_point).transpose();
       targets.push_back(t);
     }
   }
@@ -120,14 +124,20 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
   data_options.resolution = stage.resolution;
   data_options.correctives = fit.options.correctives;
   const model::Params params = blocks.params();
-  std::vector<PointTarget> data = data_targets(fit, stage, params);
-  if (!data.empty()) problem.AddResidualBlock(new ModelPointCost(model, std::move(data), data_options), nullptr, pointers);
-  std::vector<PointTarget> marks = landmark_targets(fit, stage);
-  if (!marks.empty()) {
-    model::EvaluateOptions landmark_options;
-    landmark_options.correctives = fit.options.correctives;
-    problem.AddResidualBlock(new ModelPointCost(model, std::move(marks), landmark_options), nullptr, pointers);
-  }
+  // Each group of targets becomes a cost over the blocks it depends on; the rest are held at
+  // `params`, which they do not affect.
+  auto add_point_costs = [&](std::vector<PointTarget> targets, const model::EvaluateOptions& options) {
+    for (PointTargetGroup& group : group_point_targets(model, fit.dependencies, std::move(targets), kTargetsPerBlock)) {
+      std::vector<double*> group_pointers;
+      for (int b : group.blocks) group_pointers.push_back(pointers[static_cast<size_t>(b)]);
+      problem.AddResidualBlock(new ModelPointCost(model, std::move(group.targets), options, group.blocks, params),
+                               nullptr, group_pointers);
+    }
+  };
+  add_point_costs(data_targets(fit, stage, params), data_options);
+  model::EvaluateOptions landmark_options;
+  landmark_options.correctives = fit.options.correctives;
+  add_point_costs(landmark_targets(fit, stage), landmark_options);
   const bool betas_free = stage.free_betas && !fit.shape_fixed && blocks.betas();
   if (betas_free && stage.weights.shape_prior > 0.0)
     problem.AddResidualBlock(new ShapePriorCost(blocks.num_betas(), stage.weights.shape_prior), nullptr, blocks.betas());
@@ -148,7 +158,11 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
   if (blocks.betas() && !betas_free) problem.SetParameterBlockConstant(blocks.betas());
 
   ceres::Solver::Options solver;
-  solver.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  // The data costs list only the blocks they depend on, so J^T J is block-sparse: a leg's
+  // residuals never meet the other legs' joints. The dense solver would multiply those zeros.
+  solver.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
+                                  ? ceres::SPARSE_NORMAL_CHOLESKY
+                                  : ceres::DENSE_NORMAL_CHOLESKY;
   solver.max_num_iterations = stage.max_iterations;
   solver.num_threads = fit.options.threads > 0 ? fit.options.threads
                                                : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -198,7 +212,8 @@ FitResult fit_prototype(const model::BodyModel& model, const cleaning::PointClou
     start = landmarks.size() >= 3 ? align_to_landmarks(model, start, landmarks) : align_principal_axes(model, start, scan);
   const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
   const FitContext fit{model, scan, index, landmarks, schedule, options,
-                       Eigen::MatrixX3d::Zero(model.num_joints() - 1, 3), false};
+                       Eigen::MatrixX3d::Zero(model.num_joints() - 1, 3), false,
+                       model::vertex_joint_dependencies(model, options.correctives)};
   return run_stages(fit, start, started);
 }
 
@@ -210,7 +225,8 @@ FitResult track_frame(const model::BodyModel& model, const cleaning::PointCloud&
   const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
   model::Params start = previous;
   if (start.body_pose.rows() != model.num_joints() - 1) start.body_pose = Eigen::MatrixX3d::Zero(model.num_joints() - 1, 3);
-  const FitContext fit{model, scan, index, landmarks, schedule, options, start.body_pose, true};
+  const FitContext fit{model, scan, index, landmarks, schedule, options, start.body_pose, true,
+                       model::vertex_joint_dependencies(model, options.correctives)};
   return run_stages(fit, start, started);
 }
 

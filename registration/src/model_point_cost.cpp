@@ -1,6 +1,10 @@
 #include "varen/registration/model_point_cost.h"
 
 #include <algorithm>
+#include <map>
+#include <numeric>
+#include <string>
+#include <iterator>
 #include <unordered_map>
 
 #include "varen/model/error.h"
@@ -16,9 +20,27 @@ PointTarget PointTarget::vertex(int id, const Eigen::Vector3d& target, double sc
   return t;
 }
 
+namespace {
+
+// Merging slack of group_point_targets, in joints (1 and 3 measured slower than 2 on the
+// tracking bench: fewer blocks against more zero columns).
+constexpr size_t kExtraJoints = 2;
+
+std::vector<int> all_blocks(const model::BodyModel& model) {
+  std::vector<int> blocks(static_cast<size_t>(model.num_joints() + 1 + (model.num_betas() > 0 ? 1 : 0)));
+  std::iota(blocks.begin(), blocks.end(), 0);
+  return blocks;
+}
+
+}  // namespace
+
 ModelPointCost::ModelPointCost(const model::BodyModel& model, std::vector<PointTarget> targets,
                                const model::EvaluateOptions& options)
-    : model_(model), targets_(std::move(targets)), options_(options) {
+    : ModelPointCost(model, std::move(targets), options, all_blocks(model), model::Params::zero(model)) {}
+
+ModelPointCost::ModelPointCost(const model::BodyModel& model, std::vector<PointTarget> targets,
+                               const model::EvaluateOptions& options, std::vector<int> blocks, const model::Params& held)
+    : model_(model), targets_(std::move(targets)), options_(options), blocks_(std::move(blocks)), held_(model, held) {
   if (targets_.empty()) throw Error("ModelPointCost: no targets");
   std::vector<int> ids;
   for (const PointTarget& t : targets_)
@@ -27,48 +49,135 @@ ModelPointCost::ModelPointCost(const model::BodyModel& model, std::vector<PointT
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
   std::unordered_map<int, int> row_of;
   for (size_t r = 0; r < ids.size(); ++r) row_of[ids[r]] = static_cast<int>(r);
-  for (const PointTarget& t : targets_)
+  int rows = 0;
+  for (const PointTarget& t : targets_) {
     local_corners_.emplace_back(row_of[t.corners[0]], row_of[t.corners[1]], row_of[t.corners[2]]);
+    first_residual_.push_back(rows);
+    rows += t.num_residuals();
+  }
   options_.vertex_subset = std::move(ids);
 
-  const ParameterBlocks probe(model, model::Params::zero(model));
-  for (int size : probe.block_sizes()) mutable_parameter_block_sizes()->push_back(size);
-  set_num_residuals(static_cast<int>(3 * targets_.size()));
+  const std::vector<int> sizes = held_.block_sizes();
+  for (size_t i = 0; i < blocks_.size(); ++i) {
+    if (blocks_[i] < 0 || blocks_[i] >= static_cast<int>(sizes.size()) || (i > 0 && blocks_[i] <= blocks_[i - 1]))
+      throw Error("ModelPointCost: parameter block indices must ascend within [0, " + std::to_string(sizes.size()) + ")");
+    mutable_parameter_block_sizes()->push_back(sizes[static_cast<size_t>(blocks_[i])]);
+  }
+  set_num_residuals(rows);
 }
 
 bool ModelPointCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
   const int J = model_.num_joints(), B = model_.num_betas();
-  const model::Params params = ParameterBlocks::params_from(parameters, J, B);
-  const int num_blocks = static_cast<int>(parameter_block_sizes().size());
+  std::vector<const double*> all(held_.blocks().begin(), held_.blocks().end());
+  for (size_t i = 0; i < blocks_.size(); ++i) all[static_cast<size_t>(blocks_[i])] = parameters[i];
+  const model::Params params = ParameterBlocks::params_from(all.data(), J, B);
+  const size_t num_blocks = blocks_.size();
   bool any_jacobian = false;
-  for (int b = 0; jacobians && b < num_blocks; ++b) any_jacobian |= jacobians[b] != nullptr;
+  for (size_t i = 0; jacobians && i < num_blocks; ++i) any_jacobian |= jacobians[i] != nullptr;
 
-  model::ModelOutput output;
-  if (any_jacobian)
-    output = model::evaluate_with_jacobian(model_, params, options_, jacobian_);
-  else
-    output = model::evaluate(model_, params, options_);
-
+  const model::ModelOutput output = any_jacobian ? model::evaluate_with_jacobian(model_, params, options_, jacobian_)
+                                                 : model::evaluate(model_, params, options_);
   const model::ParameterLayout layout = model::ParameterLayout::of(model_);
   for (size_t t = 0; t < targets_.size(); ++t) {
     const PointTarget& target = targets_[t];
     const Eigen::Vector3i& rows = local_corners_[t];
     Eigen::Vector3d point = Eigen::Vector3d::Zero();
     for (int k = 0; k < 3; ++k) point += target.barycentric[k] * output.vertices.row(rows[k]).transpose();
-    const Eigen::Matrix3d weighted = target.scale * target.projection;
-    Eigen::Map<Eigen::Vector3d>(residuals + 3 * t) = weighted * (point - target.target);
+    const Eigen::Vector3d difference = target.scale * (point - target.target);
+    double* r = residuals + first_residual_[t];
+    if (target.normal)
+      r[0] = target.normal->dot(difference);
+    else
+      std::copy(difference.data(), difference.data() + 3, r);
     if (!any_jacobian) continue;
-    for (int b = 0; b < num_blocks; ++b) {
-      if (!jacobians[b]) continue;
-      const int size = parameter_block_sizes()[static_cast<size_t>(b)];
-      const int column = ParameterBlocks::layout_column(b, layout);
-      Eigen::Matrix<double, 3, Eigen::Dynamic> d = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, size);
-      for (int k = 0; k < 3; ++k)
-        if (target.barycentric[k] != 0.0) d += target.barycentric[k] * jacobian_.vertex_block(rows[k], column, size);
-      Eigen::Map<model::RowMatrixXd>(jacobians[b] + 3 * t * static_cast<size_t>(size), 3, size) = weighted * d;
+    for (size_t i = 0; i < num_blocks; ++i) {
+      if (!jacobians[i]) continue;
+      const int size = parameter_block_sizes()[i];
+      const int column = ParameterBlocks::layout_column(blocks_[i], layout);
+      double* out = jacobians[i] + static_cast<size_t>(first_residual_[t]) * static_cast<size_t>(size);
+      if (target.normal) {
+        Eigen::Map<Eigen::RowVectorXd> row(out, size);
+        row.setZero();
+        for (int k = 0; k < 3; ++k)
+          if (target.barycentric[k] != 0.0)
+            row.noalias() += (target.scale * target.barycentric[k]) * target.normal->transpose() *
+                             jacobian_.vertex_block(rows[k], column, size);
+      } else {
+        Eigen::Map<model::RowMatrixXd> block(out, 3, size);
+        block.setZero();
+        for (int k = 0; k < 3; ++k)
+          if (target.barycentric[k] != 0.0)
+            block.noalias() += (target.scale * target.barycentric[k]) * jacobian_.vertex_block(rows[k], column, size);
+      }
     }
   }
   return true;
+}
+
+std::vector<PointTargetGroup> group_point_targets(const model::BodyModel& model,
+                                                  const std::vector<std::vector<int>>& dependencies,
+                                                  std::vector<PointTarget> targets, int max_targets) {
+  if (max_targets <= 0) throw Error("group_point_targets: max_targets must be positive");
+  if (dependencies.size() != static_cast<size_t>(model.num_vertices()))
+    throw Error("group_point_targets: " + std::to_string(dependencies.size()) + " dependency lists for a model of " +
+                std::to_string(model.num_vertices()) + " vertices");
+  std::map<std::vector<int>, std::vector<size_t>> by_joints;
+  std::vector<int> joints;
+  for (size_t t = 0; t < targets.size(); ++t) {
+    joints.clear();
+    for (int k = 0; k < 3; ++k) {
+      const std::vector<int>& of_corner = dependencies.at(static_cast<size_t>(targets[t].corners[k]));
+      joints.insert(joints.end(), of_corner.begin(), of_corner.end());
+    }
+    std::sort(joints.begin(), joints.end());
+    joints.erase(std::unique(joints.begin(), joints.end()), joints.end());
+    by_joints[joints].push_back(t);
+  }
+  // Few large blocks: each block pays the skeleton and the muscle lookups once per Evaluate. So,
+  // largest sets first, a set joins the bin whose union with it has the fewest joints beyond the
+  // smaller of the two, when that is at most kExtraJoints (a few zero columns in the Jacobian).
+  struct Bin {
+    std::vector<int> joints;
+    std::vector<size_t> members;
+  };
+  std::vector<std::pair<std::vector<int>, std::vector<size_t>>> sets(by_joints.begin(), by_joints.end());
+  std::stable_sort(sets.begin(), sets.end(), [](const auto& a, const auto& b) { return a.second.size() > b.second.size(); });
+  std::vector<Bin> bins;
+  std::vector<int> merged;
+  for (auto& [joints_of_set, members] : sets) {
+    Bin* best = nullptr;
+    size_t best_extra = kExtraJoints + 1;
+    for (Bin& bin : bins) {
+      merged.clear();
+      std::set_union(bin.joints.begin(), bin.joints.end(), joints_of_set.begin(), joints_of_set.end(), std::back_inserter(merged));
+      const size_t extra = merged.size() - std::min(bin.joints.size(), joints_of_set.size());
+      if (extra < best_extra) best = &bin, best_extra = extra;
+    }
+    if (!best) {
+      bins.push_back({joints_of_set, {}});
+      best = &bins.back();
+    }
+    merged.clear();
+    std::set_union(best->joints.begin(), best->joints.end(), joints_of_set.begin(), joints_of_set.end(), std::back_inserter(merged));
+    best->joints = merged;
+    best->members.insert(best->members.end(), members.begin(), members.end());
+  }
+  std::vector<PointTargetGroup> groups;
+  for (Bin& bin : bins) {
+    std::sort(bin.members.begin(), bin.members.end());
+    std::vector<int> blocks = {0, 1};  // global_orient, transl.
+    for (int k : bin.joints)
+      if (k > 0) blocks.push_back(1 + k);
+    if (model.num_betas() > 0) blocks.push_back(model.num_joints() + 1);
+    for (size_t first = 0; first < bin.members.size(); first += static_cast<size_t>(max_targets)) {
+      PointTargetGroup group;
+      group.blocks = blocks;
+      const size_t last = std::min(bin.members.size(), first + static_cast<size_t>(max_targets));
+      for (size_t m = first; m < last; ++m) group.targets.push_back(std::move(targets[bin.members[m]]));
+      groups.push_back(std::move(group));
+    }
+  }
+  return groups;
 }
 
 }  // namespace varen::registration

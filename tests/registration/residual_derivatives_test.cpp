@@ -40,8 +40,7 @@ std::vector<PointTarget> random_targets(const model::BodyModel& model, int count
     target.barycentric /= target.barycentric.sum();
     target.target = Eigen::Vector3d(coordinate(rng), coordinate(rng), coordinate(rng));
     if (planar) {
-      const Eigen::Vector3d n = Eigen::Vector3d(coordinate(rng), coordinate(rng), coordinate(rng)).normalized();
-      target.projection = n * n.transpose();
+      target.normal = Eigen::Vector3d(coordinate(rng), coordinate(rng), coordinate(rng)).normalized();
     }
     target.scale = 3.0 * unit(rng);
     targets.push_back(target);

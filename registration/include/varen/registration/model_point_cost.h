@@ -1,49 +1,83 @@
 #pragma once
-// The data terms of a fit as one Ceres cost function: every residual is a weighted difference
+// The data terms of a fit as Ceres cost functions: every residual is a weighted difference
 // between a point of the posed model (a barycentric blend of up to three vertices) and a fixed
-// target point, optionally projected on a direction (point-to-plane). One Evaluate call poses
-// the model once (model::evaluate_with_jacobian on the vertices the targets use) for all
-// residuals, which is far cheaper than one model evaluation per residual.
+// target point, point-to-point (3 residuals) or along a unit normal (point-to-plane, 1 residual).
+// One Evaluate call poses the model once (model::evaluate_with_jacobian on the vertices its
+// targets use) for all its residuals, which is far cheaper than one model evaluation per residual.
 //
-// Residual of target t (3 numbers):  r_t = s_t * P_t * (sum_k w_tk * v(corner_tk) - target_t)
-// with v the posed vertices (metres) and P_t the identity (point-to-point) or n n^T for a unit
-// normal n (point-to-plane). Parameter blocks: ParameterBlocks' order.
+// Residuals of target t, with p_t = sum_k w_tk * v(corner_tk) (v the posed vertices, metres):
+//   point-to-point:  r_t = s_t * (p_t - target_t)                (3 numbers)
+//   point-to-plane:  r_t = s_t * n_t^T (p_t - target_t)          (1 number)
+// The point-to-plane residual's square equals that of the projection s_t n_t n_t^T (p_t - target_t).
+// Parameter blocks: ParameterBlocks' order, all of them or a listed subset (group_point_targets).
 
 #include <ceres/cost_function.h>
 
+#include <optional>
 #include <vector>
 
 #include "varen/model/body_model.h"
 #include "varen/model/evaluate.h"
+#include "varen/registration/parameter_blocks.h"
 
 namespace varen::registration {
 
 struct PointTarget {
-  Eigen::Vector3i corners = Eigen::Vector3i::Zero();         // Vertex ids (full numbering).
-  Eigen::Vector3d barycentric = Eigen::Vector3d(1, 0, 0);    // Weights of the corners.
-  Eigen::Vector3d target = Eigen::Vector3d::Zero();          // Metres, model frame after transl.
-  Eigen::Matrix3d projection = Eigen::Matrix3d::Identity();  // I, or n n^T for point-to-plane.
-  double scale = 1.0;                                        // s_t: sqrt of the term weight.
+  Eigen::Vector3i corners = Eigen::Vector3i::Zero();       // Vertex ids (full numbering).
+  Eigen::Vector3d barycentric = Eigen::Vector3d(1, 0, 0);  // Weights of the corners.
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();        // Metres, model frame after transl.
+  std::optional<Eigen::Vector3d> normal;                   // Unit normal: point-to-plane; empty: point-to-point.
+  double scale = 1.0;                                      // s_t: sqrt of the term weight.
 
+  int num_residuals() const { return normal ? 1 : 3; }
   static PointTarget vertex(int id, const Eigen::Vector3d& target, double scale);
 };
 
 class ModelPointCost : public ceres::CostFunction {
  public:
-  // `model` must outlive the cost. `options.vertex_subset` is ignored: the targets decide it.
+  // A cost over every parameter block. `model` must outlive the cost. `options.vertex_subset`
+  // is ignored: the targets decide it. Throws varen::Error when `targets` is empty.
   ModelPointCost(const model::BodyModel& model, std::vector<PointTarget> targets,
                  const model::EvaluateOptions& options);
+  // A cost over the parameter blocks `blocks` only (ascending indices into ParameterBlocks'
+  // order); every other block is held at its value in `held`. Correct only when the targets do
+  // not depend on the blocks left out (group_point_targets chooses `blocks` so).
+  ModelPointCost(const model::BodyModel& model, std::vector<PointTarget> targets,
+                 const model::EvaluateOptions& options, std::vector<int> blocks, const model::Params& held);
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
   const std::vector<PointTarget>& targets() const { return targets_; }
+  // The ParameterBlocks indices of this cost's parameter blocks, in its order.
+  const std::vector<int>& blocks() const { return blocks_; }
 
  private:
   const model::BodyModel& model_;
   std::vector<PointTarget> targets_;
   model::EvaluateOptions options_;
+  std::vector<int> blocks_;
+  ParameterBlocks held_;
   std::vector<Eigen::Vector3i> local_corners_;  // Corner ids as rows of the evaluated subset.
-  mutable model::ModelJacobian jacobian_;       // Reused storage; Ceres evaluates one block at a time.
+  std::vector<int> first_residual_;             // Row of each target's first residual.
+  // Reused storage. Ceres never evaluates one residual block on two threads at once.
+  mutable model::ModelJacobian jacobian_;
 };
+
+// Targets split for separate ModelPointCosts.
+struct PointTargetGroup {
+  std::vector<PointTarget> targets;
+  std::vector<int> blocks;  // Ascending ParameterBlocks indices the targets depend on.
+};
+
+// Groups `targets` by the joints their corners depend on (`dependencies`: V lists from
+// model::vertex_joint_dependencies with the fit's correctives), so each group's cost lists only
+// those joints' blocks plus global_orient, transl and betas: Ceres then sees a block-sparse
+// Jacobian, and its normal equations skip the structural zeros. Sets of joints that differ by a
+// couple of joints share a group (fewer, larger costs); a group holds at most `max_targets`
+// targets (> 0), so Ceres has several costs to evaluate in parallel. Targets keep their relative
+// order. Throws varen::Error when `dependencies` does not have one list per model vertex.
+std::vector<PointTargetGroup> group_point_targets(const model::BodyModel& model,
+                                                  const std::vector<std::vector<int>>& dependencies,
+                                                  std::vector<PointTarget> targets, int max_targets);
 
 }  // namespace varen::registration
