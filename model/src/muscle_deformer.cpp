@@ -14,9 +14,25 @@ Eigen::VectorXd muscle_feature(const Params& params, const Eigen::VectorXd& beta
   return b;
 }
 
+namespace {
+
+// dv = D_i w restricted to the nonzero entries of w: M = A o W_m is sparse when a muscle reads a
+// few joints (the default horse's reads ~3 of 37), and then most decoder columns are skipped.
+// Dense products when most entries are nonzero (a trained VAREN's A is dense).
+template <class Rows>
+Eigen::VectorXd decode(const Rows& decoder, const Eigen::VectorXd& weights, const std::vector<int>& nonzero) {
+  if (2 * nonzero.size() >= static_cast<size_t>(weights.size())) return decoder * weights;
+  Eigen::VectorXd dv = Eigen::VectorXd::Zero(decoder.rows());
+  for (int f : nonzero) dv += weights[f] * decoder.col(f);
+  return dv;
+}
+
+}  // namespace
+
 void add_muscle_offsets(const MuscleDeformer& muscles, const VertexSelection& selection,
                         const Eigen::VectorXd& feature, Eigen::VectorXd& rest) {
   std::vector<int> needed;  // Decoder rows r (vertex vertex_lists[i][r]) the selection uses.
+  std::vector<int> nonzero;
   for (int i = 0; i < muscles.num_muscles(); ++i) {
     const std::vector<int>& list = muscles.vertex_lists[i];
     needed.clear();
@@ -24,15 +40,18 @@ void add_muscle_offsets(const MuscleDeformer& muscles, const VertexSelection& se
       if (selection.slot[list[r]] >= 0) needed.push_back(static_cast<int>(r));
     if (needed.empty()) continue;
     const Eigen::VectorXd weights = muscles.A.row(i).cwiseProduct(muscles.W_m.row(i)).transpose().cwiseProduct(feature);
+    nonzero.clear();
+    for (Eigen::Index f = 0; f < weights.size(); ++f)
+      if (weights[f] != 0.0) nonzero.push_back(static_cast<int>(f));
     const Eigen::MatrixXd& decoder = muscles.decoders[i];
     // The decoder is column-major: one product over all its rows streams memory; a few
     // scattered rows are cheaper one by one.
     if (4 * needed.size() >= list.size()) {
-      const Eigen::VectorXd dv = decoder * weights;
+      const Eigen::VectorXd dv = decode(decoder, weights, nonzero);
       for (int r : needed) rest.segment<3>(3 * selection.slot[list[r]]) += dv.segment<3>(3 * r);
     } else {
       for (int r : needed)
-        rest.segment<3>(3 * selection.slot[list[r]]) += decoder.middleRows<3>(3 * r) * weights;
+        rest.segment<3>(3 * selection.slot[list[r]]) += decode(decoder.middleRows<3>(3 * r), weights, nonzero);
     }
   }
 }
@@ -47,6 +66,7 @@ void visit_muscle_offset_derivatives(const MuscleDeformer& muscles, const Vertex
   std::vector<Eigen::Matrix<double, 4, 3>> dq(J);
   for (int k = 1; k < J; ++k) dq[k] = quaternion_wxyz_with_derivative(joint_axis_angle(params, k)).dq;
   std::vector<Eigen::Matrix<double, 4, 3>> scaled(J);
+  std::vector<char> reads(J);  // Whether the muscle reads joint k's features (M_i nonzero there).
 
   // Decoder rows are processed in chunks of kChunk vertices so that the chunk's derivative
   // (3 kChunk x (3 (J - 1) + 2), column-major) stays in L1 while its rows are visited.
@@ -61,7 +81,10 @@ void visit_muscle_offset_derivatives(const MuscleDeformer& muscles, const Vertex
     if (needed.empty()) continue;
     // d dv / d b = D_i diag(M_i), and b depends on theta_k through 4 columns only.
     const Eigen::VectorXd m = muscles.A.row(i).cwiseProduct(muscles.W_m.row(i)).transpose();
-    for (int k = 1; k < J; ++k) scaled[k] = m.segment<4>(4 * (k - 1)).asDiagonal() * dq[k];
+    for (int k = 1; k < J; ++k) {
+      reads[k] = (m.segment<4>(4 * (k - 1)).array() != 0.0).any();
+      scaled[k] = m.segment<4>(4 * (k - 1)).asDiagonal() * dq[k];
+    }
     const bool all_rows = 4 * needed.size() >= list.size();
     if (!all_rows) {
       gathered.resize(3 * needed.size(), muscles.num_features());
@@ -74,8 +97,12 @@ void visit_muscle_offset_derivatives(const MuscleDeformer& muscles, const Vertex
       const int count = std::min(kChunk, rows_total - first);
       const auto block = decoder.middleRows(3 * first, 3 * count);
       derivative.resize(3 * count, pose_cols + 2);
-      for (int k = 1; k < J; ++k)
-        derivative.middleCols<3>(3 * (k - 1)).noalias() = block.middleCols<4>(4 * (k - 1)).lazyProduct(scaled[k]);
+      for (int k = 1; k < J; ++k) {
+        if (reads[k])
+          derivative.middleCols<3>(3 * (k - 1)).noalias() = block.middleCols<4>(4 * (k - 1)).lazyProduct(scaled[k]);
+        else
+          derivative.middleCols<3>(3 * (k - 1)).setZero();
+      }
       derivative.col(pose_cols) = m[pose_features] * block.col(pose_features);
       derivative.col(pose_cols + 1) = m[pose_features + 1] * block.col(pose_features + 1);
       for (; next_needed < needed.size(); ++next_needed) {
