@@ -8,6 +8,7 @@
 #include "support/capsule_horse_model.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/mesh_io.h"
 #include "varen/tools/base64.h"
 #include "varen/tools/heat_map.h"
 #include "varen/tools/report_html.h"
@@ -115,6 +116,34 @@ TEST(ReportHtml, ASequenceWithOneMeasuredFrameHasOnePicture) {
   const std::string html = small_report(tree);
   EXPECT_EQ(count(html, "<img "), 1u);
   EXPECT_NE(html.find("Worst and median frame"), std::string::npos);
+}
+
+// With ground truth the frame table puts the model fit's and the refined mesh's vertex errors side
+// by side: the model fit 2 mm off the truth along its normals, the refined mesh 1 mm, the scan the
+// truth's vertices (every vertex has data within the default 10 mm).
+TEST(ReportHtml, ShowsTheModelFitAndTheRefinedVertexErrorsSideBySide) {
+  varen::testing::BatchOutTree tree;
+  const varen::model::TriangleMesh truth = rest_mesh();
+  const std::string dir = tree.write_frame("horse_a", "walk", "frame_000000",
+                                           varen::testing::offset_along_normals(truth, 0.002), truth.vertices);
+  varen::model::write_mesh_ply(dir + "/refined.ply", varen::testing::offset_along_normals(truth, 0.001));
+  std::filesystem::create_directories(tree.root() / "gt" / "horse_a" / "sequences" / "walk");
+  varen::model::write_mesh_ply(tree.path("gt/horse_a/sequences/walk/frame_000000.mesh.ply"), truth);
+  const tools::BatchOutputs outputs = tools::read_batch_outputs(tree.root().string());
+  tools::EvaluationOptions evaluation;
+  evaluation.ground_truth_dir = tree.path("gt");
+  tools::ReportOptions options;
+  options.figure.panel_width = 120;
+  options.figure.panel_height = 90;
+  const std::string html = tools::report_html(
+      outputs, tools::evaluate_batch_outputs(outputs, horse(), tools::EvaluationConfig{}, evaluation), options);
+  const std::string vertices = std::to_string(horse().num_vertices());
+  // vertex error (the refined mesh) mean and max, model fit, refined, vertices with data, model fit
+  // and refined with data.
+  EXPECT_NE(html.find("<td>1.00</td><td>1.00</td><td>2.00</td><td>1.00</td><td>" + vertices + "</td><td>2.00</td><td>1.00</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("refined where the scan has data (mm)"), std::string::npos);
+  EXPECT_NE(html.find("model fit vertex error mean"), std::string::npos);  // the plot's extra series
 }
 
 }  // namespace
