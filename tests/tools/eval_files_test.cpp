@@ -69,6 +69,23 @@ TEST(EvaluationFiles, CsvHasAHeaderAndOneRowPerFrame) {
   EXPECT_NE(lines[3].find("failed,model,,,,,,,,,,,,,,\"diverged, fit \"\"lost\"\"\""), std::string::npos) << lines[3];
 }
 
+TEST(EvaluationFiles, SummaryCsvHasOneRowPerSequenceThenPrototypesAndRun) {
+  varen::testing::BatchOutTree tree;
+  const tools::EvaluationResult result = evaluated_tree(tree);
+  tools::write_evaluation(tree.root().string(), result);
+  std::istringstream csv(varen::read_file(tree.path("eval-summary.csv")));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(csv, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 4u);  // header, walk, prototypes, run
+  EXPECT_EQ(lines[0].substr(0, 32), "horse,sequence,frames,ok_frames,");
+  // walk: 2 frames, 1 ok; its one ground-truth frame is refined: model fit 1 mm, refined 0.5 mm,
+  // over the subset and where the scan has data (every vertex).
+  EXPECT_EQ(lines[1].substr(0, 20), "horse_a,walk,2,1,1,0") << lines[1];
+  EXPECT_NE(lines[1].find(",1,1.0000,0.5000,1,1.0000,0.5000,frame_000000,frame_000000"), std::string::npos) << lines[1];
+  EXPECT_EQ(lines[2].substr(0, 20), ",prototypes,1,1,0,0.") << lines[2];
+  EXPECT_EQ(lines[3].substr(0, 11), ",run,2,1,1,") << lines[3];
+}
+
 TEST(EvaluationFiles, MalformedEvalJsonIsAnErrorNamingTheKey) {
   varen::testing::BatchOutTree tree;
   varen::write_file_atomically(tree.path("eval.json"), R"({"subset": {"excluded_parts": [], "vertices": "many"}})");

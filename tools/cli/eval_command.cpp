@@ -6,7 +6,7 @@
 // --ground-truth, against the simulator's ground truth (vertex errors of the model fit and the
 // refined mesh, over the subset and where the scan has data: a scan point within the quality
 // config's coverage radius, by default the run's quality config); writes OUT/eval.json
-// and OUT/eval.csv (docs/FORMATS.md "Evaluation outputs").
+// OUT/eval.csv and OUT/eval-summary.csv (docs/FORMATS.md "Evaluation outputs").
 
 #include <cstdio>
 #include <filesystem>
@@ -53,7 +53,7 @@ void add_batch_eval_command(CLI::App& app) {
   auto flags = std::make_shared<EvalFlags>();
   CLI::App* eval = app.add_subcommand(
       "eval", "Chamfer and mesh-to-scan distances (and vertex errors against ground truth) of a `varen register` "
-              "output tree over the evaluation vertex subset; writes OUT/eval.json and OUT/eval.csv");
+              "output tree over the evaluation vertex subset; writes OUT/eval.json, OUT/eval.csv and OUT/eval-summary.csv");
   eval->add_option("out", flags->out, "Output folder of `varen register`")->required();
   eval->add_option("--ground-truth", flags->ground_truth,
                    "Ground-truth tree of the simulator (e.g. examples/horses/ground-truth): adds vertex errors");
@@ -82,7 +82,8 @@ void add_batch_eval_command(CLI::App& app) {
                   quality_path.c_str());
     for (const std::string& note : result.notes) std::cout << "note: " << note << "\n";
     const std::filesystem::path dir(flags->out);
-    std::cout << "wrote " << (dir / "eval.json").string() << " and " << (dir / "eval.csv").string() << "\n";
+    std::cout << "wrote " << (dir / "eval.json").string() << ", " << (dir / "eval.csv").string() << " and "
+              << (dir / "eval-summary.csv").string() << "\n";
   });
 }
 

@@ -238,12 +238,45 @@ std::string evaluation_csv(const EvaluationResult& result) {
   return out.str();
 }
 
+std::string evaluation_summary_csv(const EvaluationResult& result) {
+  std::ostringstream out;
+  out << "horse,sequence,frames,ok_frames,failed_frames,chamfer_mm,mesh_to_scan_mean_mm,mesh_to_scan_max_mm,"
+         "scan_to_mesh_mean_mm,vertex_error_frames,vertex_error_mean_mm,vertex_error_max_mm,refined_frames,"
+         "model_vertex_error_mean_mm,refined_vertex_error_mean_mm,with_data_frames,model_with_data_mean_mm,"
+         "refined_with_data_mean_mm,worst_frame,median_frame\n";
+  const auto row = [&](const std::string& horse, const std::string& name, const GroupSummary& g) {
+    out << csv_cell(horse) << ',' << csv_cell(name) << ',' << g.frames << ',' << g.ok_frames << ',' << g.failed_frames << ',';
+    if (g.ok_frames > 0) {
+      out << mm(g.chamfer_mm) << ',' << mm(g.mesh_to_scan_mean_mm) << ',' << mm(g.mesh_to_scan_max_mm) << ','
+          << mm(g.scan_to_mesh_mean_mm) << ',';
+    } else {
+      out << ",,,,";
+    }
+    out << g.vertex_error_frames << ',';
+    if (g.vertex_error_frames > 0) {
+      out << mm(g.vertex_error_mean_mm) << ',' << mm(g.vertex_error_max_mm) << ',' << g.refined_frames << ','
+          << mm(g.model_vertex_error_mean_mm) << ',' << (g.refined_frames > 0 ? mm(g.refined_vertex_error_mean_mm) : "")
+          << ',' << g.with_data_frames << ',' << (g.with_data_frames > 0 ? mm(g.model_with_data_mean_mm) : "") << ','
+          << (g.with_data_frames > 0 && g.refined_frames > 0 ? mm(g.refined_with_data_mean_mm) : "");
+    } else {
+      out << ",," << g.refined_frames << ",,," << g.with_data_frames << ",,";
+    }
+    out << ',' << csv_cell(g.worst_frame) << ',' << csv_cell(g.median_frame) << '\n';
+  };
+  for (const SequenceEvaluation& sequence : result.sequences) row(sequence.horse, sequence.sequence, sequence.summary);
+  row("", "prototypes", result.prototype_summary);
+  row("", "run", result.run);
+  return out.str();
+}
+
 void write_evaluation(const std::string& out_dir, const EvaluationResult& result) {
   const std::filesystem::path dir(out_dir);
   const std::string json_text = evaluation_json(result).dump(2) + "\n";
   const std::string csv_text = evaluation_csv(result);
+  const std::string summary_text = evaluation_summary_csv(result);
   write_file_atomically((dir / "eval.json").string(), json_text);
   write_file_atomically((dir / "eval.csv").string(), csv_text);
+  write_file_atomically((dir / "eval-summary.csv").string(), summary_text);
 }
 
 EvaluationResult read_evaluation_json(const std::string& path) {
