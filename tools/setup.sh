@@ -8,7 +8,7 @@ build="${VAREN_BUILD_DIR:-$root/build}"
 
 packages=(cmake g++ make libceres-dev libeigen3-dev libpcl-dev libflann-dev libcgal-dev
   libopenmesh-dev libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libtbb-dev zlib1g-dev)
+  libtbb-dev zlib1g-dev jq)
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
