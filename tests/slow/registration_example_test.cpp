@@ -2,8 +2,9 @@
 // 2 simulated default horses, a prototype scan with landmarks and one 8-frame sequence each, ground
 // truth beside it) through the CLI the README's main job runs: varen clean, varen fit, varen track.
 // Prints the per-frame table of docs/BENCHMARKS.md "Registration" (vertex error against the true
-// meshes, ears and tail left out by share/configs/vertex_error.json). About 10 minutes on the shared
-// 2-core VM. Run: build/tests/varen_slow_tests --gtest_filter=SlowRegistrationExample.*
+// meshes, ears and tail left out by share/configs/vertex_error.json) and asserts the targets per
+// horse. About 10 minutes on the shared 2-core VM.
+// Run: build/tests/varen_slow_tests --gtest_filter=SlowRegistrationExample.*
 
 #include <gtest/gtest.h>
 
@@ -40,8 +41,6 @@ TEST(SlowRegistrationExample, PrototypeFitsAndTrackingMeetTheIssueTargets) {
   const VertexErrorConfig config = read_vertex_error_config(shipped_vertex_error_config_path(), model);
   const fs::path out = fs::temp_directory_path() / "varen_slow_registration_example";
   fs::remove_all(out);
-  double tracking_sum = 0.0;
-  int tracked_frames = 0;
   for (const std::string horse : {"horse_000", "horse_001"}) {
     const fs::path raw = examples / horse, truth = examples / "ground-truth" / horse, work = out / horse;
     fs::create_directories(work / "clean");
@@ -61,6 +60,7 @@ TEST(SlowRegistrationExample, PrototypeFitsAndTrackingMeetTheIssueTargets) {
     run("clean" + frames + " --out " + (work / "clean").string() + " --units mm");
     run("track " + (work / "clean").string() + " --prototype " + (work / "fit/prototype.params.json").string() +
         " --landmarks " + (sequence / "landmarks.json").string() + " --out " + (work / "track").string() + common);
+    double tracking_sum = 0.0;
     for (int f = 0; f < 8; ++f) {
       const std::string stem = "frame_00000" + std::to_string(f);
       const double error = error_mm(model, config, (work / "track" / (stem + ".params.json")).string(),
@@ -68,12 +68,12 @@ TEST(SlowRegistrationExample, PrototypeFitsAndTrackingMeetTheIssueTargets) {
       std::printf("| %s | %s %s | %.2f |\n", horse.c_str(), name.c_str(), stem.c_str(), error);
       EXPECT_LE(error, 15.0) << horse << " " << stem;
       tracking_sum += error;
-      ++tracked_frames;
     }
+    // The issue's tracking target holds per sequence, not only over the dataset: a horse tracked
+    // badly must not hide behind one tracked well.
+    std::printf("| %s | tracking mean | %.2f |\n", horse.c_str(), tracking_sum / 8.0);
+    EXPECT_LE(tracking_sum / 8.0, 6.0) << horse;
   }
-  // The issue's tracking target: mean vertex error over the tracked frames <= 6 mm.
-  std::printf("tracking mean over %d frames: %.2f mm\n", tracked_frames, tracking_sum / tracked_frames);
-  EXPECT_LE(tracking_sum / tracked_frames, 6.0);
   fs::remove_all(out);
 }
 
