@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <thread>
 
 #include "varen/model/error.h"
@@ -39,16 +40,14 @@ std::vector<int> strided_rows(Eigen::Index count, int samples) {
   return rows;
 }
 
-// n n^T + sqrt(tangential) (I - n n^T) for the unit normal n of the face `corners`: the squared
-// residual weighs the distance along the normal by 1 and along the surface by `tangential`.
-Eigen::Matrix3d surface_projection(const Eigen::MatrixX3d& vertices, const Eigen::Vector3i& corners, double tangential) {
+// The unit normal of the face `corners`; empty for a degenerate face.
+std::optional<Eigen::Vector3d> face_normal(const Eigen::MatrixX3d& vertices, const Eigen::Vector3i& corners) {
   const Eigen::Vector3d a = vertices.row(corners[0]).transpose(), b = vertices.row(corners[1]).transpose(),
                         c = vertices.row(corners[2]).transpose();
   const Eigen::Vector3d cross = (b - a).cross(c - a);
   const double norm = cross.norm();
-  if (norm == 0.0) return Eigen::Matrix3d::Identity();
-  const Eigen::Matrix3d normal_part = (cross / norm) * (cross / norm).transpose();
-  return normal_part + std::sqrt(tangential) * (Eigen::Matrix3d::Identity() - normal_part);
+  if (norm == 0.0) return std::nullopt;
+  return Eigen::Vector3d(cross / norm);
 }
 
 // Everything one fit needs across stages.
@@ -87,7 +86,7 @@ std::vector<PointTarget> data_targets(const FitContext& fit, const Stage& stage,
       t.barycentric = p.barycentric;
       t.target = fit.scan.points.row(p.scan_point).transpose();
       t.scale = kMillimetresPerMetre * std::sqrt(base * correspondence_weight(fit.schedule, stage, p.distance));
-      if (stage.scan_to_mesh_tangential < 1.0) t.projection = surface_projection(vertices, p.corners, stage.scan_to_mesh_tangential);
+      if (stage.scan_to_mesh_point_to_plane) t.normal = face_normal(vertices, p.corners);
       targets.push_back(t);
     }
   }

@@ -61,7 +61,7 @@ TermWeights parse_weights(const json& object, const std::string& source, const s
 Stage parse_stage(const json& object, const std::string& source, const std::string& key, const model::BodyModel& model) {
   check_keys(object,
              {"name", "free", "resolution", "outer_iterations", "max_iterations", "weights", "max_distance_mm",
-              "max_normal_angle_deg", "scan_samples", "mesh_samples", "robust_scale_mm", "scan_to_mesh_tangential"},
+              "max_normal_angle_deg", "scan_samples", "mesh_samples", "robust_scale_mm", "scan_to_mesh_point_to_plane"},
              source, key);
   Stage stage;
   stage.name = object.value("name", key);
@@ -101,10 +101,11 @@ Stage parse_stage(const json& object, const std::string& source, const std::stri
     if (stage.robust_scale == 0.0) throw key_error(source, key + ".robust_scale_mm", "must be > 0");
   }
   if (object.contains("mesh_samples")) stage.mesh_samples = integer(object["mesh_samples"], source, key + ".mesh_samples", 0);
-  if (object.contains("scan_to_mesh_tangential")) {
-    stage.scan_to_mesh_tangential = number(object["scan_to_mesh_tangential"], source, key + ".scan_to_mesh_tangential", 0.0);
-    if (stage.scan_to_mesh_tangential > 1.0)
-      throw key_error(source, key + ".scan_to_mesh_tangential", "expected a number in [0, 1], got " + object["scan_to_mesh_tangential"].dump());
+  if (object.contains("scan_to_mesh_point_to_plane")) {
+    const json& value = object["scan_to_mesh_point_to_plane"];
+    if (!value.is_boolean())
+      throw key_error(source, key + ".scan_to_mesh_point_to_plane", "expected true or false, got " + value.dump());
+    stage.scan_to_mesh_point_to_plane = value.get<bool>();
   }
   return stage;
 }

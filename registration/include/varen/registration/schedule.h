@@ -14,7 +14,7 @@
 //                   "weights": { "scan_to_mesh": 1, "mesh_to_scan": 1, "landmarks": 10,
 //                                "shape_prior": 1, "pose_prior": 10 },
 //                   "max_distance_mm": 50, "max_normal_angle_deg": 60, "scan_samples": 4000,
-//                   "mesh_samples": 0, "robust_scale_mm": 50, "scan_to_mesh_tangential": 1 }, ... ] }
+//                   "mesh_samples": 0, "robust_scale_mm": 50, "scan_to_mesh_point_to_plane": false }, ... ] }
 //
 // Energies (units chosen so weights are of order one): a data term with weight w contributes
 // w * mean over its correspondences of |d|^2 with d in millimetres; the shape prior w * |betas|^2;
@@ -60,12 +60,13 @@ struct Stage {
   // stages want a wide one, so a limb that moved far since the start still pulls; late stages a
   // narrow one, so leftovers do not.
   double robust_scale = 0.0;
-  // Weight of the scan-to-mesh residual's component along the model surface, relative to its
-  // component along the face normal (both in mm^2): 1 = point-to-point, 0 = point-to-plane. A
-  // closest-point pair holds the model where it is along the surface, so point-to-point slides
-  // only a little per correspondence update; the normal component is the true distance to first
-  // order and converges in a few updates. Lower it in the early stages of a fit whose start is off.
-  double scan_to_mesh_tangential = 1.0;
+  // Scan-to-mesh as the distance along the closest face's normal (point-to-plane, one residual)
+  // instead of to the closest surface point (point-to-point). A closest-point pair holds the model
+  // where it is along the surface for a whole Ceres solve, so point-to-point slides a start that is
+  // off only part of the way per correspondence update; the normal distance is the true distance to
+  // first order and converges in a few updates. The face normal is the one at the correspondence
+  // update, fixed during the solve; a degenerate face falls back to point-to-point.
+  bool scan_to_mesh_point_to_plane = false;
 };
 
 // Robust losses of the data terms, applied as weights of each correspondence fixed for one Ceres
