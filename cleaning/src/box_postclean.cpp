@@ -61,33 +61,40 @@ PostcleanResult postclean_scan(const PointCloud& scan, const model::TriangleMesh
     inside[static_cast<std::size_t>(i)] = bits;
   });
   result.box_points.assign(static_cast<std::size_t>(box_count), 0);
-  result.kept_mask.assign(static_cast<std::size_t>(n), 0);
+  std::vector<int> in_boxes;
   for (int i = 0; i < n; ++i) {
     const std::uint32_t bits = inside[static_cast<std::size_t>(i)];
     if (bits == 0) continue;
-    result.kept_mask[static_cast<std::size_t>(i)] = 1;
-    result.kept.push_back(i);
+    in_boxes.push_back(i);
     for (int b = 0; b < box_count; ++b)
       if (bits & (1u << b)) ++result.box_points[static_cast<std::size_t>(b)];
   }
+  result.inside_boxes = static_cast<int>(in_boxes.size());
 
   const std::vector<Triangle> triangles = mesh_triangles(registration);
   Tree tree(triangles.begin(), triangles.end());
   // Built here, before the threads query it: the lazy build is not thread-safe.
   tree.accelerate_distance_queries();
-  const int kept_count = static_cast<int>(result.kept.size());
-  result.distances.assign(static_cast<std::size_t>(kept_count), 0.0);
-  detail::parallel_for(kept_count, options.threads, [&](int k) {
-    const Eigen::Vector3d p = scan.points.row(result.kept[static_cast<std::size_t>(k)]).transpose();
-    result.distances[static_cast<std::size_t>(k)] = std::sqrt(tree.squared_distance(to_point(p)));
+  std::vector<double> distances(in_boxes.size(), 0.0);
+  detail::parallel_for(result.inside_boxes, options.threads, [&](int k) {
+    const Eigen::Vector3d p = scan.points.row(in_boxes[static_cast<std::size_t>(k)]).transpose();
+    distances[static_cast<std::size_t>(k)] = std::sqrt(tree.squared_distance(to_point(p)));
   });
-  for (int k = 0; k < kept_count; ++k) {
-    if (result.distances[static_cast<std::size_t>(k)] > result.max_distance || result.farthest_point < 0) {
-      result.max_distance = result.distances[static_cast<std::size_t>(k)];
-      result.farthest_point = result.kept[static_cast<std::size_t>(k)];
+  result.kept_mask.assign(static_cast<std::size_t>(n), 0);
+  for (std::size_t k = 0; k < in_boxes.size(); ++k) {
+    if (distances[k] > result.max_distance || result.farthest_point < 0) {
+      result.max_distance = distances[k];
+      result.farthest_point = in_boxes[k];
     }
+    if (distances[k] > options.max_point_distance) {
+      ++result.removed_by_distance;
+      continue;
+    }
+    result.kept_mask[static_cast<std::size_t>(in_boxes[k])] = 1;
+    result.kept.push_back(in_boxes[k]);
+    result.distances.push_back(distances[k]);
   }
-  if (result.kept.empty()) {
+  if (in_boxes.empty()) {
     result.flagged = true;
     result.flag_reason = "no scan point lies inside a box: is the registration in the scan's frame and units?";
   } else if (result.max_distance > options.max_distance_threshold) {

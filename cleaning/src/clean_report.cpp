@@ -21,7 +21,7 @@ nlohmann::json clean_report(const CleanResult& result, int max_clusters) {
 
   nlohmann::json removed = nlohmann::json::object();
   for (PointFate fate : {PointFate::Floor, PointFate::BelowFloor, PointFate::OtherCluster, PointFate::Handler,
-                         PointFate::Rope, PointFate::PriorMismatch, PointFate::Outlier})
+                         PointFate::Rope, PointFate::Detached, PointFate::PriorMismatch, PointFate::Outlier})
     removed[point_fate_name(fate)] = std::count(result.fate.begin(), result.fate.end(), fate);
   report["removed"] = removed;
 
@@ -51,7 +51,8 @@ nlohmann::json clean_report(const CleanResult& result, int max_clusters) {
   const HandlerResult& handler = result.handler;
   report["handler"] = {{"voxels", handler.voxels},         {"thin_voxels", handler.thin_voxels},
                        {"bodies", handler.bodies},         {"bridges", handler.bridges},
-                       {"removed_stubs", handler.removed_stubs}, {"used_prior", handler.used_prior},
+                       {"removed_stubs", handler.removed_stubs}, {"removed_detached", handler.removed_detached},
+                       {"used_prior", handler.used_prior},
                        {"seconds", handler.seconds}};
   report["outliers"] = {{"seconds", result.outliers.seconds}};
   report["resample"] = {{"voxel_size", result.resample.voxel_size},

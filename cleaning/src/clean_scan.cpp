@@ -16,6 +16,7 @@ const char* point_fate_name(PointFate fate) {
     case PointFate::OtherCluster: return "other_cluster";
     case PointFate::Handler: return "handler";
     case PointFate::Rope: return "rope";
+    case PointFate::Detached: return "detached";
     case PointFate::PriorMismatch: return "prior_mismatch";
     case PointFate::Outlier: return "outlier";
   }
@@ -108,6 +109,7 @@ CleanResult clean_scan(const PointCloud& raw, const CleanOptions& options) {
       case HandlerRemoval::Body: fate = PointFate::Handler; break;
       case HandlerRemoval::Bridge:
       case HandlerRemoval::Stub: fate = PointFate::Rope; break;
+      case HandlerRemoval::Detached: fate = PointFate::Detached; break;
       case HandlerRemoval::Prior: fate = PointFate::PriorMismatch; break;
     }
   }

@@ -3,6 +3,7 @@
 #include <pcl/kdtree/kdtree_flann.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -154,6 +155,43 @@ void grow_stub(const PointCloud& cluster, const HandlerOptions& options, const s
   }
 }
 
+// Per group: 1 when it touches neither the horse nor a body and no voxel of it comes within
+// `max_gap` of a horse voxel. Such a group is a whole piece of the cluster on its own: near the
+// horse it is horse a sparse scan cut off (a hoof or ear tip behind a gap); far from it, a piece
+// of the handler the cluster step linked through points the voxel graph does not (a leg the
+// torso hid from the pods) or an outlier.
+std::vector<char> detached_groups(const Eigen::MatrixX3d& centroids, const std::vector<Role>& role,
+                                  const std::vector<int>& group, int group_count, const std::vector<char>& touches_horse,
+                                  const std::vector<char>& touches_body, double max_gap) {
+  std::vector<char> detached(static_cast<std::size_t>(group_count), 0);
+  std::vector<int> horse_voxels;
+  for (std::size_t v = 0; v < role.size(); ++v)
+    if (role[v] == Role::Horse) horse_voxels.push_back(static_cast<int>(v));
+  if (horse_voxels.empty()) return detached;
+  Eigen::MatrixX3d horse_centroids(static_cast<Eigen::Index>(horse_voxels.size()), 3);
+  for (std::size_t k = 0; k < horse_voxels.size(); ++k)
+    horse_centroids.row(static_cast<Eigen::Index>(k)) = centroids.row(horse_voxels[k]);
+  const auto horse_cloud = detail::to_pcl(horse_centroids);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(horse_cloud);
+  std::vector<double> gap(static_cast<std::size_t>(group_count), kInfinity);
+  std::vector<int> ids(1);
+  std::vector<float> d2(1);
+  for (std::size_t v = 0; v < role.size(); ++v) {
+    const int g = group[v];
+    if (g < 0 || touches_horse[static_cast<std::size_t>(g)] || touches_body[static_cast<std::size_t>(g)]) continue;
+    const Eigen::Vector3d c = centroids.row(static_cast<Eigen::Index>(v)).transpose();
+    const pcl::PointXYZ query(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()));
+    if (tree.nearestKSearch(query, 1, ids, d2) > 0)
+      gap[static_cast<std::size_t>(g)] = std::min(gap[static_cast<std::size_t>(g)], std::sqrt(static_cast<double>(d2[0])));
+  }
+  for (int g = 0; g < group_count; ++g) {
+    const std::size_t s = static_cast<std::size_t>(g);
+    detached[s] = !touches_horse[s] && !touches_body[s] && gap[s] > max_gap;
+  }
+  return detached;
+}
+
 }  // namespace
 
 Eigen::MatrixX3d sample_surface(const PriorSurface& surface, double spacing) {
@@ -284,28 +322,35 @@ HandlerResult remove_handler(const PointCloud& cluster, const HandlerOptions& op
       role[static_cast<std::size_t>(v)] = Role::Body;
   }
 
-  // Bodies joined to the horse by short thin paths are horse (a leg behind a thin ring).
+  // Bodies joined to the horse by short thin paths along a wide contact are horse (a leg behind a
+  // thin ring). A handler's hand can come as close, but its short path is a rope: the body voxels
+  // it reaches span about the rope's width.
   for (bool merged = true; merged;) {
     merged = false;
     const std::vector<double> from_horse = distances_from(adjacency, role, Role::Horse);
-    std::vector<double> reach(static_cast<std::size_t>(thick_count), kInfinity);
+    std::vector<Eigen::AlignedBox3d> contact(static_cast<std::size_t>(thick_count));
     for (int v = 0; v < nv; ++v) {
       if (role[static_cast<std::size_t>(v)] != Role::Body) continue;
-      const int c = thick_label[static_cast<std::size_t>(v)];
       for (const Edge& e : adjacency[static_cast<std::size_t>(v)]) {
         const Role r = role[static_cast<std::size_t>(e.to)];
         const double d = r == Role::Horse ? 0.0
                          : r == Role::Free ? from_horse[static_cast<std::size_t>(e.to)] + e.length
                                            : kInfinity;
-        reach[static_cast<std::size_t>(c)] = std::min(reach[static_cast<std::size_t>(c)], d);
+        if (d < options.min_bridge_length) {
+          contact[static_cast<std::size_t>(thick_label[static_cast<std::size_t>(v)])].extend(
+              grid.centroids().row(v).transpose());
+          break;
+        }
       }
     }
-    for (int v = 0; v < nv; ++v)
-      if (role[static_cast<std::size_t>(v)] == Role::Body &&
-          reach[static_cast<std::size_t>(thick_label[static_cast<std::size_t>(v)])] < options.min_bridge_length) {
+    for (int v = 0; v < nv; ++v) {
+      if (role[static_cast<std::size_t>(v)] != Role::Body) continue;
+      const Eigen::AlignedBox3d& box = contact[static_cast<std::size_t>(thick_label[static_cast<std::size_t>(v)])];
+      if (!box.isEmpty() && box.diagonal().norm() >= options.min_contact_width) {
         role[static_cast<std::size_t>(v)] = Role::Horse;
         merged = true;
       }
+    }
   }
   {
     std::vector<char> seen(static_cast<std::size_t>(thick_count), 0);
@@ -334,7 +379,10 @@ HandlerResult remove_handler(const PointCloud& cluster, const HandlerOptions& op
     shortest_bridge[static_cast<std::size_t>(g)] = std::min(shortest_bridge[static_cast<std::size_t>(g)], dh + db);
   }
 
-  // Voxel fate: 0 keep, 1 body, 2 bridge.
+  const std::vector<char> detached =
+      detached_groups(grid.centroids(), role, group, group_count, touches_horse, touches_body, options.detached_distance);
+
+  // Voxel fate: 0 keep, 1 body, 2 bridge, 3 detached.
   std::vector<char> fate(static_cast<std::size_t>(nv), 0);
   for (int v = 0; v < nv; ++v) {
     const std::size_t s = static_cast<std::size_t>(v);
@@ -344,7 +392,9 @@ HandlerResult remove_handler(const PointCloud& cluster, const HandlerOptions& op
     }
     if (role[s] == Role::Horse) continue;
     const std::size_t g = static_cast<std::size_t>(group[s]);
-    if (touches_body[g] && !touches_horse[g]) {
+    if (detached[g]) {
+      fate[s] = 3;
+    } else if (touches_body[g] && !touches_horse[g]) {
       fate[s] = 1;
     } else if (touches_body[g] && touches_horse[g]) {
       const bool on_path = from_horse[s] + from_body[s] <= shortest_bridge[g] + options.path_slack;
@@ -410,6 +460,9 @@ HandlerResult remove_handler(const PointCloud& cluster, const HandlerOptions& op
     } else if (fate[v] == 2) {
       why = HandlerRemoval::Bridge;
       ++result.removed_bridges;
+    } else if (fate[v] == 3) {
+      why = HandlerRemoval::Detached;
+      ++result.removed_detached;
     } else if (point_removed[static_cast<std::size_t>(i)]) {
       why = HandlerRemoval::Stub;
     } else if (result.used_prior && !near_prior[v]) {

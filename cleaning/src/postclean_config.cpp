@@ -49,6 +49,7 @@ PostcleanOptions read_postclean_config(const std::string& path) {
   options.margin = positive_metres(document, "margin", options.margin, path);
   options.max_distance_threshold =
       positive_metres(document, "max_distance_threshold", options.max_distance_threshold, path);
+  options.max_point_distance = positive_metres(document, "max_point_distance", options.max_point_distance, path);
   if (!document.contains("groups") || !document["groups"].is_array() || document["groups"].empty())
     throw key_error(path, "groups", "expected a non-empty list of {\"name\", \"parts\"} objects");
   for (std::size_t g = 0; g < document["groups"].size(); ++g)

@@ -24,6 +24,9 @@ nlohmann::json postclean_report(const PostcleanResult& result, const PostcleanOp
   report["kept_points"] = result.kept.size();
   report["margin"] = options.margin;
   report["max_distance_threshold"] = options.max_distance_threshold;
+  report["max_point_distance"] = options.max_point_distance;
+  report["inside_boxes"] = result.inside_boxes;
+  report["removed_by_distance"] = result.removed_by_distance;
   report["max_distance"] = result.max_distance;
   report["farthest_point"] = result.farthest_point;
   report["distance_percentiles"] = {{"50", quantile(result.distances, 0.5)},

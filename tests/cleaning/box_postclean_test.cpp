@@ -62,6 +62,8 @@ PostcleanOptions two_group_options() {
   options.groups = {{"trunk", {"Trunk"}}, {"leg", {"Leg"}}};
   options.margin = 0.03;
   options.max_distance_threshold = 0.05;
+  // Boxes alone here; the distance cut has its own test.
+  options.max_point_distance = 1e9;
   options.registration_source = "fit.ply";
   options.source = "scan.ply";
   return options;
@@ -118,6 +120,29 @@ TEST(PostcleanScan, KeepsPointsInAnyBoxAndMeasuresTheirDistance) {
   EXPECT_TRUE(flagged.flagged);
   EXPECT_TRUE(flagged.farthest_point == 1 || flagged.farthest_point == 3);
   EXPECT_NE(flagged.flag_reason.find("0.01 m threshold"), std::string::npos) << flagged.flag_reason;
+}
+
+TEST(PostcleanScan, DropsPointsInsideABoxButFarFromTheSurface) {
+  const Scene scene = two_part_scene();
+  PointCloud scan;
+  scan.points.resize(4, 3);
+  scan.points.row(0) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.6, 0.0, 0.0)).transpose();     // on the trunk
+  scan.points.row(1) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.605, 0.0, 0.0)).transpose();   // 5 mm out
+  scan.points.row(2) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.62, 0.0, 0.0)).transpose();    // 2 cm out
+  scan.points.row(3) = Eigen::RowVector3d(2.0, 0.42, 0.0);                                                  // 2 cm above the leg
+  PostcleanOptions options = two_group_options();
+  options.max_point_distance = 0.01;
+  const PostcleanResult result = postclean_scan(scan, scene.mesh, scene.model, options);
+  EXPECT_EQ(result.inside_boxes, 4);
+  EXPECT_EQ(result.removed_by_distance, 2);
+  EXPECT_EQ(result.kept, (std::vector<int>{0, 1}));
+  EXPECT_EQ(result.kept_mask, (std::vector<unsigned char>{1, 1, 0, 0}));
+  ASSERT_EQ(result.distances.size(), 2u);
+  EXPECT_NEAR(result.distances[1], 0.005, 1e-9);
+  // The flag is judged on every point inside the boxes: the cut must not hide a bad registration.
+  EXPECT_NEAR(result.max_distance, 0.02, 1e-9);
+  options.max_distance_threshold = 0.015;
+  EXPECT_TRUE(postclean_scan(scan, scene.mesh, scene.model, options).flagged);
 }
 
 TEST(PostcleanScan, FlagsAScanWithNoPointInAnyBox) {

@@ -27,7 +27,11 @@ TEST(OutlierRemoval, RemovesScatteredPointsNearASurface) {
     scene.points.emplace_back(Eigen::Vector3d(0.5, 0, 0) + (0.3 + offset(random)) * d);
     scene.parts.push_back(scene.part("outliers"));
   }
-  const OutlierResult result = remove_statistical_outliers(scene.cloud());
+  // 200 outliers on 8k voxels are 2.5%, eight times a scanner's rate: they widen the spread the
+  // threshold is measured in, so the default 5 deviations let 13% stay. 3 is the classic value.
+  OutlierOptions options;
+  options.stddev_multiplier = 3.0;
+  const OutlierResult result = remove_statistical_outliers(scene.cloud(), options);
   EXPECT_GE(fraction_kept(scene.indices_of("surface"), result.kept), 0.995);
   EXPECT_LE(fraction_kept(scene.indices_of("outliers"), result.kept), 0.05);
 }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cstdint>
 
 #include "support/capsule_horse_model.h"
 #include "support/cleaning_accuracy.h"
@@ -25,25 +26,44 @@ struct Fixture {
   std::vector<CleanResult> cleaned;
 };
 
+Fixture make_fixture(long long points_per_frame, std::uint64_t seed, int resample_points) {
+  Fixture result;
+  testing::SimulatedFrameSpec spec;
+  spec.sequences = 4;
+  spec.frames_per_sequence = 1;
+  spec.phase_offset = 0.5;
+  spec.points_per_frame = points_per_frame;
+  spec.seed = seed;
+  result.frames = testing::simulate_frames(result.model, tools::read_motions(tools::default_motions_path()), spec);
+  for (const SimulatedFrame& frame : result.frames) {
+    CleanOptions options;
+    options.threads = 2;
+    options.resample.points = resample_points;
+    result.cleaned.push_back(clean_scan(frame.raw, options));
+  }
+  return result;
+}
+
 const Fixture& fixture() {
-  static const Fixture f = [] {
-    Fixture result;
-    testing::SimulatedFrameSpec spec;
-    spec.sequences = 4;
-    spec.frames_per_sequence = 1;
-    spec.phase_offset = 0.5;
-    spec.points_per_frame = 200000;
-    spec.seed = 6;
-    result.frames = testing::simulate_frames(result.model, tools::read_motions(tools::default_motions_path()), spec);
-    for (const SimulatedFrame& frame : result.frames) {
-      CleanOptions options;
-      options.threads = 2;
-      options.resample.points = 20000;
-      result.cleaned.push_back(clean_scan(frame.raw, options));
-    }
-    return result;
-  }();
+  static const Fixture f = make_fixture(200000, 6, 20000);
   return f;
+}
+
+// The density of the example dataset (tools/make-example-data.sh: 60k raw points a frame), where
+// a handler's leg can lose its voxel link to the torso and the outlier filter's spread is the
+// horse's own. Seed 1 also places a handler whose hand comes within a short rope of the head.
+const Fixture& sparse_fixture() {
+  static const Fixture f = make_fixture(60000, 1, 5000);
+  return f;
+}
+
+CleaningTally cleaning_tally(const Fixture& f) {
+  CleaningTally total;
+  for (std::size_t k = 0; k < f.frames.size(); ++k) {
+    total.add(testing::tally_kept(f.frames[k], testing::horse_point_parts(f.frames[k], f.model),
+                                  testing::kept_by_cleaning(f.cleaned[k])));
+  }
+  return total;
 }
 
 PostcleanOptions shipped_postclean_options() {
@@ -53,15 +73,18 @@ PostcleanOptions shipped_postclean_options() {
 }
 
 TEST(SimulatedCleaning, RemovesFloorHandlerAndRopeAndKeepsTheHorsesThinParts) {
-  const Fixture& f = fixture();
-  CleaningTally total;
-  for (std::size_t k = 0; k < f.frames.size(); ++k) {
-    total.add(testing::tally_kept(f.frames[k], testing::horse_point_parts(f.frames[k], f.model),
-                                  testing::kept_by_cleaning(f.cleaned[k])));
-  }
+  const CleaningTally total = cleaning_tally(fixture());
   ASSERT_GT(total.handler.total, 1000);
   ASSERT_GT(total.rope.total, 100);
   ASSERT_GT(total.ears.total, 100);
+  testing::expect_cleaning_targets(total);
+}
+
+TEST(SimulatedCleaning, MeetsTheTargetsAtTheExampleDatasetsDensity) {
+  const CleaningTally total = cleaning_tally(sparse_fixture());
+  ASSERT_GT(total.handler.total, 1000);
+  ASSERT_GT(total.rope.total, 100);
+  ASSERT_GT(total.hooves.total, 100);
   testing::expect_cleaning_targets(total);
 }
 

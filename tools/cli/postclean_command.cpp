@@ -28,6 +28,7 @@ struct PostcleanFlags {
   model::Units units = model::Units::Auto;
   double margin = -1.0;
   double max_distance = -1.0;
+  double max_point_distance = -1.0;
   int threads = 0;
 };
 
@@ -41,6 +42,7 @@ void run_postclean(const PostcleanFlags& flags) {
       cleaning::read_postclean_config(flags.config.empty() ? cleaning::default_postclean_config_path() : flags.config);
   if (flags.margin >= 0.0) options.margin = flags.margin;
   if (flags.max_distance >= 0.0) options.max_distance_threshold = flags.max_distance;
+  if (flags.max_point_distance >= 0.0) options.max_point_distance = flags.max_point_distance;
   options.threads = resolve_threads(flags.threads);
   options.source = flags.scan;
   options.registration_source = flags.registration;
@@ -80,7 +82,10 @@ void add_postclean_command(CLI::App& app) {
   command->add_option("--margin", flags->margin, "Growth of every box on each side in metres (default: the config's, 0.03)")
       ->check(CLI::NonNegativeNumber);
   command->add_option("--max-distance", flags->max_distance,
-                      "Flag the frame when a kept point lies farther than this from the mesh, metres (default: the config's)")
+                      "Flag the frame when a point inside the boxes lies farther than this from the mesh, metres (default: the config's)")
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("--max-point-distance", flags->max_point_distance,
+                      "Drop the points inside the boxes farther than this from the mesh, metres (default: the config's)")
       ->check(CLI::NonNegativeNumber);
   add_model_flag(*command, flags->model_path);
   add_units_flag(*command, flags->units);

@@ -45,6 +45,13 @@ struct PostcleanOptions {
   // registration (docs/BENCHMARKS.md, "Cleaning"); lower it to catch smaller registration
   // failures at the price of flagging frames for their residual outliers.
   double max_distance_threshold = 0.06;
+  // Points inside a box but farther than this (metres) from the registered surface are dropped
+  // too (paper 3.2: the maximum scan-to-mesh distance). Takes what stands inside a box's margin
+  // without lying on the horse: a lead rope's last centimetres where it touches the head, a
+  // scanner outlier. Above the scan noise (1.5 mm) and a refined registration's error; the rope
+  // (2 cm thick) touches the head one radius out, so most of its points lie beyond 1 cm.
+  // A large value (1e9) keeps every point inside a box. The flag above is judged before this cut.
+  double max_point_distance = 0.01;
   // Threads for the box test and the distances; <= 0: all cores.
   int threads = 0;
   // Names used in error messages (the scan and the registration files).
@@ -65,12 +72,17 @@ struct OrientedBox {
 struct PostcleanResult {
   std::vector<OrientedBox> boxes;    // One per group, in options.groups order.
   std::vector<int> box_points;       // Scan points inside each box (a point may be in several).
-  std::vector<unsigned char> kept_mask;  // Per scan point: 1 inside at least one box.
+  // Per scan point: 1 inside at least one box and within max_point_distance of the surface.
+  std::vector<unsigned char> kept_mask;
   std::vector<int> kept;             // Ascending indices of the points kept.
   // Distance (metres) from each kept point to the registered surface, in `kept` order.
   std::vector<double> distances;
-  double max_distance = 0.0;         // Largest of `distances` (0 when nothing is kept).
-  int farthest_point = -1;           // Scan index of the point at max_distance (-1: none).
+  int inside_boxes = 0;              // Points inside at least one box.
+  int removed_by_distance = 0;       // Of those, the points farther than max_point_distance.
+  // Largest distance to the surface over the points inside the boxes, before the distance cut
+  // (0 when no point is inside), and the scan index of that point (-1: none).
+  double max_distance = 0.0;
+  int farthest_point = -1;
   bool flagged = false;              // max_distance > options.max_distance_threshold, or nothing kept.
   std::string flag_reason;           // A sentence when flagged, else empty.
   double seconds = 0.0;

@@ -48,11 +48,13 @@ enum class PointFate : std::uint8_t {
   OtherCluster,   // in a cluster other than the horse's
   Handler,        // the handler, a body joined by a rope
   Rope,           // a bridge between the horse and a body, or its stub
+  Detached,       // a piece of the horse's cluster linked to neither horse nor body, far from the horse
   PriorMismatch,  // farther than the prior margin from the prior surface
   Outlier,        // statistical outlier
 };
 
-// "kept", "floor", "below_floor", "other_cluster", "handler", "rope", "prior_mismatch", "outlier".
+// "kept", "floor", "below_floor", "other_cluster", "handler", "rope", "detached", "prior_mismatch",
+// "outlier".
 const char* point_fate_name(PointFate fate);
 
 struct CleanResult {

@@ -12,13 +12,15 @@
 //  - Thick voxels linked within `adjacency_radius` form components. The horse is the largest
 //    (with a prior: every component that lies mostly within `prior_margin` of the prior
 //    surface). Other components holding at least `min_body_fraction` of the horse's voxels are
-//    BODIES (the handler's torso, legs, arms); a body reachable from the horse through a thin
-//    path shorter than `min_bridge_length` is a piece of the horse cut off by a thin ring and
-//    is merged back.
+//    BODIES (the handler's torso, legs, arms); a body reachable from the horse through thin
+//    paths shorter than `min_bridge_length` that reach it across at least `min_contact_width` is
+//    a piece of the horse cut off by a thin ring and is merged back.
 //  - The remaining voxels (thin ones and small thick pieces) form groups. A group that touches
 //    only the horse is kept (ears, tail, lower legs); one that touches only bodies is removed
 //    with them; one that touches both is a BRIDGE: its voxels within `path_slack` of the
-//    shortest horse-to-body path, and those nearer a body than the horse, are removed.
+//    shortest horse-to-body path, and those nearer a body than the horse, are removed. One that
+//    touches neither is a piece on its own: kept within `detached_distance` of the horse, else
+//    removed (on sparse frames a handler's leg can lose its link to the torso).
 //  - Where a bridge enters the horse the rope's last centimetres look thick (their neighbourhood
 //    includes the head): a cylinder fitted to the bridge's end is extended into the horse by
 //    `shape_radius` plus a voxel, and the points inside it are removed; a few rounds of growth
@@ -59,6 +61,18 @@ struct HandlerOptions {
   // A body joined to the horse by a thin path shorter than this (metres) is part of the horse.
   // Handlers stand 0.5 m or more from the horse, so their ropes are longer.
   double min_bridge_length = 0.15;
+  // ... and only when the body's voxels that such short paths reach span at least this (metres,
+  // bounding-box diagonal): a thin ring around a leg touches it all around, a lead rope held by a
+  // hand within min_bridge_length of the horse (the simulator's handlers keep only 5 cm of
+  // clearance) touches it across the rope's width and the hand's.
+  double min_contact_width = 0.08;
+  // A piece of the cluster linked (through voxels within `adjacency_radius`) to neither the
+  // horse nor a body is removed when no voxel of it comes within this distance (metres) of the
+  // horse. On sparse frames (60k raw points) a handler's leg, hidden from the pods where it meets
+  // the torso, is such a piece 0.6-1.2 m away, and so are single handler voxels; the horse's own
+  // cut-off pieces (hoof and ear tips behind a gap) lie within 0.12 m (docs/BENCHMARKS.md,
+  // "Cleaning"). Handlers stand 0.5 m or more from the horse.
+  double detached_distance = 0.25;
   // Bridge voxels within this (metres) of the shortest horse-to-body path are removed.
   double path_slack = 0.03;
   // Length (metres) of the bridge's end used to fit the stub cylinder.
@@ -79,7 +93,7 @@ struct HandlerOptions {
 };
 
 // Why remove_handler removed a point.
-enum class HandlerRemoval : unsigned char { None, Body, Bridge, Stub, Prior };
+enum class HandlerRemoval : unsigned char { None, Body, Bridge, Stub, Detached, Prior };
 
 struct HandlerResult {
   std::vector<int> kept;      // Ascending indices of the input points that remain.
@@ -91,6 +105,7 @@ struct HandlerResult {
   int removed_bodies = 0;     // Points of bodies and of groups touching only bodies.
   int removed_bridges = 0;    // Points of bridges.
   int removed_stubs = 0;      // Points removed where a bridge enters the horse.
+  int removed_detached = 0;   // Points of pieces linked to neither horse nor body, far from the horse.
   int removed_by_prior = 0;   // Points farther than prior_margin from the prior.
   bool used_prior = false;
   double seconds = 0.0;

@@ -16,9 +16,12 @@ namespace varen::cleaning {
 struct OutlierOptions {
   // Neighbours per point. Small values follow the local density; large ones smooth it.
   int neighbours = 8;
-  // Threshold in standard deviations of the mean neighbour distance. Lower removes more, and
-  // starts eating sparse but real surfaces (grazing-angle patches, ear tips) below about 2.
-  double stddev_multiplier = 3.0;
+  // Threshold in standard deviations of the mean neighbour distance. Lower removes more and eats
+  // sparse but real surfaces (grazing-angle patches, hooves): the spread is the horse's own once
+  // the handler is gone, and at 3 the filter took 1.4% of the horse and 8% of the hooves of
+  // 60k-point frames. 5 keeps >= 99.5% of the horse and >= 98% of the hooves at 60k and 200k
+  // points while removing 95-97% of the scanner's outliers (docs/BENCHMARKS.md, "Cleaning").
+  double stddev_multiplier = 5.0;
   // Edge (metres) of the voxels the filter runs on; 0: on every point. About the scan's point
   // spacing or a little more: outliers closer to the surface than that are harmless noise.
   double voxel_size = 0.015;
