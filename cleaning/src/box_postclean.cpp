@@ -9,8 +9,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "parallel.h"
 #include "varen/model/error.h"
+#include "varen/model/parallel_for.h"
 
 namespace varen::cleaning {
 
@@ -53,7 +53,7 @@ PostcleanResult postclean_scan(const PointCloud& scan, const model::TriangleMesh
   if (box_count > 32)
     throw Error("postclean: at most 32 box groups are supported, got " + std::to_string(box_count));
   std::vector<std::uint32_t> inside(static_cast<std::size_t>(n), 0);
-  detail::parallel_for(n, options.threads, [&](int i) {
+  model::parallel_for(n, options.threads, [&](int i) {
     const Eigen::Vector3d p = scan.points.row(i).transpose();
     std::uint32_t bits = 0;
     for (int b = 0; b < box_count; ++b)
@@ -76,7 +76,7 @@ PostcleanResult postclean_scan(const PointCloud& scan, const model::TriangleMesh
   // Built here, before the threads query it: the lazy build is not thread-safe.
   tree.accelerate_distance_queries();
   std::vector<double> distances(in_boxes.size(), 0.0);
-  detail::parallel_for(result.inside_boxes, options.threads, [&](int k) {
+  model::parallel_for(result.inside_boxes, options.threads, [&](int k) {
     const Eigen::Vector3d p = scan.points.row(in_boxes[static_cast<std::size_t>(k)]).transpose();
     distances[static_cast<std::size_t>(k)] = std::sqrt(tree.squared_distance(to_point(p)));
   });
