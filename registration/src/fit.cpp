@@ -4,14 +4,16 @@
 
 #include <chrono>
 #include <cmath>
-#include <thread>
 
 #include "varen/model/error.h"
 #include "varen/model/joint_dependencies.h"
+#include "varen/model/parallel_for.h"
 #include "varen/registration/correspondences.h"
 #include "varen/registration/model_point_cost.h"
 #include "varen/registration/parameter_blocks.h"
 #include "varen/registration/priors.h"
+
+#include "model_point_evaluation.h"
 
 namespace varen::registration {
 namespace {
@@ -115,9 +117,21 @@ std::vector<PointTarget> landmark_targets(const FitContext& fit, const Stage& st
 int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& blocks, double& initial_cost,
                double& final_cost) {
   const model::BodyModel& model = fit.model;
-  ceres::Problem problem;
   const std::vector<double*>& pointers = blocks.blocks();
   const std::vector<int> sizes = blocks.block_sizes();
+  const bool betas_free = stage.free_betas && !fit.shape_fixed && blocks.betas();
+  // Free (optimised) per ParameterBlocks index: global_orient, transl, joints 1..J-1, betas.
+  std::vector<bool> block_free(pointers.size(), false);
+  block_free[0] = stage.free_global_orient;
+  block_free[1] = stage.free_transl;
+  for (int j : stage.free_joints) block_free[static_cast<size_t>(1 + j)] = true;
+  if (blocks.betas()) block_free.back() = betas_free;
+
+  // Declared before the problem, which holds a pointer to it and owns the costs it prepares.
+  ModelPointEvaluation evaluation(model::resolve_threads(fit.options.threads));
+  ceres::Problem::Options problem_options;
+  problem_options.evaluation_callback = &evaluation;
+  ceres::Problem problem(problem_options);
   for (size_t b = 0; b < pointers.size(); ++b) problem.AddParameterBlock(pointers[b], sizes[b]);
 
   model::EvaluateOptions data_options;
@@ -129,21 +143,23 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
   auto add_point_costs = [&](std::vector<PointTarget> targets, const model::EvaluateOptions& options) {
     for (PointTargetGroup& group : group_point_targets(model, fit.dependencies, std::move(targets), kTargetsPerBlock)) {
       std::vector<double*> group_pointers;
-      for (int b : group.blocks) group_pointers.push_back(pointers[static_cast<size_t>(b)]);
-      problem.AddResidualBlock(new ModelPointCost(model, std::move(group.targets), options, group.blocks, params),
-                               nullptr, group_pointers);
+      std::vector<bool> jacobian_wanted;
+      for (int b : group.blocks) {
+        group_pointers.push_back(pointers[static_cast<size_t>(b)]);
+        jacobian_wanted.push_back(block_free[static_cast<size_t>(b)]);
+      }
+      auto* cost = new ModelPointCost(model, std::move(group.targets), options, group.blocks, params);
+      problem.AddResidualBlock(cost, nullptr, group_pointers);
+      evaluation.add(cost, group_pointers, std::move(jacobian_wanted));
     }
   };
   add_point_costs(data_targets(fit, stage, params), data_options);
   model::EvaluateOptions landmark_options;
   landmark_options.correctives = fit.options.correctives;
   add_point_costs(landmark_targets(fit, stage), landmark_options);
-  const bool betas_free = stage.free_betas && !fit.shape_fixed && blocks.betas();
   if (betas_free && stage.weights.shape_prior > 0.0)
     problem.AddResidualBlock(new ShapePriorCost(blocks.num_betas(), stage.weights.shape_prior), nullptr, blocks.betas());
-  std::vector<bool> joint_free(static_cast<size_t>(model.num_joints()), false);
   for (int j : stage.free_joints) {
-    joint_free[static_cast<size_t>(j)] = true;
     const double weight = stage.weights.pose_prior * fit.schedule.joint_prior_weights[static_cast<size_t>(j)];
     if (weight > 0.0)
       problem.AddResidualBlock(new PosePriorCost(fit.reference_pose.row(j - 1).transpose(), weight,
@@ -151,11 +167,8 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
                                nullptr, blocks.joint(j));
   }
   if (problem.NumResidualBlocks() == 0) return 0;
-  if (!stage.free_global_orient) problem.SetParameterBlockConstant(blocks.global_orient());
-  if (!stage.free_transl) problem.SetParameterBlockConstant(blocks.transl());
-  for (int j = 1; j < model.num_joints(); ++j)
-    if (!joint_free[static_cast<size_t>(j)]) problem.SetParameterBlockConstant(blocks.joint(j));
-  if (blocks.betas() && !betas_free) problem.SetParameterBlockConstant(blocks.betas());
+  for (size_t b = 0; b < pointers.size(); ++b)
+    if (!block_free[b]) problem.SetParameterBlockConstant(pointers[b]);
 
   ceres::Solver::Options solver;
   // The data costs list only the blocks they depend on, so J^T J is block-sparse: a leg's
@@ -164,8 +177,10 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
                                   ? ceres::SPARSE_NORMAL_CHOLESKY
                                   : ceres::DENSE_NORMAL_CHOLESKY;
   solver.max_num_iterations = stage.max_iterations;
-  solver.num_threads = fit.options.threads > 0 ? fit.options.threads
-                                               : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // One Ceres thread: its per-thread partial sums of cost and gradient would otherwise change
+  // with the scheduling, and so would the params' last bits. `evaluation` runs the model
+  // evaluations, the expensive part, on model::resolve_threads(options.threads) threads.
+  solver.num_threads = 1;
   solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);

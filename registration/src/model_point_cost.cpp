@@ -1,6 +1,7 @@
 #include "varen/registration/model_point_cost.h"
 
 #include <algorithm>
+#include <cstring>
 #include <map>
 #include <numeric>
 #include <string>
@@ -67,6 +68,54 @@ ModelPointCost::ModelPointCost(const model::BodyModel& model, std::vector<PointT
 }
 
 bool ModelPointCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  if (!cache_matches(parameters)) {
+    compute(parameters, residuals, jacobians);
+    return true;
+  }
+  for (size_t i = 0; jacobians && i < blocks_.size(); ++i)
+    if (jacobians[i] && cached_jacobians_[i].empty()) {
+      compute(parameters, residuals, jacobians);
+      return true;
+    }
+  std::copy(cached_residuals_.begin(), cached_residuals_.end(), residuals);
+  for (size_t i = 0; jacobians && i < blocks_.size(); ++i)
+    if (jacobians[i]) std::copy(cached_jacobians_[i].begin(), cached_jacobians_[i].end(), jacobians[i]);
+  return true;
+}
+
+bool ModelPointCost::cache_matches(double const* const* parameters) const {
+  if (cached_values_.empty()) return false;
+  const double* value = cached_values_.data();
+  for (size_t i = 0; i < blocks_.size(); ++i) {
+    const size_t size = static_cast<size_t>(parameter_block_sizes()[i]);
+    // Bitwise, not ==: the cache is for this exact point (and -0.0 == 0.0 would not be).
+    if (std::memcmp(value, parameters[i], size * sizeof(double)) != 0) return false;
+    value += size;
+  }
+  return true;
+}
+
+void ModelPointCost::prepare(double const* const* parameters, const std::vector<bool>* jacobian_wanted) const {
+  if (jacobian_wanted && jacobian_wanted->size() != blocks_.size())
+    throw Error("ModelPointCost::prepare: " + std::to_string(jacobian_wanted->size()) + " Jacobian flags for " +
+                std::to_string(blocks_.size()) + " parameter blocks");
+  cached_values_.clear();
+  cached_residuals_.resize(static_cast<size_t>(num_residuals()));
+  cached_jacobians_.resize(blocks_.size());
+  std::vector<double*> jacobians(blocks_.size(), nullptr);
+  for (size_t i = 0; i < blocks_.size(); ++i) {
+    const size_t size = static_cast<size_t>(parameter_block_sizes()[i]);
+    const bool wanted = jacobian_wanted && (*jacobian_wanted)[i];
+    cached_jacobians_[i].resize(wanted ? size * static_cast<size_t>(num_residuals()) : 0);
+    if (wanted) jacobians[i] = cached_jacobians_[i].data();
+  }
+  compute(parameters, cached_residuals_.data(), jacobians.data());
+  // Recorded last, so an exception above leaves no cache that claims to be valid.
+  for (size_t i = 0; i < blocks_.size(); ++i)
+    cached_values_.insert(cached_values_.end(), parameters[i], parameters[i] + parameter_block_sizes()[i]);
+}
+
+void ModelPointCost::compute(double const* const* parameters, double* residuals, double** jacobians) const {
   const int J = model_.num_joints(), B = model_.num_betas();
   std::vector<const double*> all(held_.blocks().begin(), held_.blocks().end());
   for (size_t i = 0; i < blocks_.size(); ++i) all[static_cast<size_t>(blocks_[i])] = parameters[i];
@@ -111,7 +160,6 @@ bool ModelPointCost::Evaluate(double const* const* parameters, double* residuals
       }
     }
   }
-  return true;
 }
 
 std::vector<PointTargetGroup> group_point_targets(const model::BodyModel& model,

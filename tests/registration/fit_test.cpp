@@ -80,6 +80,34 @@ TEST(FitPrototype, RecoversNoiseFreeScanWithLandmarksFromFarAway) {
   EXPECT_LE(fit.stages.back().final_cost, fit.stages.back().initial_cost);
 }
 
+// Issue 9: a killed and resumed run must give bit-identical params at the same thread count.
+// Ceres sums the data costs in one order whatever the thread count, and every cost is evaluated
+// the same way on any thread, so 1 and 2 threads agree to the last bit too.
+TEST(FitPrototype, ParamsAreBitIdenticalAcrossRunsAndThreadCounts) {
+  const model::BodyModel model = testing::make_tube_model();
+  const model::Params truth = truth_params(model);
+  const cleaning::PointCloud scan = scan_of(model, truth, 4000);
+  const Landmarks marks = landmarks_of(model, truth);
+  const Schedule schedule = test_schedule(model);
+  auto params_with = [&](int threads) {
+    FitOptions options;
+    options.threads = threads;
+    options.compute_metrics = false;
+    const model::Params p = fit_prototype(model, scan, marks, schedule, options).params;
+    std::vector<double> all(p.global_orient.data(), p.global_orient.data() + 3);
+    all.insert(all.end(), p.transl.data(), p.transl.data() + 3);
+    for (Eigen::Index j = 0; j < p.body_pose.rows(); ++j)
+      for (int k = 0; k < 3; ++k) all.push_back(p.body_pose(j, k));
+    all.insert(all.end(), p.betas.data(), p.betas.data() + p.betas.size());
+    return all;
+  };
+  const std::vector<double> first = params_with(2);
+  ASSERT_EQ(first.size(), 3u + 3u + 4u * 3u + 3u);
+  // operator== on doubles: exact equality, which is the requirement.
+  EXPECT_EQ(params_with(2), first);
+  EXPECT_EQ(params_with(1), first);
+}
+
 TEST(RigidSearch, FindsARolledAndTurnedBodyWithoutLandmarks) {
   const model::BodyModel model = testing::make_tube_model();
   model::Params truth = truth_params(model);

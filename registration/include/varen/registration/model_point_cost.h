@@ -45,7 +45,15 @@ class ModelPointCost : public ceres::CostFunction {
   ModelPointCost(const model::BodyModel& model, std::vector<PointTarget> targets,
                  const model::EvaluateOptions& options, std::vector<int> blocks, const model::Params& held);
 
+  // Copies from the cache of prepare() when `parameters` hold bit-identical values and the cache
+  // has every Jacobian block asked for; otherwise poses the model itself.
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+  // Evaluates the cost at `parameters` (its blocks, in its order) into its own cache, with the
+  // Jacobian blocks i where `jacobian_wanted[i]` (size: its number of blocks; nullptr: none). For
+  // ModelPointEvaluation, which prepares many costs on several threads before Ceres' Evaluate
+  // calls: distinct costs may prepare at once, one cost must not prepare and evaluate at once.
+  void prepare(double const* const* parameters, const std::vector<bool>* jacobian_wanted) const;
 
   const std::vector<PointTarget>& targets() const { return targets_; }
   // The ParameterBlocks indices of this cost's parameter blocks, in its order.
@@ -59,8 +67,17 @@ class ModelPointCost : public ceres::CostFunction {
   ParameterBlocks held_;
   std::vector<Eigen::Vector3i> local_corners_;  // Corner ids as rows of the evaluated subset.
   std::vector<int> first_residual_;             // Row of each target's first residual.
+  // Poses the model at `parameters`: the work of Evaluate, without the cache.
+  void compute(double const* const* parameters, double* residuals, double** jacobians) const;
+  bool cache_matches(double const* const* parameters) const;
+
   // Reused storage. Ceres never evaluates one residual block on two threads at once.
   mutable model::ModelJacobian jacobian_;
+  // prepare()'s cache: the values of its blocks (concatenated), the residuals, and each block's
+  // Jacobian (row-major, empty when not prepared).
+  mutable std::vector<double> cached_values_;
+  mutable std::vector<double> cached_residuals_;
+  mutable std::vector<std::vector<double>> cached_jacobians_;
 };
 
 // Targets split for separate ModelPointCosts.
