@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "varen/model/error.h"
 #include "varen/model/joint_dependencies.h"
@@ -39,6 +40,16 @@ std::vector<int> strided_rows(Eigen::Index count, int samples) {
   }
   for (int k = 0; k < samples; ++k) rows.push_back(static_cast<int>(static_cast<double>(k) * count / samples));
   return rows;
+}
+
+// The unit normal of the face `corners`; empty for a degenerate face.
+std::optional<Eigen::Vector3d> face_normal(const Eigen::MatrixX3d& vertices, const Eigen::Vector3i& corners) {
+  const Eigen::Vector3d a = vertices.row(corners[0]).transpose(), b = vertices.row(corners[1]).transpose(),
+                        c = vertices.row(corners[2]).transpose();
+  const Eigen::Vector3d cross = (b - a).cross(c - a);
+  const double norm = cross.norm();
+  if (norm == 0.0) return std::nullopt;
+  return Eigen::Vector3d(cross / norm);
 }
 
 // Everything one fit needs across stages.
@@ -77,6 +88,7 @@ std::vector<PointTarget> data_targets(const FitContext& fit, const Stage& stage,
       t.barycentric = p.barycentric;
       t.target = fit.scan.points.row(p.scan_point).transpose();
       t.scale = kMillimetresPerMetre * std::sqrt(base * correspondence_weight(fit.schedule, stage, p.distance));
+      if (stage.scan_to_mesh_point_to_plane) t.normal = face_normal(vertices, p.corners);
       targets.push_back(t);
     }
   }

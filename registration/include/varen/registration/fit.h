@@ -21,7 +21,8 @@
 namespace varen::registration {
 
 struct FitOptions {
-  // Ceres threads; 0 = every core.
+  // Threads posing the model for the data terms; 0 = every core. Ceres itself runs on one, so
+  // the params are bit-identical at any thread count.
   int threads = 0;
   // Pose correctives of the model during the fit (model::EvaluateOptions::correctives).
   model::PoseCorrectives correctives = model::PoseCorrectives::Auto;
