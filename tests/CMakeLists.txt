@@ -29,10 +29,15 @@ function(varen_module_tests folder)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
 endfunction()
 
-varen_module_tests(model varen_model)
+varen_module_tests(model varen_model_io varen_model)
 varen_module_tests(cleaning varen_cleaning)
 varen_module_tests(registration varen_registration)
-varen_module_tests(tools varen_tools)
+varen_module_tests(builder varen_builder)
+varen_module_tests(simulator varen_simulator)
+varen_module_tests(render varen_render)
+varen_module_tests(batch varen_batch)
+varen_module_tests(evaluation varen_evaluation)
+varen_module_tests(report varen_report)
 # Long end-to-end runs: tests/slow/*_test.cpp, label slow (tools/test.sh skips them; -L slow runs them).
 varen_module_tests(slow varen_tools)
 

@@ -1,9 +1,20 @@
-varen_module(varen_tools
-  PUBLIC_DEPS varen_registration varen_cleaning varen_model
-  PRIVATE_DEPS Ceres::ceres CGAL::CGAL OpenMeshCore OpenMeshTools Threads::Threads ZLIB::ZLIB)
+# The subsystems of the toolkit above the pipeline's libraries, each a library of its own, and
+# the one `varen` CLI that puts them together (tools/cli/, one file per command).
+add_subdirectory(geometry)
+add_subdirectory(builder)
+add_subdirectory(simulator)
+add_subdirectory(render)
+add_subdirectory(batch)
+add_subdirectory(evaluation)
+add_subdirectory(report)
+
+# Everything the CLI, the tests and the benchmarks link.
+add_library(varen_tools INTERFACE)
+target_link_libraries(varen_tools INTERFACE varen_report varen_evaluation varen_batch varen_render
+  varen_simulator varen_builder varen_geometry varen_registration varen_cleaning varen_model_io varen_model)
 
 file(GLOB VAREN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(varen ${VAREN_CLI_SOURCES})
-target_link_libraries(varen PRIVATE varen_tools CLI11::CLI11)
+target_link_libraries(varen PRIVATE varen_tools CLI11::CLI11 Threads::Threads)
 # The CLI sits at the top of the build tree so README commands read `build/varen ...`.
 set_target_properties(varen PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -24,8 +24,8 @@ fi
 jobs="$(nproc)"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" -j "$jobs"
-if [ -x "$root/tools/build-default-model.sh" ]; then
-  "$root/tools/build-default-model.sh" "$build"
+if [ -x "$root/tools/scripts/build-default-model.sh" ]; then
+  "$root/tools/scripts/build-default-model.sh" "$build"
 fi
-if [ -f "$build/share/models/horse-default/model.npz" ]; then "$root/tools/make-example-data.sh" "$build"; fi
+if [ -f "$build/share/models/horse-default/model.npz" ]; then "$root/tools/scripts/make-example-data.sh" "$build"; fi
 echo "setup: done; the CLI is $build/varen"

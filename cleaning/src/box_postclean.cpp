@@ -37,11 +37,11 @@ std::vector<Triangle> mesh_triangles(const model::TriangleMesh& mesh) {
 
 }  // namespace
 
-PostcleanResult postclean_scan(const PointCloud& scan, const model::TriangleMesh& registration,
+PostcleanResult postclean_scan(const model::PointCloud& scan, const model::TriangleMesh& registration,
                                const model::BodyModel& model, const PostcleanOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (scan.empty()) throw file_error(options.source, "the scan has no points");
-  validate_point_cloud(scan, options.source);
+  model::validate_point_cloud(scan, options.source);
   model::validate_mesh(registration, options.registration_source);
   PostcleanResult result;
   result.boxes = part_boxes(registration, model, options);

@@ -42,11 +42,11 @@ std::string format_metres(double value) {
 
 }  // namespace
 
-CleanResult clean_scan(const PointCloud& raw, const CleanOptions& options) {
+CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const std::string& source = options.source;
   if (raw.empty()) throw file_error(source, "the scan has no points");
-  validate_point_cloud(raw, source);
+  model::validate_point_cloud(raw, source);
   const Eigen::Vector3d extent = raw.points.colwise().maxCoeff() - raw.points.colwise().minCoeff();
   const double diagonal = extent.norm();
   if (diagonal > options.max_scan_extent)
@@ -83,7 +83,7 @@ CleanResult clean_scan(const PointCloud& raw, const CleanOptions& options) {
   }
 
   // Horse cluster.
-  PointCloud current = select_points(raw, alive);
+  model::PointCloud current = select_points(raw, alive);
   result.clusters = cluster_points(current, options.clusters);
   if (result.clusters.horse_cluster < 0) {
     const double largest = result.clusters.clusters.empty()

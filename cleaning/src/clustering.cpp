@@ -13,7 +13,7 @@
 
 namespace varen::cleaning {
 
-ClusterResult cluster_points(const PointCloud& cloud, const ClusterOptions& options) {
+ClusterResult cluster_points(const model::PointCloud& cloud, const ClusterOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   ClusterResult result;
   const int n = static_cast<int>(cloud.size());

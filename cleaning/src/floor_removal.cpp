@@ -177,7 +177,7 @@ std::vector<char> feet_mask(const Eigen::MatrixX3d& points, const std::vector<do
 
 }  // namespace
 
-FloorResult remove_floor(const PointCloud& cloud, const FloorOptions& options) {
+FloorResult remove_floor(const model::PointCloud& cloud, const FloorOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   FloorResult result;
   const Eigen::Index n = cloud.size();

@@ -135,7 +135,7 @@ Cylinder fit_cylinder(const std::vector<Eigen::Vector3d>& points) {
 // axis: rounds of growth from the removed rope points take the `candidates` (points near the
 // bridge's end) within `stub_growth_radius` of the points removed in the round before. Few rounds
 // of a radius below the rope's diameter follow the rope but stop within centimetres on the head.
-void grow_stub(const PointCloud& cluster, const HandlerOptions& options, const std::vector<int>& candidates,
+void grow_stub(const model::PointCloud& cluster, const HandlerOptions& options, const std::vector<int>& candidates,
                std::vector<Eigen::Vector3d> frontier, std::vector<char>& point_removed, int& removed) {
   const double radius2 = options.stub_growth_radius * options.stub_growth_radius;
   for (int round = 0; round < options.stub_growth_rounds && !frontier.empty(); ++round) {
@@ -221,7 +221,7 @@ Eigen::MatrixX3d sample_surface(const PriorSurface& surface, double spacing) {
   return out;
 }
 
-HandlerResult remove_handler(const PointCloud& cluster, const HandlerOptions& options, const PriorSurface* prior) {
+HandlerResult remove_handler(const model::PointCloud& cluster, const HandlerOptions& options, const PriorSurface* prior) {
   const auto start = std::chrono::steady_clock::now();
   HandlerResult result;
   const int n = static_cast<int>(cluster.size());

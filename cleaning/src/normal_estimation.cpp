@@ -13,7 +13,7 @@
 
 namespace varen::cleaning {
 
-Eigen::MatrixX3d estimate_normals(const PointCloud& points, const PointCloud& surface, const NormalOptions& options) {
+Eigen::MatrixX3d estimate_normals(const model::PointCloud& points, const model::PointCloud& surface, const NormalOptions& options) {
   if (surface.size() < 3)
     throw Error("normal estimation needs at least 3 surface points, got " + std::to_string(surface.size()));
   const int n = static_cast<int>(points.size());

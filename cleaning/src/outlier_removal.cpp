@@ -28,7 +28,7 @@ std::vector<int> filter_indices(const Eigen::MatrixX3d& points, const OutlierOpt
 
 }  // namespace
 
-OutlierResult remove_statistical_outliers(const PointCloud& cloud, const OutlierOptions& options) {
+OutlierResult remove_statistical_outliers(const model::PointCloud& cloud, const OutlierOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   OutlierResult result;
   const int n = static_cast<int>(cloud.size());

@@ -16,7 +16,7 @@
 #include <set>
 #include <sstream>
 
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 
 namespace varen::cleaning::detail {
@@ -106,12 +106,12 @@ PcdHeaderSummary summarise_pcd_header(const std::string& path) {
 
 }  // namespace
 
-PointCloud read_pcd(const std::string& path) {
+model::PointCloud read_pcd(const std::string& path) {
   const PcdHeaderSummary header = summarise_pcd_header(path);
   if (!header.has_fields || !header.has_data) throw file_error(path, "not a PCD file (no FIELDS and DATA header lines)");
   if (!header.has_xyz) throw file_error(path, "PCD file has no x, y, z fields: not a point set");
   if (header.points == 0) {
-    PointCloud empty;
+    model::PointCloud empty;
     empty.points.resize(0, 3);
     return empty;
   }
@@ -131,7 +131,7 @@ PointCloud read_pcd(const std::string& path) {
   if (!has_field(blob, "x") || !has_field(blob, "y") || !has_field(blob, "z"))
     throw file_error(path, "PCD file has no x, y, z fields: not a point set");
 
-  PointCloud cloud;
+  model::PointCloud cloud;
   pcl::PointCloud<pcl::PointXYZ> positions;
   pcl::fromPCLPointCloud2(blob, positions);
   const auto n = static_cast<Eigen::Index>(positions.size());
@@ -153,7 +153,7 @@ PointCloud read_pcd(const std::string& path) {
   return cloud;
 }
 
-void write_pcd(const std::string& path, const PointCloud& cloud, bool binary) {
+void write_pcd(const std::string& path, const model::PointCloud& cloud, bool binary) {
   const auto n = cloud.size();
   if (cloud.has_normals() && cloud.has_colors()) {
     pcl::PointCloud<pcl::PointXYZRGBNormal> points;

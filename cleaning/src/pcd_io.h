@@ -3,13 +3,13 @@
 
 #include <string>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::cleaning::detail {
 
 // Reads x y z and, when present, normal_x normal_y normal_z and rgb / rgba; not yet validated.
-PointCloud read_pcd(const std::string& path);
+model::PointCloud read_pcd(const std::string& path);
 // Writes through a temporary file renamed into place.
-void write_pcd(const std::string& path, const PointCloud& cloud, bool binary);
+void write_pcd(const std::string& path, const model::PointCloud& cloud, bool binary);
 
 }  // namespace varen::cleaning::detail

@@ -7,7 +7,7 @@
 #include "pcd_io.h"
 #include "varen/cleaning/surface_sampling.h"
 #include "varen/model/error.h"
-#include "varen/model/mesh_io.h"
+#include "varen/model/io/mesh_io.h"
 
 namespace varen::cleaning {
 namespace {
@@ -18,8 +18,8 @@ std::string lower_extension(const std::string& path) {
   return extension;
 }
 
-PointCloud cloud_from_mesh_vertices(model::TriangleMesh mesh) {
-  PointCloud cloud;
+model::PointCloud cloud_from_mesh_vertices(model::TriangleMesh mesh) {
+  model::PointCloud cloud;
   cloud.points = std::move(mesh.vertices);
   cloud.normals = std::move(mesh.normals);
   cloud.colors = std::move(mesh.colors);
@@ -28,14 +28,14 @@ PointCloud cloud_from_mesh_vertices(model::TriangleMesh mesh) {
 
 }  // namespace
 
-PointCloud read_point_cloud(const std::string& path, const PointCloudReadOptions& options) {
+model::PointCloud read_point_cloud(const std::string& path, const PointCloudReadOptions& options) {
   const std::string extension = lower_extension(path);
   if (extension == ".pcd") {
     std::error_code error;
     if (!std::filesystem::exists(path, error)) throw file_error(path, "no such file");
     if (!std::filesystem::is_regular_file(path, error)) throw file_error(path, "is not a regular file");
-    PointCloud cloud = detail::read_pcd(path);
-    validate_point_cloud(cloud, path);
+    model::PointCloud cloud = detail::read_pcd(path);
+    model::validate_point_cloud(cloud, path);
     const double scale = model::metres_per_unit(options.units, cloud.points);
     if (scale != 1.0) cloud.points *= scale;
     return cloud;
@@ -48,14 +48,14 @@ PointCloud read_point_cloud(const std::string& path, const PointCloudReadOptions
   return cloud_from_mesh_vertices(std::move(mesh));
 }
 
-PointCloud read_point_cloud(const std::string& path, model::Units units) {
+model::PointCloud read_point_cloud(const std::string& path, model::Units units) {
   PointCloudReadOptions options;
   options.units = units;
   return read_point_cloud(path, options);
 }
 
-void write_point_cloud_ply(const std::string& path, const PointCloud& cloud, bool binary) {
-  validate_point_cloud(cloud, path);
+void write_point_cloud_ply(const std::string& path, const model::PointCloud& cloud, bool binary) {
+  model::validate_point_cloud(cloud, path);
   model::TriangleMesh mesh;
   mesh.vertices = cloud.points;
   mesh.normals = cloud.normals;
@@ -63,12 +63,12 @@ void write_point_cloud_ply(const std::string& path, const PointCloud& cloud, boo
   model::write_mesh_ply(path, mesh, binary);
 }
 
-void write_point_cloud_pcd(const std::string& path, const PointCloud& cloud, bool binary) {
-  validate_point_cloud(cloud, path);
+void write_point_cloud_pcd(const std::string& path, const model::PointCloud& cloud, bool binary) {
+  model::validate_point_cloud(cloud, path);
   detail::write_pcd(path, cloud, binary);
 }
 
-void write_point_cloud(const std::string& path, const PointCloud& cloud) {
+void write_point_cloud(const std::string& path, const model::PointCloud& cloud) {
   const std::string extension = lower_extension(path);
   if (extension == ".pcd") return write_point_cloud_pcd(path, cloud);
   if (extension == ".ply") return write_point_cloud_ply(path, cloud);

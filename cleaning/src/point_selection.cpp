@@ -2,8 +2,8 @@
 
 namespace varen::cleaning {
 
-PointCloud select_points(const PointCloud& cloud, const std::vector<int>& indices) {
-  PointCloud out;
+model::PointCloud select_points(const model::PointCloud& cloud, const std::vector<int>& indices) {
+  model::PointCloud out;
   const Eigen::Index n = static_cast<Eigen::Index>(indices.size());
   out.points.resize(n, 3);
   if (cloud.has_normals()) out.normals.resize(n, 3);

@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "varen/cleaning/box_postclean.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 
 namespace varen::cleaning {

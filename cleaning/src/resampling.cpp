@@ -13,7 +13,7 @@
 
 namespace varen::cleaning {
 
-ResampleResult resample_evenly(const PointCloud& cloud, const ResampleOptions& options) {
+ResampleResult resample_evenly(const model::PointCloud& cloud, const ResampleOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const int n = static_cast<int>(cloud.size());
   if (options.points <= 0) throw Error("resampling: the number of points must be positive, got " + std::to_string(options.points));

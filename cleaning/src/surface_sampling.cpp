@@ -8,8 +8,8 @@
 
 namespace varen::cleaning {
 
-PointCloud sample_mesh_surface(const model::TriangleMesh& mesh, int count, unsigned seed) {
-  PointCloud cloud;
+model::PointCloud sample_mesh_surface(const model::TriangleMesh& mesh, int count, unsigned seed) {
+  model::PointCloud cloud;
   const int F = mesh.num_faces();
   std::vector<double> cumulative_area(static_cast<size_t>(F));
   double total = 0.0;

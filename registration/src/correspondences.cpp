@@ -1,5 +1,6 @@
 #include "varen/registration/correspondences.h"
 
+#include <Eigen/Geometry>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>

@@ -55,7 +55,7 @@ std::optional<Eigen::Vector3d> face_normal(const Eigen::MatrixX3d& vertices, con
 // Everything one fit needs across stages.
 struct FitContext {
   const model::BodyModel& model;
-  const cleaning::PointCloud& scan;
+  const model::PointCloud& scan;
   const ScanIndex& scan_index;
   const Landmarks& landmarks;
   const Schedule& schedule;
@@ -229,7 +229,7 @@ void check_landmarks(const model::BodyModel& model, const Landmarks& landmarks) 
 
 }  // namespace
 
-FitResult fit_prototype(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
+FitResult fit_prototype(const model::BodyModel& model, const model::PointCloud& scan, const Landmarks& landmarks,
                         const Schedule& schedule, const FitOptions& options, const model::Params* initial) {
   const Clock::time_point started = Clock::now();
   if (scan.empty()) throw Error("fit: the scan has no points");
@@ -244,7 +244,7 @@ FitResult fit_prototype(const model::BodyModel& model, const cleaning::PointClou
   return run_stages(fit, start, started);
 }
 
-FitResult track_frame(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
+FitResult track_frame(const model::BodyModel& model, const model::PointCloud& scan, const Landmarks& landmarks,
                       const model::Params& previous, const Schedule& schedule, const FitOptions& options) {
   const Clock::time_point started = Clock::now();
   if (scan.empty()) throw Error("track: the scan has no points");
@@ -257,7 +257,7 @@ FitResult track_frame(const model::BodyModel& model, const cleaning::PointCloud&
   return run_stages(fit, start, started);
 }
 
-FitResult track_sequence_frame(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
+FitResult track_sequence_frame(const model::BodyModel& model, const model::PointCloud& scan, const Landmarks& landmarks,
                                const model::Params& previous, bool first_frame, const Schedule& schedule,
                                const FitOptions& options) {
   const Clock::time_point started = Clock::now();
@@ -274,7 +274,7 @@ FitResult track_sequence_frame(const model::BodyModel& model, const cleaning::Po
   return result;
 }
 
-std::vector<FitResult> track_sequence(const model::BodyModel& model, const std::vector<cleaning::PointCloud>& frames,
+std::vector<FitResult> track_sequence(const model::BodyModel& model, const std::vector<model::PointCloud>& frames,
                                       const std::vector<Landmarks>& landmarks, const model::Params& prototype,
                                       const Schedule& schedule, const FitOptions& options,
                                       const std::function<void(size_t, const FitResult&)>& on_frame) {

@@ -3,10 +3,10 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
-#include "varen/model/mesh_io.h"
-#include "varen/model/params_io.h"
+#include "varen/model/io/mesh_io.h"
+#include "varen/model/io/params_io.h"
 
 namespace varen::registration {
 namespace {

@@ -20,7 +20,7 @@ DistanceStats distance_stats_mm(std::vector<double> metres) {
   return s;
 }
 
-FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const cleaning::PointCloud& scan,
+FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const model::PointCloud& scan,
                        model::PoseCorrectives correctives) {
   model::EvaluateOptions options;
   options.correctives = correctives;
@@ -28,7 +28,7 @@ FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& param
 }
 
 FitMetrics surface_metrics(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
-                           const cleaning::PointCloud& scan) {
+                           const model::PointCloud& scan) {
   FitMetrics metrics;
   if (scan.empty()) return metrics;
   std::vector<double> distances;

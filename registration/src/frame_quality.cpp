@@ -6,7 +6,7 @@
 #include <set>
 
 #include "varen/model/error.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/registration/correspondences.h"
 
 namespace varen::registration {
@@ -109,7 +109,7 @@ bool FrameQuality::missing_part() const {
 }
 
 FrameQuality assess_frame_quality(const model::BodyModel& model, const Eigen::MatrixX3d& vertices,
-                                  const cleaning::PointCloud& scan, const QualityConfig& config) {
+                                  const model::PointCloud& scan, const QualityConfig& config) {
   if (vertices.rows() != model.num_vertices())
     throw Error("frame quality: the registered mesh has " + std::to_string(vertices.rows()) + " vertices, model " +
                 model.name + " has " + std::to_string(model.num_vertices()));

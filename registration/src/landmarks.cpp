@@ -3,7 +3,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 
 namespace varen::registration {

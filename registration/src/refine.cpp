@@ -93,7 +93,7 @@ Pairing pair_with_scan(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i&
 }
 
 void check_inputs(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i& faces, const std::vector<int>& fixed,
-                  const cleaning::PointCloud& scan) {
+                  const model::PointCloud& scan) {
   if (scan.empty()) throw Error("refinement: the scan has no points");
   if (faces.rows() == 0) throw Error("refinement: the mesh has no faces");
   const Eigen::Index V = model_vertices.rows();
@@ -108,7 +108,7 @@ void check_inputs(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i
 }  // namespace
 
 RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i& faces,
-                         const std::vector<int>& fixed, const cleaning::PointCloud& scan,
+                         const std::vector<int>& fixed, const model::PointCloud& scan,
                          const RefineOptions& options) {
   check_inputs(model_vertices, faces, fixed, scan);
   const auto start = std::chrono::steady_clock::now();
@@ -159,7 +159,7 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
 }
 
 RefineResult refine_registration(const model::BodyModel& model, const model::Params& params,
-                                 const cleaning::PointCloud& scan, const RefineOptions& options) {
+                                 const model::PointCloud& scan, const RefineOptions& options) {
   if (scan.empty()) throw Error("refinement: the scan has no points");
   model::EvaluateOptions evaluate_options;
   evaluate_options.correctives = options.correctives;

@@ -4,7 +4,7 @@
 
 #include <map>
 
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 
 namespace varen::registration {

@@ -3,11 +3,11 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
-#include "varen/model/mesh_io.h"
-#include "varen/model/ndarray.h"
-#include "varen/model/npy.h"
+#include "varen/model/io/mesh_io.h"
+#include "varen/model/io/ndarray.h"
+#include "varen/model/io/npy.h"
 
 namespace varen::registration {
 namespace {

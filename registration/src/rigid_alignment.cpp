@@ -140,7 +140,7 @@ std::vector<Eigen::Matrix4d> principal_axes_candidates(const Eigen::MatrixX3d& m
   return candidates;
 }
 
-model::Params rigid_search(const model::BodyModel& model, const model::Params& params, const cleaning::PointCloud& scan,
+model::Params rigid_search(const model::BodyModel& model, const model::Params& params, const model::PointCloud& scan,
                            bool keep_current_candidate) {
   if (scan.empty()) throw Error("rigid initialisation: the scan has no points");
   model::EvaluateOptions options;
@@ -169,11 +169,11 @@ model::Params rigid_search(const model::BodyModel& model, const model::Params& p
 }  // namespace
 
 model::Params align_principal_axes(const model::BodyModel& model, const model::Params& params,
-                                   const cleaning::PointCloud& scan) {
+                                   const model::PointCloud& scan) {
   return rigid_search(model, params, scan, false);
 }
 
-model::Params place_rigidly(const model::BodyModel& model, const model::Params& params, const cleaning::PointCloud& scan,
+model::Params place_rigidly(const model::BodyModel& model, const model::Params& params, const model::PointCloud& scan,
                             const Landmarks& landmarks) {
   if (landmarks.size() >= 3) return align_to_landmarks(model, params, landmarks);
   return rigid_search(model, params, scan, true);

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <set>
 
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
-#include "varen/model/model_files.h"
+#include "varen/model/io/model_files.h"
 
 namespace varen::registration {
 namespace {

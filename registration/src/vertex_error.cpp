@@ -3,7 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "varen/model/error.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 
 namespace varen::registration {
 

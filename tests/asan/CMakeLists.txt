@@ -7,15 +7,17 @@ if(NOT VAREN_ASAN_TESTS)
 endif()
 
 set(reader_sources pickle_value pickle_reader pickle_globals torch_checkpoint cpython_set_order
-    official_model ndarray zip_archive atomic_file body_model)
-list(TRANSFORM reader_sources PREPEND ${PROJECT_SOURCE_DIR}/model/src/)
+    official_model ndarray zip_archive atomic_file)
+list(TRANSFORM reader_sources PREPEND ${PROJECT_SOURCE_DIR}/model/io/src/)
 list(TRANSFORM reader_sources APPEND .cpp)
+list(APPEND reader_sources ${PROJECT_SOURCE_DIR}/model/src/body_model.cpp)
 set(reader_tests pickle_reader_test torch_checkpoint_test cpython_set_order_test official_model_test)
 list(TRANSFORM reader_tests PREPEND ${PROJECT_SOURCE_DIR}/tests/model/)
 list(TRANSFORM reader_tests APPEND .cpp)
 
 add_executable(varen_reader_asan_tests ${reader_sources} ${reader_tests})
-target_include_directories(varen_reader_asan_tests PRIVATE ${PROJECT_SOURCE_DIR}/model/include ${PROJECT_SOURCE_DIR}/tests)
+target_include_directories(varen_reader_asan_tests PRIVATE ${PROJECT_SOURCE_DIR}/model/include ${PROJECT_SOURCE_DIR}/model/io/include
+                           ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(varen_reader_asan_tests PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json ZLIB::ZLIB
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(varen_reader_asan_tests PRIVATE VAREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

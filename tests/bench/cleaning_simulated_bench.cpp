@@ -15,7 +15,7 @@ namespace {
 struct Frame {
   model::BodyModel model = testing::make_capsule_horse_model(16);
   testing::SimulatedFrame frame;
-  PointCloud cleaned;  // What clean_scan kept, before resampling: the post-cleaning's input.
+  model::PointCloud cleaned;  // What clean_scan kept, before resampling: the post-cleaning's input.
 };
 
 const Frame& frame() {
@@ -40,7 +40,7 @@ const Frame& frame() {
 }
 
 void BM_CleanSimulatedFrame(benchmark::State& state) {
-  const PointCloud& raw = frame().frame.raw;  // Simulated before the timing starts.
+  const model::PointCloud& raw = frame().frame.raw;  // Simulated before the timing starts.
   CleanOptions options;
   options.threads = static_cast<int>(state.range(0));
   int kept = 0;

@@ -11,8 +11,8 @@
 namespace varen::cleaning {
 namespace {
 
-const PointCloud& frame() {
-  static const PointCloud cloud = [] {
+const model::PointCloud& frame() {
+  static const model::PointCloud cloud = [] {
     testing::TaggedScene scene;
     scene.rectangle("floor", Eigen::Vector3d(-2, 0, -1.5), Eigen::Vector3d(0, 0, 3), Eigen::Vector3d(4, 0, 0), 0.0134,
                     0.001);
@@ -30,9 +30,9 @@ const PointCloud& frame() {
 
 // The intermediate clouds each step sees in clean_scan.
 struct Stages {
-  PointCloud above_floor, horse_cluster, horse, cleaned;
+  model::PointCloud above_floor, horse_cluster, horse, cleaned;
   Stages() {
-    const PointCloud& raw = frame();
+    const model::PointCloud& raw = frame();
     above_floor = select_points(raw, remove_floor(raw).kept);
     horse_cluster = select_points(above_floor, cluster_points(above_floor).kept);
     HandlerOptions options;
@@ -74,7 +74,7 @@ void BM_Resample(benchmark::State& state) {
 }
 
 void BM_Normals(benchmark::State& state) {
-  const PointCloud points = select_points(stages().cleaned, resample_evenly(stages().cleaned).kept);
+  const model::PointCloud points = select_points(stages().cleaned, resample_evenly(stages().cleaned).kept);
   NormalOptions options;
   options.threads = static_cast<int>(state.range(0));
   for (auto _ : state) benchmark::DoNotOptimize(estimate_normals(points, points, options).rows());

@@ -9,10 +9,10 @@
 #include <filesystem>
 
 #include "support/test_models.h"
-#include "varen/model/atomic_file.h"
-#include "varen/model/model_files.h"
-#include "varen/model/model_npz.h"
-#include "varen/model/npz.h"
+#include "varen/model/io/atomic_file.h"
+#include "varen/model/io/model_files.h"
+#include "varen/model/io/model_npz.h"
+#include "varen/model/io/npz.h"
 
 namespace {
 

@@ -12,7 +12,7 @@
 #include "support/capsule_horse_model.h"
 #include "support/refine_frames.h"
 #include "varen/model/error.h"
-#include "varen/model/model_files.h"
+#include "varen/model/io/model_files.h"
 #include "varen/registration/correspondences.h"
 #include "varen/registration/refine.h"
 

@@ -8,7 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include "varen/cleaning/surface_sampling.h"
-#include "varen/model/model_files.h"
+#include "varen/model/io/model_files.h"
 #include "varen/registration/correspondences.h"
 #include "varen/registration/fit.h"
 #include "varen/registration/vertex_error.h"
@@ -39,7 +39,7 @@ model::Params truth_params() {
   return p;
 }
 
-cleaning::PointCloud scan_of(const model::Params& params) {
+model::PointCloud scan_of(const model::Params& params) {
   model::TriangleMesh mesh;
   mesh.vertices = model::evaluate(horse(), params).vertices;
   mesh.faces = horse().faces;
@@ -55,7 +55,7 @@ void report_error(benchmark::State& state, const model::Params& fitted, const mo
 
 void BM_TrackFrame(benchmark::State& state) {
   const model::Params truth = truth_params();
-  const cleaning::PointCloud scan = scan_of(truth);
+  const model::PointCloud scan = scan_of(truth);
   // The previous frame: every joint 0.02 rad and the horse 1.4 cm off.
   model::Params previous = truth;
   previous.body_pose.array() += 0.02;
@@ -75,7 +75,7 @@ BENCHMARK(BM_TrackFrame)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealT
 
 void BM_FitPrototype(benchmark::State& state) {
   const model::Params truth = truth_params();
-  const cleaning::PointCloud scan = scan_of(truth);
+  const model::PointCloud scan = scan_of(truth);
   registration::Landmarks landmarks;
   const Eigen::MatrixX3d posed = model::evaluate(horse(), truth).vertices;
   for (const auto& [name, vertex] : horse().landmarks) landmarks[name] = posed.row(vertex).transpose();
@@ -94,7 +94,7 @@ BENCHMARK(BM_FitPrototype)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRea
 
 void BM_ClosestSurfacePointsFullResolution(benchmark::State& state) {
   const model::Params truth = truth_params();
-  const cleaning::PointCloud scan = scan_of(truth);
+  const model::PointCloud scan = scan_of(truth);
   const Eigen::MatrixX3d vertices = model::evaluate(horse(), truth).vertices;
   for (auto _ : state)
     benchmark::DoNotOptimize(registration::closest_surface_points(vertices, horse().faces, scan.points));

@@ -11,7 +11,7 @@
 
 namespace {
 
-using varen::cleaning::PointCloud;
+using varen::model::PointCloud;
 
 const PointCloud& cloud() {
   static const PointCloud points = [] {

@@ -6,7 +6,7 @@
 
 #include "support/capsule_horse_model.h"
 #include "varen/model/evaluate.h"
-#include "varen/tools/capture_layout.h"
+#include "varen/tools/simulator/capture_layout.h"
 
 namespace {
 

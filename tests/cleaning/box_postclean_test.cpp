@@ -96,7 +96,7 @@ TEST(PartBoxes, RecoverARotatedCuboidGrownByTheMargin) {
 
 TEST(PostcleanScan, KeepsPointsInAnyBoxAndMeasuresTheirDistance) {
   const Scene scene = two_part_scene();
-  PointCloud scan;
+  model::PointCloud scan;
   scan.points.resize(5, 3);
   scan.points.row(0) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.6, 0.0, 0.0)).transpose();   // on the trunk
   scan.points.row(1) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.62, 0.0, 0.0)).transpose();  // 2 cm out
@@ -124,7 +124,7 @@ TEST(PostcleanScan, KeepsPointsInAnyBoxAndMeasuresTheirDistance) {
 
 TEST(PostcleanScan, DropsPointsInsideABoxButFarFromTheSurface) {
   const Scene scene = two_part_scene();
-  PointCloud scan;
+  model::PointCloud scan;
   scan.points.resize(4, 3);
   scan.points.row(0) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.6, 0.0, 0.0)).transpose();     // on the trunk
   scan.points.row(1) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.605, 0.0, 0.0)).transpose();   // 5 mm out
@@ -147,7 +147,7 @@ TEST(PostcleanScan, DropsPointsInsideABoxButFarFromTheSurface) {
 
 TEST(PostcleanScan, FlagsAScanWithNoPointInAnyBox) {
   const Scene scene = two_part_scene();
-  PointCloud scan;
+  model::PointCloud scan;
   scan.points = Eigen::MatrixX3d::Constant(3, 3, 5.0);  // 5 m away: another frame or other units.
   const PostcleanResult result = postclean_scan(scan, scene.mesh, scene.model, two_group_options());
   EXPECT_TRUE(result.kept.empty());
@@ -188,12 +188,12 @@ TEST(PartBoxes, RejectMeshesAndGroupsThatDoNotFitTheModel) {
 
 TEST(PostcleanScan, RejectsEmptyAndNonFiniteScansAndFacelessRegistrations) {
   const Scene scene = two_part_scene();
-  PointCloud scan;
+  model::PointCloud scan;
   scan.points = Eigen::MatrixX3d::Zero(2, 3);
   scan.points(1, 2) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(message_of([&] { postclean_scan(scan, scene.mesh, scene.model, two_group_options()); }).find("scan.ply"),
             std::string::npos);
-  EXPECT_EQ(message_of([&] { postclean_scan(PointCloud{}, scene.mesh, scene.model, two_group_options()); }),
+  EXPECT_EQ(message_of([&] { postclean_scan(model::PointCloud{}, scene.mesh, scene.model, two_group_options()); }),
             "scan.ply: the scan has no points");
   model::TriangleMesh points_only = scene.mesh;
   points_only.faces.resize(0, 3);

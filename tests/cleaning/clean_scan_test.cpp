@@ -26,7 +26,7 @@ TaggedScene stable_scene() {
   return scene;
 }
 
-std::string message_of(const PointCloud& cloud, CleanOptions options = {}) {
+std::string message_of(const model::PointCloud& cloud, CleanOptions options = {}) {
   options.source = "frame.ply";
   try {
     clean_scan(cloud, options);
@@ -61,11 +61,11 @@ TEST(CleanScan, ChainsTheStepsAndTracksEveryPoint) {
 }
 
 TEST(CleanScan, EmptyScanIsAnError) {
-  EXPECT_NE(message_of(PointCloud{}).find("frame.ply: the scan has no points"), std::string::npos);
+  EXPECT_NE(message_of(model::PointCloud{}).find("frame.ply: the scan has no points"), std::string::npos);
 }
 
 TEST(CleanScan, NonFiniteCoordinatesAreAnError) {
-  PointCloud cloud = stable_scene().cloud();
+  model::PointCloud cloud = stable_scene().cloud();
   cloud.points(10, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(message_of(cloud).find("point 10 has a NaN or infinite coordinate"), std::string::npos);
   cloud.points(10, 1) = std::numeric_limits<double>::infinity();
@@ -73,7 +73,7 @@ TEST(CleanScan, NonFiniteCoordinatesAreAnError) {
 }
 
 TEST(CleanScan, MillimetresReadAsMetresAreAnError) {
-  PointCloud cloud = stable_scene().cloud();
+  model::PointCloud cloud = stable_scene().cloud();
   cloud.points *= 1000.0;
   EXPECT_NE(message_of(cloud).find("millimetres read as metres"), std::string::npos);
   cloud.points *= 1e-6;

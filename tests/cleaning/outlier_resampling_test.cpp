@@ -41,7 +41,7 @@ TEST(Resampling, ExactCountEvenlySpreadAndDeterministic) {
   // Density 4x higher on one half of a flat square: the resampled density must be even.
   scene.rectangle("sparse", Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), 0.006);
   scene.rectangle("dense", Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), 0.003);
-  const PointCloud cloud = scene.cloud();
+  const model::PointCloud cloud = scene.cloud();
   ResampleOptions options;
   options.points = 5000;
   const ResampleResult a = resample_evenly(cloud, options);
@@ -61,10 +61,10 @@ TEST(NormalEstimation, CapsuleNormalsPointOutwards) {
   TaggedScene scene;
   const double radius = 0.3;
   scene.capsule("surface", Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), radius, 0.006, 0.0005);
-  const PointCloud surface = scene.cloud();
+  const model::PointCloud surface = scene.cloud();
   std::vector<int> every_tenth;
   for (int i = 0; i < static_cast<int>(surface.size()); i += 10) every_tenth.push_back(i);
-  const PointCloud points = select_points(surface, every_tenth);
+  const model::PointCloud points = select_points(surface, every_tenth);
   const Eigen::MatrixX3d normals = estimate_normals(points, surface);
   int aligned = 0, outward = 0;
   for (Eigen::Index i = 0; i < points.size(); ++i) {

@@ -8,9 +8,9 @@
 #include <unistd.h>
 
 #include "varen/cleaning/surface_sampling.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
-#include "varen/model/mesh_io.h"
+#include "varen/model/io/mesh_io.h"
 
 namespace varen::cleaning {
 namespace {
@@ -35,8 +35,8 @@ class PointCloudIoTest : public ::testing::Test {
 };
 
 // Points of a horse-sized box (metres), with unit normals and colours.
-PointCloud scan_like_cloud(int n = 50) {
-  PointCloud cloud;
+model::PointCloud scan_like_cloud(int n = 50) {
+  model::PointCloud cloud;
   cloud.points = (Eigen::MatrixX3d::Random(n, 3).array() + 1.0).matrix() * Eigen::Vector3d(1.2, 0.9, 0.4).asDiagonal();
   cloud.normals = Eigen::MatrixX3d::Random(n, 3).rowwise().normalized();
   cloud.colors.resize(n, 3);
@@ -48,7 +48,7 @@ PointCloud scan_like_cloud(int n = 50) {
 // Float32 storage: half an ulp of numbers below 4 is below 2.4e-7.
 constexpr double kFloatTolerance = 2.4e-7;
 
-void expect_same(const PointCloud& actual, const PointCloud& expected, double scale = 1.0) {
+void expect_same(const model::PointCloud& actual, const model::PointCloud& expected, double scale = 1.0) {
   ASSERT_EQ(actual.size(), expected.size());
   EXPECT_LE((actual.points - expected.points * scale).cwiseAbs().maxCoeff(), kFloatTolerance * scale);
   ASSERT_EQ(actual.has_normals(), expected.has_normals());
@@ -62,7 +62,7 @@ void expect_same(const PointCloud& actual, const PointCloud& expected, double sc
 }
 
 TEST_F(PointCloudIoTest, PlyRoundTripsBinaryAndAscii) {
-  const PointCloud cloud = scan_like_cloud();
+  const model::PointCloud cloud = scan_like_cloud();
   for (bool binary : {true, false}) {
     write_point_cloud_ply(path("scan.ply"), cloud, binary);
     expect_same(read_point_cloud(path("scan.ply"), Units::Metres), cloud);
@@ -70,11 +70,11 @@ TEST_F(PointCloudIoTest, PlyRoundTripsBinaryAndAscii) {
 }
 
 TEST_F(PointCloudIoTest, PcdRoundTripsEveryCombinationOfAttributes) {
-  const PointCloud full = scan_like_cloud();
+  const model::PointCloud full = scan_like_cloud();
   for (bool normals : {false, true})
     for (bool colors : {false, true})
       for (bool binary : {false, true}) {
-        PointCloud cloud = full;
+        model::PointCloud cloud = full;
         if (!normals) cloud.normals.resize(0, 3);
         if (!colors) cloud.colors.resize(0, 3);
         write_point_cloud_pcd(path("scan.pcd"), cloud, binary);
@@ -87,15 +87,15 @@ TEST_F(PointCloudIoTest, PcdWrittenByHandReads) {
   const std::string file = write("hand.pcd",
                                  "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
                                  "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0.5 1 -2\n3 0.25 1\n");
-  const PointCloud cloud = read_point_cloud(file, Units::Metres);
+  const model::PointCloud cloud = read_point_cloud(file, Units::Metres);
   ASSERT_EQ(cloud.size(), 2);
   EXPECT_EQ(cloud.points.row(1), Eigen::RowVector3d(3, 0.25, 1));
   EXPECT_FALSE(cloud.has_normals());
 }
 
 TEST_F(PointCloudIoTest, UnitsConvertOnRead) {
-  const PointCloud metres = scan_like_cloud();
-  PointCloud millimetres = metres;
+  const model::PointCloud metres = scan_like_cloud();
+  model::PointCloud millimetres = metres;
   millimetres.points *= 1000.0;
   write_point_cloud_ply(path("mm.ply"), millimetres);
   write_point_cloud_pcd(path("mm.pcd"), millimetres);
@@ -112,7 +112,7 @@ TEST_F(PointCloudIoTest, UnitsConvertOnRead) {
 }
 
 TEST_F(PointCloudIoTest, AutoUnitsUseTheTwentyUnitDiagonal) {
-  PointCloud cloud;
+  model::PointCloud cloud;
   cloud.points.resize(2, 3);
   cloud.points << 0, 0, 0, 11, 11, 12;  // Diagonal 19.65: metres.
   write_point_cloud_ply(path("a.ply"), cloud);
@@ -123,7 +123,7 @@ TEST_F(PointCloudIoTest, AutoUnitsUseTheTwentyUnitDiagonal) {
 }
 
 TEST_F(PointCloudIoTest, EmptyScanReadsAsEmptyCloud) {
-  const PointCloud empty;
+  const model::PointCloud empty;
   write_point_cloud_ply(path("empty.ply"), empty);
   EXPECT_TRUE(read_point_cloud(path("empty.ply")).empty());
   write_point_cloud_pcd(path("empty.pcd"), empty);
@@ -147,7 +147,7 @@ TEST_F(PointCloudIoTest, FacesAreIgnoredOrSampledPerOption) {
 
   options.faces = ScanFaces::Sample;
   options.surface_samples = 4000;
-  const PointCloud samples = read_point_cloud(path("square.ply"), options);
+  const model::PointCloud samples = read_point_cloud(path("square.ply"), options);
   ASSERT_EQ(samples.size(), 4000);
   EXPECT_EQ(samples.points.col(2).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_GE(samples.points.minCoeff(), 0.0);
@@ -169,7 +169,7 @@ TEST(SurfaceSampling, InterpolatesVertexColoursAndNormals) {
   mesh.colors << 0, 0, 0, 200, 0, 0, 200, 200, 0, 0, 200, 0;  // red = 200 x, green = 200 y.
   mesh.normals = Eigen::MatrixX3d::Zero(4, 3);
   mesh.normals.col(2).setConstant(-1.0);
-  const PointCloud samples = sample_mesh_surface(mesh, 500, 7);
+  const model::PointCloud samples = sample_mesh_surface(mesh, 500, 7);
   for (Eigen::Index i = 0; i < samples.size(); ++i) {
     EXPECT_NEAR(samples.colors(i, 0), 200.0 * samples.points(i, 0), 0.5 + 1e-9);
     EXPECT_NEAR(samples.colors(i, 1), 200.0 * samples.points(i, 1), 0.5 + 1e-9);
@@ -212,7 +212,7 @@ TEST_F(PointCloudIoTest, BadFilesFailWithAnErrorNamingTheFile) {
 }
 
 TEST_F(PointCloudIoTest, TruncatedBinaryFilesFail) {
-  const PointCloud cloud = scan_like_cloud(100);
+  const model::PointCloud cloud = scan_like_cloud(100);
   write_point_cloud_pcd(path("full.pcd"), cloud);
   write_point_cloud_ply(path("full.ply"), cloud);
   const std::string pcd = read_file(path("full.pcd"));
@@ -222,7 +222,7 @@ TEST_F(PointCloudIoTest, TruncatedBinaryFilesFail) {
 }
 
 TEST_F(PointCloudIoTest, InvalidCloudIsNotWritten) {
-  PointCloud cloud = scan_like_cloud();
+  model::PointCloud cloud = scan_like_cloud();
   cloud.points(3, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(write_point_cloud_ply(path("bad.ply"), cloud), Error);
   EXPECT_THROW(write_point_cloud_pcd(path("bad.pcd"), cloud), Error);

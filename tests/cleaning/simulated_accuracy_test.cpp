@@ -12,7 +12,7 @@
 #include "support/cleaning_accuracy.h"
 #include "varen/cleaning/box_postclean.h"
 #include "varen/cleaning/clean_scan.h"
-#include "varen/tools/scene_mesh.h"
+#include "varen/tools/geometry/scene_mesh.h"
 
 namespace varen::cleaning {
 namespace {
@@ -49,7 +49,7 @@ const Fixture& fixture() {
   return f;
 }
 
-// The density of the example dataset (tools/make-example-data.sh: 60k raw points a frame), where
+// The density of the example dataset (tools/scripts/make-example-data.sh: 60k raw points a frame), where
 // a handler's leg can lose its voxel link to the torso and the outlier filter's spread is the
 // horse's own. Seed 1 also places a handler whose hand comes within a short rope of the head.
 const Fixture& sparse_fixture() {
@@ -119,7 +119,7 @@ TEST(SimulatedPostclean, FlagsARegistrationThatMissesTheScan) {
   const Fixture& f = fixture();
   const SimulatedFrame& frame = f.frames[0];
   std::vector<int> raw_index;
-  const PointCloud cleaned = testing::raw_subset(frame, testing::kept_by_cleaning(f.cleaned[0]), raw_index);
+  const model::PointCloud cleaned = testing::raw_subset(frame, testing::kept_by_cleaning(f.cleaned[0]), raw_index);
   // The head turned away by 30 degrees about the neck: its points lie far from the mesh.
   model::TriangleMesh wrong = frame.horse;
   const Eigen::Vector3d pivot = wrong.vertices.row(f.model.parts.at("Head")[0]).transpose();

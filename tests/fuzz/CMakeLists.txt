@@ -10,7 +10,7 @@ if(NOT VAREN_BUILD_FUZZERS OR NOT VAREN_CLANGXX)
 endif()
 
 set(fuzz_sources pickle_value pickle_reader pickle_globals torch_checkpoint ndarray zip_archive atomic_file)
-list(TRANSFORM fuzz_sources PREPEND ${PROJECT_SOURCE_DIR}/model/src/)
+list(TRANSFORM fuzz_sources PREPEND ${PROJECT_SOURCE_DIR}/model/io/src/)
 list(TRANSFORM fuzz_sources APPEND .cpp)
 list(APPEND fuzz_sources ${CMAKE_CURRENT_SOURCE_DIR}/reader_fuzzer.cpp)
 get_target_property(eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
@@ -18,7 +18,7 @@ get_target_property(json_includes nlohmann_json::nlohmann_json INTERFACE_INCLUDE
 set(fuzz_includes ${eigen_includes} ${json_includes})
 list(REMOVE_ITEM fuzz_includes /usr/include)  # Already searched; -isystem on it breaks #include_next.
 list(TRANSFORM fuzz_includes PREPEND -isystem)
-list(PREPEND fuzz_includes -I${PROJECT_SOURCE_DIR}/model/include)
+list(PREPEND fuzz_includes -I${PROJECT_SOURCE_DIR}/model/include -I${PROJECT_SOURCE_DIR}/model/io/include)
 
 set(fuzzer ${CMAKE_CURRENT_BINARY_DIR}/varen_reader_fuzzer)
 add_custom_command(

@@ -8,9 +8,9 @@
 #include <string>
 
 #include "varen/model/error.h"
-#include "varen/model/pickle_reader.h"
-#include "varen/model/torch_checkpoint.h"
-#include "varen/model/zip_archive.h"
+#include "varen/model/io/pickle_reader.h"
+#include "varen/model/io/torch_checkpoint.h"
+#include "varen/model/io/zip_archive.h"
 
 namespace {
 

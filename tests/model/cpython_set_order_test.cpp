@@ -7,9 +7,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/cpython_set_order.h"
+#include "varen/model/io/cpython_set_order.h"
 #include "varen/model/error.h"
-#include "varen/model/official_model.h"
+#include "varen/model/io/official_model.h"
 
 namespace varen::model {
 namespace {

@@ -1,4 +1,4 @@
-#include "varen/model/mesh_io.h"
+#include "varen/model/io/mesh_io.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 
 namespace varen::model {

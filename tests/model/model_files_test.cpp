@@ -1,4 +1,4 @@
-#include "varen/model/model_files.h"
+#include "varen/model/io/model_files.h"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>

@@ -1,4 +1,4 @@
-#include "varen/model/model_npz.h"
+#include "varen/model/io/model_npz.h"
 
 #include <gtest/gtest.h>
 
@@ -7,10 +7,10 @@
 #include <random>
 
 #include "model/scratch_dir.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
-#include "varen/model/model_files.h"
-#include "varen/model/npz.h"
+#include "varen/model/io/model_files.h"
+#include "varen/model/io/npz.h"
 
 namespace varen::model {
 namespace {

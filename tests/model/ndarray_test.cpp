@@ -1,4 +1,4 @@
-#include "varen/model/ndarray.h"
+#include "varen/model/io/ndarray.h"
 
 #include <gtest/gtest.h>
 

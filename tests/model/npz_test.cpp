@@ -1,13 +1,13 @@
-#include "varen/model/npz.h"
+#include "varen/model/io/npz.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "model/scratch_dir.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
-#include "varen/model/npy.h"
+#include "varen/model/io/npy.h"
 
 namespace varen {
 namespace {

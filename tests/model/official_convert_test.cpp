@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "varen/model/evaluate.h"
-#include "varen/model/model_files.h"
+#include "varen/model/io/model_files.h"
 
 namespace varen::model {
 namespace {

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "varen/model/error.h"
-#include "varen/model/official_model.h"
+#include "varen/model/io/official_model.h"
 
 namespace varen::model {
 namespace {

@@ -1,4 +1,4 @@
-#include "varen/model/params_io.h"
+#include "varen/model/io/params_io.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/test_models.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 
 namespace varen::model {

@@ -7,9 +7,9 @@
 #include <string>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
-#include "varen/model/pickle_reader.h"
+#include "varen/model/io/pickle_reader.h"
 
 namespace varen::model {
 namespace {

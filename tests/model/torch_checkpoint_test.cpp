@@ -6,10 +6,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
-#include "varen/model/torch_checkpoint.h"
-#include "varen/model/zip_archive.h"
+#include "varen/model/io/torch_checkpoint.h"
+#include "varen/model/io/zip_archive.h"
 
 namespace varen::model {
 namespace {

@@ -1,4 +1,4 @@
-#include "varen/model/zip_archive.h"
+#include "varen/model/io/zip_archive.h"
 
 #include <gtest/gtest.h>
 #include <zlib.h>
@@ -7,7 +7,7 @@
 #include <string>
 
 #include "model/scratch_dir.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 
 namespace varen {

@@ -29,7 +29,7 @@ model::Params truth_params(const model::BodyModel& model) {
   return p;
 }
 
-cleaning::PointCloud scan_of(const model::BodyModel& model, const model::Params& params, int count) {
+model::PointCloud scan_of(const model::BodyModel& model, const model::Params& params, int count) {
   model::TriangleMesh mesh;
   mesh.vertices = model::evaluate(model, params).vertices;
   mesh.faces = model.faces;
@@ -66,7 +66,7 @@ Schedule test_schedule(const model::BodyModel& model) {
 TEST(FitPrototype, RecoversNoiseFreeScanWithLandmarksFromFarAway) {
   const model::BodyModel model = testing::make_tube_model();
   const model::Params truth = truth_params(model);
-  const cleaning::PointCloud scan = scan_of(model, truth, 5000);
+  const model::PointCloud scan = scan_of(model, truth, 5000);
   // Start 20 degrees and 10 cm off (the rigid initialisation from the landmarks removes most of it).
   model::Params start = model::Params::zero(model);
   start.global_orient = truth.global_orient + Eigen::Vector3d(0.0, 20.0 * M_PI / 180.0, 0.0);
@@ -86,7 +86,7 @@ TEST(FitPrototype, RecoversNoiseFreeScanWithLandmarksFromFarAway) {
 TEST(FitPrototype, ParamsAreBitIdenticalAcrossRunsAndThreadCounts) {
   const model::BodyModel model = testing::make_tube_model();
   const model::Params truth = truth_params(model);
-  const cleaning::PointCloud scan = scan_of(model, truth, 4000);
+  const model::PointCloud scan = scan_of(model, truth, 4000);
   const Landmarks marks = landmarks_of(model, truth);
   const Schedule schedule = test_schedule(model);
   auto params_with = [&](int threads) {
@@ -117,7 +117,7 @@ TEST(RigidSearch, FindsARolledAndTurnedBodyWithoutLandmarks) {
   const Eigen::AngleAxisd rotation(R);
   truth.global_orient = rotation.angle() * rotation.axis();
   truth.transl = Eigen::Vector3d(1.0, 0.2, -0.5);
-  const cleaning::PointCloud scan = scan_of(model, truth, 3000);
+  const model::PointCloud scan = scan_of(model, truth, 3000);
   model::Params start = truth;
   start.global_orient.setZero();
   start.transl.setZero();
@@ -138,7 +138,7 @@ TEST(RigidSearch, FindsARolledAndTurnedBodyWithoutLandmarks) {
 
 TEST(FitPrototype, UnknownLandmarkNameIsAnError) {
   const model::BodyModel model = testing::make_tube_model();
-  const cleaning::PointCloud scan = scan_of(model, model::Params::zero(model), 500);
+  const model::PointCloud scan = scan_of(model, model::Params::zero(model), 500);
   EXPECT_THROW(fit_prototype(model, scan, {{"horn_tip", Eigen::Vector3d::Zero()}}, test_schedule(model)), Error);
 }
 
@@ -146,7 +146,7 @@ TEST(TrackSequence, FollowsAMovingTubeWithShapeFixed) {
   const model::BodyModel model = testing::make_tube_model();
   model::Params prototype = truth_params(model);
   std::vector<model::Params> truths;
-  std::vector<cleaning::PointCloud> frames;
+  std::vector<model::PointCloud> frames;
   for (int f = 0; f < 4; ++f) {
     model::Params p = prototype;
     p.body_pose.row(2) += Eigen::RowVector3d(0.0, 0.0, 0.06 * (f + 1));  // The neck nods.

@@ -15,11 +15,11 @@
 #include "tube_model.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/cleaning/surface_sampling.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/evaluate.h"
-#include "varen/model/mesh_io.h"
-#include "varen/model/model_files.h"
-#include "varen/model/params_io.h"
+#include "varen/model/io/mesh_io.h"
+#include "varen/model/io/model_files.h"
+#include "varen/model/io/params_io.h"
 #include "varen/registration/landmarks.h"
 
 namespace varen::registration {
@@ -167,7 +167,7 @@ TEST_F(FitTrackCli, BadInputFailsWithOneClearErrorAndNoOutput) {
                         R"({"stages": [{"free": ["Wing"], "weights": {"scan_to_mesh": 1}}]})");
   write_file_atomically(path("unknown_term.json"),
                         R"({"stages": [{"free": ["transl"], "weights": {"smoothness": 1}}]})");
-  cleaning::write_point_cloud_ply(path("empty.ply"), cleaning::PointCloud{});
+  cleaning::write_point_cloud_ply(path("empty.ply"), model::PointCloud{});
   write_file_atomically(path("nan.ply"), "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
                                          "property float z\nend_header\n0 0 0\nnan 1 2\n");
   const std::string out = path("out");
@@ -199,7 +199,7 @@ TEST_F(FitTrackCli, TrackChecksEveryFrameBeforeWritingAny) {
   model::write_params(path("prototype.params.json"), prototype, tube);
   fs::create_directories(dir / "seq");
   write_scan("seq/frame_000000.ply", prototype, 500, 2);
-  cleaning::write_point_cloud_ply(path("seq/frame_000001.ply"), cleaning::PointCloud{});
+  cleaning::write_point_cloud_ply(path("seq/frame_000001.ply"), model::PointCloud{});
   std::string error;
   EXPECT_EQ(run("track " + path("seq") + " --prototype " + path("prototype.params.json") + " --config " +
                     path("track.json") + " --out " + path("out"),

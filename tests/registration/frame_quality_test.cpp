@@ -10,8 +10,8 @@
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/registration/frame_quality.h"
-#include "varen/tools/capture_layout.h"
-#include "varen/tools/part_vertices.h"
+#include "varen/tools/simulator/capture_layout.h"
+#include "varen/tools/simulator/part_vertices.h"
 
 namespace varen::registration {
 namespace {
@@ -28,7 +28,7 @@ class FrameQualityTest : public ::testing::Test {
   }
 
   // A dense scan of the posed horse without the faces touching the parts `removed` (and their descendants).
-  static cleaning::PointCloud scan_without(const std::vector<std::string>& removed) {
+  static model::PointCloud scan_without(const std::vector<std::string>& removed) {
     model::TriangleMesh mesh;
     mesh.vertices = *posed_;
     mesh.faces = horse_->faces;
@@ -44,7 +44,7 @@ class FrameQualityTest : public ::testing::Test {
     return cleaning::sample_mesh_surface(mesh, 150000, 4);
   }
 
-  static FrameQuality assess(const cleaning::PointCloud& scan) {
+  static FrameQuality assess(const model::PointCloud& scan) {
     return assess_frame_quality(*horse_, *posed_, scan, read_quality_config(shipped_quality_config_path(), *horse_));
   }
 

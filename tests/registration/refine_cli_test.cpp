@@ -13,12 +13,12 @@
 #include "tube_model.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/cleaning/surface_sampling.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/evaluate.h"
-#include "varen/model/mesh_io.h"
-#include "varen/model/model_files.h"
-#include "varen/model/npy.h"
-#include "varen/model/params_io.h"
+#include "varen/model/io/mesh_io.h"
+#include "varen/model/io/model_files.h"
+#include "varen/model/io/npy.h"
+#include "varen/model/io/params_io.h"
 
 namespace varen::registration {
 namespace {
@@ -39,7 +39,7 @@ TEST(RefineCli, WritesMeshDisplacementAndMetricsAndRejectsParamsOfAnotherModel) 
   model::TriangleMesh truth;
   truth.vertices = model::evaluate(tube, params).vertices;
   truth.faces = tube.faces;
-  cleaning::PointCloud scan = cleaning::sample_mesh_surface(truth, 20000, 2);
+  model::PointCloud scan = cleaning::sample_mesh_surface(truth, 20000, 2);
   scan.points += 0.003 * scan.normals;
   cleaning::write_point_cloud_ply(in("scan.ply"), scan);
   write_file_atomically(in("quality.json"), R"({"coverage_radius_mm": 10, "groups": []})");

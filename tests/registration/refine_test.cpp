@@ -15,7 +15,7 @@
 #include "varen/registration/correspondences.h"
 #include "varen/registration/mesh_checks.h"
 #include "varen/registration/refine.h"
-#include "varen/tools/offset_field.h"
+#include "varen/tools/simulator/offset_field.h"
 
 namespace varen::registration {
 namespace {
@@ -49,15 +49,15 @@ Scene make_scene() {
 
 // Points on the true surface with range-like noise along their normal; none within `hole_radius`
 // of `hole_center`.
-cleaning::PointCloud scan_of(const Scene& s, int count, const Eigen::Vector3d& hole_center = Eigen::Vector3d::Zero(),
+model::PointCloud scan_of(const Scene& s, int count, const Eigen::Vector3d& hole_center = Eigen::Vector3d::Zero(),
                              double hole_radius = 0.0) {
   model::TriangleMesh truth;
   truth.vertices = s.truth;
   truth.faces = s.model.faces;
-  cleaning::PointCloud sampled = cleaning::sample_mesh_surface(truth, count, 3);
+  model::PointCloud sampled = cleaning::sample_mesh_surface(truth, count, 3);
   std::mt19937 generator(9);
   std::normal_distribution<double> noise(0.0, kNoise);
-  cleaning::PointCloud scan;
+  model::PointCloud scan;
   std::vector<Eigen::Vector3d> points, normals;
   for (Eigen::Index i = 0; i < sampled.size(); ++i) {
     const Eigen::Vector3d p = sampled.points.row(i), n = sampled.normals.row(i);
@@ -105,7 +105,7 @@ TEST(Arap, CotangentWeightsOfAnEquilateralPairAreHalfCotSixtyEach) {
 
 TEST(Refine, RecoversASmoothOffsetTheModelCannotExpress) {
   const Scene s = make_scene();
-  const cleaning::PointCloud scan = scan_of(s, 40000);
+  const model::PointCloud scan = scan_of(s, 40000);
   const RefineResult result = refine_mesh(s.model_vertices, s.model.faces, {}, scan);
   const double model_error = mean_error(s.model_vertices, s.truth);
   const double refined_error = mean_error(result.vertices, s.truth);
@@ -177,7 +177,7 @@ TEST(Refine, BadInputGivesOneClearError) {
   EXPECT_THROW(
       {
         try {
-          refine_mesh(s.model_vertices, s.model.faces, {}, cleaning::PointCloud{});
+          refine_mesh(s.model_vertices, s.model.faces, {}, model::PointCloud{});
         } catch (const Error& e) {
           EXPECT_NE(std::string(e.what()).find("no points"), std::string::npos) << e.what();
           throw;

@@ -50,7 +50,7 @@ TEST(ScanToMeshPointToPlane, RecoversAStartSlidAlongTheBodyInThreeUpdates) {
   model::TriangleMesh mesh;
   mesh.vertices = model::evaluate(model, truth).vertices;
   mesh.faces = model.faces;
-  const cleaning::PointCloud scan = cleaning::sample_mesh_surface(mesh, 3000, 5);
+  const model::PointCloud scan = cleaning::sample_mesh_surface(mesh, 3000, 5);
   // The previous frame: 4 cm along the tube's axis and the neck 0.1 rad less bent. Its surface
   // lies within about a centimetre of the scan's, so every closest point is near but slid.
   model::Params previous = truth;

@@ -1,4 +1,4 @@
-// The README's main job on the shipped example dataset (tools/make-example-data.sh: 2 horses, one
+// The README's main job on the shipped example dataset (tools/scripts/make-example-data.sh: 2 horses, one
 // 8-frame sequence each, millimetre scans) with the default model and the shipped configs:
 // `varen register`, `varen eval --ground-truth`, `varen report`, asserting issue 7's tracking and
 // prototype targets (vertex error of the model fit over the full-resolution mesh, ears and tail
@@ -15,7 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/cli_run.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 
 namespace varen {
 namespace {

@@ -11,8 +11,8 @@
 #include <cstdio>
 
 #include "support/cleaning_accuracy.h"
-#include "varen/model/model_files.h"
-#include "varen/tools/scene_mesh.h"
+#include "varen/model/io/model_files.h"
+#include "varen/tools/geometry/scene_mesh.h"
 
 namespace varen::cleaning {
 namespace {

@@ -1,5 +1,5 @@
 // Issue 8's refinement targets on simulated captures of the default horse (skipped when the
-// default model is not built: tools/build-default-model.sh); frames of tests/support/refine_frames.h.
+// default model is not built: tools/scripts/build-default-model.sh); frames of tests/support/refine_frames.h.
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 
 #include "support/refine_frames.h"
 #include "varen/model/error.h"
-#include "varen/model/model_files.h"
+#include "varen/model/io/model_files.h"
 #include "varen/registration/correspondences.h"
 #include "varen/registration/frame_quality.h"
 #include "varen/registration/refine.h"

@@ -1,4 +1,4 @@
-// The registration targets of issue 7 measured on the example dataset (tools/make-example-data.sh:
+// The registration targets of issue 7 measured on the example dataset (tools/scripts/make-example-data.sh:
 // 2 simulated default horses, a prototype scan with landmarks and one 8-frame sequence each, ground
 // truth beside it) through the CLI the README's main job runs: varen clean, varen fit, varen track.
 // Prints the per-frame table of docs/BENCHMARKS.md "Registration" (vertex error against the true
@@ -12,9 +12,9 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "varen/model/mesh_io.h"
-#include "varen/model/model_files.h"
-#include "varen/model/params_io.h"
+#include "varen/model/io/mesh_io.h"
+#include "varen/model/io/model_files.h"
+#include "varen/model/io/params_io.h"
 #include "varen/registration/vertex_error.h"
 
 namespace varen::registration {

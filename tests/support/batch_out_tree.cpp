@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "varen/cleaning/point_cloud_io.h"
-#include "varen/model/atomic_file.h"
-#include "varen/model/mesh_io.h"
+#include "varen/model/io/atomic_file.h"
+#include "varen/model/io/mesh_io.h"
 #include "varen/registration/correspondences.h"
 
 namespace varen::testing {
@@ -35,7 +35,7 @@ std::string BatchOutTree::write_frame(const std::string& horse, const std::strin
       sequence.empty() ? root_ / horse / "prototype" : root_ / horse / "sequences" / sequence / frame;
   std::filesystem::create_directories(dir);
   model::write_mesh_ply((dir / mesh_file).string(), registration);
-  cleaning::PointCloud cloud;
+  model::PointCloud cloud;
   cloud.points = scan;
   cleaning::write_point_cloud_ply((dir / "scan.ply").string(), cloud);
   nlohmann::json flag_objects = nlohmann::json::array();

@@ -1,7 +1,7 @@
 #pragma once
 // Output trees of `varen register` built from known meshes, for the evaluation and report tests:
 // the registration, the scan and metrics.json of each frame are written where the batch layout
-// puts them (tools/include/varen/tools/batch_outputs.h), so a test knows every answer in advance.
+// puts them (tools/batch/include/varen/tools/batch/run_outputs.h), so a test knows every answer in advance.
 
 #include <Eigen/Core>
 #include <filesystem>

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "varen/tools/capsule_mesh.h"
+#include "varen/tools/geometry/capsule_mesh.h"
 
 namespace varen::testing {
 namespace {

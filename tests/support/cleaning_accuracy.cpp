@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "varen/tools/scene_mesh.h"
+#include "varen/tools/geometry/scene_mesh.h"
 
 namespace varen::testing {
 
@@ -76,12 +76,12 @@ std::vector<unsigned char> kept_by_cleaning(const cleaning::CleanResult& result)
   return kept;
 }
 
-cleaning::PointCloud raw_subset(const SimulatedFrame& frame, const std::vector<unsigned char>& mask,
+model::PointCloud raw_subset(const SimulatedFrame& frame, const std::vector<unsigned char>& mask,
                                 std::vector<int>& raw_index) {
   raw_index.clear();
   for (std::size_t i = 0; i < mask.size(); ++i)
     if (mask[i]) raw_index.push_back(static_cast<int>(i));
-  cleaning::PointCloud cloud;
+  model::PointCloud cloud;
   cloud.points.resize(static_cast<Eigen::Index>(raw_index.size()), 3);
   for (std::size_t k = 0; k < raw_index.size(); ++k)
     cloud.points.row(static_cast<Eigen::Index>(k)) = frame.raw.points.row(raw_index[k]);

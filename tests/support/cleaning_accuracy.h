@@ -50,7 +50,7 @@ void expect_cleaning_targets(const CleaningTally& tally);
 std::vector<unsigned char> kept_by_cleaning(const cleaning::CleanResult& result);
 
 // The raw points with mask[i] set; raw_index receives the raw index of each.
-cleaning::PointCloud raw_subset(const SimulatedFrame& frame, const std::vector<unsigned char>& mask,
+model::PointCloud raw_subset(const SimulatedFrame& frame, const std::vector<unsigned char>& mask,
                                 std::vector<int>& raw_index);
 
 // Post-cleans the raw points in `input` with the frame's ground-truth mesh as the registration

@@ -89,8 +89,8 @@ void TaggedScene::open_box(const std::string& name, const Eigen::Vector3d& botto
   rectangle(name, corner + y, x, z, spacing, noise);
 }
 
-cleaning::PointCloud TaggedScene::cloud() const {
-  cleaning::PointCloud out;
+model::PointCloud TaggedScene::cloud() const {
+  model::PointCloud out;
   out.points.resize(static_cast<Eigen::Index>(points.size()), 3);
   for (std::size_t i = 0; i < points.size(); ++i) out.points.row(static_cast<Eigen::Index>(i)) = points[i].transpose();
   return out;

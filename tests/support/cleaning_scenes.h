@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::testing {
 
@@ -36,7 +36,7 @@ struct TaggedScene {
   void rectangle(const std::string& name, const Eigen::Vector3d& origin, const Eigen::Vector3d& u,
                  const Eigen::Vector3d& v, double spacing, double noise = 0.0);
 
-  cleaning::PointCloud cloud() const;
+  model::PointCloud cloud() const;
   // Applies a rigid motion to every point.
   void transform(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& translation);
   // Indices of the points of part `name`.

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <string>
 
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 
 namespace varen::testing {
 

@@ -4,7 +4,7 @@
 #include <fstream>
 
 #include "varen/model/error.h"
-#include "varen/model/model_files.h"
+#include "varen/model/io/model_files.h"
 
 namespace varen::testing {
 
@@ -24,7 +24,7 @@ const nlohmann::json& default_horse_recipe() {
 std::string built_default_horse_path() {
   static const std::string path = [] {
     const std::string command =
-        std::string(VAREN_SOURCE_DIR) + "/tools/build-default-model.sh " + VAREN_BINARY_DIR + " > /dev/null";
+        std::string(VAREN_SOURCE_DIR) + "/tools/scripts/build-default-model.sh " + VAREN_BINARY_DIR + " > /dev/null";
     if (std::system(command.c_str()) != 0) throw Error("building the default model failed: " + command);
     return std::string(VAREN_BINARY_DIR) + "/share/models/horse-default/model.npz";
   }();

@@ -3,10 +3,10 @@
 #include "varen/cleaning/normal_estimation.h"
 #include "varen/model/evaluate.h"
 #include "varen/registration/correspondences.h"
-#include "varen/tools/capture_layout.h"
-#include "varen/tools/offset_field.h"
-#include "varen/tools/part_vertices.h"
-#include "varen/tools/synth_random.h"
+#include "varen/tools/simulator/capture_layout.h"
+#include "varen/tools/simulator/offset_field.h"
+#include "varen/tools/simulator/part_vertices.h"
+#include "varen/tools/simulator/synth_random.h"
 
 namespace varen::testing {
 

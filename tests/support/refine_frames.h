@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
 
 namespace varen::testing {
@@ -18,7 +18,7 @@ namespace varen::testing {
 struct RefineFrame {
   model::Params truth;
   Eigen::MatrixX3d truth_vertices;  // V x 3: posed model + offsets, the scanned surface (metres).
-  cleaning::PointCloud scan;        // Horse returns and outliers, estimated normals.
+  model::PointCloud scan;        // Horse returns and outliers, estimated normals.
   Eigen::MatrixX3d horse_points;    // The horse returns alone.
 };
 

@@ -5,9 +5,9 @@
 
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
-#include "varen/tools/capture_layout.h"
-#include "varen/tools/horse_anchors.h"
-#include "varen/tools/synth_random.h"
+#include "varen/tools/simulator/capture_layout.h"
+#include "varen/tools/simulator/horse_anchors.h"
+#include "varen/tools/simulator/synth_random.h"
 
 namespace varen::testing {
 

@@ -7,17 +7,17 @@
 #include <string>
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
 #include "varen/model/mesh.h"
-#include "varen/tools/motions.h"
-#include "varen/tools/scan_capture.h"
+#include "varen/tools/simulator/motions.h"
+#include "varen/tools/simulator/scan_capture.h"
 
 namespace varen::testing {
 
 struct SimulatedFrame {
   std::string name;             // "<motion>/<frame>".
-  cleaning::PointCloud raw;     // The scan, metres, no normals.
+  model::PointCloud raw;     // The scan, metres, no normals.
   tools::ScanCapture capture;   // Labels and horse faces of every raw point.
   model::TriangleMesh horse;    // The ground-truth horse of this frame (model vertex order).
 };

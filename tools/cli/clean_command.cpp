@@ -11,10 +11,10 @@
 #include "varen/cleaning/clean_report.h"
 #include "varen/cleaning/clean_scan.h"
 #include "varen/cleaning/point_cloud_io.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
-#include "varen/model/mesh_io.h"
-#include "varen/model/units.h"
+#include "varen/model/io/mesh_io.h"
+#include "varen/model/io/units.h"
 
 namespace varen::cli {
 
@@ -77,7 +77,7 @@ void run_clean(const CleanFlags& flags) {
 
   nlohmann::json frames = nlohmann::json::array();
   for (const std::string& input : flags.inputs) {
-    const cleaning::PointCloud raw = cleaning::read_point_cloud(input, flags.units);
+    const model::PointCloud raw = cleaning::read_point_cloud(input, flags.units);
     options.source = input;
     const cleaning::CleanResult result = cleaning::clean_scan(raw, options);
     const std::string out = output_path(flags, input);

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "varen/model/model_files.h"
+#include "varen/model/io/model_files.h"
 
 namespace varen::cli {
 

@@ -6,7 +6,7 @@
 
 #include "varen/model/body_model.h"
 #include "varen/model/parallel_for.h"
-#include "varen/model/units.h"
+#include "varen/model/io/units.h"
 
 namespace varen::cli {
 

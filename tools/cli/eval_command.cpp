@@ -16,10 +16,10 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "varen/registration/frame_quality.h"
-#include "varen/tools/batch_outputs.h"
-#include "varen/tools/evaluation.h"
-#include "varen/tools/evaluation_io.h"
-#include "varen/tools/evaluation_subset.h"
+#include "varen/tools/batch/run_outputs.h"
+#include "varen/tools/evaluation/accuracy.h"
+#include "varen/tools/evaluation/accuracy_io.h"
+#include "varen/tools/evaluation/evaluation_subset.h"
 
 namespace varen::cli {
 namespace {

@@ -38,7 +38,7 @@ void add_fit_command(CLI::App& app) {
   add_threads_flag(*fit, flags->threads);
   fit->callback([flags] {
     const model::BodyModel body = load_model_flag(flags->model_path);
-    const cleaning::PointCloud scan = cleaning::read_point_cloud(flags->scan, flags->units);
+    const model::PointCloud scan = cleaning::read_point_cloud(flags->scan, flags->units);
     if (scan.empty()) throw file_error(flags->scan, "the scan has no points");
     const registration::Landmarks landmarks =
         flags->landmarks.empty() ? registration::Landmarks{} : registration::read_landmarks(flags->landmarks, &body);

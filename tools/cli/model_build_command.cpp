@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "varen/model/model_files.h"
-#include "varen/tools/default_model_builder.h"
+#include "varen/model/io/model_files.h"
+#include "varen/tools/builder/default_model_builder.h"
 
 namespace varen::cli {
 namespace {

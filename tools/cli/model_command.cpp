@@ -7,9 +7,9 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "varen/model/evaluate.h"
-#include "varen/model/mesh_io.h"
-#include "varen/model/model_files.h"
-#include "varen/model/params_io.h"
+#include "varen/model/io/mesh_io.h"
+#include "varen/model/io/model_files.h"
+#include "varen/model/io/params_io.h"
 
 namespace varen::cli {
 namespace {

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "commands.h"
-#include "varen/model/model_files.h"
+#include "varen/model/io/model_files.h"
 
 namespace varen::cli {
 

@@ -11,8 +11,8 @@
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/cleaning/point_selection.h"
 #include "varen/cleaning/postclean_report.h"
-#include "varen/model/atomic_file.h"
-#include "varen/model/mesh_io.h"
+#include "varen/model/io/atomic_file.h"
+#include "varen/model/io/mesh_io.h"
 
 namespace varen::cli {
 
@@ -47,7 +47,7 @@ void run_postclean(const PostcleanFlags& flags) {
   options.source = flags.scan;
   options.registration_source = flags.registration;
   const model::BodyModel body = load_model_flag(flags.model_path);
-  const cleaning::PointCloud scan = cleaning::read_point_cloud(flags.scan, flags.units);
+  const model::PointCloud scan = cleaning::read_point_cloud(flags.scan, flags.units);
   const model::TriangleMesh registration = model::read_mesh(flags.registration, model::Units::Metres);
   const cleaning::PostcleanResult result = cleaning::postclean_scan(scan, registration, body, options);
 

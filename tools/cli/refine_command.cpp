@@ -9,7 +9,7 @@
 #include "commands.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
-#include "varen/model/params_io.h"
+#include "varen/model/io/params_io.h"
 #include "varen/registration/frame_quality.h"
 #include "varen/registration/refine.h"
 #include "varen/registration/refine_config.h"
@@ -27,7 +27,7 @@ struct RefineFlags {
 void run_refine(const RefineFlags& flags) {
   const model::BodyModel body = load_model_flag(flags.model_path);
   const model::Params params = model::read_params(flags.params, body);
-  const cleaning::PointCloud scan = cleaning::read_point_cloud(flags.scan, flags.units);
+  const model::PointCloud scan = cleaning::read_point_cloud(flags.scan, flags.units);
   if (scan.empty()) throw file_error(flags.scan, "the scan has no points");
   registration::RefineOptions options = registration::read_refine_options(
       flags.config.empty() ? registration::shipped_refine_config_path() : flags.config);

@@ -9,11 +9,11 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "varen/model/error.h"
-#include "varen/model/model_files.h"
-#include "varen/tools/batch_register.h"
-#include "varen/tools/dataset_layout.h"
-#include "varen/tools/progress.h"
-#include "varen/tools/register_config.h"
+#include "varen/model/io/model_files.h"
+#include "varen/tools/batch/register_dataset.h"
+#include "varen/tools/batch/dataset_layout.h"
+#include "varen/tools/batch/progress.h"
+#include "varen/tools/batch/register_config.h"
 
 namespace varen::cli {
 namespace {

@@ -20,9 +20,9 @@
 #include "commands.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
-#include "varen/model/mesh_io.h"
-#include "varen/model/params_io.h"
-#include "varen/tools/render.h"
+#include "varen/model/io/mesh_io.h"
+#include "varen/model/io/params_io.h"
+#include "varen/tools/render/software_renderer.h"
 
 namespace varen::cli {
 namespace {

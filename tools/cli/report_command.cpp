@@ -9,13 +9,13 @@
 
 #include "cli_common.h"
 #include "commands.h"
-#include "varen/model/atomic_file.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/registration/frame_quality.h"
-#include "varen/tools/batch_outputs.h"
-#include "varen/tools/evaluation.h"
-#include "varen/tools/evaluation_io.h"
-#include "varen/tools/evaluation_subset.h"
-#include "varen/tools/report_html.h"
+#include "varen/tools/batch/run_outputs.h"
+#include "varen/tools/evaluation/accuracy.h"
+#include "varen/tools/evaluation/accuracy_io.h"
+#include "varen/tools/evaluation/evaluation_subset.h"
+#include "varen/tools/report/report_html.h"
 
 namespace varen::cli {
 namespace {

@@ -10,11 +10,11 @@
 
 #include "commands.h"
 #include "varen/model/error.h"
-#include "varen/model/mesh_io.h"
-#include "varen/model/model_files.h"
-#include "varen/tools/capture_writer.h"
-#include "varen/tools/part_vertices.h"
-#include "varen/tools/synth_dataset.h"
+#include "varen/model/io/mesh_io.h"
+#include "varen/model/io/model_files.h"
+#include "varen/tools/simulator/capture_writer.h"
+#include "varen/tools/simulator/part_vertices.h"
+#include "varen/tools/simulator/synth_dataset.h"
 
 namespace varen::cli {
 namespace {

@@ -9,7 +9,7 @@
 #include "commands.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
-#include "varen/model/params_io.h"
+#include "varen/model/io/params_io.h"
 #include "varen/registration/fit.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/landmarks.h"
@@ -73,7 +73,7 @@ void add_track_command(CLI::App& app) {
     model::Params previous = prototype;
     for (size_t i = 0; i < files.size(); ++i) {
       const std::string stem = files[i].stem().string();
-      const cleaning::PointCloud scan = cleaning::read_point_cloud(files[i].string(), flags->units);
+      const model::PointCloud scan = cleaning::read_point_cloud(files[i].string(), flags->units);
       const auto marks = landmarks.find(stem);
       const registration::FitResult result = registration::track_sequence_frame(
           body, scan, marks == landmarks.end() ? registration::Landmarks{} : marks->second, previous, i == 0, schedule,

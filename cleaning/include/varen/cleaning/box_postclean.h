@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
 #include "varen/model/mesh.h"
 
@@ -98,7 +98,7 @@ std::vector<OrientedBox> part_boxes(const model::TriangleMesh& registration, con
 // Drops the points of `scan` outside every box and measures what remains against
 // `registration`. Throws varen::Error as part_boxes does, when the scan is empty or holds a NaN
 // or infinite coordinate (naming options.source), or when the registration has no faces.
-PostcleanResult postclean_scan(const PointCloud& scan, const model::TriangleMesh& registration,
+PostcleanResult postclean_scan(const model::PointCloud& scan, const model::TriangleMesh& registration,
                                const model::BodyModel& model, const PostcleanOptions& options);
 
 // Options from a JSON file: {"margin": m, "max_distance_threshold": m, "groups": [{"name": ...,

@@ -15,7 +15,7 @@
 #include "varen/cleaning/handler_removal.h"
 #include "varen/cleaning/normal_estimation.h"
 #include "varen/cleaning/outlier_removal.h"
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 #include "varen/cleaning/resampling.h"
 
 namespace varen::cleaning {
@@ -58,7 +58,7 @@ enum class PointFate : std::uint8_t {
 const char* point_fate_name(PointFate fate);
 
 struct CleanResult {
-  PointCloud cloud;                 // Exactly options.resample.points points, with normals.
+  model::PointCloud cloud;                 // Exactly options.resample.points points, with normals.
   std::vector<int> source_indices;  // Raw index of each point of `cloud`.
   std::vector<PointFate> fate;      // Per raw point.
   FloorResult floor;
@@ -80,6 +80,6 @@ struct CleanResult {
 // coordinate is NaN or infinite; its extent is implausible (wrong units); fewer points than
 // requested lie above the floor (an all-floor scan); no cluster has a horse's size; or fewer
 // points than requested remain. A scan without a floor is cleaned without that step and carries a "no_floor" warning.
-CleanResult clean_scan(const PointCloud& raw, const CleanOptions& options = {});
+CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options = {});
 
 }  // namespace varen::cleaning

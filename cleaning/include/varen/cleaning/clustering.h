@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::cleaning {
 
@@ -45,6 +45,6 @@ struct ClusterResult {
 
 // Clusters `cloud` and selects the horse. Never throws on content: no horse-like cluster gives
 // horse_cluster == -1 and an empty `kept`.
-ClusterResult cluster_points(const PointCloud& cloud, const ClusterOptions& options = {});
+ClusterResult cluster_points(const model::PointCloud& cloud, const ClusterOptions& options = {});
 
 }  // namespace varen::cleaning

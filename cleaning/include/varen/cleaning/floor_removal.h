@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::cleaning {
 
@@ -80,6 +80,6 @@ struct FloorResult {
 
 // Finds the floor of `cloud` and removes it. Never throws on content: a scan without a floor
 // gives found == false with a reason; an all-floor scan gives an empty `kept`.
-FloorResult remove_floor(const PointCloud& cloud, const FloorOptions& options = {});
+FloorResult remove_floor(const model::PointCloud& cloud, const FloorOptions& options = {});
 
 }  // namespace varen::cleaning

@@ -31,7 +31,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::cleaning {
 
@@ -114,7 +114,7 @@ struct HandlerResult {
 // Removes the handler and lead rope from `cluster` (the horse's cluster, possibly joined to its
 // handler). `prior` may be null. Never throws on content; an empty cluster gives an empty result.
 // Throws varen::Error when `prior` has a face index out of range.
-HandlerResult remove_handler(const PointCloud& cluster, const HandlerOptions& options = {},
+HandlerResult remove_handler(const model::PointCloud& cluster, const HandlerOptions& options = {},
                              const PriorSurface* prior = nullptr);
 
 // Points on `surface` no farther apart than about `spacing` (metres): its vertices plus

@@ -8,7 +8,7 @@
 
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::cleaning {
 
@@ -25,7 +25,7 @@ struct NormalOptions {
 // e.g. the cleaned scan before resampling; `points` itself works too). Returns N x 3 unit
 // normals; where the neighbourhood is degenerate (collinear points) the normal is the
 // orientation direction itself. Throws varen::Error when `surface` has fewer than 3 points.
-Eigen::MatrixX3d estimate_normals(const PointCloud& points, const PointCloud& surface,
+Eigen::MatrixX3d estimate_normals(const model::PointCloud& points, const model::PointCloud& surface,
                                   const NormalOptions& options = {});
 
 }  // namespace varen::cleaning

@@ -9,7 +9,7 @@
 
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::cleaning {
 
@@ -34,6 +34,6 @@ struct OutlierResult {
 };
 
 // Never throws on content; clouds with no more points than `neighbours` are kept whole.
-OutlierResult remove_statistical_outliers(const PointCloud& cloud, const OutlierOptions& options = {});
+OutlierResult remove_statistical_outliers(const model::PointCloud& cloud, const OutlierOptions& options = {});
 
 }  // namespace varen::cleaning

@@ -9,8 +9,8 @@
 
 #include <string>
 
-#include "varen/cleaning/point_cloud.h"
-#include "varen/model/units.h"
+#include "varen/model/point_cloud.h"
+#include "varen/model/io/units.h"
 
 namespace varen::cleaning {
 
@@ -40,15 +40,15 @@ struct PointCloudReadOptions {
 // decide whether that is an error. Throws varen::Error naming the file when it is missing, has an
 // unsupported extension, is not a point set (no x, y, z), is truncated or corrupt, or holds a NaN
 // or infinite coordinate or normal.
-PointCloud read_point_cloud(const std::string& path, const PointCloudReadOptions& options = {});
-PointCloud read_point_cloud(const std::string& path, model::Units units);
+model::PointCloud read_point_cloud(const std::string& path, const PointCloudReadOptions& options = {});
+model::PointCloud read_point_cloud(const std::string& path, model::Units units);
 
 // Write `cloud` (metres) atomically. Throw varen::Error when the cloud fails validate_point_cloud
 // or the file cannot be written.
-void write_point_cloud_ply(const std::string& path, const PointCloud& cloud, bool binary = true);
-void write_point_cloud_pcd(const std::string& path, const PointCloud& cloud, bool binary = true);
+void write_point_cloud_ply(const std::string& path, const model::PointCloud& cloud, bool binary = true);
+void write_point_cloud_pcd(const std::string& path, const model::PointCloud& cloud, bool binary = true);
 // Either of the two, binary, chosen by the extension of `path` (.ply or .pcd, case-insensitive).
 // Throws varen::Error naming the path for any other extension.
-void write_point_cloud(const std::string& path, const PointCloud& cloud);
+void write_point_cloud(const std::string& path, const model::PointCloud& cloud);
 
 }  // namespace varen::cleaning

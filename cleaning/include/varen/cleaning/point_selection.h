@@ -3,13 +3,13 @@
 
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::cleaning {
 
 // The rows `indices` of `cloud` (positions, and normals / colours when present), in that order.
 // Indices must lie in [0, cloud.size()).
-PointCloud select_points(const PointCloud& cloud, const std::vector<int>& indices);
+model::PointCloud select_points(const model::PointCloud& cloud, const std::vector<int>& indices);
 
 // `outer[inner[i]]` for every i: maps indices into a subset back to the set it was taken from.
 std::vector<int> compose_indices(const std::vector<int>& outer, const std::vector<int>& inner);

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::cleaning {
 
@@ -32,6 +32,6 @@ struct ResampleResult {
 
 // Throws varen::Error when the cloud has fewer than `points` points (no way to produce N
 // distinct points) or `points` is not positive.
-ResampleResult resample_evenly(const PointCloud& cloud, const ResampleOptions& options = {});
+ResampleResult resample_evenly(const model::PointCloud& cloud, const ResampleOptions& options = {});
 
 }  // namespace varen::cleaning

@@ -1,7 +1,7 @@
 #pragma once
 // Uniform random points on a triangle mesh's surface.
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 #include "varen/model/mesh.h"
 
 namespace varen::cleaning {
@@ -12,6 +12,6 @@ namespace varen::cleaning {
 // otherwise the face normal (right-hand rule on the face's corner order). Colours: the rounded
 // blend of the vertex colours when present. Deterministic for a given `seed`.
 // A mesh without faces or with zero total area gives an empty cloud.
-PointCloud sample_mesh_surface(const model::TriangleMesh& mesh, int count, unsigned seed = 0);
+model::PointCloud sample_mesh_surface(const model::TriangleMesh& mesh, int count, unsigned seed = 0);
 
 }  // namespace varen::cleaning

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
 #include "varen/model/evaluate.h"
 #include "varen/registration/landmarks.h"
@@ -72,13 +72,13 @@ struct FitResult {
 // Prototype fit of shape and pose from `initial` (usually Params::zero): rigid initialisation
 // (FitOptions), then the stages. The pose prior pulls towards zero. Throws varen::Error when the
 // scan is empty or a landmark name is not one of the model's.
-FitResult fit_prototype(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
+FitResult fit_prototype(const model::BodyModel& model, const model::PointCloud& scan, const Landmarks& landmarks,
                         const Schedule& schedule, const FitOptions& options = {},
                         const model::Params* initial = nullptr);
 
 // One tracking frame: starts from `previous`, keeps its betas, and the pose prior pulls towards
 // previous.body_pose. `landmarks` may be empty. No rigid initialisation.
-FitResult track_frame(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
+FitResult track_frame(const model::BodyModel& model, const model::PointCloud& scan, const Landmarks& landmarks,
                       const model::Params& previous, const Schedule& schedule, const FitOptions& options = {});
 
 // One frame of a sequence with its safeguards. `first_frame`: the start is placed rigidly first
@@ -86,14 +86,14 @@ FitResult track_frame(const model::BodyModel& model, const cleaning::PointCloud&
 // placement), because a sequence need not put the animal where its prototype scan did. Every
 // frame: when the fit slipped (FitOptions::slip_scan_to_mesh_mm) it is fitted again from
 // place_rigidly(previous) and the better result kept. Throws like track_frame.
-FitResult track_sequence_frame(const model::BodyModel& model, const cleaning::PointCloud& scan, const Landmarks& landmarks,
+FitResult track_sequence_frame(const model::BodyModel& model, const model::PointCloud& scan, const Landmarks& landmarks,
                                const model::Params& previous, bool first_frame, const Schedule& schedule,
                                const FitOptions& options = {});
 
 // Tracks frames in order with track_sequence_frame: frame 0 starts from `prototype` (placed
 // rigidly), each next frame from the previous solution. `landmarks[i]` are frame i's (empty when absent; the vector may be shorter). `on_frame`
 // (optional) sees each result as it is done, e.g. to write it.
-std::vector<FitResult> track_sequence(const model::BodyModel& model, const std::vector<cleaning::PointCloud>& frames,
+std::vector<FitResult> track_sequence(const model::BodyModel& model, const std::vector<model::PointCloud>& frames,
                                       const std::vector<Landmarks>& landmarks, const model::Params& prototype,
                                       const Schedule& schedule, const FitOptions& options = {},
                                       const std::function<void(size_t, const FitResult&)>& on_frame = {});
@@ -107,20 +107,20 @@ model::Params align_to_landmarks(const model::BodyModel& model, const model::Par
 // body), each refined by rigid ICP (trimmed closest pairs both ways, Umeyama without scale);
 // keeps the one whose symmetric mean distance (each distance capped at 10 cm) is smallest.
 model::Params align_principal_axes(const model::BodyModel& model, const model::Params& params,
-                                   const cleaning::PointCloud& scan);
+                                   const model::PointCloud& scan);
 
 // A rigid placement of `params` on `scan` when its current one cannot be trusted (the first frame
 // of a sequence, a frame that slipped): align_to_landmarks with >= 3 landmarks, else the best of
 // the principal-axes candidates and `params` as it is, each refined by rigid ICP. Only
 // global_orient and transl change.
-model::Params place_rigidly(const model::BodyModel& model, const model::Params& params, const cleaning::PointCloud& scan,
+model::Params place_rigidly(const model::BodyModel& model, const model::Params& params, const model::PointCloud& scan,
                             const Landmarks& landmarks);
 
 // Scan-to-mesh and mesh-to-scan distances of `params` on the full-resolution mesh.
-FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const cleaning::PointCloud& scan,
+FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const model::PointCloud& scan,
                        model::PoseCorrectives correctives = model::PoseCorrectives::Auto);
 // The same distances for any mesh (`vertices` V x 3, `faces` F x 3), e.g. a refined registration.
 FitMetrics surface_metrics(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
-                           const cleaning::PointCloud& scan);
+                           const model::PointCloud& scan);
 
 }  // namespace varen::registration

@@ -17,7 +17,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
 
 namespace varen::registration {
@@ -61,7 +61,7 @@ struct FrameQuality {
 // Coverage and flags of the registered mesh `vertices` (V x 3, metres, the model's vertex
 // numbering) against `scan`. Throws varen::Error when `vertices` does not have the model's V rows.
 FrameQuality assess_frame_quality(const model::BodyModel& model, const Eigen::MatrixX3d& vertices,
-                                  const cleaning::PointCloud& scan, const QualityConfig& config);
+                                  const model::PointCloud& scan, const QualityConfig& config);
 
 // { "missing_part": bool, "part_coverage": {name: c}, "group_coverage": {name: c},
 //   "flags": [ { "code", "group", "reason" } ] }

@@ -25,7 +25,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "varen/cleaning/point_cloud.h"
+#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
 #include "varen/model/evaluate.h"
 #include "varen/registration/fit.h"
@@ -99,13 +99,13 @@ struct RefineResult {
 // Refines the mesh of `params` (a model fit of `scan`) at full resolution. Throws varen::Error
 // when the scan is empty or `params` do not fit `model` (model::evaluate's checks).
 RefineResult refine_registration(const model::BodyModel& model, const model::Params& params,
-                                 const cleaning::PointCloud& scan, const RefineOptions& options = {});
+                                 const model::PointCloud& scan, const RefineOptions& options = {});
 
 // The same on any triangle mesh: `model_vertices` V x 3 (rest shape and coupling target), `faces`
 // F x 3, `fixed` vertex ids that never move. Throws varen::Error when the scan is empty, the mesh
 // has no faces, or a face or fixed index is outside [0, V).
 RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i& faces,
-                         const std::vector<int>& fixed, const cleaning::PointCloud& scan,
+                         const std::vector<int>& fixed, const model::PointCloud& scan,
                          const RefineOptions& options = {});
 
 }  // namespace varen::registration

@@ -1,0 +1,87 @@
+// End-to-end: `varen model info | eval | convert` on the official layouts of
+// tests/fixtures/official (VAREN download folder, VAREN.pkl, HSMAL.pkl, SMAL.pkl), and a hostile
+// pickle refused with one error line.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "varen/model/io/atomic_file.h"
+#include "varen/model/evaluate.h"
+#include "varen/model/io/mesh_io.h"
+#include "varen/model/io/model_files.h"
+#include "varen/model/io/params_io.h"
+
+namespace varen::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kFixtures = std::string(VAREN_SOURCE_DIR) + "/tests/fixtures/official/";
+
+class ModelConvertCommandTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    directory_ = fs::temp_directory_path() / ("varen_model_convert_" + std::to_string(::getpid()) + "_" +
+                                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(directory_);
+    fs::create_directories(directory_);
+  }
+  void TearDown() override { fs::remove_all(directory_); }
+  std::string path(const std::string& name) const { return (directory_ / name).string(); }
+
+  // Runs `varen <arguments>`; returns the exit code, stdout and stderr in out_ / err_.
+  int run(const std::string& arguments) {
+    const std::string command = "'" + std::string(VAREN_CLI) + "' " + arguments + " >'" + path("stdout") + "' 2>'" + path("stderr") + "'";
+    const int status = std::system(command.c_str());
+    out_ = read_file(path("stdout"));
+    err_ = read_file(path("stderr"));
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  fs::path directory_;
+  std::string out_, err_;
+};
+
+TEST_F(ModelConvertCommandTest, InfoEvalAndConvertWorkOnEveryOfficialLayout) {
+  for (const std::string layout : {"varen_download", "varen_download/VAREN.pkl", "HSMAL.pkl", "SMAL.pkl"}) {
+    SCOPED_TRACE(layout);
+    const std::string source = kFixtures + layout;
+    const model::BodyModel model = model::load_model(source);
+
+    ASSERT_EQ(run("model info --model '" + source + "'"), 0) << err_;
+    EXPECT_EQ(nlohmann::json::parse(out_)["betas"], model.num_betas());
+
+    model::Params params = model::Params::zero(model);
+    params.body_pose.setConstant(0.15);
+    params.betas.setLinSpaced(-0.5, 0.5);
+    model::write_params(path("params.json"), params, model);
+    ASSERT_EQ(run("model eval --model '" + source + "' --params '" + path("params.json") + "' --out '" + path("mesh.ply") + "'"), 0)
+        << err_;
+    const Eigen::MatrixXd expected = model::evaluate(model, params).vertices;
+    EXPECT_LE((model::read_mesh(path("mesh.ply")).vertices - expected).cwiseAbs().maxCoeff(), 2.4e-7);
+
+    ASSERT_EQ(run("model convert '" + source + "' --out '" + path("model.npz") + "'"), 0) << err_;
+    EXPECT_NE(out_.find("wrote " + path("model.npz")), std::string::npos) << out_;
+    const model::BodyModel converted = model::load_model(path("model.npz"));
+    EXPECT_LT((model::evaluate(converted, params).vertices - expected).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST_F(ModelConvertCommandTest, HostilePickleIsRefusedWithOneLine) {
+  write_file_atomically(path("evil.pkl"), "cos\nsystem\n(S'touch " + path("owned") + "'\ntR.");
+  EXPECT_EQ(run("model convert '" + path("evil.pkl") + "' --out '" + path("model.npz") + "'"), 1);
+  EXPECT_EQ(err_.rfind("error: " + path("evil.pkl") + ": ", 0), 0u) << err_;
+  EXPECT_NE(err_.find("global 'os.system' is not allowed"), std::string::npos) << err_;
+  EXPECT_EQ(std::count(err_.begin(), err_.end(), '\n'), 1) << err_;
+  EXPECT_FALSE(fs::exists(path("owned")));
+  EXPECT_FALSE(fs::exists(path("model.npz")));
+}
+
+}  // namespace
+}  // namespace varen::cli

@@ -1,0 +1,59 @@
+#pragma once
+// One registered item of a batch run (a prototype or a sequence frame) in its own folder:
+//   params.json    the parameters (model/params_io.h)
+//   model.ply      the posed full-resolution model mesh (metres)
+//   scan.ply       the cleaned scan the fit used, resampled to the run's scan_points (metres)
+//   metrics.json   { "item", "status": "ok" | "failed", "reason", "flags": [{"name", "reason"}],
+//                    "run": {"model_crc32", "config_crc32", "threads"},
+//                    "fit": {scan_to_mesh_mm, mesh_to_scan_mm, stages, seconds} (registration/fit_io.h),
+//                    "clean": {raw_points, horse_points, points, warnings: [{name, message}]},
+//                    "initialisation", "landmarks", "timings": {read, clean, fit, write, total} (seconds) }
+// metrics.json is written last: its presence marks the folder complete. A failed item keeps
+// only metrics.json (with the reason); its other files are removed.
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "varen/model/point_cloud.h"
+#include "varen/model/body_model.h"
+
+namespace varen::tools {
+
+// The fingerprint of the inputs an output came from; --resume keeps only outputs that match it.
+struct RunFingerprint {
+  std::string model_crc32;
+  std::string config_crc32;
+  int threads = 0;  // Ceres threads per fit: the bit-identity of params holds at equal counts.
+};
+
+nlohmann::json fingerprint_json(const RunFingerprint& fingerprint);
+
+// Writes params.json, model.ply, scan.ply and, when `refined` is given (V x 3, metres, the
+// model's vertex order), refined.ply atomically, after removing metrics.json (the folder is
+// incomplete until write_item_metrics), a stale refined.ply and left-over temporary files of an
+// interrupted run; creates `dir`.
+void write_item_files(const std::string& dir, const model::BodyModel& model, const model::Params& params,
+                      const model::PointCloud& scan, const Eigen::MatrixX3d* refined = nullptr);
+// Writes `metrics` as metrics.json atomically: the last file of a complete item.
+void write_item_metrics(const std::string& dir, const nlohmann::json& metrics);
+
+// Records a failure: removes the item's other outputs and writes `metrics` as metrics.json.
+void write_item_failure(const std::string& dir, const nlohmann::json& metrics);
+
+// The outputs of an earlier run in `dir`, when they are complete and valid: metrics.json says
+// "ok" with the same fingerprint, params.json reads for `model`, model.ply has the model's vertex
+// count and scan.ply `scan_points` points. std::nullopt otherwise (any file missing, truncated or
+// of other inputs); never throws for bad outputs.
+struct ItemOutputs {
+  nlohmann::json metrics;
+  model::Params params;
+};
+std::optional<ItemOutputs> read_valid_item_outputs(const std::string& dir, const model::BodyModel& model,
+                                                   const RunFingerprint& fingerprint, int scan_points);
+
+// metrics.json of `dir` when it parses; std::nullopt otherwise.
+std::optional<nlohmann::json> read_item_metrics(const std::string& dir);
+
+}  // namespace varen::tools

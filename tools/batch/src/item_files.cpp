@@ -1,0 +1,98 @@
+#include "varen/tools/batch/item_files.h"
+
+#include <filesystem>
+
+#include "varen/cleaning/point_cloud_io.h"
+#include "varen/model/io/atomic_file.h"
+#include "varen/model/error.h"
+#include "varen/model/evaluate.h"
+#include "varen/model/io/mesh_io.h"
+#include "varen/model/io/params_io.h"
+
+namespace varen::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kItemFiles[] = {"params.json", "model.ply", "scan.ply", "refined.ply"};
+
+void prepare_dir(const std::string& dir) {
+  std::error_code error;
+  fs::create_directories(dir, error);
+  if (error) throw file_error(dir, "cannot create the output folder: " + error.message());
+  // write_file_atomically's temporary names ("<name>.tmp-<pid>") of a run that was killed.
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().filename().string().find(".tmp-") != std::string::npos) fs::remove(entry.path(), error);
+}
+
+}  // namespace
+
+nlohmann::json fingerprint_json(const RunFingerprint& fingerprint) {
+  return {{"model_crc32", fingerprint.model_crc32},
+          {"config_crc32", fingerprint.config_crc32},
+          {"threads", fingerprint.threads}};
+}
+
+void write_item_files(const std::string& dir, const model::BodyModel& model, const model::Params& params,
+                      const model::PointCloud& scan, const Eigen::MatrixX3d* refined) {
+  prepare_dir(dir);
+  const fs::path base(dir);
+  fs::remove(base / "metrics.json");
+  fs::remove(base / "refined.ply");
+  model::write_params((base / "params.json").string(), params, model);
+  model::TriangleMesh mesh;
+  mesh.vertices = model::evaluate(model, params).vertices;
+  mesh.faces = model.faces;
+  model::write_mesh_ply((base / "model.ply").string(), mesh);
+  cleaning::write_point_cloud_ply((base / "scan.ply").string(), scan);
+  if (refined) {
+    mesh.vertices = *refined;
+    model::write_mesh_ply((base / "refined.ply").string(), mesh);
+  }
+}
+
+void write_item_metrics(const std::string& dir, const nlohmann::json& metrics) {
+  write_file_atomically((fs::path(dir) / "metrics.json").string(), metrics.dump(2) + "\n");
+}
+
+void write_item_failure(const std::string& dir, const nlohmann::json& metrics) {
+  prepare_dir(dir);
+  std::error_code error;
+  for (const char* file : kItemFiles) fs::remove(fs::path(dir) / file, error);
+  write_file_atomically((fs::path(dir) / "metrics.json").string(), metrics.dump(2) + "\n");
+}
+
+std::optional<nlohmann::json> read_item_metrics(const std::string& dir) {
+  const fs::path path = fs::path(dir) / "metrics.json";
+  std::error_code error;
+  if (!fs::is_regular_file(path, error)) return std::nullopt;
+  try {
+    nlohmann::json metrics = nlohmann::json::parse(read_file(path.string()));
+    if (!metrics.is_object()) return std::nullopt;
+    return metrics;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::optional<ItemOutputs> read_valid_item_outputs(const std::string& dir, const model::BodyModel& model,
+                                                   const RunFingerprint& fingerprint, int scan_points) {
+  std::optional<nlohmann::json> metrics = read_item_metrics(dir);
+  if (!metrics || metrics->value("status", "") != "ok" || metrics->value("run", nlohmann::json()) != fingerprint_json(fingerprint))
+    return std::nullopt;
+  try {
+    const fs::path base(dir);
+    ItemOutputs outputs{*metrics, model::read_params((base / "params.json").string(), model)};
+    if (model::read_mesh((base / "model.ply").string()).num_vertices() != model.num_vertices()) return std::nullopt;
+    if (metrics->contains("refine") &&
+        model::read_mesh((base / "refined.ply").string()).num_vertices() != model.num_vertices())
+      return std::nullopt;
+    if (cleaning::read_point_cloud((base / "scan.ply").string(), model::Units::Metres).size() != scan_points)
+      return std::nullopt;
+    return outputs;
+  } catch (const Error&) {
+    return std::nullopt;
+  }
+}
+
+}  // namespace varen::tools

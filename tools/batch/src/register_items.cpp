@@ -1,0 +1,438 @@
+#include "register_items.h"
+
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <limits>
+
+#include "varen/cleaning/box_postclean.h"
+#include "varen/cleaning/clean_scan.h"
+#include "varen/cleaning/point_selection.h"
+#include "varen/cleaning/resampling.h"
+#include "varen/cleaning/point_cloud_io.h"
+#include "varen/model/error.h"
+#include "varen/model/evaluate.h"
+#include "varen/model/io/params_io.h"
+#include "varen/registration/fit.h"
+#include "varen/registration/fit_io.h"
+#include "varen/registration/frame_quality.h"
+#include "varen/registration/landmarks.h"
+#include "varen/registration/refine.h"
+#include "varen/registration/refine_io.h"
+
+namespace varen::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+double process_cpu_seconds() {
+  timespec now{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+// Wall and process CPU seconds of the phases of one item (metrics.json "timings" and
+// "cpu_timings"). Process CPU counts every thread of the process: exact for the item when it is
+// the only one running (--jobs 1), an upper bound when other jobs run at the same time.
+class PhaseClock {
+ public:
+  PhaseClock() : started_(Clock::now()), cpu_started_(process_cpu_seconds()) { start(); }
+  void start() {
+    step_ = Clock::now();
+    cpu_step_ = process_cpu_seconds();
+  }
+  void stop(const char* phase) {
+    wall_[phase] = seconds_since(step_);
+    cpu_[phase] = process_cpu_seconds() - cpu_step_;
+  }
+  // Writes both with their "total" into `metrics`.
+  void write(nlohmann::json& metrics) {
+    wall_["total"] = seconds_since(started_);
+    cpu_["total"] = process_cpu_seconds() - cpu_started_;
+    metrics["timings"] = wall_;
+    metrics["cpu_timings"] = cpu_;
+  }
+
+ private:
+  Clock::time_point started_, step_;
+  double cpu_started_, cpu_step_;
+  nlohmann::json wall_ = nlohmann::json::object(), cpu_ = nlohmann::json::object();
+};
+
+// What a fit of one cleaned scan returns to register_scan: the result and how it was started.
+struct FitAttempt {
+  registration::FitResult result;
+  std::string initialisation;
+};
+using FitStep = std::function<FitAttempt(const model::PointCloud&)>;
+
+struct ItemResult {
+  bool ok = false;
+  std::string reason;
+  model::Params params;
+  double scan_to_mesh_mm = std::numeric_limits<double>::quiet_NaN();
+  nlohmann::json metrics;
+};
+
+bool params_finite(const model::Params& params) {
+  return params.betas.allFinite() && params.global_orient.allFinite() && params.transl.allFinite() &&
+         params.body_pose.allFinite();
+}
+
+nlohmann::json clean_json(const cleaning::CleanResult& clean) {
+  nlohmann::json warnings = nlohmann::json::array();
+  for (const auto& [name, message] : clean.warnings) warnings.push_back({{"name", name}, {"message", message}});
+  return {{"raw_points", clean.raw_points}, {"horse_points", clean.horse_points},
+          {"points", static_cast<int>(clean.cloud.size())}, {"warnings", warnings}};
+}
+
+struct PostcleanedScan {
+  model::PointCloud cloud;  // config.scan_points points.
+  nlohmann::json report;
+  std::string flag_reason;     // Non-empty: a kept point lies far from the registered mesh.
+};
+
+// The boxes around the registered parts (cleaning/box_postclean.h; `registered` V x 3 in the
+// model's vertex order) applied to the horse points the cleaning kept before its resampling, then
+// the even resampling to scan_points again, so the exported scan is both post-cleaned and of the
+// fixed size training wants.
+PostcleanedScan postclean(const BatchContext& context, const std::string& scan_path, const model::PointCloud& raw,
+                          const cleaning::CleanResult& clean, const Eigen::MatrixX3d& registered) {
+  std::vector<int> horse_indices;
+  for (size_t i = 0; i < clean.fate.size(); ++i)
+    if (clean.fate[i] == cleaning::PointFate::Kept) horse_indices.push_back(static_cast<int>(i));
+  const model::PointCloud horse = cleaning::select_points(raw, horse_indices);
+  model::TriangleMesh registration;
+  registration.vertices = registered;
+  registration.faces = context.model.faces;
+  cleaning::PostcleanOptions options = context.config.postclean;
+  options.threads = context.threads_per_job;
+  options.source = scan_path;
+  options.registration_source = scan_path + " (registration)";
+  const cleaning::PostcleanResult result = cleaning::postclean_scan(horse, registration, context.model, options);
+  if (static_cast<int>(result.kept.size()) < context.config.scan_points)
+    throw file_error(scan_path, "post-cleaning kept " + std::to_string(result.kept.size()) + " points, fewer than scan_points " +
+                                    std::to_string(context.config.scan_points));
+  const model::PointCloud kept = cleaning::select_points(horse, result.kept);
+  cleaning::ResampleOptions resample;
+  resample.points = context.config.scan_points;
+  resample.seed = context.config.clean_seed;
+  PostcleanedScan out;
+  out.cloud = cleaning::select_points(kept, cleaning::resample_evenly(kept, resample).kept);
+  out.report = {{"input_points", static_cast<int>(horse.size())},
+                {"kept_points", static_cast<int>(result.kept.size())},
+                {"max_distance_mm", 1000.0 * result.max_distance},
+                {"flagged", result.flagged}};
+  if (result.flagged) out.flag_reason = result.flag_reason;
+  return out;
+}
+
+// Read, clean, fit, check, refine (when `refine`: tracked frames), post-clean and write one scan
+// into `dir`; failures are recorded there, not thrown.
+ItemResult register_scan(const BatchContext& context, const std::string& scan_path, const std::string& item,
+                         const std::string& dir, int landmark_count, bool refine, const FitStep& fit) {
+  ItemResult out;
+  out.metrics = {{"item", item}, {"scan", scan_path}, {"status", "failed"}, {"reason", ""},
+                 {"flags", nlohmann::json::array()}, {"run", fingerprint_json(context.fingerprint)},
+                 {"landmarks", landmark_count}};
+  PhaseClock clock;
+  try {
+    const model::PointCloud raw = cleaning::read_point_cloud(scan_path, context.options.units);
+    clock.stop("read");
+    if (raw.empty()) throw file_error(scan_path, "the scan has no points");
+    clock.start();
+    cleaning::CleanOptions clean_options;
+    clean_options.resample.points = context.config.scan_points;
+    clean_options.resample.seed = context.config.clean_seed;
+    clean_options.threads = context.threads_per_job;
+    clean_options.source = scan_path;
+    const cleaning::CleanResult clean = cleaning::clean_scan(raw, clean_options);
+    clock.stop("clean");
+    out.metrics["clean"] = clean_json(clean);
+    clock.start();
+    const FitAttempt attempt = fit(clean.cloud);
+    clock.stop("fit");
+    out.metrics["initialisation"] = attempt.initialisation;
+    out.metrics["fit"] = registration::fit_metrics_json(attempt.result);
+    const double scan_to_mesh = attempt.result.metrics.scan_to_mesh.mean;
+    if (!params_finite(attempt.result.params) || !std::isfinite(scan_to_mesh))
+      throw Error("diverged: the fit produced non-finite parameters or distances");
+    if (scan_to_mesh > context.config.max_scan_to_mesh_mm)
+      throw Error("diverged: mean scan-to-mesh distance " + std::to_string(scan_to_mesh) + " mm exceeds max_scan_to_mesh_mm " +
+                  std::to_string(context.config.max_scan_to_mesh_mm) + " (" + context.config.source + ")");
+    Eigen::MatrixX3d registered = model::evaluate(context.model, attempt.result.params).vertices;
+    std::optional<Eigen::MatrixX3d> refined;
+    if (refine) {
+      clock.start();
+      registration::RefineOptions refine_options = context.config.refine;
+      refine_options.threads = context.threads_per_job;
+      const registration::RefineResult refinement =
+          registration::refine_registration(context.model, attempt.result.params, clean.cloud, refine_options);
+      const registration::FrameQuality quality =
+          registration::assess_frame_quality(context.model, refinement.vertices, clean.cloud, context.config.quality);
+      clock.stop("refine");
+      out.metrics["refine"] = registration::refine_metrics_json(refinement, &quality);
+      for (const registration::QualityFlag& flag : quality.flags)
+        out.metrics["flags"].push_back({{"name", flag.code}, {"reason", flag.reason}});
+      refined = refinement.vertices;
+      registered = refinement.vertices;
+    }
+    clock.start();
+    const PostcleanedScan post = postclean(context, scan_path, raw, clean, registered);
+    clock.stop("postclean");
+    out.metrics["postclean"] = post.report;
+    if (!post.flag_reason.empty())
+      out.metrics["flags"].push_back({{"name", "scan_far_from_mesh"}, {"reason", post.flag_reason}});
+    out.ok = true;
+    out.params = attempt.result.params;
+    out.scan_to_mesh_mm = scan_to_mesh;
+    out.metrics["status"] = "ok";
+    clock.start();
+    write_item_files(dir, context.model, out.params, post.cloud, refined ? &*refined : nullptr);
+    clock.stop("write");
+    clock.write(out.metrics);
+    write_item_metrics(dir, out.metrics);
+  } catch (const std::exception& error) {
+    out.ok = false;
+    out.reason = error.what();
+    out.metrics["status"] = "failed";
+    out.metrics["reason"] = out.reason;
+    clock.write(out.metrics);
+    write_item_failure(dir, out.metrics);
+  }
+  return out;
+}
+
+ProgressEvent event_of(const std::string& item, const ItemResult& result, double seconds) {
+  return {item, result.ok ? "ok" : "failed", result.reason, result.ok ? result.scan_to_mesh_mm : -1.0, seconds};
+}
+
+ProgressEvent resumed_event(const std::string& item, const ItemOutputs& outputs) {
+  const nlohmann::json& fit = outputs.metrics.value("fit", nlohmann::json::object());
+  const double distance = fit.contains("scan_to_mesh_mm") ? fit["scan_to_mesh_mm"].value("mean", -1.0) : -1.0;
+  return {item, "skipped", "", distance, 0.0};
+}
+
+double metric(const nlohmann::json& metrics, const char* side, const char* statistic) {
+  const nlohmann::json fit = metrics.value("fit", nlohmann::json::object());
+  if (!fit.contains(side) || !fit[side].contains(statistic)) return std::numeric_limits<double>::quiet_NaN();
+  return fit[side][statistic].get<double>();
+}
+
+SummaryRow summary_row(const std::string& frame, const nlohmann::json& metrics) {
+  SummaryRow row;
+  row.frame = frame;
+  row.status = metrics.value("status", "failed");
+  row.reason = metrics.value("reason", "");
+  for (const nlohmann::json& flag : metrics.value("flags", nlohmann::json::array())) row.flags.push_back(flag.value("name", ""));
+  row.scan_to_mesh_mean = metric(metrics, "scan_to_mesh_mm", "mean");
+  row.scan_to_mesh_p95 = metric(metrics, "scan_to_mesh_mm", "p95");
+  row.mesh_to_scan_mean = metric(metrics, "mesh_to_scan_mm", "mean");
+  row.mesh_to_scan_p95 = metric(metrics, "mesh_to_scan_mm", "p95");
+  const nlohmann::json timings = metrics.value("timings", nlohmann::json::object());
+  row.seconds = timings.value("total", std::numeric_limits<double>::quiet_NaN());
+  return row;
+}
+
+// Frames flagged so (frame quality, issue 8) stay out of the training export.
+bool excluded_from_export(const std::vector<std::string>& flags) {
+  for (const std::string& flag : flags)
+    if (flag == "missing_part") return true;
+  return false;
+}
+
+// summary.csv and alignments.npz from the frames' files, so a resumed run writes the same.
+void write_sequence_outputs(const BatchContext& context, const std::string& seq_dir,
+                            const std::vector<std::pair<std::string, nlohmann::json>>& frames, SequenceOutcome& outcome) {
+  std::error_code error;
+  fs::create_directories(seq_dir, error);
+  if (error) throw file_error(seq_dir, "cannot create the output folder: " + error.message());
+  std::vector<SummaryRow> rows;
+  std::vector<ExportFrame> exported;
+  for (const auto& [name, metrics] : frames) {
+    SummaryRow row = summary_row(name, metrics);
+    if (row.status == "ok" && !excluded_from_export(row.flags)) {
+      const fs::path dir = fs::path(seq_dir) / name;
+      ExportFrame frame;
+      frame.name = name;
+      frame.params = model::read_params((dir / "params.json").string(), context.model);
+      frame.scan_points = cleaning::read_point_cloud((dir / "scan.ply").string(), model::Units::Metres).points.cast<float>();
+      frame.flags = row.flags;
+      exported.push_back(std::move(frame));
+      row.exported = true;
+    }
+    rows.push_back(std::move(row));
+  }
+  write_sequence_summary_csv((fs::path(seq_dir) / "summary.csv").string(), rows);
+  write_alignments_npz((fs::path(seq_dir) / "alignments.npz").string(), exported, context.config.scan_points,
+                       context.model);
+  outcome.frames_exported = static_cast<int>(exported.size());
+}
+
+}  // namespace
+
+void PhaseTimes::add(const nlohmann::json& metrics) {
+  ++items;
+  for (const auto& [key, sums] : {std::pair<const char*, std::map<std::string, double>*>{"timings", &seconds},
+                                  {"cpu_timings", &cpu_seconds}}) {
+    if (!metrics.contains(key)) continue;
+    for (const auto& [phase, value] : metrics[key].items())
+      if (value.is_number()) (*sums)[phase] += value.get<double>();
+  }
+}
+
+void PhaseTimes::add(const PhaseTimes& other) {
+  items += other.items;
+  for (const auto& [phase, value] : other.seconds) seconds[phase] += value;
+  for (const auto& [phase, value] : other.cpu_seconds) cpu_seconds[phase] += value;
+}
+
+nlohmann::json PhaseTimes::to_json() const {
+  const auto sums = [](const std::map<std::string, double>& values) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [phase, value] : values) out[phase] = value;
+    return out;
+  };
+  const auto per_item = [&](const std::map<std::string, double>& values) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [phase, value] : values) out[phase] = value / items;
+    return out;
+  };
+  return {{"items", items},
+          {"seconds", sums(seconds)},
+          {"seconds_per_item", per_item(seconds)},
+          {"cpu_seconds", sums(cpu_seconds)},
+          {"cpu_seconds_per_item", per_item(cpu_seconds)}};
+}
+
+PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& horse) {
+  const std::string item = horse.name + "/prototype";
+  const std::string dir = (fs::path(context.out_dir) / horse.name / "prototype").string();
+  PrototypeOutcome outcome;
+  if (context.options.resume) {
+    if (std::optional<ItemOutputs> outputs =
+            read_valid_item_outputs(dir, context.model, context.fingerprint, context.config.scan_points)) {
+      outcome.ok = outcome.resumed = true;
+      outcome.params = outputs->params;
+      context.progress.report(resumed_event(item, *outputs));
+      return outcome;
+    }
+  }
+  const Clock::time_point started = Clock::now();
+  ItemResult result;
+  if (horse.prototype_scan.empty()) {
+    result.reason = "no prototype scan in " + horse.name + "/prototype/";
+    nlohmann::json metrics = {{"item", item}, {"status", "failed"}, {"reason", result.reason},
+                              {"flags", nlohmann::json::array()}, {"run", fingerprint_json(context.fingerprint)}};
+    write_item_failure(dir, metrics);
+  } else {
+    registration::Landmarks landmarks;
+    std::string landmark_error;
+    try {
+      if (!horse.prototype_landmarks.empty())
+        landmarks = registration::read_landmarks(horse.prototype_landmarks, &context.model);
+    } catch (const Error& error) {
+      landmark_error = error.what();
+    }
+    result = register_scan(context, horse.prototype_scan, item, dir, static_cast<int>(landmarks.size()), false,
+                           [&](const model::PointCloud& scan) {
+                             if (!landmark_error.empty()) throw Error(landmark_error);
+                             registration::FitOptions fit_options;
+                             fit_options.threads = context.threads_per_job;
+                             return FitAttempt{registration::fit_prototype(context.model, scan, landmarks,
+                                                                           context.config.prototype, fit_options),
+                                               landmarks.size() >= 3 ? "landmarks" : "principal_axes"};
+                           });
+  }
+  context.progress.report(event_of(item, result, seconds_since(started)));
+  if (result.metrics.contains("timings")) outcome.times.add(result.metrics);
+  outcome.ok = result.ok;
+  outcome.params = result.params;
+  outcome.reason = result.reason;
+  return outcome;
+}
+
+SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence& sequence,
+                             const PrototypeOutcome& prototype) {
+  SequenceOutcome outcome;
+  const std::string seq_dir = (fs::path(context.out_dir) / sequence.horse / "sequences" / sequence.name).string();
+  std::string sequence_error;
+  if (!prototype.ok) sequence_error = "no prototype for " + sequence.horse + ": " + prototype.reason;
+  std::map<std::string, registration::Landmarks> landmarks;
+  if (sequence_error.empty() && !sequence.landmarks_path.empty()) {
+    try {
+      landmarks = registration::read_sequence_landmarks(sequence.landmarks_path, &context.model);
+    } catch (const Error& error) {
+      sequence_error = error.what();
+    }
+  }
+  if (!sequence_error.empty()) outcome.failures.push_back({sequence.key(), sequence_error});
+
+  std::vector<std::pair<std::string, nlohmann::json>> frames;
+  model::Params previous = prototype.params;
+  bool tracked_any = false;  // An ok frame of this sequence precedes: start from it, not the prototype's placement.
+  for (const DatasetFrame& frame : sequence.frames) {
+    const std::string item = sequence.key() + "/" + frame.name;
+    const std::string dir = (fs::path(seq_dir) / frame.name).string();
+    if (!sequence_error.empty()) {
+      const nlohmann::json metrics = {{"item", item}, {"status", "failed"}, {"reason", sequence_error},
+                                      {"flags", nlohmann::json::array()}};
+      frames.emplace_back(frame.name, metrics);
+      ++outcome.frames_failed;
+      context.progress.report({item, "failed", sequence_error, -1.0, 0.0});
+      continue;
+    }
+    if (context.options.resume) {
+      if (std::optional<ItemOutputs> outputs =
+              read_valid_item_outputs(dir, context.model, context.fingerprint, context.config.scan_points)) {
+        previous = outputs->params;
+        tracked_any = true;
+        ++outcome.frames_ok;
+        ++outcome.frames_resumed;
+        frames.emplace_back(frame.name, outputs->metrics);
+        context.progress.report(resumed_event(item, *outputs));
+        continue;
+      }
+    }
+    const Clock::time_point started = Clock::now();
+    const auto marks = landmarks.find(frame.name);
+    const registration::Landmarks frame_landmarks =
+        marks == landmarks.end() ? registration::Landmarks{} : marks->second;
+    const ItemResult result = register_scan(
+        context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()), true,
+        [&](const model::PointCloud& scan) {
+          registration::FitOptions fit_options;
+          fit_options.threads = context.threads_per_job;
+          // Without a tracked frame before, the frame is placed rigidly first (landmarks when
+          // annotated, else a rigid search): a sequence need not put the horse where its prototype was.
+          return FitAttempt{registration::track_sequence_frame(context.model, scan, frame_landmarks, previous, !tracked_any,
+                                                               context.config.tracking, fit_options),
+                            tracked_any ? "previous_frame" : "placed_rigidly"};
+        });
+    if (result.ok) {
+      previous = result.params;
+      tracked_any = true;
+      ++outcome.frames_ok;
+    } else {
+      ++outcome.frames_failed;
+      outcome.failures.push_back({item, result.reason});
+    }
+    frames.emplace_back(frame.name, result.metrics);
+    outcome.times.add(result.metrics);
+    context.progress.report(event_of(item, result, seconds_since(started)));
+  }
+  try {
+    write_sequence_outputs(context, seq_dir, frames, outcome);
+  } catch (const Error& error) {
+    outcome.failures.push_back({sequence.key(), std::string("sequence outputs: ") + error.what()});
+  }
+  return outcome;
+}
+
+}  // namespace varen::tools

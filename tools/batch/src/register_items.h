@@ -1,0 +1,62 @@
+#pragma once
+// The two kinds of work of a batch run (batch_register.cpp schedules them): one prototype and
+// one sequence. Each records its own failures and never throws for a bad input.
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "varen/model/body_model.h"
+#include "varen/tools/batch/alignment_export.h"
+#include "varen/tools/batch/register_dataset.h"
+#include "varen/tools/batch/item_files.h"
+
+namespace varen::tools {
+
+struct BatchContext {
+  const model::BodyModel& model;
+  const RegisterConfig& config;
+  const BatchOptions& options;
+  std::string out_dir;
+  RunFingerprint fingerprint;
+  int threads_per_job = 1;
+  ProgressReporter& progress;
+};
+
+// Wall and process CPU seconds per phase of the items a run computed (resumed ones cost
+// nothing), summed: the keys of an item's metrics.json "timings" and "cpu_timings" ("read",
+// "clean", "fit", "refine", "postclean", "write", "total").
+struct PhaseTimes {
+  int items = 0;
+  std::map<std::string, double> seconds, cpu_seconds;
+  // Adds one item's metrics.json (its "timings" and "cpu_timings").
+  void add(const nlohmann::json& metrics);
+  void add(const PhaseTimes& other);
+  // {"items", "seconds", "seconds_per_item", "cpu_seconds", "cpu_seconds_per_item"}, each
+  // {phase: value}.
+  nlohmann::json to_json() const;
+};
+
+struct PrototypeOutcome {
+  bool ok = false;
+  bool resumed = false;
+  model::Params params;
+  std::string reason;
+  PhaseTimes times;
+};
+
+PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& horse);
+
+struct SequenceOutcome {
+  int frames_ok = 0, frames_failed = 0, frames_resumed = 0, frames_exported = 0;
+  std::vector<BatchFailure> failures;
+  PhaseTimes times;  // Of the frames computed.
+};
+
+// Tracks the frames of `sequence` in order from `prototype` (which must be ok) and writes the
+// sequence's summary.csv and alignments.npz. A failed prototype fails every frame with its reason.
+SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence& sequence,
+                             const PrototypeOutcome& prototype);
+
+}  // namespace varen::tools

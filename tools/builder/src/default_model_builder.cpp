@@ -1,0 +1,41 @@
+#include "varen/tools/builder/default_model_builder.h"
+
+#include <chrono>
+#include <fstream>
+
+#include "varen/model/error.h"
+#include "varen/tools/builder/horse_fixed_vertices.h"
+
+namespace varen::tools {
+
+void complete_default_model(model::BodyModel& rig, const nlohmann::json& recipe, DefaultModelReport* report,
+                            const std::string& source) {
+  DefaultModelReport local_report;
+  DefaultModelReport& out = report ? *report : local_report;
+  if (recipe.contains("shape_variation")) add_horse_shape_space(rig, recipe, &out.shape, source);
+  if (recipe.contains("muscles")) add_horse_muscles(rig, recipe, &out.muscles, source);
+  if (recipe.contains("fixed_vertices")) rig.fixed_vertices = select_fixed_vertices(rig, recipe["fixed_vertices"], source);
+  rig.validate(source);
+}
+
+model::BodyModel build_default_model(const nlohmann::json& recipe, DefaultModelReport* report, const std::string& source) {
+  const auto start = std::chrono::steady_clock::now();
+  DefaultModelReport local_report;
+  DefaultModelReport& out = report ? *report : local_report;
+  model::BodyModel model = build_horse_rig(recipe, &out.rig, source);
+  complete_default_model(model, recipe, &out, source);
+  out.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return model;
+}
+
+nlohmann::json read_recipe(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw file_error(path, "cannot open the recipe");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& error) {
+    throw file_error(path, std::string("not valid JSON: ") + error.what());
+  }
+}
+
+}  // namespace varen::tools

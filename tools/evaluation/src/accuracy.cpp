@@ -1,0 +1,290 @@
+#include "varen/tools/evaluation/accuracy.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "varen/cleaning/point_cloud_io.h"
+#include "varen/model/error.h"
+#include "varen/model/evaluate.h"
+#include "varen/model/io/mesh_io.h"
+#include "varen/model/parallel_for.h"
+#include "varen/model/io/params_io.h"
+#include "varen/registration/correspondences.h"
+#include "varen/registration/vertex_error.h"
+
+namespace varen::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+void check_subset(const std::vector<int>& subset, int vertex_count, const std::string& what) {
+  for (int v : subset) {
+    if (v < 0 || v >= vertex_count) {
+      throw Error(what + ": evaluation vertex " + std::to_string(v) + " is outside the mesh's " +
+                  std::to_string(vertex_count) + " vertices (is it the model's topology?)");
+    }
+  }
+}
+
+double mean_of(const std::vector<double>& values) {
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
+}
+
+// The ground-truth file of a frame: the mesh when the simulator wrote one (it carries the
+// offsets that params alone do not), else the params.
+std::string find_ground_truth(const fs::path& root, const FrameOutputs& frame) {
+  const fs::path dir = frame.sequence.empty() ? root / frame.horse / "prototype"
+                                              : root / frame.horse / "sequences" / frame.sequence;
+  const std::string stem = frame.sequence.empty() ? "scan" : frame.frame;
+  for (const char* suffix : {".mesh.ply", ".params.json"}) {
+    if (fs::is_regular_file(dir / (stem + suffix))) return (dir / (stem + suffix)).string();
+  }
+  return "";
+}
+
+Eigen::MatrixX3d ground_truth_vertices(const std::string& path, const model::BodyModel& model) {
+  const std::string suffix = ".params.json";
+  if (path.size() > suffix.size() && path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    return model::evaluate(model, model::read_params(path, model)).vertices;
+  }
+  return model::read_mesh(path).vertices;
+}
+
+std::vector<int> rows_of(const std::vector<int>& subset, const std::vector<bool>& keep) {
+  std::vector<int> kept;
+  for (size_t i = 0; i < subset.size(); ++i)
+    if (keep[i]) kept.push_back(subset[i]);
+  return kept;
+}
+
+// The subset vertices of `mesh` with a scan point within `radius` (frame_quality.h's coverage).
+std::vector<int> vertices_with_data(const model::TriangleMesh& mesh, const model::PointCloud& scan,
+                                    const std::vector<int>& subset, double radius) {
+  Eigen::MatrixX3d rows(static_cast<Eigen::Index>(subset.size()), 3);
+  for (size_t r = 0; r < subset.size(); ++r) rows.row(static_cast<Eigen::Index>(r)) = mesh.vertices.row(subset[r]);
+  const Eigen::VectorXd distances = nearest_scan_distances(rows, scan.points);
+  std::vector<bool> covered(subset.size());
+  for (size_t r = 0; r < subset.size(); ++r) covered[r] = distances(static_cast<Eigen::Index>(r)) <= radius;
+  return rows_of(subset, covered);
+}
+
+// The model fit's and the refined mesh's errors against `truth`; `mesh` is the measured one.
+TruthErrors truth_errors(const FrameOutputs& frame, const model::TriangleMesh& mesh, const model::PointCloud& scan,
+                         const Eigen::MatrixX3d& truth, const std::vector<int>& subset, double coverage_radius) {
+  const bool refined = frame.mesh_source == "refined";
+  if (refined && frame.model_mesh_path.empty())
+    throw Error(frame.dir + ": model.ply missing (the model fit the refined mesh is compared with)");
+  const Eigen::MatrixX3d model_fit = refined ? model::read_mesh(frame.model_mesh_path).vertices : mesh.vertices;
+  if (model_fit.rows() != truth.rows())
+    throw file_error(frame.model_mesh_path, "expected " + std::to_string(truth.rows()) + " vertices (the ground truth's), got " +
+                                                std::to_string(model_fit.rows()));
+  const std::vector<int> with_data = vertices_with_data(mesh, scan, subset, coverage_radius);
+  TruthErrors errors;
+  errors.model_fit = registration::vertex_error(model_fit, truth, subset);
+  errors.with_data_vertices = static_cast<int>(with_data.size());
+  // An empty list means "every vertex" to vertex_error: no vertex with data gives zeros instead.
+  if (!with_data.empty()) errors.model_fit_with_data = registration::vertex_error(model_fit, truth, with_data);
+  if (refined) {
+    errors.refined = registration::vertex_error(mesh.vertices, truth, subset);
+    errors.refined_with_data = with_data.empty() ? DistanceStats{} : registration::vertex_error(mesh.vertices, truth, with_data);
+  }
+  return errors;
+}
+
+FrameEvaluation evaluate_frame(const FrameOutputs& frame, const model::BodyModel& model, const std::vector<int>& subset,
+                               const EvaluationOptions& options) {
+  FrameEvaluation result;
+  result.horse = frame.horse;
+  result.sequence = frame.sequence;
+  result.frame = frame.frame;
+  result.flags = frame.flags;
+  result.mesh_source = frame.mesh_source;
+  result.reason = frame.reason;
+  if (!frame.ok) return result;
+  model::TriangleMesh mesh;
+  model::PointCloud scan;
+  try {
+    mesh = model::read_mesh(frame.mesh_path);
+    scan = cleaning::read_point_cloud(frame.scan_path, model::Units::Metres);
+  } catch (const Error& error) {
+    result.reason = error.what();
+    return result;
+  }
+  if (mesh.num_vertices() != model.num_vertices() || mesh.num_faces() == 0) {
+    result.reason = frame.mesh_path + ": expected a mesh of the model's " + std::to_string(model.num_vertices()) +
+                    " vertices with faces, got " + std::to_string(mesh.num_vertices()) + " vertices and " +
+                    std::to_string(mesh.num_faces()) + " faces";
+    return result;
+  }
+  if (scan.empty()) {
+    result.reason = frame.scan_path + ": the scan has no points";
+    return result;
+  }
+  result.surface = surface_errors(mesh, scan, subset);
+  if (!options.ground_truth_dir.empty()) {
+    result.ground_truth = find_ground_truth(options.ground_truth_dir, frame);
+    if (!result.ground_truth.empty()) {
+      const Eigen::MatrixX3d truth = ground_truth_vertices(result.ground_truth, model);
+      if (truth.rows() != mesh.vertices.rows()) {
+        throw file_error(result.ground_truth, "expected " + std::to_string(mesh.vertices.rows()) +
+                                                  " vertices (the registration's), got " + std::to_string(truth.rows()));
+      }
+      try {
+        result.truth_errors = truth_errors(frame, mesh, scan, truth, subset, options.coverage_radius);
+      } catch (const Error& error) {
+        result.reason = error.what();
+        return result;
+      }
+      result.vertex_error = result.truth_errors->refined ? *result.truth_errors->refined : result.truth_errors->model_fit;
+    }
+  }
+  result.ok = true;
+  return result;
+}
+
+}  // namespace
+
+Eigen::VectorXd nearest_scan_distances(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3d& scan) {
+  if (scan.rows() == 0) throw Error("nearest_scan_distances: the scan has no points");
+  std::vector<int> rows;
+  std::vector<double> distances;
+  registration::ScanIndex(scan, Eigen::MatrixX3d()).nearest(vertices, rows, distances);
+  return Eigen::Map<const Eigen::VectorXd>(distances.data(), static_cast<Eigen::Index>(distances.size()));
+}
+
+SurfaceErrors surface_errors(const model::TriangleMesh& mesh, const model::PointCloud& scan,
+                             const std::vector<int>& subset) {
+  if (mesh.num_faces() == 0) throw Error("surface_errors: the registration mesh has no faces");
+  if (scan.empty()) throw Error("surface_errors: the scan has no points");
+  check_subset(subset, mesh.num_vertices(), "surface_errors");
+  std::vector<bool> in_subset(static_cast<size_t>(mesh.num_vertices()), false);
+  for (int v : subset) in_subset[static_cast<size_t>(v)] = true;
+
+  Eigen::MatrixX3d subset_vertices(static_cast<Eigen::Index>(subset.size()), 3);
+  for (size_t r = 0; r < subset.size(); ++r) subset_vertices.row(static_cast<Eigen::Index>(r)) = mesh.vertices.row(subset[r]);
+  const Eigen::VectorXd to_scan = nearest_scan_distances(subset_vertices, scan.points);
+
+  std::vector<double> to_mesh;
+  for (const registration::SurfacePoint& p : registration::closest_surface_points(mesh.vertices, mesh.faces, scan.points)) {
+    if (in_subset[static_cast<size_t>(p.corners(0))] && in_subset[static_cast<size_t>(p.corners(1))] &&
+        in_subset[static_cast<size_t>(p.corners(2))]) {
+      to_mesh.push_back(p.distance);
+    }
+  }
+  SurfaceErrors errors;
+  errors.mesh_to_scan = registration::distance_stats_mm(std::vector<double>(to_scan.data(), to_scan.data() + to_scan.size()));
+  errors.scan_to_mesh = registration::distance_stats_mm(std::move(to_mesh));
+  errors.chamfer_mm = 0.5 * (errors.mesh_to_scan.mean + errors.scan_to_mesh.mean);
+  return errors;
+}
+
+GroupSummary summarize_frames(const std::vector<FrameEvaluation>& frames) {
+  GroupSummary summary;
+  summary.frames = static_cast<int>(frames.size());
+  std::vector<const FrameEvaluation*> ok;
+  for (const FrameEvaluation& frame : frames) {
+    if (frame.ok) ok.push_back(&frame);
+  }
+  summary.ok_frames = static_cast<int>(ok.size());
+  summary.failed_frames = summary.frames - summary.ok_frames;
+  if (ok.empty()) return summary;
+  std::vector<double> chamfer, to_scan, to_mesh, vertex_mean, model_mean, refined_mean, model_data, refined_data;
+  for (const FrameEvaluation* frame : ok) {
+    chamfer.push_back(frame->surface.chamfer_mm);
+    to_scan.push_back(frame->surface.mesh_to_scan.mean);
+    to_mesh.push_back(frame->surface.scan_to_mesh.mean);
+    summary.mesh_to_scan_max_mm = std::max(summary.mesh_to_scan_max_mm, frame->surface.mesh_to_scan.max);
+    if (frame->vertex_error) {
+      vertex_mean.push_back(frame->vertex_error->mean);
+      summary.vertex_error_max_mm = std::max(summary.vertex_error_max_mm, frame->vertex_error->max);
+    }
+    if (const std::optional<TruthErrors>& truth = frame->truth_errors) {
+      model_mean.push_back(truth->model_fit.mean);
+      if (truth->refined) refined_mean.push_back(truth->refined->mean);
+      if (truth->with_data_vertices > 0) {
+        model_data.push_back(truth->model_fit_with_data.mean);
+        if (truth->refined_with_data) refined_data.push_back(truth->refined_with_data->mean);
+      }
+    }
+  }
+  summary.chamfer_mm = mean_of(chamfer);
+  summary.mesh_to_scan_mean_mm = mean_of(to_scan);
+  summary.scan_to_mesh_mean_mm = mean_of(to_mesh);
+  summary.vertex_error_frames = static_cast<int>(vertex_mean.size());
+  summary.vertex_error_mean_mm = mean_of(vertex_mean);
+  summary.refined_frames = static_cast<int>(refined_mean.size());
+  summary.with_data_frames = static_cast<int>(model_data.size());
+  summary.model_vertex_error_mean_mm = mean_of(model_mean);
+  summary.refined_vertex_error_mean_mm = mean_of(refined_mean);
+  summary.model_with_data_mean_mm = mean_of(model_data);
+  summary.refined_with_data_mean_mm = mean_of(refined_data);
+  // Stable sort by the error keeps frame order among ties, so the choice is reproducible.
+  std::stable_sort(ok.begin(), ok.end(), [](const FrameEvaluation* a, const FrameEvaluation* b) {
+    return a->surface.mesh_to_scan.mean < b->surface.mesh_to_scan.mean;
+  });
+  summary.worst_frame = ok.back()->frame;
+  summary.median_frame = ok[(ok.size() - 1) / 2]->frame;
+  return summary;
+}
+
+EvaluationResult evaluate_batch_outputs(const BatchOutputs& outputs, const model::BodyModel& model,
+                                        const EvaluationConfig& config, const EvaluationOptions& options) {
+  EvaluationResult result;
+  const std::vector<int> subset = evaluation_vertices(model, config);
+  result.excluded_parts = config.exclude_parts;
+  result.subset_vertices = static_cast<int>(subset.size());
+  result.ground_truth_dir = options.ground_truth_dir;
+  result.coverage_radius_mm = 1e3 * options.coverage_radius;
+  result.notes = outputs.notes;
+  if (!(options.coverage_radius > 0.0)) {
+    throw Error("evaluate_batch_outputs: EvaluationOptions::coverage_radius must be > 0 metres, got " +
+                std::to_string(options.coverage_radius));
+  }
+  if (!options.ground_truth_dir.empty() && !fs::is_directory(options.ground_truth_dir)) {
+    throw file_error(options.ground_truth_dir, "no such ground-truth folder");
+  }
+
+  std::vector<const FrameOutputs*> frames;
+  for (const HorseOutputs& horse : outputs.horses) {
+    if (horse.has_prototype) frames.push_back(&horse.prototype);
+    for (const SequenceOutputs& sequence : horse.sequences) {
+      for (const FrameOutputs& frame : sequence.frames) frames.push_back(&frame);
+    }
+  }
+  std::vector<FrameEvaluation> evaluated(frames.size());
+  const int threads = model::resolve_threads(options.threads);
+  model::parallel_for_each_index(static_cast<int>(frames.size()), threads, [&](int i) {
+    evaluated[static_cast<size_t>(i)] = evaluate_frame(*frames[static_cast<size_t>(i)], model, subset, options);
+  });
+
+  size_t next = 0;
+  for (const HorseOutputs& horse : outputs.horses) {
+    if (horse.has_prototype) result.prototypes.push_back(std::move(evaluated[next++]));
+    for (const SequenceOutputs& sequence : horse.sequences) {
+      SequenceEvaluation sequence_result;
+      sequence_result.horse = horse.name;
+      sequence_result.sequence = sequence.name;
+      for (size_t f = 0; f < sequence.frames.size(); ++f) sequence_result.frames.push_back(std::move(evaluated[next++]));
+      sequence_result.summary = summarize_frames(sequence_result.frames);
+      result.sequences.push_back(std::move(sequence_result));
+    }
+  }
+  std::vector<FrameEvaluation> all_frames;
+  for (const SequenceEvaluation& sequence : result.sequences) {
+    all_frames.insert(all_frames.end(), sequence.frames.begin(), sequence.frames.end());
+    if (!options.ground_truth_dir.empty()) {
+      for (const FrameEvaluation& frame : sequence.frames) {
+        if (frame.ok && frame.ground_truth.empty()) {
+          result.notes.push_back(frame.horse + "/" + frame.sequence + "/" + frame.frame + ": no ground truth found");
+        }
+      }
+    }
+  }
+  result.run = summarize_frames(all_frames);
+  result.prototype_summary = summarize_frames(result.prototypes);
+  return result;
+}
+
+}  // namespace varen::tools

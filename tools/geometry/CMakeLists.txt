@@ -1,0 +1,5 @@
+# Generic triangle-mesh pieces shared by the builder and the simulator: capsules, midpoint
+# subdivision, topology checks, a scene of triangles and first-hit ray casting (CGAL).
+varen_module(varen_geometry
+  PUBLIC_DEPS varen_model
+  PRIVATE_DEPS CGAL::CGAL)

@@ -1,0 +1,25 @@
+#pragma once
+// The visual report of a batch run: one self-contained HTML page that opens offline (images as
+// base64 PNG data URIs, plots as inline SVG, no scripts, no links to files or the network):
+// the run summary, a table and an error plot per sequence, the failed and flagged frames, and
+// Figure-9-style pictures (frame_figure.h) of the worst and the median frame of each sequence.
+
+#include <string>
+
+#include "varen/tools/batch/run_outputs.h"
+#include "varen/tools/evaluation/accuracy.h"
+#include "varen/tools/report/frame_figure.h"
+
+namespace varen::tools {
+
+struct ReportOptions {
+  FrameFigureOptions figure;  // Size, view and heat-map clip of the frame pictures.
+  std::string title = "varen registration report";
+};
+
+// The HTML text. `evaluation` is evaluate_batch_outputs(outputs, ...) or the run's eval.json; the
+// meshes and scans of the pictured frames are read again from `outputs`. A pictured frame whose
+// files can no longer be read gets a note in place of its picture.
+std::string report_html(const BatchOutputs& outputs, const EvaluationResult& evaluation, const ReportOptions& options = {});
+
+}  // namespace varen::tools
