@@ -1,0 +1,55 @@
+#pragma once
+// Accuracy of a registration against a true mesh of any topology: distances between the two
+// surfaces, both ways, without vertex correspondence (docs/FORMATS.md "Evaluation outputs").
+//
+//  - registration to truth: each registered vertex to its closest point on the true triangles;
+//  - truth to registration: area-uniform samples of the true surface to their closest point on
+//    the registered triangles. This direction sees what the first misses: a registration that
+//    covers only part of the true surface (a leg folded into the body) is close to the truth
+//    everywhere it is, but the uncovered true surface is far from it.
+//
+// Both are point to triangle (CGAL AABB tree, registration/correspondences.h). Over the whole
+// registration and over the evaluation subset (vertex ids of the registration): a registered
+// vertex counts when it is in the subset; a true sample counts when its closest registered
+// triangle has all three corners in the subset (the rule scan-to-mesh uses, evaluation.h).
+// Input in metres, statistics in millimetres.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "varen/model/mesh.h"
+#include "varen/registration/fit.h"
+
+namespace varen::tools {
+
+struct SurfaceDistanceOptions {
+  // Area of true surface per sample (square metres). 25 mm^2 (samples about 5 mm apart) is
+  // finer than a registration's 1-2 mm errors vary across the body, and gives about 200000
+  // samples on a horse (~5 m^2): a few tenths of a second per mesh. Coarser is faster.
+  double sample_area = 25e-6;
+  // Seed of the sampling: the same mesh and seed give the same samples.
+  unsigned seed = 0;
+};
+
+// Area-uniform samples of `mesh`'s surface (cleaning::sample_mesh_surface), round(area /
+// sample_area) of them (at least one): S x 3 in metres. Throws varen::Error when the mesh has no
+// faces, zero area, or options.sample_area is not positive.
+Eigen::MatrixX3d surface_samples(const model::TriangleMesh& mesh, const SurfaceDistanceOptions& options = {});
+
+// The two directions, each over the whole surface and over the evaluation subset (mm).
+struct SurfaceDistance {
+  registration::DistanceStats to_truth;          // Every registered vertex to the true surface.
+  registration::DistanceStats to_truth_subset;   // The subset vertices.
+  registration::DistanceStats from_truth;        // Every true sample to the registered surface.
+  registration::DistanceStats from_truth_subset; // Samples whose closest registered triangle is in the subset.
+};
+
+// `registered` (metres, with faces) against `truth` (metres, with faces, any topology) and the
+// truth's samples `truth_samples` (S x 3, from surface_samples; computed once and shared by the
+// model fit and the refined mesh), over the ascending registered vertex ids `subset`. Throws
+// varen::Error when either mesh has no faces, there are no samples, or a subset id is outside
+// `registered`.
+SurfaceDistance surface_distance(const model::TriangleMesh& registered, const model::TriangleMesh& truth,
+                                 const Eigen::MatrixX3d& truth_samples, const std::vector<int>& subset);
+
+}  // namespace varen::tools
