@@ -5,7 +5,8 @@
 // mesh-to-scan and scan-to-mesh distances over the evaluation vertex subset) and, with
 // --ground-truth, against the simulator's ground truth (vertex errors of the model fit and the
 // refined mesh, over the subset and where the scan has data: a scan point within the quality
-// config's coverage radius, by default the run's quality config); writes OUT/eval.json
+// config's coverage radius, by default the run's quality config) and, for a true mesh of any
+// topology, the surface distances both ways and the correspondence drift; writes OUT/eval.json
 // OUT/eval.csv and OUT/eval-summary.csv (docs/FORMATS.md "Evaluation outputs").
 
 #include <cstdio>
@@ -27,6 +28,7 @@ namespace {
 struct EvalFlags {
   std::string out, ground_truth, config, quality_config, model_path;
   int threads = 0;
+  double sample_area_mm2 = tools::SurfaceDistanceOptions().sample_area * 1e6;
 };
 
 void print_group(const std::string& name, const tools::GroupSummary& g) {
@@ -44,6 +46,16 @@ void print_group(const std::string& name, const tools::GroupSummary& g) {
       if (g.refined_frames > 0) std::printf(", refined %.2f mm", g.refined_with_data_mean_mm);
     }
   }
+  if (g.surface_frames > 0) {
+    std::printf("; to the true surface: model fit %.2f mm", g.model_surface.to_truth_subset.mean);
+    if (g.surface_refined_frames > 0) std::printf(", refined %.2f mm", g.refined_surface.to_truth_subset.mean);
+    std::printf("; true surface to model fit %.2f mm", g.model_surface.from_truth_subset.mean);
+    if (g.surface_refined_frames > 0) std::printf(", to refined %.2f mm", g.refined_surface.from_truth_subset.mean);
+  }
+  if (g.drift_frames > 0) {
+    std::printf("; drift median (p95): model fit %.2f (%.2f) mm", g.model_drift.median, g.model_drift.p95);
+    if (g.drift_refined_frames > 0) std::printf(", refined %.2f (%.2f) mm", g.refined_drift.median, g.refined_drift.p95);
+  }
   std::printf("\n");
 }
 
@@ -56,7 +68,12 @@ void add_batch_eval_command(CLI::App& app) {
               "output tree over the evaluation vertex subset; writes OUT/eval.json, OUT/eval.csv and OUT/eval-summary.csv");
   eval->add_option("out", flags->out, "Output folder of `varen register`")->required();
   eval->add_option("--ground-truth", flags->ground_truth,
-                   "Ground-truth tree of the simulator (e.g. examples/horses/ground-truth): adds vertex errors");
+                   "Ground-truth tree of the simulator (e.g. examples/horses/ground-truth): adds surface distances, "
+                   "drift and, for true meshes of the model's topology, vertex errors");
+  eval->add_option("--sample-area-mm2", flags->sample_area_mm2,
+                   "True surface area per sample for the true-surface-to-registration distance (mm^2)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   eval->add_option("--config", flags->config, "Evaluation subset JSON (default: share/configs/evaluation.json)");
   eval->add_option("--quality-config", flags->quality_config,
                    "Frame quality JSON whose coverage_radius_mm says where the scan has data (default: the run's, from "
@@ -70,6 +87,7 @@ void add_batch_eval_command(CLI::App& app) {
         tools::read_evaluation_config(flags->config.empty() ? tools::default_evaluation_config_path() : flags->config);
     tools::EvaluationOptions options;
     options.ground_truth_dir = flags->ground_truth;
+    options.surface.sample_area = 1e-6 * flags->sample_area_mm2;
     const std::string quality_path = flags->quality_config.empty() ? tools::run_quality_config_path(outputs) : flags->quality_config;
     options.coverage_radius = registration::read_quality_config(quality_path, body).coverage_radius;
     options.threads = resolve_threads(flags->threads);

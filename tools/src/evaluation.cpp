@@ -11,6 +11,7 @@
 #include "varen/model/params_io.h"
 #include "varen/registration/correspondences.h"
 #include "varen/registration/vertex_error.h"
+#include "varen/tools/correspondence_drift.h"
 
 namespace varen::tools {
 namespace {
@@ -44,12 +45,45 @@ std::string find_ground_truth(const fs::path& root, const FrameOutputs& frame) {
   return "";
 }
 
-Eigen::MatrixX3d ground_truth_vertices(const std::string& path, const model::BodyModel& model) {
+// The true mesh of a frame: the file's own topology, or the model posed by the true params.
+model::TriangleMesh ground_truth_mesh(const std::string& path, const model::BodyModel& model) {
   const std::string suffix = ".params.json";
   if (path.size() > suffix.size() && path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0) {
-    return model::evaluate(model, model::read_params(path, model)).vertices;
+    model::TriangleMesh mesh;
+    mesh.vertices = model::evaluate(model, model::read_params(path, model)).vertices;
+    mesh.faces = model.faces;
+    return mesh;
   }
-  return model::read_mesh(path).vertices;
+  model::TriangleMesh mesh = model::read_mesh(path);
+  if (mesh.num_faces() == 0) throw file_error(path, "the true mesh has no faces (its surface is measured)");
+  return mesh;
+}
+
+// The model fit of a frame: model.ply, which is the measured mesh unless the frame was refined.
+model::TriangleMesh model_fit_mesh(const FrameOutputs& frame, const model::TriangleMesh& mesh) {
+  if (frame.mesh_source != "refined") return mesh;
+  if (frame.model_mesh_path.empty())
+    throw Error(frame.dir + ": model.ply missing (the model fit the refined mesh is compared with)");
+  model::TriangleMesh model_fit = model::read_mesh(frame.model_mesh_path);
+  if (model_fit.num_vertices() != mesh.num_vertices() || model_fit.num_faces() == 0)
+    throw file_error(frame.model_mesh_path, "expected " + std::to_string(mesh.num_vertices()) +
+                                                " vertices (the refined mesh's) with faces, got " +
+                                                std::to_string(model_fit.num_vertices()) + " vertices and " +
+                                                std::to_string(model_fit.num_faces()) + " faces");
+  return model_fit;
+}
+
+// Both meshes of a frame against its true mesh of any topology, on the same true samples.
+SurfaceTruthErrors surface_truth_errors(const FrameOutputs& frame, const model::TriangleMesh& mesh,
+                                        const model::TriangleMesh& truth, const std::vector<int>& subset,
+                                        const SurfaceDistanceOptions& options) {
+  const Eigen::MatrixX3d samples = surface_samples(truth, options);
+  SurfaceTruthErrors errors;
+  errors.true_vertices = truth.num_vertices();
+  errors.true_samples = static_cast<int>(samples.rows());
+  errors.model_fit = surface_distance(model_fit_mesh(frame, mesh), truth, samples, subset);
+  if (frame.mesh_source == "refined") errors.refined = surface_distance(mesh, truth, samples, subset);
+  return errors;
 }
 
 std::vector<int> rows_of(const std::vector<int>& subset, const std::vector<bool>& keep) {
@@ -126,22 +160,106 @@ FrameEvaluation evaluate_frame(const FrameOutputs& frame, const model::BodyModel
   if (!options.ground_truth_dir.empty()) {
     result.ground_truth = find_ground_truth(options.ground_truth_dir, frame);
     if (!result.ground_truth.empty()) {
-      const Eigen::MatrixX3d truth = ground_truth_vertices(result.ground_truth, model);
-      if (truth.rows() != mesh.vertices.rows()) {
-        throw file_error(result.ground_truth, "expected " + std::to_string(mesh.vertices.rows()) +
-                                                  " vertices (the registration's), got " + std::to_string(truth.rows()));
-      }
       try {
-        result.truth_errors = truth_errors(frame, mesh, scan, truth, subset, options.coverage_radius);
+        const model::TriangleMesh truth = ground_truth_mesh(result.ground_truth, model);
+        // The model's vertex count means the model's topology: vertex errors are meaningful.
+        if (truth.num_vertices() == model.num_vertices()) {
+          result.truth_errors = truth_errors(frame, mesh, scan, truth.vertices, subset, options.coverage_radius);
+          result.vertex_error = result.truth_errors->refined ? *result.truth_errors->refined : result.truth_errors->model_fit;
+        }
+        result.surface_truth = surface_truth_errors(frame, mesh, truth, subset, options.surface);
       } catch (const Error& error) {
         result.reason = error.what();
+        result.truth_errors.reset();
+        result.vertex_error.reset();
         return result;
       }
-      result.vertex_error = result.truth_errors->refined ? *result.truth_errors->refined : result.truth_errors->model_fit;
     }
   }
   result.ok = true;
   return result;
+}
+
+// A sequence's reference for the drift: its first frame measured against a true mesh, with the
+// model fit's and the refined mesh's subset vertices located on that true surface.
+struct DriftReference {
+  std::string frame, true_mesh;
+  Eigen::MatrixX3i true_faces;
+  SurfaceAnchors model_fit;
+  std::optional<SurfaceAnchors> refined;
+};
+
+// Correspondence drift of every frame of a sequence that has surface_truth, from the first such
+// frame. A frame whose true mesh or registration cannot be read, or whose true mesh is not the
+// reference's topology, is failed with the reason; the others go on.
+void add_sequence_drift(const SequenceOutputs& sequence, std::vector<FrameEvaluation>& frames,
+                        const model::BodyModel& model, const std::vector<int>& subset) {
+  std::optional<DriftReference> reference;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    FrameEvaluation& result = frames[i];
+    if (!result.ok || !result.surface_truth) continue;
+    const FrameOutputs& frame = sequence.frames[i];
+    try {
+      const model::TriangleMesh truth = ground_truth_mesh(result.ground_truth, model);
+      const model::TriangleMesh mesh = model::read_mesh(frame.mesh_path);
+      const model::TriangleMesh model_fit = model_fit_mesh(frame, mesh);
+      const bool refined = frame.mesh_source == "refined";
+      if (!reference) {
+        reference = DriftReference{result.frame, result.ground_truth, truth.faces,
+                                   locate_on_surface(model_fit.vertices, subset, truth.vertices, truth.faces), {}};
+        if (refined) reference->refined = locate_on_surface(mesh.vertices, subset, truth.vertices, truth.faces);
+      } else if (truth.faces.rows() != reference->true_faces.rows() || truth.faces != reference->true_faces ||
+                 truth.num_vertices() != reference->model_fit.true_vertex_count) {
+        throw file_error(result.ground_truth,
+                         "the true mesh has " + std::to_string(truth.num_vertices()) + " vertices and " +
+                             std::to_string(truth.num_faces()) + " faces, not the topology of the sequence's reference " +
+                             reference->true_mesh + " (" + std::to_string(reference->model_fit.true_vertex_count) +
+                             " vertices, " + std::to_string(reference->true_faces.rows()) +
+                             " faces): the true topology must stay fixed along a sequence");
+      }
+      DriftErrors drift;
+      drift.reference_frame = reference->frame;
+      drift.model_fit = correspondence_drift(reference->model_fit, truth.vertices, model_fit.vertices);
+      if (refined && reference->refined)
+        drift.refined = correspondence_drift(*reference->refined, truth.vertices, mesh.vertices);
+      result.drift = std::move(drift);
+    } catch (const Error& error) {
+      result.ok = false;
+      result.reason = error.what();
+      result.vertex_error.reset();
+      result.truth_errors.reset();
+      result.surface_truth.reset();
+    }
+  }
+}
+
+// Group STATS of per-frame STATS: the means of the means, medians and p95s, the maximum of the
+// maxima, and the number of frames as the count.
+DistanceStats group_stats(const std::vector<const DistanceStats*>& frames) {
+  DistanceStats group;
+  group.count = static_cast<int>(frames.size());
+  if (frames.empty()) return group;
+  for (const DistanceStats* s : frames) {
+    group.mean += s->mean / group.count;
+    group.median += s->median / group.count;
+    group.p95 += s->p95 / group.count;
+    group.max = std::max(group.max, s->max);
+  }
+  return group;
+}
+
+SurfaceDistance group_surface(const std::vector<const SurfaceDistance*>& frames) {
+  const auto of = [&](DistanceStats SurfaceDistance::*member) {
+    std::vector<const DistanceStats*> stats;
+    for (const SurfaceDistance* s : frames) stats.push_back(&(s->*member));
+    return group_stats(stats);
+  };
+  SurfaceDistance group;
+  group.to_truth = of(&SurfaceDistance::to_truth);
+  group.to_truth_subset = of(&SurfaceDistance::to_truth_subset);
+  group.from_truth = of(&SurfaceDistance::from_truth);
+  group.from_truth_subset = of(&SurfaceDistance::from_truth_subset);
+  return group;
 }
 
 }  // namespace
@@ -220,6 +338,26 @@ GroupSummary summarize_frames(const std::vector<FrameEvaluation>& frames) {
   summary.refined_vertex_error_mean_mm = mean_of(refined_mean);
   summary.model_with_data_mean_mm = mean_of(model_data);
   summary.refined_with_data_mean_mm = mean_of(refined_data);
+  std::vector<const SurfaceDistance*> model_surface, refined_surface;
+  std::vector<const DistanceStats*> model_drift, refined_drift;
+  for (const FrameEvaluation* frame : ok) {
+    if (frame->surface_truth) {
+      model_surface.push_back(&frame->surface_truth->model_fit);
+      if (frame->surface_truth->refined) refined_surface.push_back(&*frame->surface_truth->refined);
+    }
+    if (frame->drift) {
+      model_drift.push_back(&frame->drift->model_fit);
+      if (frame->drift->refined) refined_drift.push_back(&*frame->drift->refined);
+    }
+  }
+  summary.surface_frames = static_cast<int>(model_surface.size());
+  summary.surface_refined_frames = static_cast<int>(refined_surface.size());
+  summary.model_surface = group_surface(model_surface);
+  summary.refined_surface = group_surface(refined_surface);
+  summary.drift_frames = static_cast<int>(model_drift.size());
+  summary.drift_refined_frames = static_cast<int>(refined_drift.size());
+  summary.model_drift = group_stats(model_drift);
+  summary.refined_drift = group_stats(refined_drift);
   // Stable sort by the error keeps frame order among ties, so the choice is reproducible.
   std::stable_sort(ok.begin(), ok.end(), [](const FrameEvaluation* a, const FrameEvaluation* b) {
     return a->surface.mesh_to_scan.mean < b->surface.mesh_to_scan.mean;
@@ -260,6 +398,7 @@ EvaluationResult evaluate_batch_outputs(const BatchOutputs& outputs, const model
   });
 
   size_t next = 0;
+  std::vector<const SequenceOutputs*> sequence_outputs;
   for (const HorseOutputs& horse : outputs.horses) {
     if (horse.has_prototype) result.prototypes.push_back(std::move(evaluated[next++]));
     for (const SequenceOutputs& sequence : horse.sequences) {
@@ -267,17 +406,25 @@ EvaluationResult evaluate_batch_outputs(const BatchOutputs& outputs, const model
       sequence_result.horse = horse.name;
       sequence_result.sequence = sequence.name;
       for (size_t f = 0; f < sequence.frames.size(); ++f) sequence_result.frames.push_back(std::move(evaluated[next++]));
-      sequence_result.summary = summarize_frames(sequence_result.frames);
       result.sequences.push_back(std::move(sequence_result));
+      sequence_outputs.push_back(&sequence);
     }
   }
+  // Drift needs a sequence's frames in order, so it follows the per-frame pass, a sequence a thread.
+  model::parallel_for_each_index(static_cast<int>(result.sequences.size()), threads, [&](int s) {
+    add_sequence_drift(*sequence_outputs[static_cast<size_t>(s)], result.sequences[static_cast<size_t>(s)].frames, model,
+                       subset);
+  });
+  for (SequenceEvaluation& sequence : result.sequences) sequence.summary = summarize_frames(sequence.frames);
   std::vector<FrameEvaluation> all_frames;
   for (const SequenceEvaluation& sequence : result.sequences) {
     all_frames.insert(all_frames.end(), sequence.frames.begin(), sequence.frames.end());
     if (!options.ground_truth_dir.empty()) {
       for (const FrameEvaluation& frame : sequence.frames) {
         if (frame.ok && frame.ground_truth.empty()) {
-          result.notes.push_back(frame.horse + "/" + frame.sequence + "/" + frame.frame + ": no ground truth found");
+          const fs::path dir = fs::path(options.ground_truth_dir) / frame.horse / "sequences" / frame.sequence;
+          result.notes.push_back(frame.horse + "/" + frame.sequence + "/" + frame.frame + ": no ground truth found (" +
+                                 (dir / (frame.frame + ".mesh.ply")).string() + " nor .params.json)");
         }
       }
     }

@@ -29,6 +29,26 @@ json truth_json(const TruthErrors& t) {
             {"refined_mm", optional_summary_json(t.refined_with_data)}}}};
 }
 
+json surface_json(const SurfaceDistance& s) {
+  return {{"to_truth", summary_json(s.to_truth)},
+          {"to_truth_subset", summary_json(s.to_truth_subset)},
+          {"from_truth", summary_json(s.from_truth)},
+          {"from_truth_subset", summary_json(s.from_truth_subset)}};
+}
+
+json surface_truth_json(const SurfaceTruthErrors& t) {
+  return {{"true_vertices", t.true_vertices},
+          {"true_samples", t.true_samples},
+          {"model_fit_mm", surface_json(t.model_fit)},
+          {"refined_mm", t.refined ? surface_json(*t.refined) : json(nullptr)}};
+}
+
+json drift_json(const DriftErrors& d) {
+  return {{"reference_frame", d.reference_frame},
+          {"model_fit_mm", summary_json(d.model_fit)},
+          {"refined_mm", optional_summary_json(d.refined)}};
+}
+
 json frame_json(const FrameEvaluation& frame) {
   json out = {{"horse", frame.horse},   {"sequence", frame.sequence},
               {"frame", frame.frame},   {"status", frame.ok ? "ok" : "failed"},
@@ -41,6 +61,8 @@ json frame_json(const FrameEvaluation& frame) {
   }
   out["vertex_error_mm"] = frame.vertex_error ? summary_json(*frame.vertex_error) : json(nullptr);
   out["truth_errors"] = frame.truth_errors ? truth_json(*frame.truth_errors) : json(nullptr);
+  out["surface_truth"] = frame.surface_truth ? surface_truth_json(*frame.surface_truth) : json(nullptr);
+  out["drift"] = frame.drift ? drift_json(*frame.drift) : json(nullptr);
   out["ground_truth"] = frame.ground_truth;
   return out;
 }
@@ -62,6 +84,14 @@ json group_json(const GroupSummary& g) {
           {"refined_vertex_error_mean_mm", g.refined_vertex_error_mean_mm},
           {"model_with_data_mean_mm", g.model_with_data_mean_mm},
           {"refined_with_data_mean_mm", g.refined_with_data_mean_mm},
+          {"surface_frames", g.surface_frames},
+          {"surface_refined_frames", g.surface_refined_frames},
+          {"model_surface_mm", surface_json(g.model_surface)},
+          {"refined_surface_mm", surface_json(g.refined_surface)},
+          {"drift_frames", g.drift_frames},
+          {"drift_refined_frames", g.drift_refined_frames},
+          {"model_drift_mm", summary_json(g.model_drift)},
+          {"refined_drift_mm", summary_json(g.refined_drift)},
           {"worst_frame", g.worst_frame},
           {"median_frame", g.median_frame}};
 }
@@ -108,6 +138,33 @@ struct Reader {
     return t;
   }
 
+  SurfaceDistance surface(const json& value, const std::string& path) const {
+    SurfaceDistance s;
+    s.to_truth = summary(jf::member(value, "to_truth", path, source), jf::join(path, "to_truth"));
+    s.to_truth_subset = summary(jf::member(value, "to_truth_subset", path, source), jf::join(path, "to_truth_subset"));
+    s.from_truth = summary(jf::member(value, "from_truth", path, source), jf::join(path, "from_truth"));
+    s.from_truth_subset = summary(jf::member(value, "from_truth_subset", path, source), jf::join(path, "from_truth_subset"));
+    return s;
+  }
+
+  SurfaceTruthErrors surface_truth(const json& value, const std::string& path) const {
+    SurfaceTruthErrors t;
+    t.true_vertices = integer(value, "true_vertices", path);
+    t.true_samples = integer(value, "true_samples", path);
+    t.model_fit = surface(jf::member(value, "model_fit_mm", path, source), jf::join(path, "model_fit_mm"));
+    const json& refined = jf::member(value, "refined_mm", path, source);
+    if (!refined.is_null()) t.refined = surface(refined, jf::join(path, "refined_mm"));
+    return t;
+  }
+
+  DriftErrors drift(const json& value, const std::string& path) const {
+    DriftErrors d;
+    d.reference_frame = text(value, "reference_frame", path);
+    d.model_fit = summary(jf::member(value, "model_fit_mm", path, source), jf::join(path, "model_fit_mm"));
+    d.refined = optional_summary(value, "refined_mm", path);
+    return d;
+  }
+
   FrameEvaluation frame(const json& value, const std::string& path) const {
     FrameEvaluation f;
     f.horse = text(value, "horse", path);
@@ -126,6 +183,10 @@ struct Reader {
     if (!vertex.is_null()) f.vertex_error = summary(vertex, jf::join(path, "vertex_error_mm"));
     const json& truth_errors = jf::member(value, "truth_errors", path, source);
     if (!truth_errors.is_null()) f.truth_errors = truth(truth_errors, jf::join(path, "truth_errors"));
+    // An eval.json written before the surface measures has neither key: read as absent.
+    if (value.contains("surface_truth") && !value["surface_truth"].is_null())
+      f.surface_truth = surface_truth(value["surface_truth"], jf::join(path, "surface_truth"));
+    if (value.contains("drift") && !value["drift"].is_null()) f.drift = drift(value["drift"], jf::join(path, "drift"));
     f.ground_truth = text(value, "ground_truth", path);
     return f;
   }
@@ -155,6 +216,17 @@ struct Reader {
     g.refined_vertex_error_mean_mm = number(value, "refined_vertex_error_mean_mm", path);
     g.model_with_data_mean_mm = number(value, "model_with_data_mean_mm", path);
     g.refined_with_data_mean_mm = number(value, "refined_with_data_mean_mm", path);
+    // An eval.json written before the surface measures has none of these: read as no frames.
+    if (value.contains("surface_frames")) {
+      g.surface_frames = integer(value, "surface_frames", path);
+      g.surface_refined_frames = integer(value, "surface_refined_frames", path);
+      g.model_surface = surface(jf::member(value, "model_surface_mm", path, source), jf::join(path, "model_surface_mm"));
+      g.refined_surface = surface(jf::member(value, "refined_surface_mm", path, source), jf::join(path, "refined_surface_mm"));
+      g.drift_frames = integer(value, "drift_frames", path);
+      g.drift_refined_frames = integer(value, "drift_refined_frames", path);
+      g.model_drift = summary(jf::member(value, "model_drift_mm", path, source), jf::join(path, "model_drift_mm"));
+      g.refined_drift = summary(jf::member(value, "refined_drift_mm", path, source), jf::join(path, "refined_drift_mm"));
+    }
     g.worst_frame = text(value, "worst_frame", path);
     g.median_frame = text(value, "median_frame", path);
     return g;
@@ -172,6 +244,28 @@ std::string mm(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.4f", value);
   return buffer;
+}
+
+// The surface-truth and drift columns of a frame, after the older columns so their positions stay.
+void surface_csv_cells(std::ostringstream& out, const FrameEvaluation& f) {
+  const auto cells = [&](const std::optional<SurfaceDistance>& s) {
+    if (s) {
+      out << ',' << mm(s->to_truth_subset.mean) << ',' << mm(s->to_truth_subset.p95) << ','
+          << mm(s->from_truth_subset.mean) << ',' << mm(s->from_truth_subset.p95) << ',' << mm(s->to_truth.mean) << ','
+          << mm(s->from_truth.mean);
+    } else {
+      out << ",,,,,,";
+    }
+  };
+  const std::optional<SurfaceTruthErrors>& t = f.surface_truth;
+  out << ',' << (t ? std::to_string(t->true_vertices) : "");
+  cells(t ? std::optional<SurfaceDistance>(t->model_fit) : std::nullopt);
+  cells(t ? t->refined : std::nullopt);
+  const auto drift = [&](const std::optional<DistanceStats>& d) {
+    out << ',' << (d ? mm(d->median) : "") << ',' << (d ? mm(d->p95) : "");
+  };
+  drift(f.drift ? std::optional<DistanceStats>(f.drift->model_fit) : std::nullopt);
+  drift(f.drift ? f.drift->refined : std::nullopt);
 }
 
 void csv_row(std::ostringstream& out, const FrameEvaluation& f) {
@@ -197,7 +291,9 @@ void csv_row(std::ostringstream& out, const FrameEvaluation& f) {
   } else {
     out << ",,,,,";
   }
-  out << ',' << csv_cell(flags) << ',' << csv_cell(f.reason) << '\n';
+  out << ',' << csv_cell(flags) << ',' << csv_cell(f.reason);
+  surface_csv_cells(out, f);
+  out << '\n';
 }
 
 }  // namespace
@@ -230,7 +326,12 @@ std::string evaluation_csv(const EvaluationResult& result) {
   out << "horse,sequence,frame,status,mesh,chamfer_mm,mesh_to_scan_mean_mm,mesh_to_scan_median_mm,"
          "mesh_to_scan_max_mm,scan_to_mesh_mean_mm,vertex_error_mean_mm,vertex_error_max_mm,"
          "model_vertex_error_mean_mm,refined_vertex_error_mean_mm,with_data_vertices,model_with_data_mean_mm,"
-         "refined_with_data_mean_mm,flags,reason\n";
+         "refined_with_data_mean_mm,flags,reason,true_vertices,"
+         "model_to_truth_mean_mm,model_to_truth_p95_mm,model_from_truth_mean_mm,model_from_truth_p95_mm,"
+         "model_to_truth_all_mean_mm,model_from_truth_all_mean_mm,"
+         "refined_to_truth_mean_mm,refined_to_truth_p95_mm,refined_from_truth_mean_mm,refined_from_truth_p95_mm,"
+         "refined_to_truth_all_mean_mm,refined_from_truth_all_mean_mm,"
+         "model_drift_median_mm,model_drift_p95_mm,refined_drift_median_mm,refined_drift_p95_mm\n";
   for (const FrameEvaluation& frame : result.prototypes) csv_row(out, frame);
   for (const SequenceEvaluation& sequence : result.sequences) {
     for (const FrameEvaluation& frame : sequence.frames) csv_row(out, frame);
@@ -243,7 +344,12 @@ std::string evaluation_summary_csv(const EvaluationResult& result) {
   out << "horse,sequence,frames,ok_frames,failed_frames,chamfer_mm,mesh_to_scan_mean_mm,mesh_to_scan_max_mm,"
          "scan_to_mesh_mean_mm,vertex_error_frames,vertex_error_mean_mm,vertex_error_max_mm,refined_frames,"
          "model_vertex_error_mean_mm,refined_vertex_error_mean_mm,with_data_frames,model_with_data_mean_mm,"
-         "refined_with_data_mean_mm,worst_frame,median_frame\n";
+         "refined_with_data_mean_mm,worst_frame,median_frame,surface_frames,"
+         "model_to_truth_mean_mm,model_to_truth_p95_mm,model_from_truth_mean_mm,model_from_truth_p95_mm,"
+         "surface_refined_frames,"
+         "refined_to_truth_mean_mm,refined_to_truth_p95_mm,refined_from_truth_mean_mm,refined_from_truth_p95_mm,"
+         "drift_frames,model_drift_median_mm,model_drift_p95_mm,drift_refined_frames,"
+         "refined_drift_median_mm,refined_drift_p95_mm\n";
   const auto row = [&](const std::string& horse, const std::string& name, const GroupSummary& g) {
     out << csv_cell(horse) << ',' << csv_cell(name) << ',' << g.frames << ',' << g.ok_frames << ',' << g.failed_frames << ',';
     if (g.ok_frames > 0) {
@@ -261,7 +367,25 @@ std::string evaluation_summary_csv(const EvaluationResult& result) {
     } else {
       out << ",," << g.refined_frames << ",,," << g.with_data_frames << ",,";
     }
-    out << ',' << csv_cell(g.worst_frame) << ',' << csv_cell(g.median_frame) << '\n';
+    out << ',' << csv_cell(g.worst_frame) << ',' << csv_cell(g.median_frame);
+    // Group surface and drift columns: means of the per-frame subset means and p95s.
+    const auto surface = [&](int frames, const SurfaceDistance& s) {
+      out << ',' << frames;
+      if (frames > 0) {
+        out << ',' << mm(s.to_truth_subset.mean) << ',' << mm(s.to_truth_subset.p95) << ','
+            << mm(s.from_truth_subset.mean) << ',' << mm(s.from_truth_subset.p95);
+      } else {
+        out << ",,,,";
+      }
+    };
+    surface(g.surface_frames, g.model_surface);
+    surface(g.surface_refined_frames, g.refined_surface);
+    const auto drift = [&](int frames, const DistanceStats& d) {
+      out << ',' << frames << ',' << (frames > 0 ? mm(d.median) : "") << ',' << (frames > 0 ? mm(d.p95) : "");
+    };
+    drift(g.drift_frames, g.model_drift);
+    drift(g.drift_refined_frames, g.refined_drift);
+    out << '\n';
   };
   for (const SequenceEvaluation& sequence : result.sequences) row(sequence.horse, sequence.sequence, sequence.summary);
   row("", "prototypes", result.prototype_summary);

@@ -11,7 +11,11 @@
 //    registration::vertex_error), for the model fit (model.ply) and the refined mesh
 //    (refined.ply) side by side, and again over the subset vertices "where the scan has data":
 //    those of the measured mesh with a scan point within the coverage radius, the coverage of
-//    registration/frame_quality.h (issue 8's refinement target is stated there).
+//    registration/frame_quality.h (issue 8's refinement target is stated there);
+//  - surface distance to the truth, both ways, without vertex correspondence (surface_distance.h),
+//    for a true mesh of any topology, and the correspondence drift along a sequence
+//    (correspondence_drift.h). A true mesh with the model's vertex count is taken as the model's
+//    topology and gets the vertex errors too; any other count gets only the surface measures.
 
 #include <Eigen/Core>
 #include <optional>
@@ -24,6 +28,7 @@
 #include "varen/registration/fit.h"
 #include "varen/tools/batch_outputs.h"
 #include "varen/tools/evaluation_subset.h"
+#include "varen/tools/surface_distance.h"
 
 namespace varen::tools {
 
@@ -58,6 +63,22 @@ struct TruthErrors {
   std::optional<DistanceStats> refined_with_data;
 };
 
+// Surface distances of a frame's model fit and refined mesh to its true mesh (any topology).
+struct SurfaceTruthErrors {
+  int true_vertices = 0;                   // The true mesh's vertex count.
+  int true_samples = 0;                    // Samples of the true surface (SurfaceDistanceOptions).
+  SurfaceDistance model_fit;               // model.ply.
+  std::optional<SurfaceDistance> refined;  // refined.ply, when the frame was refined.
+};
+
+// Correspondence drift of a sequence frame (mm) over the subset vertices, each mesh anchored on
+// the true surface at the sequence's reference frame: its first ok frame with a true mesh.
+struct DriftErrors {
+  std::string reference_frame;
+  DistanceStats model_fit;               // model.ply, anchored by the reference's model.ply.
+  std::optional<DistanceStats> refined;  // refined.ply, anchored by the reference's refined.ply.
+};
+
 struct FrameEvaluation {
   std::string horse, sequence, frame;  // As in FrameOutputs (sequence empty for a prototype).
   bool ok = false;                     // Registered and measured; false: `reason` says why.
@@ -68,7 +89,10 @@ struct FrameEvaluation {
   // When ok and the ground truth was found: the measured mesh's vertex error (refined.ply when
   // present), and both meshes' errors side by side.
   std::optional<DistanceStats> vertex_error;
+  // Both only when the true mesh has the model's vertex count.
   std::optional<TruthErrors> truth_errors;
+  std::optional<SurfaceTruthErrors> surface_truth;  // When ok and the ground truth was found.
+  std::optional<DriftErrors> drift;                 // Sequence frames with surface_truth.
   std::string ground_truth;        // The ground-truth file used, or empty.
 };
 
@@ -87,6 +111,14 @@ struct GroupSummary {
   int refined_frames = 0, with_data_frames = 0;
   double model_vertex_error_mean_mm = 0.0, refined_vertex_error_mean_mm = 0.0;
   double model_with_data_mean_mm = 0.0, refined_with_data_mean_mm = 0.0;
+  // SurfaceTruthErrors over the `surface_frames` (ok frames with them), the refined mesh over the
+  // `surface_refined_frames` among them. Each STATS is the mean of the per-frame means, medians
+  // and p95s and the maximum of the per-frame maxima; its count is the number of frames.
+  int surface_frames = 0, surface_refined_frames = 0;
+  SurfaceDistance model_surface, refined_surface;
+  // DriftErrors the same way, over the `drift_frames` (and `drift_refined_frames`).
+  int drift_frames = 0, drift_refined_frames = 0;
+  DistanceStats model_drift, refined_drift;
   // The ok frames with the largest and the median mesh-to-scan mean (the lower median for an
   // even count, so two frames give two pictures); empty when no frame is ok.
   std::string worst_frame, median_frame;
@@ -113,7 +145,10 @@ struct EvaluationResult {
 struct EvaluationOptions {
   // The simulator's ground-truth tree (GT/<horse>/sequences/<seq>/<frame>.mesh.ply or
   // .params.json, GT/<horse>/prototype/scan.mesh.ply or scan.params.json); empty: no vertex errors.
+  // A .mesh.ply may have any topology (a foreign horse's): then only the surface measures.
   std::string ground_truth_dir;
+  // Sampling of the true surface for the truth-to-registration distance.
+  SurfaceDistanceOptions surface;
   // A subset vertex is "where the scan has data" when a scan point lies within this distance
   // (metres) of it: registration::QualityConfig::coverage_radius of the run (the shipped 1 cm
   // suits 20000-point scans; sparser scans need more).
@@ -126,10 +161,11 @@ struct EvaluationOptions {
 GroupSummary summarize_frames(const std::vector<FrameEvaluation>& frames);
 
 // Measures every frame of `outputs` against its scan (and its ground truth). A frame that cannot
-// be read is recorded as failed with the reason. `model` provides the subset's topology and
-// evaluates ground-truth params.json files; `config` names the excluded parts. Throws varen::Error
-// for an unknown part name, a ground-truth folder that does not exist, or a ground-truth mesh whose
-// vertex count differs from the registration's.
+// be read is recorded as failed with the reason, so is a frame whose true mesh cannot be read
+// (missing faces, NaN vertices) or, in a sequence, has another topology than the reference
+// frame's. `model` provides the subset's topology and evaluates ground-truth params.json files;
+// `config` names the excluded parts. Throws varen::Error for an unknown part name or a
+// ground-truth folder that does not exist.
 EvaluationResult evaluate_batch_outputs(const BatchOutputs& outputs, const model::BodyModel& model,
                                         const EvaluationConfig& config, const EvaluationOptions& options = {});
 
