@@ -59,7 +59,7 @@ std::string cell_if(bool known, double value_mm) { return known ? "<td>" + mm(va
 std::string group_cells(const GroupSummary& g) {
   std::ostringstream row;
   row << "<td>" << g.frames << "</td><td>" << g.ok_frames << "</td><td>" << g.failed_frames << "</td>";
-  if (g.ok_frames == 0) return row.str() + empty_cells(10);
+  if (g.ok_frames == 0) return row.str() + empty_cells(18);
   row << "<td>" << mm(g.chamfer_mm) << "</td><td>" << mm(g.mesh_to_scan_mean_mm) << "</td><td>"
       << mm(g.mesh_to_scan_max_mm) << "</td><td>" << mm(g.scan_to_mesh_mean_mm) << "</td>";
   if (g.vertex_error_frames > 0) {
@@ -70,6 +70,13 @@ std::string group_cells(const GroupSummary& g) {
   } else {
     row << empty_cells(6);
   }
+  const bool surface = g.surface_frames > 0, refined = g.surface_refined_frames > 0;
+  row << cell_if(surface, g.model_surface.to_truth_subset.mean) << cell_if(refined, g.refined_surface.to_truth_subset.mean)
+      << cell_if(surface, g.model_surface.from_truth_subset.mean)
+      << cell_if(refined, g.refined_surface.from_truth_subset.mean)
+      << cell_if(g.drift_frames > 0, g.model_drift.median) << cell_if(g.drift_frames > 0, g.model_drift.p95)
+      << cell_if(g.drift_refined_frames > 0, g.refined_drift.median)
+      << cell_if(g.drift_refined_frames > 0, g.refined_drift.p95);
   return row.str();
 }
 
@@ -77,14 +84,19 @@ const char* const kGroupHeader =
     "<th>frames</th><th>ok</th><th>failed</th><th>Chamfer (mm)</th><th>mesh-to-scan mean (mm)</th>"
     "<th>mesh-to-scan max (mm)</th><th>scan-to-mesh mean (mm)</th><th>vertex error mean (mm)</th>"
     "<th>vertex error max (mm)</th><th>model fit vertex error (mm)</th><th>refined vertex error (mm)</th>"
-    "<th>model fit where the scan has data (mm)</th><th>refined where the scan has data (mm)</th>";
+    "<th>model fit where the scan has data (mm)</th><th>refined where the scan has data (mm)</th>"
+    "<th>model fit to true surface (mm)</th><th>refined to true surface (mm)</th>"
+    "<th>true surface to model fit (mm)</th><th>true surface to refined (mm)</th>"
+    "<th>model fit drift median (mm)</th><th>p95</th><th>refined drift median (mm)</th><th>p95</th>";
 
 std::string frame_table(const std::vector<FrameEvaluation>& frames) {
   std::ostringstream out;
   out << "<table>\n<tr><th class=\"text\">frame</th><th class=\"text\">status</th><th class=\"text\">mesh</th>"
          "<th>Chamfer (mm)</th><th>mesh-to-scan mean</th><th>median</th><th>max</th><th>scan-to-mesh mean</th>"
          "<th>vertex error mean</th><th>max</th><th>model fit</th><th>refined</th><th>vertices with data</th>"
-         "<th>model fit with data</th><th>refined with data</th><th class=\"text\">flags</th>"
+         "<th>model fit with data</th><th>refined with data</th><th>model fit to true surface</th>"
+         "<th>refined to true surface</th><th>true surface to model fit</th><th>true surface to refined</th>"
+         "<th>model fit drift median</th><th>refined drift median</th><th class=\"text\">flags</th>"
          "<th class=\"text\">reason</th></tr>\n";
   for (const FrameEvaluation& f : frames) {
     out << "<tr" << (f.ok ? "" : " class=\"failed\"") << "><td class=\"text\">"
@@ -110,6 +122,19 @@ std::string frame_table(const std::vector<FrameEvaluation>& frames) {
     } else {
       out << empty_cells(5);
     }
+    if (const std::optional<SurfaceTruthErrors>& t = f.surface_truth) {
+      const std::optional<SurfaceDistance>& r = t->refined;
+      out << "<td>" << mm(t->model_fit.to_truth_subset.mean) << "</td>" << cell_if(r.has_value(), r ? r->to_truth_subset.mean : 0.0)
+          << "<td>" << mm(t->model_fit.from_truth_subset.mean) << "</td>"
+          << cell_if(r.has_value(), r ? r->from_truth_subset.mean : 0.0);
+    } else {
+      out << empty_cells(4);
+    }
+    if (const std::optional<DriftErrors>& d = f.drift) {
+      out << "<td>" << mm(d->model_fit.median) << "</td>" << cell_if(d->refined.has_value(), d->refined ? d->refined->median : 0.0);
+    } else {
+      out << empty_cells(2);
+    }
     out << "<td class=\"text\">" << escape_html(join(f.flags, ", ")) << "</td><td class=\"text\">"
         << escape_html(f.reason) << "</td></tr>\n";
   }
@@ -120,10 +145,11 @@ std::string frame_table(const std::vector<FrameEvaluation>& frames) {
 std::string error_plot(const SequenceEvaluation& sequence) {
   const double gap = std::numeric_limits<double>::quiet_NaN();
   PlotSeries to_scan{"mesh-to-scan mean", "#1f77b4", {}}, chamfer{"Chamfer", "#ff7f0e", {}},
-      vertex{"vertex error mean", "#2ca02c", {}}, model_fit{"model fit vertex error mean", "#9467bd", {}};
+      vertex{"vertex error mean", "#2ca02c", {}}, model_fit{"model fit vertex error mean", "#9467bd", {}},
+      to_truth{"to true surface mean", "#8c564b", {}}, drift{"drift median", "#e377c2", {}};
   std::vector<std::string> labels;
   PlotOptions options;
-  bool any_vertex = false, any_model_fit = false;
+  bool any_vertex = false, any_model_fit = false, any_surface = false, any_drift = false;
   for (size_t i = 0; i < sequence.frames.size(); ++i) {
     const FrameEvaluation& f = sequence.frames[i];
     labels.push_back(f.frame);
@@ -133,11 +159,21 @@ std::string error_plot(const SequenceEvaluation& sequence) {
     model_fit.values.push_back(f.truth_errors && f.truth_errors->refined ? f.truth_errors->model_fit.mean : gap);
     any_model_fit = any_model_fit || (f.truth_errors && f.truth_errors->refined);
     any_vertex = any_vertex || f.vertex_error.has_value();
+    // The measured mesh's, as the vertex error: refined.ply when present, else model.ply.
+    const SurfaceDistance* measured =
+        !f.surface_truth ? nullptr : f.surface_truth->refined ? &*f.surface_truth->refined : &f.surface_truth->model_fit;
+    to_truth.values.push_back(measured ? measured->to_truth_subset.mean : gap);
+    const DistanceStats* drifted = !f.drift ? nullptr : f.drift->refined ? &*f.drift->refined : &f.drift->model_fit;
+    drift.values.push_back(drifted ? drifted->median : gap);
+    any_surface = any_surface || measured;
+    any_drift = any_drift || drifted;
     if (!f.ok) options.marked.push_back(static_cast<int>(i));
   }
   std::vector<PlotSeries> series{to_scan, chamfer};
   if (any_vertex) series.push_back(vertex);
   if (any_model_fit) series.push_back(model_fit);
+  if (any_surface) series.push_back(to_truth);
+  if (any_drift) series.push_back(drift);
   return svg_line_plot(series, labels, options);
 }
 
@@ -247,7 +283,11 @@ std::string report_html(const BatchOutputs& outputs, const EvaluationResult& eva
           "model.ply (column \"mesh\"); the model fit (model.ply) and the refined mesh are also shown side by side, over "
           "the subset and over its vertices where the scan has data (a scan point within "
        << mm(evaluation.coverage_radius_mm)
-       << " mm of the measured mesh's vertex). Group values are means of per-frame means and maxima of per-frame "
+       << " mm of the measured mesh's vertex). Surface distances need no vertex correspondence (a true mesh of any "
+          "topology): subset vertices to the true surface, and area-uniform samples of the true surface to the "
+          "registration's, for samples closest to subset triangles. Drift: a subset vertex located on the true surface "
+          "at the sequence's first measured frame, carried by the true mesh's own triangles, against where the "
+          "registration put it. Group values are means of per-frame means (medians, p95s) and maxima of per-frame "
           "maxima.</p>\n";
 
   html << "<h2>Sequences</h2>\n<table>\n<tr><th class=\"text\">horse</th><th class=\"text\">sequence</th>" << kGroupHeader
