@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "support/batch_out_tree.h"
 #include "support/capsule_horse_model.h"
@@ -11,6 +12,7 @@
 #include "varen/model/evaluate.h"
 #include "varen/model/mesh_io.h"
 #include "varen/model/model_files.h"
+#include "varen/tools/midpoint_subdivision.h"
 
 namespace {
 
@@ -56,6 +58,37 @@ TEST_F(EvalReportCommands, EvalWritesJsonAndCsvAndReportUsesThem) {
   const std::string html = varen::read_file(tree_.path("r.html"));
   EXPECT_NE(html.find("frame_000001</b> failed: diverged"), std::string::npos);
   EXPECT_EQ(html.find("http://"), std::string::npos);
+}
+
+TEST_F(EvalReportCommands, EvalWithTruthOfAnotherTopologyWritesSurfaceFieldsAndNoVertexErrors) {
+  // The true mesh is the registration's surface re-triangulated: other vertices, same surface.
+  const varen::model::TriangleMesh mesh = varen::model::read_mesh(out_ + "/horse_a/sequences/walk/frame_000000/model.ply");
+  const varen::tools::Subdivision finer = varen::tools::subdivide_midpoints(mesh.vertices, mesh.faces);
+  varen::model::TriangleMesh truth;
+  truth.vertices = finer.vertices;
+  truth.faces = finer.faces;
+  fs::create_directories(tree_.path("gt/horse_a/sequences/walk"));
+  varen::model::write_mesh_ply(tree_.path("gt/horse_a/sequences/walk/frame_000000.mesh.ply"), truth);
+  const auto eval = run_varen("eval " + out_ + " --model " + model_ + " --ground-truth " + tree_.path("gt") +
+                              " --sample-area-mm2 400 --threads 1");
+  ASSERT_EQ(eval.status, 0) << eval.output;
+  EXPECT_NE(eval.output.find("to the true surface: model fit 0.00 mm"), std::string::npos) << eval.output;
+  const nlohmann::json json = nlohmann::json::parse(varen::read_file(out_ + "/eval.json"));
+  const nlohmann::json& frame = json["sequences"][0]["frames"][0];
+  EXPECT_TRUE(frame["vertex_error_mm"].is_null());
+  EXPECT_TRUE(frame["truth_errors"].is_null());
+  EXPECT_EQ(frame["surface_truth"]["true_vertices"], truth.num_vertices());
+  EXPECT_LT(frame["surface_truth"]["model_fit_mm"]["from_truth_subset"]["max"].get<double>(), 1e-3);
+  EXPECT_GT(frame["surface_truth"]["model_fit_mm"]["from_truth_subset"]["count"].get<int>(), 0);
+  EXPECT_TRUE(frame["drift"]["refined_mm"].is_null());
+  EXPECT_EQ(json["run"]["surface_frames"], 1);
+  EXPECT_EQ(json["run"]["vertex_error_frames"], 0);
+  const std::string csv = varen::read_file(out_ + "/eval.csv");
+  EXPECT_NE(csv.find(",model_to_truth_mean_mm,"), std::string::npos);
+  EXPECT_NE(csv.find("," + std::to_string(truth.num_vertices()) + ",0.0000,"), std::string::npos) << csv;
+  const auto report = run_varen("report " + out_ + " --model /nonexistent.npz --out " + tree_.path("r.html"));
+  ASSERT_EQ(report.status, 0) << report.output;
+  EXPECT_NE(varen::read_file(tree_.path("r.html")).find("true surface to model fit"), std::string::npos);
 }
 
 TEST_F(EvalReportCommands, ReportWithoutEvalJsonEvaluatesFirstAndWritesOnlyTheReport) {
