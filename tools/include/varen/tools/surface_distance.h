@@ -23,10 +23,11 @@
 namespace varen::tools {
 
 struct SurfaceDistanceOptions {
-  // Area of true surface per sample (square metres). 25 mm^2 (samples about 5 mm apart) is
-  // finer than a registration's 1-2 mm errors vary across the body, and gives about 200000
-  // samples on a horse (~5 m^2): a few tenths of a second per mesh. Coarser is faster.
-  double sample_area = 25e-6;
+  // Area of true surface per sample (square metres). 100 mm^2 (samples about 10 mm apart) gives
+  // about 65000 samples on a horse (~6.5 m^2); on the example horses their mean, median and p95
+  // are within 0.005 mm of those of 25 mm^2 samples at a third of the time (the maximum, one
+  // sample, can be a few tenths of a mm lower). Finer finds narrower misfits.
+  double sample_area = 100e-6;
   // Seed of the sampling: the same mesh and seed give the same samples.
   unsigned seed = 0;
 };
