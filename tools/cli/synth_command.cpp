@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "commands.h"
+#include "synth_foreign.h"
 #include "varen/model/error.h"
 #include "varen/model/mesh_io.h"
 #include "varen/model/model_files.h"
@@ -143,6 +144,7 @@ struct DatasetFlags {
   std::string units = "m";
   bool no_handler = false;
   tools::SynthDatasetOptions options;
+  ForeignFlags foreign;
 };
 
 void run_dataset(DatasetFlags flags) {
@@ -150,6 +152,12 @@ void run_dataset(DatasetFlags flags) {
   options.units = model::parse_units(flags.units, "--units");
   if (options.units == model::Units::Auto) throw Error("--units: expected m or mm for the output, got 'auto'");
   options.capture.handler_enabled = !flags.no_handler;
+  if (flags.foreign.enabled) {
+    run_foreign_dataset(flags.foreign, options, flags.model, flags.out,
+                        !options.motions.empty() || !flags.motions_file.empty());
+    return;
+  }
+  if (!flags.foreign.gaits.empty() || !flags.foreign.gaits_file.empty()) throw Error("--gait, --gaits-file: need --foreign");
   const std::string model_path = model::resolve_model_path(flags.model);
   const model::BodyModel body_model = model::load_model(model_path);
   const std::string motions_path = flags.motions_file.empty() ? tools::default_motions_path() : flags.motions_file;
@@ -186,6 +194,7 @@ void add_dataset_command(CLI::App& synth) {
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   command->add_flag("--no-handler", flags->no_handler, "no handler and no lead rope");
   add_rig_flags(*command, flags->options.capture);
+  add_foreign_flags(*command, flags->foreign);
   command->callback([flags] { run_dataset(*flags); });
 }
 
