@@ -115,8 +115,8 @@ class SkinBuilder {
     for (const char* name : {"ear_left", "ear_right"}) {
       const ForeignBone& ear = bone(name);
       primitives_.push_back(segment(name, ear.head, ear.tail,
-                                    {{0.0, 0.026 * s_, 0.014 * s_}, {0.45, 0.028 * s_, 0.012 * s_},
-                                     {1.0, 0.006 * s_, 0.005 * s_}},
+                                    {{0.0, 0.034 * s_, 0.018 * s_}, {0.45, 0.036 * s_, 0.016 * s_},
+                                     {1.0, 0.008 * s_, 0.007 * s_}},
                                     0.015 * s_));
     }
   }
@@ -155,8 +155,8 @@ class SkinBuilder {
   void hind_leg(const std::string& side) {
     const std::string pre = "hind_" + side + "_";
     const double c = a_.leg_thickness * s_;
-    limb(pre, {{"thigh", {{0.0, 0.16 * s_, 0.11 * s_}, {1.0, 0.11 * s_, 0.08 * s_}}},
-               {"gaskin", {{0.0, 0.09 * s_, 0.065 * s_}, {0.6, 0.06 * s_, 0.045 * s_}, {1.0, 1.5 * c, 1.2 * c}}},
+    limb(pre, {{"thigh", {{0.0, 0.2 * s_, 0.12 * s_}, {1.0, 0.14 * s_, 0.095 * s_}}},
+               {"gaskin", {{0.0, 0.11 * s_, 0.075 * s_}, {0.6, 0.065 * s_, 0.05 * s_}, {1.0, 1.5 * c, 1.2 * c}}},
                {"cannon", {{0.0, 1.25 * c, c}, {1.0, 1.05 * c, 0.92 * c}}},
                {"pastern", {{0.0, c, 0.95 * c}, {1.0, 0.95 * c, 0.9 * c}}}},
          0.07 * s_);

@@ -55,8 +55,8 @@ std::map<std::string, int> foreign_landmark_vertices(const ForeignSkeleton& skel
   auto extreme = [&](const std::string& name, const std::string& bone, const Eigen::Vector3d& direction) {
     landmarks[name] = extreme_vertex(rest, dominant_bone, skeleton.index(bone), direction.normalized(), name);
   };
-  // Toe tips: the front of the sole, as the default model's "front and down" extreme of the toe.
-  const Eigen::Vector3d toe(0.3, -1.0, 0.0);
+  // Toe tips: the front edge of the sole (the flat sole makes a steeper direction ambiguous).
+  const Eigen::Vector3d toe(0.15, -1.0, 0.0);
   extreme("lfront_foot_tip", "fore_left_hoof", toe);
   extreme("rfront_foot_tip", "fore_right_hoof", toe);
   extreme("lback_foot_tip", "hind_left_hoof", toe);

@@ -91,8 +91,8 @@ ForeignSkeleton build_foreign_skeleton(const ForeignAnatomy& a) {
     const Eigen::Vector3d elbow = at(0.68 * h, e, z);
     const Eigen::Vector3d knee = at(0.7 * h, 0.47 * e, z);
     const Eigen::Vector3d fetlock = at(0.7 * h, 0.19 * e, z);
-    const Eigen::Vector3d coronet = fetlock + s * at(0.06, 0.065 - 0.19 * a.leg_length, 0.0);
-    const Eigen::Vector3d toe = at(coronet.x() + 0.05 * s, 0.0, z);
+    const Eigen::Vector3d coronet = fetlock + s * at(0.035, 0.065 - 0.19 * a.leg_length, 0.0);
+    const Eigen::Vector3d toe = at(coronet.x() + 0.03 * s, 0.0, z);
     add(pre + "shoulder", "chest", scapula, shoulder);
     add(pre + "arm", pre + "shoulder", shoulder, elbow);
     add(pre + "forearm", pre + "arm", elbow, knee);
@@ -104,11 +104,11 @@ ForeignSkeleton build_foreign_skeleton(const ForeignAnatomy& a) {
     const std::string pre = side < 0 ? "hind_left_" : "hind_right_";
     const double z = side * 0.58 * t.half_width;
     const Eigen::Vector3d hip = at(-0.6 * h, t.back - 0.2 * s, side * 0.55 * t.half_width);
-    const Eigen::Vector3d stifle = at(-0.42 * h, 0.97 * e, z);
-    const Eigen::Vector3d hock = at(-0.95 * h, 0.6 * e, z);
-    const Eigen::Vector3d fetlock = at(-0.9 * h, 0.19 * e, z);
-    const Eigen::Vector3d coronet = fetlock + s * at(0.05, 0.065 - 0.19 * a.leg_length, 0.0);
-    const Eigen::Vector3d toe = at(coronet.x() + 0.05 * s, 0.0, z);
+    const Eigen::Vector3d stifle = at(-0.5 * h, 0.92 * e, z);
+    const Eigen::Vector3d hock = at(-0.88 * h, 0.6 * e, z);
+    const Eigen::Vector3d fetlock = at(-0.84 * h, 0.19 * e, z);
+    const Eigen::Vector3d coronet = fetlock + s * at(0.03, 0.065 - 0.19 * a.leg_length, 0.0);
+    const Eigen::Vector3d toe = at(coronet.x() + 0.03 * s, 0.0, z);
     add(pre + "thigh", "pelvis", hip, stifle);
     add(pre + "gaskin", pre + "thigh", stifle, hock);
     add(pre + "cannon", pre + "gaskin", hock, fetlock);
