@@ -1,6 +1,6 @@
 // Registration speed on the default horse model (build/share/models/horse-default/model.npz,
 // made by tools/setup.sh) with 20000-point scans sampled from its posed surface, 2 Ceres threads,
-// the shipped schedules. Targets (issue 7): one tracking frame <= 1.5 s, a prototype fit <= 15 s.
+// the shipped schedules. Targets: one tracking frame <= 1.5 s, a prototype fit <= 15 s.
 // Each benchmark also reports the mean vertex error against the known parameters (ears and tail
 // left out, share/configs/vertex_error.json) so a faster schedule that got worse shows. Wall time
 // is the target's measure; process CPU time says how much a loaded machine inflated it.

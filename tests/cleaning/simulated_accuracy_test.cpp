@@ -1,4 +1,4 @@
-// The cleaning and the post-cleaning on frames of the capture simulator (issues 6 and 8): a
+// The cleaning and the post-cleaning on frames of the capture simulator, against their targets: a
 // capsule horse with the VAREN joint tree, posed by the shipped motions, with floor, handler and
 // lead rope, about 200k raw points a frame. The full measurement (default horse, 24 frames) is
 // tests/slow/cleaning_accuracy_test.cpp; these few frames assert the same targets in seconds.

@@ -80,7 +80,7 @@ TEST(FitPrototype, RecoversNoiseFreeScanWithLandmarksFromFarAway) {
   EXPECT_LE(fit.stages.back().final_cost, fit.stages.back().initial_cost);
 }
 
-// Issue 9: a killed and resumed run must give bit-identical params at the same thread count.
+// A killed and resumed run must give bit-identical params at the same thread count.
 // Ceres sums the data costs in one order whatever the thread count, and every cost is evaluated
 // the same way on any thread, so 1 and 2 threads agree to the last bit too.
 TEST(FitPrototype, ParamsAreBitIdenticalAcrossRunsAndThreadCounts) {

@@ -1,6 +1,6 @@
 // The README's main job on the shipped example dataset (tools/scripts/make-example-data.sh: 2 horses, one
 // 8-frame sequence each, millimetre scans) with the default model and the shipped configs:
-// `varen register`, `varen eval --ground-truth`, `varen report`, asserting issue 7's tracking and
+// `varen register`, `varen eval --ground-truth`, `varen report`, asserting the tracking and
 // prototype targets (vertex error of the model fit over the full-resolution mesh, ears and tail
 // left out by share/configs/vertex_error.json), that every frame is exported, and that the
 // report is written. Prints the per-frame table of docs/BENCHMARKS.md "Refinement" (from tracked
@@ -47,7 +47,7 @@ TEST(SlowBatchRegister, TheExampleDatasetMeetsTheTrackingTargetsAndIsExportedAnd
   EXPECT_EQ(frame_phases["items"], 16);
   for (const char* phase : {"clean", "fit", "refine", "postclean"}) EXPECT_GT(frame_phases["seconds"][phase].get<double>(), 0.0) << phase;
 
-  // Issue 7's targets, measured by `varen eval` over the vertex subset of share/configs/vertex_error.json.
+  // The registration targets, measured by `varen eval` over the vertex subset of share/configs/vertex_error.json.
   const nlohmann::json vertex_error_config = read_json(fs::path(VAREN_SOURCE_DIR) / "share" / "configs" / "vertex_error.json");
   const fs::path issue7_subset = scratch / "issue7-subset.json";
   write_file_atomically(issue7_subset.string(), nlohmann::json{{"exclude_parts", vertex_error_config["excluded_parts"]}}.dump());

@@ -1,4 +1,4 @@
-// The cleaning and post-cleaning targets of issues 6 and 8 measured on the default horse:
+// The cleaning and post-cleaning targets measured on the default horse:
 // 24 simulated frames (six motions, four frames each, each sequence with its own heading, floor
 // tilt and handler placement) of about 200k raw points. Prints the table of docs/BENCHMARKS.md
 // ("Cleaning accuracy on simulated frames"). Needs the default model (tools/setup.sh, or

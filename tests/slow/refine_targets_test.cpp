@@ -1,4 +1,4 @@
-// Issue 8's refinement targets on simulated captures of the default horse (skipped when the
+// The refinement targets on simulated captures of the default horse (skipped when the
 // default model is not built: tools/scripts/build-default-model.sh); frames of tests/support/refine_frames.h.
 
 #include <gtest/gtest.h>

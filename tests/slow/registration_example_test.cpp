@@ -1,4 +1,4 @@
-// The registration targets of issue 7 measured on the example dataset (tools/scripts/make-example-data.sh:
+// The registration targets measured on the example dataset (tools/scripts/make-example-data.sh:
 // 2 simulated default horses, a prototype scan with landmarks and one 8-frame sequence each, ground
 // truth beside it) through the CLI the README's main job runs: varen clean, varen fit, varen track.
 // Prints the per-frame table of docs/BENCHMARKS.md "Registration" (vertex error against the true

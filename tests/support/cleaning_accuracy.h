@@ -1,6 +1,7 @@
 #pragma once
 // Counting what a cleaning did to the labelled points of simulated frames, against the targets
-// of issues 6 and 8 (floor, handler and rope removed; horse, ears, tail and hooves kept).
+// of the cleaning and the post-cleaning (floor, handler and rope removed; horse, ears, tail and
+// hooves kept).
 
 #include <string>
 #include <vector>
@@ -42,7 +43,7 @@ CleaningTally tally_kept(const SimulatedFrame& frame, const std::vector<std::str
 // Share of the handler and rope points together that the step removed (1 when there were none).
 double handler_and_rope_removed(const CleaningTally& tally);
 
-// The targets of issue 6 as GoogleTest expectations: floor, handler and rope each removed
+// The cleaning targets as GoogleTest expectations: floor, handler and rope each removed
 // >= 99.5%; horse kept >= 99.0%; ears, tail and hooves each kept >= 97%.
 void expect_cleaning_targets(const CleaningTally& tally);
 

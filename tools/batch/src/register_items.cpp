@@ -240,7 +240,7 @@ SummaryRow summary_row(const std::string& frame, const nlohmann::json& metrics) 
   return row;
 }
 
-// Frames flagged so (frame quality, issue 8) stay out of the training export.
+// Frames flagged so (frame quality) stay out of the training export.
 bool excluded_from_export(const std::vector<std::string>& flags) {
   for (const std::string& flag : flags)
     if (flag == "missing_part") return true;

@@ -1,7 +1,7 @@
 #pragma once
 // Vertex error of a fit against ground truth of the same topology: the distance between each
 // fitted vertex and the same vertex of the true mesh, over the vertices that are not in the
-// excluded parts (the issue 7 targets leave out the ears and the tail; the shipped list is
+// excluded parts (the registration targets leave out the ears and the tail; the shipped list is
 // share/configs/vertex_error.json, keyed by part NAME). Units: input metres, output millimetres.
 
 #include <Eigen/Core>

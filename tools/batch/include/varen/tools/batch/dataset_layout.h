@@ -1,5 +1,5 @@
 #pragma once
-// The input layout of a batch registration (issue 9), as found on disk:
+// The input layout of a batch registration, as found on disk:
 //
 //   DATASET/<horse>/prototype/<scan>.ply            (+ <scan>.landmarks.json: the model's landmarks)
 //   DATASET/<horse>/sequences/<seq>/<frame>.ply     (also .pcd, .obj, .off)

@@ -1,5 +1,5 @@
 #pragma once
-// Batch registration of a whole dataset (issue 9): per horse, clean and fit the prototype (shape
+// Batch registration of a whole dataset: per horse, clean and fit the prototype (shape
 // and pose, landmarks from <scan>.landmarks.json); per sequence, clean and track every frame in
 // order with the prototype's shape. Sequences run in parallel; frames of one sequence in order.
 //

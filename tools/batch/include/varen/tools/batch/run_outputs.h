@@ -1,5 +1,5 @@
 #pragma once
-// Reading the output tree of `varen register` (issue 9):
+// Reading the output tree of `varen register`:
 //   OUT/summary.json
 //   OUT/<horse>/prototype/{params.json, model.ply, scan.ply, metrics.json}
 //   OUT/<horse>/sequences/<seq>/<frame>/{params.json, model.ply, refined.ply (optional), scan.ply, metrics.json}

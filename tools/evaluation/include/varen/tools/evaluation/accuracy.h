@@ -11,7 +11,7 @@
 //    registration::vertex_error), for the model fit (model.ply) and the refined mesh
 //    (refined.ply) side by side, and again over the subset vertices "where the scan has data":
 //    those of the measured mesh with a scan point within the coverage radius, the coverage of
-//    registration/frame_quality.h (issue 8's refinement target is stated there).
+//    registration/frame_quality.h (the refinement's target, <= 3 mm, is judged over these).
 
 #include <Eigen/Core>
 #include <optional>

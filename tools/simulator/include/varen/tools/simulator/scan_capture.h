@@ -2,7 +2,7 @@
 // One frame of the simulated scanner: every pod casts its ray grid at a SceneMesh, each first
 // hit becomes a point after the sensor's noise model, and the points of all pods are merged.
 //
-// Noise model (defaults from the brief of the real scanner, issue 5):
+// Noise model (defaults from the specification of the real scanner):
 //  - range noise: Gaussian along the ray, sigma 1.5 mm (1 mm on the floor, a matte plane);
 //  - dropout: no return where the angle between the ray and the surface normal exceeds 75 degrees;
 //  - outliers: 0.3% of returns get their range moved by 5 to 50 cm (either way), labelled outlier;

@@ -1,5 +1,5 @@
 #pragma once
-// A simulated dataset in the batch layout (issue 9), with its ground truth kept apart:
+// A simulated dataset in the batch layout, with its ground truth kept apart:
 //
 //   OUT/<horse>/prototype/scan.ply                    near-neutral pose, all pods
 //   OUT/<horse>/prototype/scan.landmarks.json         the model's landmarks + annotation noise
