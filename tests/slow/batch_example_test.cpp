@@ -49,21 +49,21 @@ TEST(SlowBatchRegister, TheExampleDatasetMeetsTheTrackingTargetsAndIsExportedAnd
 
   // The registration targets, measured by `varen eval` over the vertex subset of share/configs/vertex_error.json.
   const nlohmann::json vertex_error_config = read_json(fs::path(VAREN_SOURCE_DIR) / "share" / "configs" / "vertex_error.json");
-  const fs::path issue7_subset = scratch / "issue7-subset.json";
-  write_file_atomically(issue7_subset.string(), nlohmann::json{{"exclude_parts", vertex_error_config["excluded_parts"]}}.dump());
+  const fs::path registration_subset = scratch / "registration-subset.json";
+  write_file_atomically(registration_subset.string(), nlohmann::json{{"exclude_parts", vertex_error_config["excluded_parts"]}}.dump());
   const std::string truth = " --ground-truth " + (dataset / "ground-truth").string();
-  ASSERT_EQ(testing::run_varen("eval " + out.string() + truth + " --config " + issue7_subset.string() + model_flag, scratch, &error), 0)
+  ASSERT_EQ(testing::run_varen("eval " + out.string() + truth + " --config " + registration_subset.string() + model_flag, scratch, &error), 0)
       << error;
-  const nlohmann::json issue7 = read_json(out / "eval.json");
-  ASSERT_EQ(issue7["sequences"].size(), 2u);
-  for (const nlohmann::json& sequence : issue7["sequences"]) {
+  const nlohmann::json registration_eval = read_json(out / "eval.json");
+  ASSERT_EQ(registration_eval["sequences"].size(), 2u);
+  for (const nlohmann::json& sequence : registration_eval["sequences"]) {
     EXPECT_EQ(sequence["summary"]["vertex_error_frames"], 8);
     EXPECT_LE(sequence["summary"]["model_vertex_error_mean_mm"].get<double>(), 6.0) << sequence["horse"];
     for (const nlohmann::json& frame : sequence["frames"])
       EXPECT_LE(frame["truth_errors"]["model_fit_mm"]["mean"].get<double>(), 15.0) << sequence["horse"] << "/" << frame["frame"];
   }
-  ASSERT_EQ(issue7["prototypes"]["frames"].size(), 2u);
-  for (const nlohmann::json& prototype : issue7["prototypes"]["frames"])
+  ASSERT_EQ(registration_eval["prototypes"]["frames"].size(), 2u);
+  for (const nlohmann::json& prototype : registration_eval["prototypes"]["frames"])
     EXPECT_LE(prototype["truth_errors"]["model_fit_mm"]["mean"].get<double>(), 8.0) << prototype["horse"];
 
   // The evaluation the README runs (the paper's subset), its table, and the report.
