@@ -1,6 +1,6 @@
 // Reading and writing scans: a 1-million-point cloud with normals and colours (the size of one
 // raw frame of a multi-camera capture) as binary PLY, ascii PLY and binary PCD, in /tmp.
-// Results: docs/BENCHMARKS.md "Cleaning" (scan I/O).
+// Results: docs/BENCHMARKS.md "Meshes and scans (I/O)".
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
