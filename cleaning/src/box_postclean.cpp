@@ -5,12 +5,12 @@
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Simple_cartesian.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
 #include "varen/model/error.h"
 #include "varen/model/parallel_for.h"
+#include "varen/model/stopwatch.h"
 
 namespace varen::cleaning {
 
@@ -39,7 +39,7 @@ std::vector<Triangle> mesh_triangles(const model::TriangleMesh& mesh) {
 
 PostcleanResult postclean_scan(const model::PointCloud& scan, const model::TriangleMesh& registration,
                                const model::BodyModel& model, const PostcleanOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const model::Stopwatch start;
   if (scan.empty()) throw file_error(options.source, "the scan has no points");
   model::validate_point_cloud(scan, options.source);
   model::validate_mesh(registration, options.registration_source);
@@ -104,7 +104,7 @@ PostcleanResult postclean_scan(const model::PointCloud& scan, const model::Trian
     result.flagged = true;
     result.flag_reason = text;
   }
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = start.seconds();
   return result;
 }
 

@@ -4,17 +4,17 @@
 #include <pcl/segmentation/extract_clusters.h>
 
 #include <algorithm>
-#include <chrono>
 #include <limits>
 #include <numeric>
 
 #include "pcl_bridge.h"
+#include "varen/model/stopwatch.h"
 #include "voxel_grid.h"
 
 namespace varen::cleaning {
 
 ClusterResult cluster_points(const model::PointCloud& cloud, const ClusterOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const model::Stopwatch start;
   ClusterResult result;
   const int n = static_cast<int>(cloud.size());
   result.labels.assign(static_cast<std::size_t>(n), -1);
@@ -76,7 +76,7 @@ ClusterResult cluster_points(const model::PointCloud& cloud, const ClusterOption
     if (result.labels[static_cast<std::size_t>(i)] == result.horse_cluster && result.horse_cluster >= 0)
       result.kept.push_back(i);
   result.removed = n - static_cast<int>(result.kept.size());
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = start.seconds();
   return result;
 }
 

@@ -8,12 +8,12 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
 #include "pcl_bridge.h"
+#include "varen/model/stopwatch.h"
 #include "voxel_grid.h"
 
 namespace varen::cleaning {
@@ -178,7 +178,7 @@ std::vector<char> feet_mask(const Eigen::MatrixX3d& points, const std::vector<do
 }  // namespace
 
 FloorResult remove_floor(const model::PointCloud& cloud, const FloorOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const model::Stopwatch start;
   FloorResult result;
   const Eigen::Index n = cloud.size();
   auto keep_all = [&](const std::string& reason) {
@@ -186,7 +186,7 @@ FloorResult remove_floor(const model::PointCloud& cloud, const FloorOptions& opt
     result.reason = reason;
     result.kept.resize(static_cast<std::size_t>(n));
     for (Eigen::Index i = 0; i < n; ++i) result.kept[static_cast<std::size_t>(i)] = static_cast<int>(i);
-    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.seconds = start.seconds();
     return result;
   };
   if (n < 3) return keep_all("fewer than 3 points");
@@ -260,7 +260,7 @@ FloorResult remove_floor(const model::PointCloud& cloud, const FloorOptions& opt
           ++result.removed_band;
         }
       }
-      result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      result.seconds = start.seconds();
       return result;
     }
     char text[300];

@@ -3,10 +3,10 @@
 #include <pcl/filters/statistical_outlier_removal.h>
 
 #include <algorithm>
-#include <chrono>
 #include <numeric>
 
 #include "pcl_bridge.h"
+#include "varen/model/stopwatch.h"
 #include "voxel_grid.h"
 
 namespace varen::cleaning {
@@ -29,7 +29,7 @@ std::vector<int> filter_indices(const Eigen::MatrixX3d& points, const OutlierOpt
 }  // namespace
 
 OutlierResult remove_statistical_outliers(const model::PointCloud& cloud, const OutlierOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const model::Stopwatch start;
   OutlierResult result;
   const int n = static_cast<int>(cloud.size());
   if (n <= options.neighbours || options.neighbours <= 0) {
@@ -48,7 +48,7 @@ OutlierResult remove_statistical_outliers(const model::PointCloud& cloud, const 
     result.kept = filter_indices(cloud.points, options);
   }
   result.removed = n - static_cast<int>(result.kept.size());
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = start.seconds();
   return result;
 }
 

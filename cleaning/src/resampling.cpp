@@ -1,7 +1,6 @@
 #include "varen/cleaning/resampling.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -9,12 +8,13 @@
 #include <random>
 
 #include "varen/model/error.h"
+#include "varen/model/stopwatch.h"
 #include "voxel_grid.h"
 
 namespace varen::cleaning {
 
 ResampleResult resample_evenly(const model::PointCloud& cloud, const ResampleOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const model::Stopwatch start;
   const int n = static_cast<int>(cloud.size());
   if (options.points <= 0) throw Error("resampling: the number of points must be positive, got " + std::to_string(options.points));
   if (n < options.points)
@@ -25,7 +25,7 @@ ResampleResult resample_evenly(const model::PointCloud& cloud, const ResampleOpt
     result.kept.resize(static_cast<std::size_t>(n));
     std::iota(result.kept.begin(), result.kept.end(), 0);
     result.occupied_voxels = n;
-    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.seconds = start.seconds();
     return result;
   }
 
@@ -84,7 +84,7 @@ ResampleResult resample_evenly(const model::PointCloud& cloud, const ResampleOpt
   result.kept = std::move(representative);
   result.voxel_size = grid.voxel_size();
   result.occupied_voxels = grid.num_voxels();
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = start.seconds();
   return result;
 }
 

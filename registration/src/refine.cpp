@@ -1,7 +1,6 @@
 #include "varen/registration/refine.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <string>
 
@@ -9,6 +8,7 @@
 #include "refine_system.h"
 #include "varen/model/error.h"
 #include "varen/model/parallel_for.h"
+#include "varen/model/stopwatch.h"
 #include "varen/registration/arap.h"
 #include "varen/registration/correspondences.h"
 
@@ -111,7 +111,7 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
                          const std::vector<int>& fixed, const model::PointCloud& scan,
                          const RefineOptions& options) {
   check_inputs(model_vertices, faces, fixed, scan);
-  const auto start = std::chrono::steady_clock::now();
+  const model::Stopwatch start;
   const int threads = model::resolve_threads(options.threads);
   const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
   const Eigen::SparseMatrix<double> weights = cotangent_weights(model_vertices, faces);
@@ -142,7 +142,7 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
   }
   result.vertices = current;
   result.displacement = current - model_vertices;
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = start.seconds();
 
   if (options.compute_metrics) {
     result.metrics = surface_metrics(current, faces, scan);

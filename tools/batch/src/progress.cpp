@@ -8,10 +8,6 @@
 namespace varen::tools {
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 std::string fixed(double value, int digits) {
   char text[64];
   std::snprintf(text, sizeof text, "%.*f", digits, value);
@@ -37,7 +33,7 @@ std::string format_duration(double seconds) {
 }
 
 ProgressReporter::ProgressReporter(std::ostream& out, ProgressStyle style, int total)
-    : out_(out), style_(style), total_(total), started_(std::chrono::steady_clock::now()) {}
+    : out_(out), style_(style), total_(total) {}
 
 void ProgressReporter::note(const std::string& message) {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -82,7 +78,7 @@ void ProgressReporter::report(const ProgressEvent& event) {
 }
 
 void ProgressReporter::draw_live_line(const ProgressEvent& last) {
-  const double elapsed = seconds_since(started_);
+  const double elapsed = started_.seconds();
   const double rate = elapsed > 0.0 ? computed_ / elapsed : 0.0;
   out_ << "\r\033[K" << done_ << "/" << total_ << " done";
   if (failed_ > 0) out_ << ", " << failed_ << " failed";
@@ -96,7 +92,7 @@ void ProgressReporter::draw_live_line(const ProgressEvent& last) {
 void ProgressReporter::finish(const std::string& summary) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (style_ == ProgressStyle::Json) {
-    out_ << nlohmann::json{{"event", "done"}, {"message", summary}, {"seconds", seconds_since(started_)}}.dump() << "\n";
+    out_ << nlohmann::json{{"event", "done"}, {"message", summary}, {"seconds", started_.seconds()}}.dump() << "\n";
   } else {
     if (style_ == ProgressStyle::Live) out_ << "\r\033[K";
     out_ << summary << "\n";

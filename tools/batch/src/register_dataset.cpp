@@ -1,6 +1,5 @@
 #include "varen/tools/batch/register_dataset.h"
 
-#include <chrono>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -10,6 +9,7 @@
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 #include "varen/model/parallel_for.h"
+#include "varen/model/stopwatch.h"
 #include "varen/model/io/units.h"
 #include "varen/model/version.h"
 #include "varen/tools/batch/content_hash.h"
@@ -18,7 +18,6 @@ namespace varen::tools {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 std::string utc_now() {
   const std::time_t now = std::time(nullptr);
@@ -101,7 +100,7 @@ std::string summary_file_name(const Shard& shard) {
 BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout& layout, const std::string& out_dir,
                               const RegisterConfig& config, const BatchOptions& options, ProgressReporter& progress) {
   if (options.model_path.empty()) throw Error("register_dataset: BatchOptions::model_path is empty (the model file fingerprints the outputs)");
-  const Clock::time_point started = Clock::now();
+  const model::Stopwatch started;
   const std::string started_utc = utc_now();
   std::error_code error;
   fs::create_directories(out_dir, error);
@@ -126,7 +125,7 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
 
   std::vector<PrototypeOutcome> prototypes(horses.size());
   model::parallel_for_each_index(static_cast<int>(horses.size()), jobs, [&](int h) { prototypes[static_cast<size_t>(h)] = run_prototype(context, *horses[static_cast<size_t>(h)]); });
-  const double prototype_seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  const double prototype_seconds = started.seconds();
   std::map<std::string, const PrototypeOutcome*> prototype_of;
   PhaseTimes prototype_phases, frame_phases;
   for (size_t h = 0; h < horses.size(); ++h) {
@@ -140,13 +139,13 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
     }
   }
 
-  const Clock::time_point sequences_started = Clock::now();
+  const model::Stopwatch sequences_started;
   std::vector<SequenceOutcome> outcomes(sequences.size());
   model::parallel_for_each_index(static_cast<int>(sequences.size()), jobs, [&](int s) {
     const DatasetSequence& sequence = *sequences[static_cast<size_t>(s)];
     outcomes[static_cast<size_t>(s)] = run_sequence(context, sequence, *prototype_of.at(sequence.horse));
   });
-  const double sequence_seconds = std::chrono::duration<double>(Clock::now() - sequences_started).count();
+  const double sequence_seconds = sequences_started.seconds();
   for (const SequenceOutcome& outcome : outcomes) {
     summary.frames_ok += outcome.frames_ok;
     summary.frames_failed += outcome.frames_failed;
@@ -155,7 +154,7 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
     frame_phases.add(outcome.times);
     summary.failures.insert(summary.failures.end(), outcome.failures.begin(), outcome.failures.end());
   }
-  summary.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  summary.seconds = started.seconds();
   summary.summary_path = (fs::path(out_dir) / summary_file_name(options.shard)).string();
   const nlohmann::json document = summary_json(summary, options, config, fingerprint, layout, out_dir, threads,
                                                threads_per_job, started_utc, prototype_seconds, sequence_seconds,

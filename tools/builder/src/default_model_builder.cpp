@@ -1,9 +1,9 @@
 #include "varen/tools/builder/default_model_builder.h"
 
-#include <chrono>
 #include <fstream>
 
 #include "varen/model/error.h"
+#include "varen/model/stopwatch.h"
 #include "varen/tools/builder/horse_fixed_vertices.h"
 
 namespace varen::tools {
@@ -19,12 +19,12 @@ void complete_default_model(model::BodyModel& rig, const nlohmann::json& recipe,
 }
 
 model::BodyModel build_default_model(const nlohmann::json& recipe, DefaultModelReport* report, const std::string& source) {
-  const auto start = std::chrono::steady_clock::now();
+  const model::Stopwatch start;
   DefaultModelReport local_report;
   DefaultModelReport& out = report ? *report : local_report;
   model::BodyModel model = build_horse_rig(recipe, &out.rig, source);
   complete_default_model(model, recipe, &out, source);
-  out.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.seconds_total = start.seconds();
   return model;
 }
 

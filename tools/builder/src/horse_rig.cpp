@@ -1,10 +1,10 @@
 #include "varen/tools/builder/horse_rig.h"
 
 #include <algorithm>
-#include <chrono>
 #include <limits>
 
 #include "varen/model/error.h"
+#include "varen/model/stopwatch.h"
 #include "varen/tools/builder/bone_heat_weights.h"
 #include "varen/tools/builder/horse_recipe.h"
 #include "varen/tools/builder/implicit_body.h"
@@ -14,12 +14,6 @@
 
 namespace varen::tools {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // Dominant joint of every vertex.
 std::vector<int> dominant_joints(const model::SparseRowMatrix& weights) {
@@ -90,7 +84,7 @@ model::BodyModel build_horse_rig(const nlohmann::json& recipe_json, HorseRigRepo
   HorseRigReport& out = report ? *report : local_report;
   const int J = static_cast<int>(recipe.joints.size());
 
-  auto start = Clock::now();
+  model::Stopwatch step;
   const ImplicitBody body(recipe.primitives, recipe.ground_blend);
   SurfaceMeshingOptions meshing;
   place_bounding_sphere(body, recipe, meshing);
@@ -105,7 +99,7 @@ model::BodyModel build_horse_rig(const nlohmann::json& recipe_json, HorseRigRepo
   const Eigen::Index V_low = low.vertices.rows();
   for (Eigen::Index v = V_low; v < full.vertices.rows(); ++v)
     full.vertices.row(v) = body.project(full.vertices.row(v).transpose(), recipe.mesh.projection_iterations).transpose();
-  out.seconds_meshing = seconds_since(start);
+  out.seconds_meshing = step.seconds();
 
   model::BodyModel model;
   model.name = recipe.name;
@@ -121,7 +115,7 @@ model::BodyModel build_horse_rig(const nlohmann::json& recipe_json, HorseRigRepo
     model.parents.push_back(joint.parent);
   }
 
-  start = Clock::now();
+  step = model::Stopwatch();
   std::vector<BoneSegment> bones;
   for (const auto& joint : recipe.joints) bones.push_back({joint.position, joint.bone_end});
   BoneHeatOptions heat;
@@ -131,9 +125,9 @@ model::BodyModel build_horse_rig(const nlohmann::json& recipe_json, HorseRigRepo
   const std::vector<int> dominant = dominant_joints(model.lbs_weights);
   for (int j = 0; j < J; ++j) model.parts[recipe.joints[j].name];
   for (Eigen::Index v = 0; v < V; ++v) model.parts[recipe.joints[dominant[v]].name].push_back(static_cast<int>(v));
-  out.seconds_skinning = seconds_since(start);
+  out.seconds_skinning = step.seconds();
 
-  start = Clock::now();
+  step = model::Stopwatch();
   Eigen::MatrixX3d joints(J, 3), axes(J, 3);
   for (int j = 0; j < J; ++j) {
     joints.row(j) = recipe.joints[j].position.transpose();
@@ -146,7 +140,7 @@ model::BodyModel build_horse_rig(const nlohmann::json& recipe_json, HorseRigRepo
   model.J_regressor = fit_joint_regressor(low.vertices, static_cast<int>(V), joints, axes, model.joint_names, regressor);
   const Eigen::MatrixX3d regressed = model.J_regressor * model.v_template;
   out.max_regressor_error = (regressed - joints).rowwise().norm().maxCoeff();
-  out.seconds_regressor = seconds_since(start);
+  out.seconds_regressor = step.seconds();
 
   for (const auto& rule : recipe.landmarks) model.landmarks[rule.name] = pick_landmark(rule, model, dominant, recipe, source);
 

@@ -6,10 +6,11 @@
 //   Quiet  nothing but the final line of finish()
 // Safe to call from several threads at once.
 
-#include <chrono>
 #include <iosfwd>
 #include <mutex>
 #include <string>
+
+#include "varen/model/stopwatch.h"
 
 namespace varen::tools {
 
@@ -46,7 +47,7 @@ class ProgressReporter {
   int done_ = 0;
   int computed_ = 0;  // Done in this run (not skipped): the rate's numerator.
   int failed_ = 0;
-  std::chrono::steady_clock::time_point started_;
+  model::Stopwatch started_;
   std::mutex mutex_;
 };
 
