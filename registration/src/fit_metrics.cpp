@@ -1,7 +1,7 @@
 #include <algorithm>
 
 #include "varen/registration/correspondences.h"
-#include "varen/registration/fit.h"
+#include "varen/registration/fit_metrics.h"
 
 namespace varen::registration {
 

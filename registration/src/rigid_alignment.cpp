@@ -5,8 +5,9 @@
 #include <limits>
 
 #include "varen/model/error.h"
+#include "varen/model/evaluate.h"
 #include "varen/registration/correspondences.h"
-#include "varen/registration/fit.h"
+#include "varen/registration/rigid_alignment.h"
 
 namespace varen::registration {
 namespace {

@@ -10,7 +10,8 @@
 #include "varen/cleaning/surface_sampling.h"
 #include "varen/model/io/model_files.h"
 #include "varen/registration/correspondences.h"
-#include "varen/registration/fit.h"
+#include "varen/registration/prototype_fit.h"
+#include "varen/registration/tracking.h"
 #include "varen/registration/vertex_error.h"
 
 namespace {
@@ -66,7 +67,12 @@ void BM_TrackFrame(benchmark::State& state) {
   options.threads = 2;
   registration::FitResult result;
   for (auto _ : state) {
-    result = registration::track_sequence_frame(horse(), scan, {}, previous, false, schedule, options);
+    // Frame 0 is the known previous frame, so frame 1 is tracked from it as in a running sequence.
+    registration::track_sequence(horse(), 2, previous, schedule, options, [&](const registration::SequenceFrame& frame) {
+      if (frame.index() == 0) return std::optional<model::Params>(previous);
+      result = frame.fit(scan, {});
+      return std::optional<model::Params>(result.params);
+    });
     benchmark::DoNotOptimize(result);
   }
   report_error(state, result.params, truth);

@@ -10,7 +10,9 @@
 #include "tube_model.h"
 #include "varen/cleaning/surface_sampling.h"
 #include "varen/model/error.h"
-#include "varen/registration/fit.h"
+#include "varen/registration/prototype_fit.h"
+#include "varen/registration/rigid_alignment.h"
+#include "varen/registration/tracking.h"
 
 namespace varen::registration {
 namespace {
@@ -162,11 +164,13 @@ TEST(TrackSequence, FollowsAMovingTubeWithShapeFixed) {
                                            "tracking", model);
   FitOptions options;
   options.threads = 1;
-  size_t seen = 0;
-  const std::vector<FitResult> results =
-      track_sequence(model, frames, {}, prototype, schedule, options, [&](size_t i, const FitResult&) { seen = i + 1; });
+  std::vector<FitResult> results;
+  track_sequence(model, frames.size(), prototype, schedule, options, [&](const SequenceFrame& frame) {
+    EXPECT_EQ(frame.placed_rigidly(), frame.index() == 0);
+    results.push_back(frame.fit(frames[frame.index()], {}));
+    return std::optional<model::Params>(results.back().params);
+  });
   ASSERT_EQ(results.size(), frames.size());
-  EXPECT_EQ(seen, frames.size());
   // The tracking bounds: mean vertex error <= 6 mm over the sequence, no frame above 15 mm.
   double sum = 0.0;
   for (size_t f = 0; f < frames.size(); ++f) {
@@ -176,6 +180,33 @@ TEST(TrackSequence, FollowsAMovingTubeWithShapeFixed) {
     EXPECT_EQ(results[f].params.betas, prototype.betas) << "the shape stays the prototype's";
   }
   EXPECT_LE(sum / static_cast<double>(frames.size()), 6e-3);
+}
+
+// The loop's bookkeeping without fitting: a failed frame (nullopt) leaves the next one starting
+// where it would have, and known params (an earlier run's outputs) count as tracked.
+TEST(TrackSequence, NextFrameStartsFromTheLastTrackedOneAndIsPlacedRigidlyUntilOneIs) {
+  const model::BodyModel model = testing::make_tube_model();
+  const model::Params prototype = truth_params(model);
+  model::Params known = prototype;
+  known.transl.x() += 1.0;
+  std::vector<bool> placed_rigidly;
+  track_sequence(model, 5, prototype, test_schedule(model), {}, [&](const SequenceFrame& frame) {
+    placed_rigidly.push_back(frame.placed_rigidly());
+    return frame.index() == 2 ? std::optional<model::Params>(known) : std::nullopt;
+  });
+  EXPECT_EQ(placed_rigidly, (std::vector<bool>{true, true, true, false, false}));
+}
+
+TEST(TrackSequence, AnExceptionOfTheVisitorEndsTheLoop) {
+  const model::BodyModel model = testing::make_tube_model();
+  size_t visited = 0;
+  EXPECT_THROW(track_sequence(model, 3, truth_params(model), test_schedule(model), {},
+                              [&](const SequenceFrame&) -> std::optional<model::Params> {
+                                ++visited;
+                                throw Error("frame_000000.ply: the scan has no points");
+                              }),
+               Error);
+  EXPECT_EQ(visited, 1u);
 }
 
 }  // namespace

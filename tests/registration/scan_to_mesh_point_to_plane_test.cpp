@@ -10,7 +10,7 @@
 #include "tube_model.h"
 #include "varen/cleaning/surface_sampling.h"
 #include "varen/model/error.h"
-#include "varen/registration/fit.h"
+#include "varen/registration/tracking.h"
 
 namespace varen::registration {
 namespace {

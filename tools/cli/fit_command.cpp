@@ -1,4 +1,4 @@
-// `varen fit SCAN --out DIR`: prototype fit of shape and pose to one scan (registration/fit.h).
+// `varen fit SCAN --out DIR`: prototype fit of shape and pose to one scan (registration/prototype_fit.h).
 
 #include <filesystem>
 #include <iostream>
@@ -8,7 +8,7 @@
 #include "commands.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
-#include "varen/registration/fit.h"
+#include "varen/registration/prototype_fit.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/landmarks.h"
 #include "varen/registration/schedule.h"

@@ -10,7 +10,7 @@
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
 #include "varen/model/io/params_io.h"
-#include "varen/registration/fit.h"
+#include "varen/registration/tracking.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/landmarks.h"
 #include "varen/registration/schedule.h"
@@ -70,19 +70,18 @@ void add_track_command(CLI::App& app) {
     for (const std::filesystem::path& file : files)
       if (cleaning::read_point_cloud(file.string(), flags->units).empty())
         throw file_error(file.string(), "the scan has no points");
-    model::Params previous = prototype;
-    for (size_t i = 0; i < files.size(); ++i) {
-      const std::string stem = files[i].stem().string();
-      const model::PointCloud scan = cleaning::read_point_cloud(files[i].string(), flags->units);
+    registration::track_sequence(body, files.size(), prototype, schedule, options, [&](const registration::SequenceFrame& frame) {
+      const std::filesystem::path& file = files[frame.index()];
+      const std::string stem = file.stem().string();
+      const model::PointCloud scan = cleaning::read_point_cloud(file.string(), flags->units);
       const auto marks = landmarks.find(stem);
-      const registration::FitResult result = registration::track_sequence_frame(
-          body, scan, marks == landmarks.end() ? registration::Landmarks{} : marks->second, previous, i == 0, schedule,
-          options);
+      const registration::FitResult result =
+          frame.fit(scan, marks == landmarks.end() ? registration::Landmarks{} : marks->second);
       registration::write_fit_outputs(flags->out, stem, body, result);
-      previous = result.params;
       std::cout << stem << ": scan-to-mesh median " << result.metrics.scan_to_mesh.median << " mm, mean "
                 << result.metrics.scan_to_mesh.mean << " mm, " << result.seconds << " s\n";
-    }
+      return std::optional<model::Params>(result.params);
+    });
   });
 }
 

@@ -2,7 +2,6 @@
 
 #include <time.h>
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -16,7 +15,9 @@
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/params_io.h"
-#include "varen/registration/fit.h"
+#include "varen/model/stopwatch.h"
+#include "varen/registration/prototype_fit.h"
+#include "varen/registration/tracking.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/frame_quality.h"
 #include "varen/registration/landmarks.h"
@@ -27,9 +28,6 @@ namespace varen::tools {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 double process_cpu_seconds() {
   timespec now{};
@@ -42,25 +40,25 @@ double process_cpu_seconds() {
 // the only one running (--jobs 1), an upper bound when other jobs run at the same time.
 class PhaseClock {
  public:
-  PhaseClock() : started_(Clock::now()), cpu_started_(process_cpu_seconds()) { start(); }
+  PhaseClock() : cpu_started_(process_cpu_seconds()) { start(); }
   void start() {
-    step_ = Clock::now();
+    step_ = model::Stopwatch();
     cpu_step_ = process_cpu_seconds();
   }
   void stop(const char* phase) {
-    wall_[phase] = seconds_since(step_);
+    wall_[phase] = step_.seconds();
     cpu_[phase] = process_cpu_seconds() - cpu_step_;
   }
   // Writes both with their "total" into `metrics`.
   void write(nlohmann::json& metrics) {
-    wall_["total"] = seconds_since(started_);
+    wall_["total"] = started_.seconds();
     cpu_["total"] = process_cpu_seconds() - cpu_started_;
     metrics["timings"] = wall_;
     metrics["cpu_timings"] = cpu_;
   }
 
  private:
-  Clock::time_point started_, step_;
+  model::Stopwatch started_, step_;
   double cpu_started_, cpu_step_;
   nlohmann::json wall_ = nlohmann::json::object(), cpu_ = nlohmann::json::object();
 };
@@ -324,7 +322,7 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
       return outcome;
     }
   }
-  const Clock::time_point started = Clock::now();
+  const model::Stopwatch started;
   ItemResult result;
   if (horse.prototype_scan.empty()) {
     result.reason = "no prototype scan in " + horse.name + "/prototype/";
@@ -350,7 +348,7 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
                                                landmarks.size() >= 3 ? "landmarks" : "principal_axes"};
                            });
   }
-  context.progress.report(event_of(item, result, seconds_since(started)));
+  context.progress.report(event_of(item, result, started.seconds()));
   if (result.metrics.contains("timings")) outcome.times.add(result.metrics);
   outcome.ok = result.ok;
   outcome.params = result.params;
@@ -375,58 +373,53 @@ SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence&
   if (!sequence_error.empty()) outcome.failures.push_back({sequence.key(), sequence_error});
 
   std::vector<std::pair<std::string, nlohmann::json>> frames;
-  model::Params previous = prototype.params;
-  bool tracked_any = false;  // An ok frame of this sequence precedes: start from it, not the prototype's placement.
-  for (const DatasetFrame& frame : sequence.frames) {
-    const std::string item = sequence.key() + "/" + frame.name;
-    const std::string dir = (fs::path(seq_dir) / frame.name).string();
-    if (!sequence_error.empty()) {
-      const nlohmann::json metrics = {{"item", item}, {"status", "failed"}, {"reason", sequence_error},
-                                      {"flags", nlohmann::json::array()}};
-      frames.emplace_back(frame.name, metrics);
-      ++outcome.frames_failed;
-      context.progress.report({item, "failed", sequence_error, -1.0, 0.0});
-      continue;
-    }
-    if (context.options.resume) {
-      if (std::optional<ItemOutputs> outputs =
-              read_valid_item_outputs(dir, context.model, context.fingerprint, context.config.scan_points)) {
-        previous = outputs->params;
-        tracked_any = true;
+  registration::FitOptions fit_options;
+  fit_options.threads = context.threads_per_job;
+  registration::track_sequence(
+      context.model, sequence.frames.size(), prototype.params, context.config.tracking, fit_options,
+      [&](const registration::SequenceFrame& tracked) -> std::optional<model::Params> {
+        const DatasetFrame& frame = sequence.frames[tracked.index()];
+        const std::string item = sequence.key() + "/" + frame.name;
+        const std::string dir = (fs::path(seq_dir) / frame.name).string();
+        if (!sequence_error.empty()) {
+          const nlohmann::json metrics = {{"item", item}, {"status", "failed"}, {"reason", sequence_error},
+                                          {"flags", nlohmann::json::array()}};
+          frames.emplace_back(frame.name, metrics);
+          ++outcome.frames_failed;
+          context.progress.report({item, "failed", sequence_error, -1.0, 0.0});
+          return std::nullopt;
+        }
+        if (context.options.resume) {
+          if (std::optional<ItemOutputs> outputs =
+                  read_valid_item_outputs(dir, context.model, context.fingerprint, context.config.scan_points)) {
+            ++outcome.frames_ok;
+            ++outcome.frames_resumed;
+            frames.emplace_back(frame.name, outputs->metrics);
+            context.progress.report(resumed_event(item, *outputs));
+            return outputs->params;
+          }
+        }
+        const model::Stopwatch started;
+        const auto marks = landmarks.find(frame.name);
+        const registration::Landmarks frame_landmarks =
+            marks == landmarks.end() ? registration::Landmarks{} : marks->second;
+        const ItemResult result = register_scan(
+            context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()), true,
+            [&](const model::PointCloud& scan) {
+              return FitAttempt{tracked.fit(scan, frame_landmarks),
+                                tracked.placed_rigidly() ? "placed_rigidly" : "previous_frame"};
+            });
+        frames.emplace_back(frame.name, result.metrics);
+        outcome.times.add(result.metrics);
+        context.progress.report(event_of(item, result, started.seconds()));
+        if (!result.ok) {
+          ++outcome.frames_failed;
+          outcome.failures.push_back({item, result.reason});
+          return std::nullopt;
+        }
         ++outcome.frames_ok;
-        ++outcome.frames_resumed;
-        frames.emplace_back(frame.name, outputs->metrics);
-        context.progress.report(resumed_event(item, *outputs));
-        continue;
-      }
-    }
-    const Clock::time_point started = Clock::now();
-    const auto marks = landmarks.find(frame.name);
-    const registration::Landmarks frame_landmarks =
-        marks == landmarks.end() ? registration::Landmarks{} : marks->second;
-    const ItemResult result = register_scan(
-        context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()), true,
-        [&](const model::PointCloud& scan) {
-          registration::FitOptions fit_options;
-          fit_options.threads = context.threads_per_job;
-          // Without a tracked frame before, the frame is placed rigidly first (landmarks when
-          // annotated, else a rigid search): a sequence need not put the horse where its prototype was.
-          return FitAttempt{registration::track_sequence_frame(context.model, scan, frame_landmarks, previous, !tracked_any,
-                                                               context.config.tracking, fit_options),
-                            tracked_any ? "previous_frame" : "placed_rigidly"};
-        });
-    if (result.ok) {
-      previous = result.params;
-      tracked_any = true;
-      ++outcome.frames_ok;
-    } else {
-      ++outcome.frames_failed;
-      outcome.failures.push_back({item, result.reason});
-    }
-    frames.emplace_back(frame.name, result.metrics);
-    outcome.times.add(result.metrics);
-    context.progress.report(event_of(item, result, seconds_since(started)));
-  }
+        return result.params;
+      });
   try {
     write_sequence_outputs(context, seq_dir, frames, outcome);
   } catch (const Error& error) {

@@ -11,7 +11,7 @@
 
 #include <string>
 
-#include "varen/registration/fit.h"
+#include "varen/registration/model_fit.h"
 
 namespace varen::registration {
 

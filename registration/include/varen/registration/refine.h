@@ -28,7 +28,7 @@
 #include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
 #include "varen/model/evaluate.h"
-#include "varen/registration/fit.h"
+#include "varen/registration/fit_metrics.h"
 #include "varen/registration/mesh_checks.h"
 
 namespace varen::registration {

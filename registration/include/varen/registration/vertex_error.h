@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "varen/model/body_model.h"
-#include "varen/registration/fit.h"
+#include "varen/registration/fit_metrics.h"
 
 namespace varen::registration {
 

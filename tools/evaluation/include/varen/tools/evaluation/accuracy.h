@@ -21,7 +21,7 @@
 #include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
 #include "varen/model/mesh.h"
-#include "varen/registration/fit.h"
+#include "varen/registration/fit_metrics.h"
 #include "varen/tools/batch/run_outputs.h"
 #include "varen/tools/evaluation/evaluation_subset.h"
 

@@ -1,13 +1,10 @@
-#include "varen/registration/fit.h"
+#include "fit_stages.h"
 
 #include <ceres/ceres.h>
 
-#include <chrono>
 #include <cmath>
 #include <optional>
 
-#include "varen/model/error.h"
-#include "varen/model/joint_dependencies.h"
 #include "varen/model/parallel_for.h"
 #include "varen/registration/correspondences.h"
 #include "varen/registration/model_point_cost.h"
@@ -18,12 +15,6 @@
 
 namespace varen::registration {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // Data residuals are in millimetres and averaged over the correspondences (schedule.h).
 constexpr double kMillimetresPerMetre = 1000.0;
@@ -51,19 +42,6 @@ std::optional<Eigen::Vector3d> face_normal(const Eigen::MatrixX3d& vertices, con
   if (norm == 0.0) return std::nullopt;
   return Eigen::Vector3d(cross / norm);
 }
-
-// Everything one fit needs across stages.
-struct FitContext {
-  const model::BodyModel& model;
-  const model::PointCloud& scan;
-  const ScanIndex& scan_index;
-  const Landmarks& landmarks;
-  const Schedule& schedule;
-  const FitOptions& options;
-  Eigen::MatrixX3d reference_pose;  // (J-1) x 3 pose prior target.
-  bool shape_fixed = false;
-  std::vector<std::vector<int>> dependencies;  // model::vertex_joint_dependencies for the fit's correctives.
-};
 
 // At most this many targets share one data cost, so Ceres has several to evaluate in parallel.
 // Larger blocks pay the per-call cost of posing the skeleton less often; 512 measured best
@@ -201,11 +179,13 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
   return static_cast<int>(summary.iterations.size()) - 1;
 }
 
-FitResult run_stages(const FitContext& fit, const model::Params& start, Clock::time_point started) {
+}  // namespace
+
+FitResult run_stages(const FitContext& fit, const model::Params& start, const model::Stopwatch& started) {
   FitResult result;
   ParameterBlocks blocks(fit.model, start);
   for (const Stage& stage : fit.schedule.stages) {
-    const Clock::time_point stage_start = Clock::now();
+    const model::Stopwatch stage_time;
     StageReport report;
     report.name = stage.name;
     for (int outer = 0; outer < stage.outer_iterations; ++outer) {
@@ -214,80 +194,17 @@ FitResult run_stages(const FitContext& fit, const model::Params& start, Clock::t
       if (outer == 0) report.initial_cost = initial;
       report.final_cost = final;
     }
-    report.seconds = seconds_since(stage_start);
+    report.seconds = stage_time.seconds();
     result.stages.push_back(report);
   }
   result.params = blocks.params();
   if (fit.options.compute_metrics) result.metrics = fit_metrics(fit.model, result.params, fit.scan, fit.options.correctives);
-  result.seconds = seconds_since(started);
+  result.seconds = started.seconds();
   return result;
 }
 
 void check_landmarks(const model::BodyModel& model, const Landmarks& landmarks) {
   for (const auto& entry : landmarks) model.landmark_vertex(entry.first);
-}
-
-}  // namespace
-
-FitResult fit_prototype(const model::BodyModel& model, const model::PointCloud& scan, const Landmarks& landmarks,
-                        const Schedule& schedule, const FitOptions& options, const model::Params* initial) {
-  const Clock::time_point started = Clock::now();
-  if (scan.empty()) throw Error("fit: the scan has no points");
-  check_landmarks(model, landmarks);
-  model::Params start = initial ? *initial : model::Params::zero(model);
-  if (options.rigid_initialisation)
-    start = landmarks.size() >= 3 ? align_to_landmarks(model, start, landmarks) : align_principal_axes(model, start, scan);
-  const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
-  const FitContext fit{model, scan, index, landmarks, schedule, options,
-                       Eigen::MatrixX3d::Zero(model.num_joints() - 1, 3), false,
-                       model::vertex_joint_dependencies(model, options.correctives)};
-  return run_stages(fit, start, started);
-}
-
-FitResult track_frame(const model::BodyModel& model, const model::PointCloud& scan, const Landmarks& landmarks,
-                      const model::Params& previous, const Schedule& schedule, const FitOptions& options) {
-  const Clock::time_point started = Clock::now();
-  if (scan.empty()) throw Error("track: the scan has no points");
-  check_landmarks(model, landmarks);
-  const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
-  model::Params start = previous;
-  if (start.body_pose.rows() != model.num_joints() - 1) start.body_pose = Eigen::MatrixX3d::Zero(model.num_joints() - 1, 3);
-  const FitContext fit{model, scan, index, landmarks, schedule, options, start.body_pose, true,
-                       model::vertex_joint_dependencies(model, options.correctives)};
-  return run_stages(fit, start, started);
-}
-
-FitResult track_sequence_frame(const model::BodyModel& model, const model::PointCloud& scan, const Landmarks& landmarks,
-                               const model::Params& previous, bool first_frame, const Schedule& schedule,
-                               const FitOptions& options) {
-  const Clock::time_point started = Clock::now();
-  if (scan.empty()) throw Error("track: the scan has no points");
-  check_landmarks(model, landmarks);
-  FitResult result = track_frame(model, scan, landmarks,
-                                 first_frame ? place_rigidly(model, previous, scan, landmarks) : previous, schedule, options);
-  const bool check = options.compute_metrics && options.slip_scan_to_mesh_mm > 0.0;
-  if (check && result.metrics.scan_to_mesh.median > options.slip_scan_to_mesh_mm) {
-    FitResult rescue = track_frame(model, scan, landmarks, place_rigidly(model, previous, scan, landmarks), schedule, options);
-    if (rescue.metrics.scan_to_mesh.median < result.metrics.scan_to_mesh.median) result = std::move(rescue);
-  }
-  result.seconds = seconds_since(started);
-  return result;
-}
-
-std::vector<FitResult> track_sequence(const model::BodyModel& model, const std::vector<model::PointCloud>& frames,
-                                      const std::vector<Landmarks>& landmarks, const model::Params& prototype,
-                                      const Schedule& schedule, const FitOptions& options,
-                                      const std::function<void(size_t, const FitResult&)>& on_frame) {
-  std::vector<FitResult> results;
-  const Landmarks none;
-  model::Params previous = prototype;
-  for (size_t i = 0; i < frames.size(); ++i) {
-    results.push_back(track_sequence_frame(model, frames[i], i < landmarks.size() ? landmarks[i] : none, previous, i == 0,
-                                           schedule, options));
-    previous = results.back().params;
-    if (on_frame) on_frame(i, results.back());
-  }
-  return results;
 }
 
 }  // namespace varen::registration

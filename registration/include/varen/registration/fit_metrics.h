@@ -1,0 +1,34 @@
+#pragma once
+// How far a fitted surface is from its scan: distance statistics both ways, in millimetres.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "varen/model/body_model.h"
+#include "varen/model/evaluate.h"
+#include "varen/model/point_cloud.h"
+
+namespace varen::registration {
+
+// Distance statistics in millimetres.
+struct DistanceStats {
+  double mean = 0.0, median = 0.0, p95 = 0.0, max = 0.0;
+  int count = 0;
+};
+
+// Mean, median, 95th percentile and max of `metres`, in millimetres (all zero when empty).
+DistanceStats distance_stats_mm(std::vector<double> metres);
+
+struct FitMetrics {
+  DistanceStats scan_to_mesh;  // Every scan point to the posed full-resolution surface.
+  DistanceStats mesh_to_scan;  // Every full-resolution vertex to its nearest scan point.
+};
+
+// Scan-to-mesh and mesh-to-scan distances of `params` on the full-resolution mesh.
+FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const model::PointCloud& scan,
+                       model::PoseCorrectives correctives = model::PoseCorrectives::Auto);
+// The same distances for any mesh (`vertices` V x 3, `faces` F x 3), e.g. a refined registration.
+FitMetrics surface_metrics(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
+                           const model::PointCloud& scan);
+
+}  // namespace varen::registration
