@@ -6,7 +6,10 @@ namespace varen::cleaning {
 
 namespace {
 
+constexpr double kMillimetresPerMetre = 1000.0;
+
 nlohmann::json vector_json(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+nlohmann::json millimetres_json(const Eigen::Vector3d& metres) { return vector_json(kMillimetresPerMetre * metres); }
 
 // The q-quantile of `values` (nearest rank); 0 for none.
 double quantile(std::vector<double> values, double q) {
@@ -22,16 +25,16 @@ nlohmann::json postclean_report(const PostcleanResult& result, const PostcleanOp
   nlohmann::json report;
   report["input_points"] = result.kept_mask.size();
   report["kept_points"] = result.kept.size();
-  report["margin"] = options.margin;
-  report["max_distance_threshold"] = options.max_distance_threshold;
-  report["max_point_distance"] = options.max_point_distance;
+  report["margin_mm"] = kMillimetresPerMetre * options.margin;
+  report["max_distance_threshold_mm"] = kMillimetresPerMetre * options.max_distance_threshold;
+  report["max_point_distance_mm"] = kMillimetresPerMetre * options.max_point_distance;
   report["inside_boxes"] = result.inside_boxes;
   report["removed_by_distance"] = result.removed_by_distance;
-  report["max_distance"] = result.max_distance;
+  report["max_distance_mm"] = kMillimetresPerMetre * result.max_distance;
   report["farthest_point"] = result.farthest_point;
-  report["distance_percentiles"] = {{"50", quantile(result.distances, 0.5)},
-                                    {"90", quantile(result.distances, 0.9)},
-                                    {"99", quantile(result.distances, 0.99)}};
+  report["distance_percentiles_mm"] = {{"50", kMillimetresPerMetre * quantile(result.distances, 0.5)},
+                                       {"90", kMillimetresPerMetre * quantile(result.distances, 0.9)},
+                                       {"99", kMillimetresPerMetre * quantile(result.distances, 0.99)}};
   report["flagged"] = result.flagged;
   report["flag_reason"] = result.flag_reason;
   report["seconds"] = result.seconds;
@@ -40,10 +43,10 @@ nlohmann::json postclean_report(const PostcleanResult& result, const PostcleanOp
     const OrientedBox& box = result.boxes[b];
     report["boxes"].push_back({{"name", box.name},
                                {"points", result.box_points[b]},
-                               {"center", vector_json(box.center)},
+                               {"center_mm", millimetres_json(box.center)},
                                {"axes", {vector_json(box.axes.col(0)), vector_json(box.axes.col(1)),
                                          vector_json(box.axes.col(2))}},
-                               {"half_extents", vector_json(box.half_extents)}});
+                               {"half_extents_mm", millimetres_json(box.half_extents)}});
   }
   return report;
 }

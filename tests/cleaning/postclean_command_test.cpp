@@ -57,7 +57,7 @@ TEST(PostcleanCli, WritesTheKeptPointsAndAReport) {
   EXPECT_EQ(report["input_points"], w.horse_points + 4);
   EXPECT_EQ(report["kept_points"], w.horse_points);
   EXPECT_EQ(report["boxes"].size(), 13u);
-  EXPECT_LE(report["max_distance"].get<double>(), 0.005 + 1e-6);
+  EXPECT_LE(report["max_distance_mm"].get<double>(), 5.0 + 1e-3);
   EXPECT_FALSE(report["flagged"].get<bool>());
 
   // A threshold below the 5 mm offset flags the frame but still writes it.

@@ -91,7 +91,7 @@ void run_clean(const CleanFlags& flags) {
     frames.push_back(std::move(frame));
   }
   if (!flags.report.empty()) {
-    nlohmann::json report = {{"units", "m"}, {"prior", flags.prior}, {"frames", frames}};
+    nlohmann::json report = {{"units", "mm"}, {"prior", flags.prior}, {"frames", frames}};
     write_file_atomically(flags.report, report.dump(2) + "\n");
   }
 }

@@ -8,10 +8,12 @@
 #include <limits>
 
 #include "varen/cleaning/box_postclean.h"
+#include "varen/cleaning/clean_report.h"
 #include "varen/cleaning/clean_scan.h"
 #include "varen/cleaning/point_selection.h"
 #include "varen/cleaning/resampling.h"
 #include "varen/cleaning/point_cloud_io.h"
+#include "varen/cleaning/postclean_report.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/params_io.h"
@@ -83,13 +85,6 @@ bool params_finite(const model::Params& params) {
          params.body_pose.allFinite();
 }
 
-nlohmann::json clean_json(const cleaning::CleanResult& clean) {
-  nlohmann::json warnings = nlohmann::json::array();
-  for (const auto& [name, message] : clean.warnings) warnings.push_back({{"name", name}, {"message", message}});
-  return {{"raw_points", clean.raw_points}, {"horse_points", clean.horse_points},
-          {"points", static_cast<int>(clean.cloud.size())}, {"warnings", warnings}};
-}
-
 struct PostcleanedScan {
   model::PointCloud cloud;  // config.scan_points points.
   nlohmann::json report;
@@ -123,10 +118,7 @@ PostcleanedScan postclean(const BatchContext& context, const std::string& scan_p
   resample.seed = context.config.clean_seed;
   PostcleanedScan out;
   out.cloud = cleaning::select_points(kept, cleaning::resample_evenly(kept, resample).kept);
-  out.report = {{"input_points", static_cast<int>(horse.size())},
-                {"kept_points", static_cast<int>(result.kept.size())},
-                {"max_distance_mm", 1000.0 * result.max_distance},
-                {"flagged", result.flagged}};
+  out.report = cleaning::postclean_report(result, options);
   if (result.flagged) out.flag_reason = result.flag_reason;
   return out;
 }
@@ -152,7 +144,7 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     clean_options.source = scan_path;
     const cleaning::CleanResult clean = cleaning::clean_scan(raw, clean_options);
     clock.stop("clean");
-    out.metrics["clean"] = clean_json(clean);
+    out.metrics["clean"] = cleaning::clean_report(clean);
     clock.start();
     const FitAttempt attempt = fit(clean.cloud);
     clock.stop("fit");

@@ -1,11 +1,13 @@
 #pragma once
-// The JSON report of one post-cleaned frame. Lengths in metres, scan frame. Layout:
-//   { "input_points", "kept_points", "margin", "max_distance_threshold", "max_point_distance",
+// The JSON report of one post-cleaned frame, the one writer of a PostcleanResult (`varen
+// postclean`'s report, the "postclean" object of a batch item's metrics.json). Lengths in
+// millimetres, each key ending in `_mm`, in the scan's frame. Layout:
+//   { "input_points", "kept_points", "margin_mm", "max_distance_threshold_mm", "max_point_distance_mm",
 //     "inside_boxes", "removed_by_distance" (inside a box but beyond max_point_distance),
-//     "max_distance", "farthest_point", "distance_percentiles": {"50", "90", "99"},
+//     "max_distance_mm", "farthest_point" (scan index, -1: none), "distance_percentiles_mm": {"50", "90", "99"},
 //     "flagged", "flag_reason", "seconds",
-//     "boxes": [{"name", "points", "center": [x,y,z], "axes": [[x,y,z] x 3, longest first],
-//                "half_extents": [a,b,c]}] }
+//     "boxes": [{"name", "points", "center_mm": [x,y,z], "axes": [[x,y,z] x 3, unit, longest first],
+//                "half_extents_mm": [a,b,c]}] }
 
 #include <nlohmann/json.hpp>
 
