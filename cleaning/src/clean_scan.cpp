@@ -1,10 +1,10 @@
 #include "varen/cleaning/clean_scan.h"
 
-#include <chrono>
 #include <cstdio>
 
 #include "varen/cleaning/point_selection.h"
 #include "varen/model/error.h"
+#include "varen/model/stopwatch.h"
 
 namespace varen::cleaning {
 
@@ -43,7 +43,7 @@ std::string format_metres(double value) {
 }  // namespace
 
 CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const model::Stopwatch start;
   const std::string& source = options.source;
   if (raw.empty()) throw file_error(source, "the scan has no points");
   model::validate_point_cloud(raw, source);
@@ -99,9 +99,7 @@ CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options
   current = select_points(raw, alive);
 
   // Handler and rope.
-  HandlerOptions handler_options = options.handler;
-  handler_options.threads = options.threads;
-  result.handler = remove_handler(current, handler_options, options.prior ? &*options.prior : nullptr);
+  result.handler = remove_handler(current, options.handler, options.prior ? &*options.prior : nullptr, options.threads);
   for (std::size_t i = 0; i < alive.size(); ++i) {
     PointFate& fate = result.fate[static_cast<std::size_t>(alive[i])];
     switch (result.handler.removal[i]) {
@@ -128,16 +126,14 @@ CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options
   result.source_indices = compose_indices(alive, result.resample.kept);
   result.cloud = select_points(raw, result.source_indices);
   if (!raw.has_normals()) {
-    const auto normals_start = std::chrono::steady_clock::now();
-    NormalOptions normal_options = options.normals;
-    normal_options.threads = options.threads;
+    const model::Stopwatch normals_start;
     // The evenly spread output is its own reference: its spacing is what the normals should
     // resolve, and it is a fifth of the cleaned points to search.
-    result.cloud.normals = estimate_normals(result.cloud, result.cloud, normal_options);
+    result.cloud.normals = estimate_normals(result.cloud, result.cloud, options.normals, options.threads);
     result.normals_estimated = true;
-    result.normals_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - normals_start).count();
+    result.normals_seconds = normals_start.seconds();
   }
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = start.seconds();
   return result;
 }
 

@@ -5,7 +5,6 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -14,6 +13,7 @@
 #include "pcl_bridge.h"
 #include "varen/model/error.h"
 #include "varen/model/parallel_for.h"
+#include "varen/model/stopwatch.h"
 #include "voxel_grid.h"
 
 namespace varen::cleaning {
@@ -221,8 +221,9 @@ Eigen::MatrixX3d sample_surface(const PriorSurface& surface, double spacing) {
   return out;
 }
 
-HandlerResult remove_handler(const model::PointCloud& cluster, const HandlerOptions& options, const PriorSurface* prior) {
-  const auto start = std::chrono::steady_clock::now();
+HandlerResult remove_handler(const model::PointCloud& cluster, const HandlerOptions& options, const PriorSurface* prior,
+                             int threads) {
+  const model::Stopwatch start;
   HandlerResult result;
   const int n = static_cast<int>(cluster.size());
   if (n == 0) return result;
@@ -238,7 +239,7 @@ HandlerResult remove_handler(const model::PointCloud& cluster, const HandlerOpti
   std::vector<std::vector<Edge>> adjacency(static_cast<std::size_t>(nv));
   std::vector<char> thin(static_cast<std::size_t>(nv), 0);
   const double adjacency2 = options.adjacency_radius * options.adjacency_radius;
-  model::parallel_for(nv, options.threads, [&](int v) {
+  model::parallel_for(nv, threads, [&](int v) {
     std::vector<int> ids;
     std::vector<float> d2;
     tree.radiusSearch((*centroids)[static_cast<std::size_t>(v)], options.shape_radius, ids, d2);
@@ -275,7 +276,7 @@ HandlerResult remove_handler(const model::PointCloud& cluster, const HandlerOpti
     prior_tree.setInputCloud(prior_cloud);
     near_prior.assign(static_cast<std::size_t>(nv), 0);
     const double margin2 = options.prior_margin * options.prior_margin;
-    model::parallel_for(nv, options.threads, [&](int v) {
+    model::parallel_for(nv, threads, [&](int v) {
       std::vector<int> ids(1);
       std::vector<float> d2(1);
       if (prior_tree.nearestKSearch((*centroids)[static_cast<std::size_t>(v)], 1, ids, d2) > 0)
@@ -472,7 +473,7 @@ HandlerResult remove_handler(const model::PointCloud& cluster, const HandlerOpti
       result.kept.push_back(i);
     }
   }
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = start.seconds();
   return result;
 }
 

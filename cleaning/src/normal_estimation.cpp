@@ -13,7 +13,8 @@
 
 namespace varen::cleaning {
 
-Eigen::MatrixX3d estimate_normals(const model::PointCloud& points, const model::PointCloud& surface, const NormalOptions& options) {
+Eigen::MatrixX3d estimate_normals(const model::PointCloud& points, const model::PointCloud& surface, const NormalOptions& options,
+                                  int threads) {
   if (surface.size() < 3)
     throw Error("normal estimation needs at least 3 surface points, got " + std::to_string(surface.size()));
   const int n = static_cast<int>(points.size());
@@ -31,7 +32,7 @@ Eigen::MatrixX3d estimate_normals(const model::PointCloud& points, const model::
   // each axis): a ball query per point would cost more than the normals themselves.
   const double cell = options.orientation_radius * 2.0 / 3.0;
   const detail::VoxelGrid coarse(surface.points, cell);
-  model::parallel_for(n, options.threads, [&](int i) {
+  model::parallel_for(n, threads, [&](int i) {
     const Eigen::Vector3d p = points.points.row(i).transpose();
     const Eigen::Vector3i c = (p / cell).array().floor().cast<int>();
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();

@@ -35,9 +35,7 @@ struct Stages {
     const model::PointCloud& raw = frame();
     above_floor = select_points(raw, remove_floor(raw).kept);
     horse_cluster = select_points(above_floor, cluster_points(above_floor).kept);
-    HandlerOptions options;
-    options.threads = 2;
-    horse = select_points(horse_cluster, remove_handler(horse_cluster, options).kept);
+    horse = select_points(horse_cluster, remove_handler(horse_cluster, {}, nullptr, 2).kept);
     cleaned = select_points(horse, remove_statistical_outliers(horse).kept);
   }
 };
@@ -58,9 +56,8 @@ void BM_Clusters(benchmark::State& state) {
 }
 
 void BM_Handler(benchmark::State& state) {
-  HandlerOptions options;
-  options.threads = static_cast<int>(state.range(0));
-  for (auto _ : state) benchmark::DoNotOptimize(remove_handler(stages().horse_cluster, options).kept.size());
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(remove_handler(stages().horse_cluster, {}, nullptr, threads).kept.size());
   state.counters["points"] = static_cast<double>(stages().horse_cluster.size());
 }
 
@@ -75,9 +72,8 @@ void BM_Resample(benchmark::State& state) {
 
 void BM_Normals(benchmark::State& state) {
   const model::PointCloud points = select_points(stages().cleaned, resample_evenly(stages().cleaned).kept);
-  NormalOptions options;
-  options.threads = static_cast<int>(state.range(0));
-  for (auto _ : state) benchmark::DoNotOptimize(estimate_normals(points, points, options).rows());
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(estimate_normals(points, points, {}, threads).rows());
 }
 
 void BM_CleanScan(benchmark::State& state) {

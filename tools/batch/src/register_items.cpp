@@ -104,8 +104,7 @@ PostcleanedScan postclean(const BatchContext& context, const std::string& scan_p
   model::TriangleMesh registration;
   registration.vertices = registered;
   registration.faces = context.model.faces;
-  cleaning::PostcleanOptions options = context.config.postclean;
-  options.threads = context.threads_per_job;
+  cleaning::PostcleanOptions options = context.steps.postclean;
   options.source = scan_path;
   options.registration_source = scan_path + " (registration)";
   const cleaning::PostcleanResult result = cleaning::postclean_scan(horse, registration, context.model, options);
@@ -137,10 +136,7 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     clock.stop("read");
     if (raw.empty()) throw file_error(scan_path, "the scan has no points");
     clock.start();
-    cleaning::CleanOptions clean_options;
-    clean_options.resample.points = context.config.scan_points;
-    clean_options.resample.seed = context.config.clean_seed;
-    clean_options.threads = context.threads_per_job;
+    cleaning::CleanOptions clean_options = context.steps.clean;
     clean_options.source = scan_path;
     const cleaning::CleanResult clean = cleaning::clean_scan(raw, clean_options);
     clock.stop("clean");
@@ -160,10 +156,8 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     std::optional<Eigen::MatrixX3d> refined;
     if (refine) {
       clock.start();
-      registration::RefineOptions refine_options = context.config.refine;
-      refine_options.threads = context.threads_per_job;
       const registration::RefineResult refinement =
-          registration::refine_registration(context.model, attempt.result.params, clean.cloud, refine_options);
+          registration::refine_registration(context.model, attempt.result.params, clean.cloud, context.steps.refine);
       const registration::FrameQuality quality =
           registration::assess_frame_quality(context.model, refinement.vertices, clean.cloud, context.config.quality);
       clock.stop("refine");
@@ -267,6 +261,16 @@ void write_sequence_outputs(const BatchContext& context, const std::string& seq_
 
 }  // namespace
 
+StepOptions step_options(const RegisterConfig& config, int threads_per_job) {
+  StepOptions steps;
+  steps.clean.resample.points = config.scan_points;
+  steps.clean.resample.seed = config.clean_seed;
+  steps.refine = config.refine;
+  steps.postclean = config.postclean;
+  steps.clean.threads = steps.fit.threads = steps.refine.threads = steps.postclean.threads = threads_per_job;
+  return steps;
+}
+
 void PhaseTimes::add(const nlohmann::json& metrics) {
   ++items;
   for (const auto& [key, sums] : {std::pair<const char*, std::map<std::string, double>*>{"timings", &seconds},
@@ -333,10 +337,8 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
     result = register_scan(context, horse.prototype_scan, item, dir, static_cast<int>(landmarks.size()), false,
                            [&](const model::PointCloud& scan) {
                              if (!landmark_error.empty()) throw Error(landmark_error);
-                             registration::FitOptions fit_options;
-                             fit_options.threads = context.threads_per_job;
                              return FitAttempt{registration::fit_prototype(context.model, scan, landmarks,
-                                                                           context.config.prototype, fit_options),
+                                                                           context.config.prototype, context.steps.fit),
                                                landmarks.size() >= 3 ? "landmarks" : "principal_axes"};
                            });
   }
@@ -365,10 +367,8 @@ SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence&
   if (!sequence_error.empty()) outcome.failures.push_back({sequence.key(), sequence_error});
 
   std::vector<std::pair<std::string, nlohmann::json>> frames;
-  registration::FitOptions fit_options;
-  fit_options.threads = context.threads_per_job;
   registration::track_sequence(
-      context.model, sequence.frames.size(), prototype.params, context.config.tracking, fit_options,
+      context.model, sequence.frames.size(), prototype.params, context.config.tracking, context.steps.fit,
       [&](const registration::SequenceFrame& tracked) -> std::optional<model::Params> {
         const DatasetFrame& frame = sequence.frames[tracked.index()];
         const std::string item = sequence.key() + "/" + frame.name;

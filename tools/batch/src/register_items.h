@@ -7,12 +7,27 @@
 #include <string>
 #include <vector>
 
+#include "varen/cleaning/box_postclean.h"
+#include "varen/cleaning/clean_scan.h"
 #include "varen/model/body_model.h"
+#include "varen/registration/model_fit.h"
+#include "varen/registration/refine.h"
 #include "varen/tools/batch/alignment_export.h"
 #include "varen/tools/batch/register_dataset.h"
 #include "varen/tools/batch/item_files.h"
 
 namespace varen::tools {
+
+// The options of the steps of every item: the run config's, with the threads of one job.
+struct StepOptions {
+  cleaning::CleanOptions clean;
+  registration::FitOptions fit;  // Of the prototypes and the tracked frames.
+  registration::RefineOptions refine;
+  cleaning::PostcleanOptions postclean;
+};
+
+// The one place a batch run sets its steps' thread counts.
+StepOptions step_options(const RegisterConfig& config, int threads_per_job);
 
 struct BatchContext {
   const model::BodyModel& model;
@@ -20,7 +35,7 @@ struct BatchContext {
   const BatchOptions& options;
   std::string out_dir;
   RunFingerprint fingerprint;
-  int threads_per_job = 1;
+  StepOptions steps;
   ProgressReporter& progress;
 };
 

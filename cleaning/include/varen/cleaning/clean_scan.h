@@ -34,7 +34,7 @@ struct CleanOptions {
   // surely read in the wrong units (millimetres as metres gives kilometres).
   double min_scan_extent = 0.3;
   double max_scan_extent = 20.0;
-  // Threads for every step that can use them; <= 0: all cores. Overrides the steps' own.
+  // Threads of the steps that run in parallel (handler removal, normals); <= 0: all cores.
   int threads = 0;
   // Name used in error messages (the input file).
   std::string source;

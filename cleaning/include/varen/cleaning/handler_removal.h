@@ -88,8 +88,6 @@ struct HandlerOptions {
   // With a prior: distance (metres) from the prior surface within which points may be horse.
   // Covers the motion between the prior's frame and this one.
   double prior_margin = 0.08;
-  // Threads for the neighbourhood analysis; <= 0: all cores.
-  int threads = 0;
 };
 
 // Why remove_handler removed a point.
@@ -112,10 +110,11 @@ struct HandlerResult {
 };
 
 // Removes the handler and lead rope from `cluster` (the horse's cluster, possibly joined to its
-// handler). `prior` may be null. Never throws on content; an empty cluster gives an empty result.
+// handler). `prior` may be null. `threads` run the neighbourhood analysis (model::resolve_threads:
+// <= 0 means all cores). Never throws on content; an empty cluster gives an empty result.
 // Throws varen::Error when `prior` has a face index out of range.
 HandlerResult remove_handler(const model::PointCloud& cluster, const HandlerOptions& options = {},
-                             const PriorSurface* prior = nullptr);
+                             const PriorSurface* prior = nullptr, int threads = 0);
 
 // Points on `surface` no farther apart than about `spacing` (metres): its vertices plus
 // barycentric samples of every face larger than `spacing`. Throws varen::Error on a face index

@@ -18,14 +18,14 @@ struct NormalOptions {
   // Radius (metres) of the centroid used for orientation. Larger than the body's local thickness
   // would make the centroid sit inside less often on legs; smaller fails on flat flanks.
   double orientation_radius = 0.12;
-  int threads = 0;  // <= 0: all cores.
 };
 
 // Unit normals at `points.points` estimated from `surface` (a denser cloud of the same surface,
 // e.g. the cleaned scan before resampling; `points` itself works too). Returns N x 3 unit
 // normals; where the neighbourhood is degenerate (collinear points) the normal is the
-// orientation direction itself. Throws varen::Error when `surface` has fewer than 3 points.
+// orientation direction itself. `threads`: model::resolve_threads (<= 0: all cores). Throws
+// varen::Error when `surface` has fewer than 3 points.
 Eigen::MatrixX3d estimate_normals(const model::PointCloud& points, const model::PointCloud& surface,
-                                  const NormalOptions& options = {});
+                                  const NormalOptions& options = {}, int threads = 0);
 
 }  // namespace varen::cleaning

@@ -1,7 +1,9 @@
 #pragma once
 // The toolkit's one way of running a loop on several threads (std::thread, no pool): every module's
 // `threads` option means the same thing, and an exception thrown by a loop body reaches the caller
-// instead of terminating the process.
+// instead of terminating the process. A pipeline step's options carry one `threads`; the steps it
+// runs get that count as an argument, not as a field of their own options, so one count reaches
+// every step of a call and none overrides another.
 
 #include <algorithm>
 #include <atomic>
