@@ -2,21 +2,24 @@
 
 #include <time.h>
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <limits>
 
 #include "varen/cleaning/box_postclean.h"
+#include "varen/cleaning/clean_report.h"
 #include "varen/cleaning/clean_scan.h"
 #include "varen/cleaning/point_selection.h"
 #include "varen/cleaning/resampling.h"
 #include "varen/cleaning/point_cloud_io.h"
+#include "varen/cleaning/postclean_report.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/params_io.h"
-#include "varen/registration/fit.h"
+#include "varen/model/stopwatch.h"
+#include "varen/registration/prototype_fit.h"
+#include "varen/registration/tracking.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/frame_quality.h"
 #include "varen/registration/landmarks.h"
@@ -27,9 +30,6 @@ namespace varen::tools {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 double process_cpu_seconds() {
   timespec now{};
@@ -42,25 +42,25 @@ double process_cpu_seconds() {
 // the only one running (--jobs 1), an upper bound when other jobs run at the same time.
 class PhaseClock {
  public:
-  PhaseClock() : started_(Clock::now()), cpu_started_(process_cpu_seconds()) { start(); }
+  PhaseClock() : cpu_started_(process_cpu_seconds()) { start(); }
   void start() {
-    step_ = Clock::now();
+    step_ = model::Stopwatch();
     cpu_step_ = process_cpu_seconds();
   }
   void stop(const char* phase) {
-    wall_[phase] = seconds_since(step_);
+    wall_[phase] = step_.seconds();
     cpu_[phase] = process_cpu_seconds() - cpu_step_;
   }
   // Writes both with their "total" into `metrics`.
   void write(nlohmann::json& metrics) {
-    wall_["total"] = seconds_since(started_);
+    wall_["total"] = started_.seconds();
     cpu_["total"] = process_cpu_seconds() - cpu_started_;
     metrics["timings"] = wall_;
     metrics["cpu_timings"] = cpu_;
   }
 
  private:
-  Clock::time_point started_, step_;
+  model::Stopwatch started_, step_;
   double cpu_started_, cpu_step_;
   nlohmann::json wall_ = nlohmann::json::object(), cpu_ = nlohmann::json::object();
 };
@@ -85,13 +85,6 @@ bool params_finite(const model::Params& params) {
          params.body_pose.allFinite();
 }
 
-nlohmann::json clean_json(const cleaning::CleanResult& clean) {
-  nlohmann::json warnings = nlohmann::json::array();
-  for (const auto& [name, message] : clean.warnings) warnings.push_back({{"name", name}, {"message", message}});
-  return {{"raw_points", clean.raw_points}, {"horse_points", clean.horse_points},
-          {"points", static_cast<int>(clean.cloud.size())}, {"warnings", warnings}};
-}
-
 struct PostcleanedScan {
   model::PointCloud cloud;  // config.scan_points points.
   nlohmann::json report;
@@ -111,8 +104,7 @@ PostcleanedScan postclean(const BatchContext& context, const std::string& scan_p
   model::TriangleMesh registration;
   registration.vertices = registered;
   registration.faces = context.model.faces;
-  cleaning::PostcleanOptions options = context.config.postclean;
-  options.threads = context.threads_per_job;
+  cleaning::PostcleanOptions options = context.steps.postclean;
   options.source = scan_path;
   options.registration_source = scan_path + " (registration)";
   const cleaning::PostcleanResult result = cleaning::postclean_scan(horse, registration, context.model, options);
@@ -125,10 +117,7 @@ PostcleanedScan postclean(const BatchContext& context, const std::string& scan_p
   resample.seed = context.config.clean_seed;
   PostcleanedScan out;
   out.cloud = cleaning::select_points(kept, cleaning::resample_evenly(kept, resample).kept);
-  out.report = {{"input_points", static_cast<int>(horse.size())},
-                {"kept_points", static_cast<int>(result.kept.size())},
-                {"max_distance_mm", 1000.0 * result.max_distance},
-                {"flagged", result.flagged}};
+  out.report = cleaning::postclean_report(result, options);
   if (result.flagged) out.flag_reason = result.flag_reason;
   return out;
 }
@@ -147,14 +136,11 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     clock.stop("read");
     if (raw.empty()) throw file_error(scan_path, "the scan has no points");
     clock.start();
-    cleaning::CleanOptions clean_options;
-    clean_options.resample.points = context.config.scan_points;
-    clean_options.resample.seed = context.config.clean_seed;
-    clean_options.threads = context.threads_per_job;
+    cleaning::CleanOptions clean_options = context.steps.clean;
     clean_options.source = scan_path;
     const cleaning::CleanResult clean = cleaning::clean_scan(raw, clean_options);
     clock.stop("clean");
-    out.metrics["clean"] = clean_json(clean);
+    out.metrics["clean"] = cleaning::clean_report(clean);
     clock.start();
     const FitAttempt attempt = fit(clean.cloud);
     clock.stop("fit");
@@ -170,10 +156,8 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     std::optional<Eigen::MatrixX3d> refined;
     if (refine) {
       clock.start();
-      registration::RefineOptions refine_options = context.config.refine;
-      refine_options.threads = context.threads_per_job;
       const registration::RefineResult refinement =
-          registration::refine_registration(context.model, attempt.result.params, clean.cloud, refine_options);
+          registration::refine_registration(context.model, attempt.result.params, clean.cloud, context.steps.refine);
       const registration::FrameQuality quality =
           registration::assess_frame_quality(context.model, refinement.vertices, clean.cloud, context.config.quality);
       clock.stop("refine");
@@ -277,6 +261,16 @@ void write_sequence_outputs(const BatchContext& context, const std::string& seq_
 
 }  // namespace
 
+StepOptions step_options(const RegisterConfig& config, int threads_per_job) {
+  StepOptions steps;
+  steps.clean.resample.points = config.scan_points;
+  steps.clean.resample.seed = config.clean_seed;
+  steps.refine = config.refine;
+  steps.postclean = config.postclean;
+  steps.clean.threads = steps.fit.threads = steps.refine.threads = steps.postclean.threads = threads_per_job;
+  return steps;
+}
+
 void PhaseTimes::add(const nlohmann::json& metrics) {
   ++items;
   for (const auto& [key, sums] : {std::pair<const char*, std::map<std::string, double>*>{"timings", &seconds},
@@ -324,7 +318,7 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
       return outcome;
     }
   }
-  const Clock::time_point started = Clock::now();
+  const model::Stopwatch started;
   ItemResult result;
   if (horse.prototype_scan.empty()) {
     result.reason = "no prototype scan in " + horse.name + "/prototype/";
@@ -343,14 +337,12 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
     result = register_scan(context, horse.prototype_scan, item, dir, static_cast<int>(landmarks.size()), false,
                            [&](const model::PointCloud& scan) {
                              if (!landmark_error.empty()) throw Error(landmark_error);
-                             registration::FitOptions fit_options;
-                             fit_options.threads = context.threads_per_job;
                              return FitAttempt{registration::fit_prototype(context.model, scan, landmarks,
-                                                                           context.config.prototype, fit_options),
+                                                                           context.config.prototype, context.steps.fit),
                                                landmarks.size() >= 3 ? "landmarks" : "principal_axes"};
                            });
   }
-  context.progress.report(event_of(item, result, seconds_since(started)));
+  context.progress.report(event_of(item, result, started.seconds()));
   if (result.metrics.contains("timings")) outcome.times.add(result.metrics);
   outcome.ok = result.ok;
   outcome.params = result.params;
@@ -375,58 +367,51 @@ SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence&
   if (!sequence_error.empty()) outcome.failures.push_back({sequence.key(), sequence_error});
 
   std::vector<std::pair<std::string, nlohmann::json>> frames;
-  model::Params previous = prototype.params;
-  bool tracked_any = false;  // An ok frame of this sequence precedes: start from it, not the prototype's placement.
-  for (const DatasetFrame& frame : sequence.frames) {
-    const std::string item = sequence.key() + "/" + frame.name;
-    const std::string dir = (fs::path(seq_dir) / frame.name).string();
-    if (!sequence_error.empty()) {
-      const nlohmann::json metrics = {{"item", item}, {"status", "failed"}, {"reason", sequence_error},
-                                      {"flags", nlohmann::json::array()}};
-      frames.emplace_back(frame.name, metrics);
-      ++outcome.frames_failed;
-      context.progress.report({item, "failed", sequence_error, -1.0, 0.0});
-      continue;
-    }
-    if (context.options.resume) {
-      if (std::optional<ItemOutputs> outputs =
-              read_valid_item_outputs(dir, context.model, context.fingerprint, context.config.scan_points)) {
-        previous = outputs->params;
-        tracked_any = true;
+  registration::track_sequence(
+      context.model, sequence.frames.size(), prototype.params, context.config.tracking, context.steps.fit,
+      [&](const registration::SequenceFrame& tracked) -> std::optional<model::Params> {
+        const DatasetFrame& frame = sequence.frames[tracked.index()];
+        const std::string item = sequence.key() + "/" + frame.name;
+        const std::string dir = (fs::path(seq_dir) / frame.name).string();
+        if (!sequence_error.empty()) {
+          const nlohmann::json metrics = {{"item", item}, {"status", "failed"}, {"reason", sequence_error},
+                                          {"flags", nlohmann::json::array()}};
+          frames.emplace_back(frame.name, metrics);
+          ++outcome.frames_failed;
+          context.progress.report({item, "failed", sequence_error, -1.0, 0.0});
+          return std::nullopt;
+        }
+        if (context.options.resume) {
+          if (std::optional<ItemOutputs> outputs =
+                  read_valid_item_outputs(dir, context.model, context.fingerprint, context.config.scan_points)) {
+            ++outcome.frames_ok;
+            ++outcome.frames_resumed;
+            frames.emplace_back(frame.name, outputs->metrics);
+            context.progress.report(resumed_event(item, *outputs));
+            return outputs->params;
+          }
+        }
+        const model::Stopwatch started;
+        const auto marks = landmarks.find(frame.name);
+        const registration::Landmarks frame_landmarks =
+            marks == landmarks.end() ? registration::Landmarks{} : marks->second;
+        const ItemResult result = register_scan(
+            context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()), true,
+            [&](const model::PointCloud& scan) {
+              return FitAttempt{tracked.fit(scan, frame_landmarks),
+                                tracked.placed_rigidly() ? "placed_rigidly" : "previous_frame"};
+            });
+        frames.emplace_back(frame.name, result.metrics);
+        outcome.times.add(result.metrics);
+        context.progress.report(event_of(item, result, started.seconds()));
+        if (!result.ok) {
+          ++outcome.frames_failed;
+          outcome.failures.push_back({item, result.reason});
+          return std::nullopt;
+        }
         ++outcome.frames_ok;
-        ++outcome.frames_resumed;
-        frames.emplace_back(frame.name, outputs->metrics);
-        context.progress.report(resumed_event(item, *outputs));
-        continue;
-      }
-    }
-    const Clock::time_point started = Clock::now();
-    const auto marks = landmarks.find(frame.name);
-    const registration::Landmarks frame_landmarks =
-        marks == landmarks.end() ? registration::Landmarks{} : marks->second;
-    const ItemResult result = register_scan(
-        context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()), true,
-        [&](const model::PointCloud& scan) {
-          registration::FitOptions fit_options;
-          fit_options.threads = context.threads_per_job;
-          // Without a tracked frame before, the frame is placed rigidly first (landmarks when
-          // annotated, else a rigid search): a sequence need not put the horse where its prototype was.
-          return FitAttempt{registration::track_sequence_frame(context.model, scan, frame_landmarks, previous, !tracked_any,
-                                                               context.config.tracking, fit_options),
-                            tracked_any ? "previous_frame" : "placed_rigidly"};
-        });
-    if (result.ok) {
-      previous = result.params;
-      tracked_any = true;
-      ++outcome.frames_ok;
-    } else {
-      ++outcome.frames_failed;
-      outcome.failures.push_back({item, result.reason});
-    }
-    frames.emplace_back(frame.name, result.metrics);
-    outcome.times.add(result.metrics);
-    context.progress.report(event_of(item, result, seconds_since(started)));
-  }
+        return result.params;
+      });
   try {
     write_sequence_outputs(context, seq_dir, frames, outcome);
   } catch (const Error& error) {

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "varen/registration/correspondences.h"
-#include "varen/registration/fit.h"
+#include "varen/registration/fit_metrics.h"
 
 namespace varen::tools {
 

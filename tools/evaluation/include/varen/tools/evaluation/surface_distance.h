@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "varen/model/mesh.h"
-#include "varen/registration/fit.h"
+#include "varen/registration/fit_metrics.h"
 
 namespace varen::tools {
 
