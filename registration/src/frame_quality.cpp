@@ -6,7 +6,7 @@
 #include <set>
 
 #include "varen/model/error.h"
-#include "varen/model/io/atomic_file.h"
+#include "varen/model/io/json_config.h"
 #include "varen/registration/correspondences.h"
 
 namespace varen::registration {
@@ -14,50 +14,36 @@ namespace {
 
 using nlohmann::json;
 
-std::string known_parts(const model::BodyModel& model) {
-  std::string list;
-  for (const auto& [name, ids] : model.parts) list += (list.empty() ? "" : ", ") + name;
-  return list;
+std::vector<std::string> part_names(const model::BodyModel& model) {
+  std::vector<std::string> names;
+  for (const auto& [name, ids] : model.parts) names.push_back(name);
+  return names;
 }
 
-double fraction(const json& value, const std::string& source, const std::string& key) {
-  if (!value.is_number() || !(value.get<double>() >= 0.0 && value.get<double>() <= 1.0))
-    throw key_error(source, key, "expected a fraction in [0, 1], got " + value.dump());
-  return value.get<double>();
+double fraction(const model::JsonField& field) {
+  const double x = field.number();
+  if (!(x >= 0.0 && x <= 1.0)) throw field.error("expected a fraction in [0, 1], got " + field.value().dump());
+  return x;
 }
 
-PartGroup parse_group(const json& object, const std::string& source, const std::string& key,
-                      const model::BodyModel& model) {
-  if (!object.is_object()) throw key_error(source, key, "expected an object, got " + object.dump());
+PartGroup parse_group(const model::JsonField& object, const model::BodyModel& model) {
+  object.expect_keys({"min_coverage", "name", "parts"});
   PartGroup group;
-  for (const auto& item : object.items()) {
-    const std::string field = key + "." + item.key();
-    if (item.key() == "name") {
-      if (!item.value().is_string()) throw key_error(source, field, "expected a string, got " + item.value().dump());
-      group.name = item.value().get<std::string>();
-    } else if (item.key() == "min_coverage") {
-      group.min_coverage = fraction(item.value(), source, field);
-    } else if (item.key() == "parts") {
-      if (!item.value().is_array() || item.value().empty())
-        throw key_error(source, field, "expected a non-empty list of part names");
-      for (size_t p = 0; p < item.value().size(); ++p) {
-        const json& part = item.value()[p];
-        const std::string part_key = field + "[" + std::to_string(p) + "]";
-        if (!part.is_string()) throw key_error(source, part_key, "expected a part name, got " + part.dump());
-        if (!model.parts.count(part.get<std::string>()))
-          throw key_error(source, part_key, "'" + part.get<std::string>() + "' is not a part of model " + model.name +
-                                                " (known: " + known_parts(model) + ")");
-        group.parts.push_back(part.get<std::string>());
-      }
-    } else {
-      throw key_error(source, field, "unknown key (expected one of: min_coverage, name, parts)");
-    }
+  group.name = object["name"].text();
+  if (group.name.empty()) throw object["name"].error("expected a non-empty name");
+  if (object.has("min_coverage")) group.min_coverage = fraction(object["min_coverage"]);
+  const model::JsonField parts = object["parts"];
+  if (!parts.value().is_array() || parts.value().empty()) throw parts.error("expected a non-empty list of part names");
+  for (const model::JsonField& part : parts.elements()) {
+    const std::string name = part.text();
+    if (!model.parts.count(name))
+      throw part.error("'" + name + "' is not a part of model " + model.name + " (known: " +
+                       model::known_names(part_names(model)) + ")");
+    group.parts.push_back(name);
   }
-  if (group.name.empty()) throw key_error(source, key + ".name", "missing");
-  if (group.parts.empty()) throw key_error(source, key + ".parts", "missing");
   size_t vertices = 0;
-  for (const std::string& part : group.parts) vertices += model.parts.at(part).size();
-  if (vertices == 0) throw key_error(source, key + ".parts", "these parts have no vertices in model " + model.name);
+  for (const std::string& name : group.parts) vertices += model.parts.at(name).size();
+  if (vertices == 0) throw parts.error("these parts have no vertices in model " + model.name);
   return group;
 }
 
@@ -70,34 +56,23 @@ std::string format_fraction(double value) {
 }  // namespace
 
 QualityConfig parse_quality_config(const json& document, const std::string& source, const model::BodyModel& model) {
-  if (!document.is_object()) throw file_error(source, "expected a JSON object");
+  const model::JsonField root(document, source);
+  root.expect_keys({"coverage_radius_mm", "description", "groups"});
   QualityConfig config;
   config.source = source;
-  for (const auto& item : document.items()) {
-    if (item.key() == "description") continue;
-    if (item.key() == "coverage_radius_mm") {
-      if (!item.value().is_number() || !(item.value().get<double>() > 0.0))
-        throw key_error(source, item.key(), "expected a distance > 0 (mm), got " + item.value().dump());
-      config.coverage_radius = 1e-3 * item.value().get<double>();
-    } else if (item.key() == "groups") {
-      if (!item.value().is_array()) throw key_error(source, "groups", "expected a list of part groups");
-      for (size_t g = 0; g < item.value().size(); ++g)
-        config.groups.push_back(parse_group(item.value()[g], source, "groups[" + std::to_string(g) + "]", model));
-    } else {
-      throw key_error(source, item.key(), "unknown key (expected one of: coverage_radius_mm, description, groups)");
-    }
+  if (root.has("coverage_radius_mm")) {
+    const model::JsonField radius = root["coverage_radius_mm"];
+    const double x = radius.number();
+    if (!(x > 0.0)) throw radius.error("expected a distance > 0 (mm), got " + radius.value().dump());
+    config.coverage_radius = 1e-3 * x;
   }
+  if (root.has("groups"))
+    for (const model::JsonField& group : root["groups"].elements()) config.groups.push_back(parse_group(group, model));
   return config;
 }
 
 QualityConfig read_quality_config(const std::string& path, const model::BodyModel& model) {
-  json document;
-  try {
-    document = json::parse(read_file(path));
-  } catch (const json::parse_error& error) {
-    throw file_error(path, std::string("invalid JSON: ") + error.what());
-  }
-  return parse_quality_config(document, path, model);
+  return parse_quality_config(model::read_json_file(path), path, model);
 }
 
 std::string shipped_quality_config_path() { return std::string(VAREN_SOURCE_DIR) + "/share/configs/quality.json"; }

@@ -3,15 +3,16 @@
 #include <nlohmann/json.hpp>
 
 #include <map>
+#include <vector>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/json_config.h"
 
 namespace varen::registration {
 
 RefineOptions parse_refine_options(const nlohmann::json& document, const std::string& source,
                                    const RefineOptions& defaults) {
-  if (!document.is_object()) throw file_error(source, "expected a JSON object");
+  const model::JsonField root(document, source);
   RefineOptions options = defaults;
   // Key -> (field, scale from the file's unit to the field's, least value, whether the least is allowed).
   struct Field {
@@ -34,40 +35,29 @@ RefineOptions parse_refine_options(const nlohmann::json& document, const std::st
   };
   const std::map<std::string, int*> counts = {{"outer_iterations", &options.outer_iterations},
                                               {"arap_iterations", &options.arap_iterations}};
-  for (const auto& item : document.items()) {
-    const std::string& key = item.key();
-    const nlohmann::json& value = item.value();
+  std::vector<std::string> known = {"description", "outer_iterations", "arap_iterations"};
+  for (const auto& [name, unused] : fields) known.push_back(name);
+  root.expect_keys(known);
+  for (const auto& [key, value] : root.members()) {
     if (key == "description") continue;
     if (const auto count = counts.find(key); count != counts.end()) {
-      if (!value.is_number_integer() || value.get<long long>() < 1)
-        throw key_error(source, key, "expected an integer >= 1, got " + value.dump());
-      *count->second = value.get<int>();
+      const int n = value.integer();
+      if (n < 1) throw value.error("expected an integer >= 1, got " + value.value().dump());
+      *count->second = n;
       continue;
     }
-    const auto field = fields.find(key);
-    if (field == fields.end()) {
-      std::string known = "description, outer_iterations, arap_iterations";
-      for (const auto& [name, unused] : fields) known += ", " + name;
-      throw key_error(source, key, "unknown key (expected one of: " + known + ")");
-    }
-    const Field& f = field->second;
-    const bool ok = value.is_number() && (f.least_allowed ? value.get<double>() >= f.least : value.get<double>() > f.least);
-    if (!ok)
-      throw key_error(source, key, std::string("expected a number ") + (f.least_allowed ? ">= 0" : "> 0") + ", got " +
-                                       value.dump());
-    *f.value = f.scale * value.get<double>();
+    const Field& f = fields.at(key);
+    const double x = value.number();
+    if (!(f.least_allowed ? x >= f.least : x > f.least))
+      throw value.error(std::string("expected a number ") + (f.least_allowed ? ">= 0" : "> 0") + ", got " +
+                        value.value().dump());
+    *f.value = f.scale * x;
   }
   return options;
 }
 
 RefineOptions read_refine_options(const std::string& path, const RefineOptions& defaults) {
-  nlohmann::json document;
-  try {
-    document = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::parse_error& error) {
-    throw file_error(path, std::string("invalid JSON: ") + error.what());
-  }
-  return parse_refine_options(document, path, defaults);
+  return parse_refine_options(model::read_json_file(path), path, defaults);
 }
 
 std::string shipped_refine_config_path() { return std::string(VAREN_SOURCE_DIR) + "/share/configs/refine.json"; }

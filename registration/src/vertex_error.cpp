@@ -3,33 +3,23 @@
 #include <nlohmann/json.hpp>
 
 #include "varen/model/error.h"
-#include "varen/model/io/atomic_file.h"
+#include "varen/model/io/json_config.h"
 
 namespace varen::registration {
 
 VertexErrorConfig read_vertex_error_config(const std::string& path, const model::BodyModel& model) {
-  nlohmann::json document;
-  try {
-    document = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::parse_error& error) {
-    throw file_error(path, std::string("invalid JSON: ") + error.what());
-  }
-  if (!document.is_object()) throw file_error(path, "expected a JSON object");
-  for (const auto& item : document.items())
-    if (item.key() != "excluded_parts" && item.key() != "description")
-      throw key_error(path, item.key(), "unknown key (expected one of: description, excluded_parts)");
+  const nlohmann::json document = model::read_json_file(path);
+  const model::JsonField root(document, path);
+  root.expect_keys({"description", "excluded_parts"});
   VertexErrorConfig config;
   config.source = path;
-  if (!document.contains("excluded_parts")) return config;
-  const nlohmann::json& parts = document["excluded_parts"];
-  if (!parts.is_array()) throw key_error(path, "excluded_parts", "expected a list of part names, got " + parts.dump());
-  for (const nlohmann::json& part : parts) {
-    if (!part.is_string()) throw key_error(path, "excluded_parts", "expected part names, got " + part.dump());
-    const std::string name = part.get<std::string>();
+  if (!root.has("excluded_parts")) return config;
+  for (const model::JsonField& part : root["excluded_parts"].elements()) {
+    const std::string name = part.text();
     if (!model.parts.count(name)) {
-      std::string known;
-      for (const auto& entry : model.parts) known += (known.empty() ? "" : ", ") + entry.first;
-      throw key_error(path, "excluded_parts", "'" + name + "' is not a part of model " + model.name + " (known: " + known + ")");
+      std::vector<std::string> known;
+      for (const auto& entry : model.parts) known.push_back(entry.first);
+      throw part.error("'" + name + "' is not a part of model " + model.name + " (known: " + model::known_names(known) + ")");
     }
     config.excluded_parts.push_back(name);
   }

@@ -125,5 +125,23 @@ TEST_F(HorseRigBuild, InProcessBuildIsByteIdenticalToTheScriptBuild) {
   EXPECT_TRUE(library_bytes == script_bytes);
 }
 
+TEST(HorseRig, UnknownRecipeKeyNamesTheKeyPath) {
+  const auto message_for = [](const nlohmann::json& recipe) -> std::string {
+    try {
+      parse_horse_recipe(recipe, "bad.json");
+    } catch (const Error& error) {
+      return error.what();
+    }
+    return "";
+  };
+  nlohmann::json recipe = default_horse_recipe();
+  recipe["skeleton"]["joints"][3]["bone_end"] = "Neck";
+  EXPECT_EQ(message_for(recipe).rfind("bad.json: key 'skeleton.joints[3].bone_end': unknown key (known: ", 0), 0u)
+      << message_for(recipe);
+  recipe = default_horse_recipe();
+  recipe["muscle"] = nlohmann::json::object();
+  EXPECT_EQ(message_for(recipe).rfind("bad.json: key 'muscle': unknown key (known: ", 0), 0u) << message_for(recipe);
+}
+
 }  // namespace
 }  // namespace varen::tools

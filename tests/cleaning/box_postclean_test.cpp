@@ -219,7 +219,7 @@ TEST(PostcleanConfig, ReadsTheShippedFileAndNamesBadKeys) {
             path + ": key 'groups': expected a non-empty list of {\"name\", \"parts\"} objects");
   EXPECT_EQ(message_for(R"({"groups": [{"name": "a", "parts": []}]})"),
             path + ": key 'groups[0].parts': expected a non-empty list of part names");
-  EXPECT_NE(message_for("{").find(path + ": not valid JSON"), std::string::npos);
+  EXPECT_NE(message_for("{").find(path + ": invalid JSON"), std::string::npos);
   const PostcleanOptions read = [&] {
     std::ofstream(path) << R"({"max_distance_threshold": 0.02, "groups": [{"name": "a", "parts": ["X", "Y"]}]})";
     return read_postclean_config(path);
@@ -227,6 +227,21 @@ TEST(PostcleanConfig, ReadsTheShippedFileAndNamesBadKeys) {
   EXPECT_DOUBLE_EQ(read.margin, PostcleanOptions{}.margin);
   EXPECT_DOUBLE_EQ(read.max_distance_threshold, 0.02);
   EXPECT_EQ(read.groups[0].parts, (std::vector<std::string>{"X", "Y"}));
+  std::filesystem::remove(path);
+}
+
+TEST(PostcleanConfig, UnknownAndDuplicateKeysNameTheFileAndKey) {
+  const std::string path = (std::filesystem::temp_directory_path() / "varen_postclean_keys_test.json").string();
+  const auto message_for = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    return message_of([&] { read_postclean_config(path); });
+  };
+  EXPECT_EQ(message_for(R"({"margins": 0.02, "groups": [{"name": "a", "parts": ["X"]}]})"),
+            path + ": key 'margins': unknown key (known: description, margin, max_distance_threshold, "
+                   "max_point_distance, groups)");
+  EXPECT_EQ(message_for(R"({"groups": [{"name": "a", "part": ["X"]}]})"),
+            path + ": key 'groups[0].part': unknown key (known: name, parts)");
+  EXPECT_EQ(message_for(R"({"margin": 0.02, "margin": 0.03, "groups": []})"), path + ": key 'margin': duplicate key");
   std::filesystem::remove(path);
 }
 

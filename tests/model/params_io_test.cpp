@@ -94,7 +94,7 @@ TEST_F(ParamsIoTest, BadFilesFailNamingTheKey) {
   expect_error(write("betas.json", R"({"betas": [1,2,3,4,5,6,7]})"), model_, "key 'betas': has 7 values, but model 'random-small' has 6");
   expect_error(write("text.json", R"({"betas": [1, "two"]})"), model_, "key 'betas[1]': expected a number");
   // What Python's json.dump writes for non-finite floats.
-  expect_error(write("nan.json", R"({"betas": [0], "transl": [0, NaN, 0], "body_pose": []})"), model_, "key 'transl': invalid JSON");
+  expect_error(write("nan.json", R"({"betas": [0], "transl": [0, NaN, 0], "body_pose": []})"), model_, "key 'transl[1]': invalid JSON");
   expect_error(write("inf.json", R"({"transl": [0, 1e999, 0]})"), model_, "number overflow parsing '1e999'");
   expect_error(write("orient.json", R"({"global_orient": [0, 1]})"), model_, "key 'global_orient': expected 3 numbers, got 2");
   expect_error(write("rows.json", R"({"body_pose": [[0,0,0],[0,0,0]]})"), model_,

@@ -74,5 +74,26 @@ TEST_F(LandmarkFileTest, RejectsBadCoordinatesUnitsAndJson) {
   EXPECT_THROW(read_landmarks("/nonexistent/varen/landmarks.json"), Error);
 }
 
+TEST_F(LandmarkFileTest, UnknownDuplicateAndOverflowingKeysNameFileAndKey) {
+  const auto message_of = [](const std::string& path) -> std::string {
+    try {
+      read_landmarks(path);
+    } catch (const Error& error) {
+      return error.what();
+    }
+    return "";
+  };
+  const auto unknown = write("extra.json", R"({"units": "m", "landmarks": {}, "unit": "mm"})");
+  EXPECT_EQ(message_of(unknown), unknown + ": key 'unit': unknown key (known: units, landmarks)");
+  const auto duplicate = write("twice.json", R"({"landmarks": {"tail_tip": [0, 0, 0], "tail_tip": [1, 1, 1]}})");
+  EXPECT_EQ(message_of(duplicate), duplicate + ": key 'landmarks.tail_tip': duplicate key");
+  const auto overflow = write("huge.json", R"({"landmarks": {"tail_tip": [0, 1e400, 0]}})");
+  EXPECT_EQ(message_of(overflow).rfind(overflow + ": key 'landmarks.tail_tip[1]': invalid JSON: number overflow", 0), 0u)
+      << message_of(overflow);
+  const auto truncated = write("cut.json", R"({"landmarks": {"tail_tip": [0, 1)");
+  EXPECT_EQ(message_of(truncated).rfind(truncated + ": key 'landmarks.tail_tip[1]': invalid JSON", 0), 0u)
+      << message_of(truncated);
+}
+
 }  // namespace
 }  // namespace varen::registration

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "support/test_models.h"
@@ -91,6 +93,29 @@ TEST(Schedule, ShippedConfigsReadForAVarenNamedModel) {
 TEST(Schedule, MissingFileAndInvalidJsonAreErrors) {
   const model::BodyModel model = varen_named_model();
   EXPECT_THROW(read_schedule("/nonexistent/schedule.json", model), Error);
+}
+
+TEST(Schedule, FileErrorsNameTheFileAndTheKey) {
+  const model::BodyModel model = varen_named_model();
+  const std::string path = (std::filesystem::temp_directory_path() / "varen_schedule_test.json").string();
+  const auto message_for = [&](const std::string& text) -> std::string {
+    std::ofstream(path) << text;
+    try {
+      read_schedule(path, model);
+    } catch (const Error& error) {
+      return error.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(message_for(R"({"stages": [{"free": ["transl"], "weights": {"landmarks": 1, "landmarks": 2}}]})"),
+            path + ": key 'stages[0].weights.landmarks': duplicate key");
+  EXPECT_EQ(message_for(R"({"robust_scale_mm": 1e400, "stages": []})")
+                .rfind(path + ": key 'robust_scale_mm': invalid JSON: number overflow", 0),
+            0u);
+  EXPECT_EQ(message_for(R"({"stages": [{"free": ["transl"], )").rfind(path + ": key 'stages[0]': invalid JSON", 0), 0u);
+  EXPECT_EQ(message_for(R"({"robust_loss": "tukey", "stages": []})"),
+            path + ": key 'robust_loss': unknown robust loss 'tukey' (known: none, huber, cauchy, soft_l1)");
+  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "varen/model/io/atomic_file.h"
+#include "varen/model/io/json_config.h"
 #include "varen/model/error.h"
 
 namespace varen::model {
@@ -10,42 +11,17 @@ namespace {
 
 using nlohmann::json;
 
-const char* const kKeys[] = {"model", "betas", "global_orient", "transl", "body_pose", "joint_names"};
-
 // smplx tensors dumped with .tolist() carry a batch dimension of one: [[...]].
 const json& unbatched(const json& value) {
   if (value.is_array() && value.size() == 1 && value[0].is_array()) return value[0];
   return value;
 }
 
-// nlohmann-json never yields a non-finite number: NaN, Infinity (what Python's json.dump writes
-// for them) and overflowing literals fail the parse, which read_params reports with the key.
+// The parse never yields a non-finite number: NaN, Infinity (what Python's json.dump writes for
+// them) and overflowing literals fail it, with the key they stand at.
 double number(const json& value, const std::string& path, const std::string& key) {
   if (!value.is_number()) throw key_error(path, key, "expected a number, got " + value.dump());
   return value.get<double>();
-}
-
-// The top-level key whose value holds byte `offset` of `text`: the last known key before it.
-std::string key_at(const std::string& text, size_t offset) {
-  std::string found;
-  size_t best = 0;
-  for (const char* key : kKeys) {
-    const size_t at = text.rfind("\"" + std::string(key) + "\"", offset);
-    if (at != std::string::npos && (found.empty() || at > best)) found = key, best = at;
-  }
-  return found;
-}
-
-json parse_document(const std::string& text, const std::string& path) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& error) {
-    const std::string key = key_at(text, error.byte);
-    const std::string reason = std::string("invalid JSON (NaN and Infinity are not JSON numbers): ") + error.what();
-    throw key.empty() ? file_error(path, reason) : key_error(path, key, reason);
-  } catch (const json::exception& error) {
-    throw file_error(path, std::string("invalid JSON: ") + error.what());
-  }
 }
 
 std::vector<double> numbers(const json& value, const std::string& path, const std::string& key) {
@@ -98,13 +74,9 @@ std::string numbers_text(const Eigen::Ref<const Eigen::VectorXd>& values) {
 }  // namespace
 
 Params read_params(const std::string& path, const BodyModel& model) {
-  const json document = parse_document(read_file(path), path);
+  const json document = read_json_file(path);
   if (!document.is_object()) throw file_error(path, "expected a JSON object of smplx parameters (betas, global_orient, transl, body_pose)");
-  for (const auto& item : document.items()) {
-    bool known = false;
-    for (const char* key : kKeys) known = known || item.key() == key;
-    if (!known) throw key_error(path, item.key(), "unknown key (known: model, betas, global_orient, transl, body_pose, joint_names)");
-  }
+  JsonField(document, path).expect_keys({"model", "betas", "global_orient", "transl", "body_pose", "joint_names"});
   if (document.contains("model")) {
     const json& name = document["model"];
     if (!name.is_string()) throw key_error(path, "model", "expected the model's name as a string");

@@ -1,9 +1,9 @@
 #include "varen/tools/builder/default_model_builder.h"
 
 #include <chrono>
-#include <fstream>
 
 #include "varen/model/error.h"
+#include "varen/model/io/json_config.h"
 #include "varen/tools/builder/horse_fixed_vertices.h"
 
 namespace varen::tools {
@@ -28,14 +28,6 @@ model::BodyModel build_default_model(const nlohmann::json& recipe, DefaultModelR
   return model;
 }
 
-nlohmann::json read_recipe(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw file_error(path, "cannot open the recipe");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& error) {
-    throw file_error(path, std::string("not valid JSON: ") + error.what());
-  }
-}
+nlohmann::json read_recipe(const std::string& path) { return model::read_json_file(path); }
 
 }  // namespace varen::tools

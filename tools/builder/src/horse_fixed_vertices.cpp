@@ -2,27 +2,23 @@
 
 #include <algorithm>
 
-#include "varen/model/io/json_fields.h"
+#include "varen/model/io/json_config.h"
 
 namespace varen::tools {
 
-using namespace model::json_fields;
-
 std::vector<int> select_fixed_vertices(const model::BodyModel& model, const nlohmann::json& rules,
                                        const std::string& source) {
-  const std::string key = "fixed_vertices";
-  array(rules, key, source);
   std::vector<int> selected;
-  for (size_t r = 0; r < rules.size(); ++r) {
-    const std::string at = key + "[" + std::to_string(r) + "]";
-    const Eigen::Vector3d near = numbers(member(rules[r], "near", at, source), 3, join(at, "near"), source);
-    const double radius = number(member(rules[r], "radius", at, source), join(at, "radius"), source);
-    if (!(radius > 0.0)) throw key_error(source, join(at, "radius"), "expected a positive length (metres)");
+  for (const model::JsonField& rule : model::JsonField(rules, source, "fixed_vertices").elements()) {
+    rule.expect_keys({"near", "radius", "part"});
+    const Eigen::Vector3d near = rule["near"].numbers(3);
+    const double radius = rule["radius"].number();
+    if (!(radius > 0.0)) throw rule["radius"].error("expected a positive length (metres)");
     std::vector<int> candidates;
-    if (rules[r].contains("part")) {
-      const std::string part = text(rules[r]["part"], join(at, "part"), source);
+    if (rule.has("part")) {
+      const std::string part = rule["part"].text();
       const auto found = model.parts.find(part);
-      if (found == model.parts.end()) throw key_error(source, join(at, "part"), "no part named '" + part + "'");
+      if (found == model.parts.end()) throw rule["part"].error("no part named '" + part + "'");
       candidates = found->second;
     } else {
       for (int v = 0; v < model.num_vertices(); ++v) candidates.push_back(v);
@@ -31,7 +27,7 @@ std::vector<int> select_fixed_vertices(const model::BodyModel& model, const nloh
     for (int v : candidates) {
       if ((model.v_template.row(v).transpose() - near).norm() <= radius) selected.push_back(v);
     }
-    if (selected.size() == before) throw key_error(source, at, "selects no vertex");
+    if (selected.size() == before) throw rule.error("selects no vertex");
   }
   std::sort(selected.begin(), selected.end());
   selected.erase(std::unique(selected.begin(), selected.end()), selected.end());

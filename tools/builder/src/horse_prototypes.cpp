@@ -5,13 +5,13 @@
 #include <limits>
 #include <random>
 
-#include "varen/model/io/json_fields.h"
+#include "varen/model/io/json_config.h"
 #include "varen/tools/builder/bone_scaling.h"
 
 namespace varen::tools {
 namespace {
 
-using namespace model::json_fields;
+using model::JsonField;
 
 const std::string kKey = "shape_variation";
 
@@ -21,16 +21,26 @@ double uniform(std::mt19937& random, double low, double high) {
   return low + (high - low) * (static_cast<double>(random()) / 4294967296.0);
 }
 
+// A name that selects joints: the joint itself, or both sides of a paired joint when the name
+// lacks its side letter ("FLeg1" selects LFLeg1 and RFLeg1, "Ear" LEar and REar).
+std::vector<int> joints_named(const std::vector<std::string>& joint_names, const std::string& name) {
+  std::vector<int> out;
+  for (size_t j = 0; j < joint_names.size(); ++j) {
+    if (joint_names[j] == name || joint_names[j] == "L" + name || joint_names[j] == "R" + name) {
+      out.push_back(static_cast<int>(j));
+    }
+  }
+  return out;
+}
+
 // J x 3 relative scale changes per unit of a factor.
-Eigen::MatrixX3d parse_effects(const nlohmann::json& effects, const model::BodyModel& rig, const std::string& path,
-                               const std::string& source) {
-  if (!effects.is_object()) throw key_error(source, path, "expected an object {joint: [along, depth, width]}");
+Eigen::MatrixX3d parse_effects(const JsonField& effects, const model::BodyModel& rig) {
+  if (!effects.value().is_object()) throw effects.error("expected an object {joint: [along, depth, width]}");
   Eigen::MatrixX3d out = Eigen::MatrixX3d::Zero(rig.num_joints(), 3);
-  for (auto it = effects.begin(); it != effects.end(); ++it) {
-    const std::string key = join(path, it.key());
-    const std::vector<int> joints = joints_named(rig.joint_names, it.key());
-    if (joints.empty()) throw key_error(source, key, "not a joint of the rig (nor a side-less name of a pair of joints)");
-    const Eigen::VectorXd effect = numbers(it.value(), 3, key, source);
+  for (const auto& [name, value] : effects.members()) {
+    const std::vector<int> joints = joints_named(rig.joint_names, name);
+    if (joints.empty()) throw value.error("not a joint of the rig (nor a side-less name of a pair of joints)");
+    const Eigen::VectorXd effect = value.numbers(3);
     for (int j : joints) out.row(j) += effect.transpose();
   }
   return out;
@@ -63,51 +73,50 @@ void stand_on_floor(const model::BodyModel& rig, const std::vector<int>& legs, d
 
 }  // namespace
 
-HorsePrototypes generate_horse_prototypes(const model::BodyModel& rig, const nlohmann::json& variation,
+HorsePrototypes generate_horse_prototypes(const model::BodyModel& rig, const nlohmann::json& shape_variation,
                                           const std::string& source) {
   const int J = rig.num_joints();
-  const std::uint32_t seed = static_cast<std::uint32_t>(integer(member(variation, "seed", kKey, source), join(kKey, "seed"), source));
-  const std::string height_landmark = text(member(variation, "height_landmark", kKey, source), join(kKey, "height_landmark"), source);
+  const JsonField variation(shape_variation, source, kKey);
+  const std::uint32_t seed = static_cast<std::uint32_t>(variation["seed"].integer());
+  const std::string height_landmark = variation["height_landmark"].text();
   int height_vertex = -1;
   try {
     height_vertex = rig.landmark_vertex(height_landmark);
   } catch (const Error& error) {
-    throw key_error(source, join(kKey, "height_landmark"), error.what());
+    throw variation["height_landmark"].error(error.what());
   }
   std::vector<int> legs;
-  for (const std::string& name : texts(member(variation, "standing_legs", kKey, source), join(kKey, "standing_legs"), source)) {
+  for (const std::string& name : variation["standing_legs"].texts()) {
     try {
       legs.push_back(rig.joint_index(name));
     } catch (const Error& error) {
-      throw key_error(source, join(kKey, "standing_legs"), error.what());
+      throw variation["standing_legs"].error(error.what());
     }
   }
-  const Eigen::MatrixX3d build_effects =
-      parse_effects(member(variation, "build_effects", kKey, source), rig, join(kKey, "build_effects"), source);
+  const Eigen::MatrixX3d build_effects = parse_effects(variation["build_effects"], rig);
   std::vector<Eigen::MatrixX3d> factor_effects;
   HorsePrototypes result;
   result.factor_names = {"size", "build"};
-  const nlohmann::json& factors = array(member(variation, "factors", kKey, source), join(kKey, "factors"), source);
-  for (size_t f = 0; f < factors.size(); ++f) {
-    const std::string path = join(kKey, "factors") + "[" + std::to_string(f) + "]";
-    result.factor_names.push_back(text(member(factors[f], "name", path, source), join(path, "name"), source));
-    factor_effects.push_back(parse_effects(member(factors[f], "effects", path, source), rig, join(path, "effects"), source));
+  for (const JsonField& factor : variation["factors"].elements()) {
+    factor.expect_keys({"name", "effects"});
+    result.factor_names.push_back(factor["name"].text());
+    factor_effects.push_back(parse_effects(factor["effects"], rig));
   }
 
   // Sample heights and builds per breed, then the independent factors, all from one stream.
   std::mt19937 random(seed);
   std::vector<double> heights, builds;
-  const nlohmann::json& breeds = array(member(variation, "breeds", kKey, source), join(kKey, "breeds"), source);
-  if (breeds.empty()) throw key_error(source, join(kKey, "breeds"), "expected at least one breed");
-  for (size_t b = 0; b < breeds.size(); ++b) {
-    const std::string path = join(kKey, "breeds") + "[" + std::to_string(b) + "]";
-    const std::string name = text(member(breeds[b], "name", path, source), join(path, "name"), source);
-    const int count = integer(member(breeds[b], "count", path, source), join(path, "count"), source);
-    if (count < 0) throw key_error(source, join(path, "count"), "expected a non-negative integer");
-    const Eigen::VectorXd height = numbers(member(breeds[b], "withers_height", path, source), 2, join(path, "withers_height"), source);
-    const Eigen::VectorXd build = numbers(member(breeds[b], "build", path, source), 2, join(path, "build"), source);
+  const std::vector<JsonField> breeds = variation["breeds"].elements();
+  if (breeds.empty()) throw variation["breeds"].error("expected at least one breed");
+  for (const JsonField& breed : breeds) {
+    breed.expect_keys({"name", "count", "withers_height", "build"});
+    const std::string name = breed["name"].text();
+    const int count = breed["count"].integer();
+    if (count < 0) throw breed["count"].error("expected a non-negative integer");
+    const Eigen::VectorXd height = breed["withers_height"].numbers(2);
+    const Eigen::VectorXd build = breed["build"].numbers(2);
     if (!(height(0) > 0.0 && height(1) >= height(0))) {
-      throw key_error(source, join(path, "withers_height"), "expected [min, max] with 0 < min <= max (metres)");
+      throw breed["withers_height"].error("expected [min, max] with 0 < min <= max (metres)");
     }
     for (int n = 0; n < count; ++n) {
       heights.push_back(uniform(random, height(0), height(1)));
@@ -116,7 +125,7 @@ HorsePrototypes generate_horse_prototypes(const model::BodyModel& rig, const nlo
     }
   }
   const int N = static_cast<int>(heights.size());
-  if (N < 2) throw key_error(source, join(kKey, "breeds"), "expected at least 2 horses in all");
+  if (N < 2) throw variation["breeds"].error("expected at least 2 horses in all");
   const int F = static_cast<int>(result.factor_names.size());
   result.factors.resize(N, F);
   for (int n = 0; n < N; ++n) {
@@ -135,7 +144,7 @@ HorsePrototypes generate_horse_prototypes(const model::BodyModel& rig, const nlo
     Eigen::MatrixX3d scales = Eigen::MatrixX3d::Ones(J, 3) + result.factors(n, 1) * build_effects;
     for (int f = 2; f < F; ++f) scales += result.factors(n, f) * factor_effects[f - 2];
     if (scales.minCoeff() <= 0.2) {
-      throw key_error(source, kKey, "effects shrink a part below 20% of its size; reduce build_effects or factors");
+      throw variation.error("effects shrink a part below 20% of its size; reduce build_effects or factors");
     }
     ScaledBones horse = scale_bones(rig, scales);
     stand_on_floor(rig, legs, floor, horse.vertices, horse.joints);

@@ -1,6 +1,6 @@
 #include "varen/tools/builder/horse_shape.h"
 
-#include "varen/model/io/json_fields.h"
+#include "varen/model/io/json_config.h"
 #include "varen/model/shape_space.h"
 #include "varen/tools/builder/horse_prototypes.h"
 #include "varen/tools/builder/limb_scaling.h"
@@ -8,7 +8,7 @@
 namespace varen::tools {
 namespace {
 
-using namespace model::json_fields;
+using model::JsonField;
 
 const std::string kKey = "shape_variation";
 
@@ -18,17 +18,15 @@ double correlation(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return denominator > 0.0 ? x.dot(y) / denominator : 0.0;
 }
 
-std::vector<LimbScaling> parse_limbs(const nlohmann::json& limbs, const std::string& source) {
-  const std::string path = join(kKey, "limb_scaling");
-  array(limbs, path, source);
+std::vector<LimbScaling> parse_limbs(const JsonField& limbs) {
   std::vector<LimbScaling> out;
-  for (size_t i = 0; i < limbs.size(); ++i) {
-    const std::string at = path + "[" + std::to_string(i) + "]";
+  for (const JsonField& item : limbs.elements()) {
+    item.expect_keys({"name", "joints", "scale", "axes"});
     LimbScaling limb;
-    limb.name = text(member(limbs[i], "name", at, source), join(at, "name"), source);
-    limb.joints = texts(member(limbs[i], "joints", at, source), join(at, "joints"), source);
-    limb.scale = number(member(limbs[i], "scale", at, source), join(at, "scale"), source);
-    limb.axes = numbers(member(limbs[i], "axes", at, source), 3, join(at, "axes"), source);
+    limb.name = item["name"].text();
+    limb.joints = item["joints"].texts();
+    limb.scale = item["scale"].number();
+    limb.axes = item["axes"].numbers(3);
     out.push_back(limb);
   }
   return out;
@@ -38,18 +36,20 @@ std::vector<LimbScaling> parse_limbs(const nlohmann::json& limbs, const std::str
 
 void add_horse_shape_space(model::BodyModel& rig, const nlohmann::json& recipe, HorseShapeReport* report,
                            const std::string& source) {
-  const nlohmann::json& variation = member(recipe, kKey, "", source);
-  const int components = integer(member(variation, "pca_components", kKey, source), join(kKey, "pca_components"), source);
-  if (components < 2) throw key_error(source, join(kKey, "pca_components"), "expected at least 2 (size and build)");
-  const std::vector<LimbScaling> limbs = parse_limbs(member(variation, "limb_scaling", kKey, source), source);
+  const JsonField variation = JsonField(recipe, source)[kKey];
+  // The keys of generate_horse_prototypes and this function's own.
+  variation.expect_keys({"seed", "height_landmark", "standing_legs", "build_effects", "factors", "breeds",
+                         "pca_components", "limb_scaling"});
+  const int components = variation["pca_components"].integer();
+  if (components < 2) throw variation["pca_components"].error("expected at least 2 (size and build)");
+  const std::vector<LimbScaling> limbs = parse_limbs(variation["limb_scaling"]);
 
-  const HorsePrototypes prototypes = generate_horse_prototypes(rig, variation, source);
+  const HorsePrototypes prototypes = generate_horse_prototypes(rig, variation.value(), source);
   model::ShapeSpaceOptions options;
   options.num_components = components;
   model::ShapeSpace space = model::build_shape_space(prototypes.vertices, options);
   if (space.num_components() < components) {
-    throw key_error(source, join(kKey, "pca_components"),
-                    "the prototypes span only " + std::to_string(space.num_components()) + " components, " +
+    throw variation["pca_components"].error("the prototypes span only " + std::to_string(space.num_components()) + " components, " +
                         std::to_string(components) + " requested");
   }
   // Betas 0 and 1 read as size and build: flip each so +1 is larger / heavier.
@@ -68,7 +68,7 @@ void add_horse_shape_space(model::BodyModel& rig, const nlohmann::json& recipe, 
     try {
       shaped.shapedirs.col(components + static_cast<int>(i)) = limb_scaling_direction(shaped, limbs[i]);
     } catch (const Error& error) {
-      throw key_error(source, join(kKey, "limb_scaling") + "[" + std::to_string(i) + "]", error.what());
+      throw variation["limb_scaling"][i].error(error.what());
     }
   }
 

@@ -4,15 +4,15 @@
 #include <filesystem>
 #include <sstream>
 
-#include "varen/model/io/json_fields.h"
 #include "varen/model/io/atomic_file.h"
+#include "varen/model/io/json_config.h"
 #include "varen/model/error.h"
 
 namespace varen::tools {
 namespace {
 
 using nlohmann::json;
-namespace jf = model::json_fields;
+using model::JsonField;
 
 json summary_json(const DistanceStats& s) {
   return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}, {"count", s.count}};
@@ -67,99 +67,81 @@ json group_json(const GroupSummary& g) {
 }
 
 // Readers of the same objects, strict: eval.json is ours, so anything off is an error.
-struct Reader {
-  std::string source;
+DistanceStats summary(const JsonField& value) {
+  DistanceStats s;
+  s.mean = value["mean"].number();
+  s.median = value["median"].number();
+  s.p95 = value["p95"].number();
+  s.max = value["max"].number();
+  s.count = value["count"].integer();
+  return s;
+}
 
-  double number(const json& object, const std::string& key, const std::string& path) const {
-    return jf::number(jf::member(object, key, path, source), jf::join(path, key), source);
-  }
-  int integer(const json& object, const std::string& key, const std::string& path) const {
-    return jf::integer(jf::member(object, key, path, source), jf::join(path, key), source);
-  }
-  std::string text(const json& object, const std::string& key, const std::string& path) const {
-    return jf::text(jf::member(object, key, path, source), jf::join(path, key), source);
-  }
+std::optional<DistanceStats> optional_summary(const JsonField& value) {
+  if (value.value().is_null()) return std::nullopt;
+  return summary(value);
+}
 
-  DistanceStats summary(const json& value, const std::string& path) const {
-    DistanceStats s;
-    s.mean = number(value, "mean", path);
-    s.median = number(value, "median", path);
-    s.p95 = number(value, "p95", path);
-    s.max = number(value, "max", path);
-    s.count = integer(value, "count", path);
-    return s;
-  }
+TruthErrors truth(const JsonField& value) {
+  TruthErrors t;
+  t.model_fit = summary(value["model_fit_mm"]);
+  t.refined = optional_summary(value["refined_mm"]);
+  const JsonField data = value["with_data"];
+  t.with_data_vertices = data["vertices"].integer();
+  t.model_fit_with_data = summary(data["model_fit_mm"]);
+  t.refined_with_data = optional_summary(data["refined_mm"]);
+  return t;
+}
 
-  std::optional<DistanceStats> optional_summary(const json& object, const std::string& key, const std::string& path) const {
-    const json& value = jf::member(object, key, path, source);
-    if (value.is_null()) return std::nullopt;
-    return summary(value, jf::join(path, key));
+FrameEvaluation frame(const JsonField& value) {
+  FrameEvaluation f;
+  f.horse = value["horse"].text();
+  f.sequence = value["sequence"].text();
+  f.frame = value["frame"].text();
+  f.ok = value["status"].text() == "ok";
+  f.reason = value["reason"].text();
+  f.flags = value["flags"].texts();
+  f.mesh_source = value["mesh"].text();
+  if (f.ok) {
+    f.surface.mesh_to_scan = summary(value["mesh_to_scan_mm"]);
+    f.surface.scan_to_mesh = summary(value["scan_to_mesh_mm"]);
+    f.surface.chamfer_mm = value["chamfer_mm"].number();
   }
+  f.vertex_error = optional_summary(value["vertex_error_mm"]);
+  const JsonField truth_errors = value["truth_errors"];
+  if (!truth_errors.value().is_null()) f.truth_errors = truth(truth_errors);
+  f.ground_truth = value["ground_truth"].text();
+  return f;
+}
 
-  TruthErrors truth(const json& value, const std::string& path) const {
-    TruthErrors t;
-    t.model_fit = summary(jf::member(value, "model_fit_mm", path, source), jf::join(path, "model_fit_mm"));
-    t.refined = optional_summary(value, "refined_mm", path);
-    const std::string data_path = jf::join(path, "with_data");
-    const json& data = jf::member(value, "with_data", path, source);
-    t.with_data_vertices = integer(data, "vertices", data_path);
-    t.model_fit_with_data = summary(jf::member(data, "model_fit_mm", data_path, source), jf::join(data_path, "model_fit_mm"));
-    t.refined_with_data = optional_summary(data, "refined_mm", data_path);
-    return t;
-  }
+std::vector<FrameEvaluation> frames(const JsonField& value) {
+  std::vector<FrameEvaluation> out;
+  for (const JsonField& item : value.elements()) out.push_back(frame(item));
+  return out;
+}
 
-  FrameEvaluation frame(const json& value, const std::string& path) const {
-    FrameEvaluation f;
-    f.horse = text(value, "horse", path);
-    f.sequence = text(value, "sequence", path);
-    f.frame = text(value, "frame", path);
-    f.ok = text(value, "status", path) == "ok";
-    f.reason = text(value, "reason", path);
-    f.flags = jf::texts(jf::member(value, "flags", path, source), jf::join(path, "flags"), source);
-    f.mesh_source = text(value, "mesh", path);
-    if (f.ok) {
-      f.surface.mesh_to_scan = summary(jf::member(value, "mesh_to_scan_mm", path, source), jf::join(path, "mesh_to_scan_mm"));
-      f.surface.scan_to_mesh = summary(jf::member(value, "scan_to_mesh_mm", path, source), jf::join(path, "scan_to_mesh_mm"));
-      f.surface.chamfer_mm = number(value, "chamfer_mm", path);
-    }
-    const json& vertex = jf::member(value, "vertex_error_mm", path, source);
-    if (!vertex.is_null()) f.vertex_error = summary(vertex, jf::join(path, "vertex_error_mm"));
-    const json& truth_errors = jf::member(value, "truth_errors", path, source);
-    if (!truth_errors.is_null()) f.truth_errors = truth(truth_errors, jf::join(path, "truth_errors"));
-    f.ground_truth = text(value, "ground_truth", path);
-    return f;
-  }
-
-  std::vector<FrameEvaluation> frames(const json& value, const std::string& path) const {
-    jf::array(value, path, source);
-    std::vector<FrameEvaluation> out;
-    for (size_t i = 0; i < value.size(); ++i) out.push_back(frame(value[i], path + "[" + std::to_string(i) + "]"));
-    return out;
-  }
-
-  GroupSummary group(const json& value, const std::string& path) const {
-    GroupSummary g;
-    g.frames = integer(value, "frames", path);
-    g.ok_frames = integer(value, "ok_frames", path);
-    g.failed_frames = integer(value, "failed_frames", path);
-    g.chamfer_mm = number(value, "chamfer_mm", path);
-    g.mesh_to_scan_mean_mm = number(value, "mesh_to_scan_mean_mm", path);
-    g.mesh_to_scan_max_mm = number(value, "mesh_to_scan_max_mm", path);
-    g.scan_to_mesh_mean_mm = number(value, "scan_to_mesh_mean_mm", path);
-    g.vertex_error_frames = integer(value, "vertex_error_frames", path);
-    g.vertex_error_mean_mm = number(value, "vertex_error_mean_mm", path);
-    g.vertex_error_max_mm = number(value, "vertex_error_max_mm", path);
-    g.refined_frames = integer(value, "refined_frames", path);
-    g.with_data_frames = integer(value, "with_data_frames", path);
-    g.model_vertex_error_mean_mm = number(value, "model_vertex_error_mean_mm", path);
-    g.refined_vertex_error_mean_mm = number(value, "refined_vertex_error_mean_mm", path);
-    g.model_with_data_mean_mm = number(value, "model_with_data_mean_mm", path);
-    g.refined_with_data_mean_mm = number(value, "refined_with_data_mean_mm", path);
-    g.worst_frame = text(value, "worst_frame", path);
-    g.median_frame = text(value, "median_frame", path);
-    return g;
-  }
-};
+GroupSummary group(const JsonField& value) {
+  GroupSummary g;
+  g.frames = value["frames"].integer();
+  g.ok_frames = value["ok_frames"].integer();
+  g.failed_frames = value["failed_frames"].integer();
+  g.chamfer_mm = value["chamfer_mm"].number();
+  g.mesh_to_scan_mean_mm = value["mesh_to_scan_mean_mm"].number();
+  g.mesh_to_scan_max_mm = value["mesh_to_scan_max_mm"].number();
+  g.scan_to_mesh_mean_mm = value["scan_to_mesh_mean_mm"].number();
+  g.vertex_error_frames = value["vertex_error_frames"].integer();
+  g.vertex_error_mean_mm = value["vertex_error_mean_mm"].number();
+  g.vertex_error_max_mm = value["vertex_error_max_mm"].number();
+  g.refined_frames = value["refined_frames"].integer();
+  g.with_data_frames = value["with_data_frames"].integer();
+  g.model_vertex_error_mean_mm = value["model_vertex_error_mean_mm"].number();
+  g.refined_vertex_error_mean_mm = value["refined_vertex_error_mean_mm"].number();
+  g.model_with_data_mean_mm = value["model_with_data_mean_mm"].number();
+  g.refined_with_data_mean_mm = value["refined_with_data_mean_mm"].number();
+  g.worst_frame = value["worst_frame"].text();
+  g.median_frame = value["median_frame"].text();
+  return g;
+}
 
 std::string csv_cell(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
@@ -280,34 +262,27 @@ void write_evaluation(const std::string& out_dir, const EvaluationResult& result
 }
 
 EvaluationResult read_evaluation_json(const std::string& path) {
-  json root;
-  try {
-    root = json::parse(read_file(path));
-  } catch (const json::exception& error) {
-    throw file_error(path, std::string("invalid JSON: ") + error.what());
-  }
-  const Reader read{path};
+  const json document = model::read_json_file(path);
+  const JsonField root(document, path);
   EvaluationResult result;
-  const json& subset = jf::member(root, "subset", "", path);
-  result.excluded_parts = jf::texts(jf::member(subset, "excluded_parts", "subset", path), "subset.excluded_parts", path);
-  result.subset_vertices = read.integer(subset, "vertices", "subset");
-  result.coverage_radius_mm = read.number(root, "coverage_radius_mm", "");
-  result.ground_truth_dir = read.text(root, "ground_truth", "");
-  result.run = read.group(jf::member(root, "run", "", path), "run");
-  const json& prototypes = jf::member(root, "prototypes", "", path);
-  result.prototype_summary = read.group(jf::member(prototypes, "summary", "prototypes", path), "prototypes.summary");
-  result.prototypes = read.frames(jf::member(prototypes, "frames", "prototypes", path), "prototypes.frames");
-  const json& sequences = jf::array(jf::member(root, "sequences", "", path), "sequences", path);
-  for (size_t i = 0; i < sequences.size(); ++i) {
-    const std::string key = "sequences[" + std::to_string(i) + "]";
+  const JsonField subset = root["subset"];
+  result.excluded_parts = subset["excluded_parts"].texts();
+  result.subset_vertices = subset["vertices"].integer();
+  result.coverage_radius_mm = root["coverage_radius_mm"].number();
+  result.ground_truth_dir = root["ground_truth"].text();
+  result.run = group(root["run"]);
+  const JsonField prototypes = root["prototypes"];
+  result.prototype_summary = group(prototypes["summary"]);
+  result.prototypes = frames(prototypes["frames"]);
+  for (const JsonField& item : root["sequences"].elements()) {
     SequenceEvaluation sequence;
-    sequence.horse = read.text(sequences[i], "horse", key);
-    sequence.sequence = read.text(sequences[i], "sequence", key);
-    sequence.summary = read.group(jf::member(sequences[i], "summary", key, path), key + ".summary");
-    sequence.frames = read.frames(jf::member(sequences[i], "frames", key, path), key + ".frames");
+    sequence.horse = item["horse"].text();
+    sequence.sequence = item["sequence"].text();
+    sequence.summary = group(item["summary"]);
+    sequence.frames = frames(item["frames"]);
     result.sequences.push_back(std::move(sequence));
   }
-  result.notes = jf::texts(jf::member(root, "notes", "", path), "notes", path);
+  result.notes = root["notes"].texts();
   return result;
 }
 

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/json_config.h"
 
 namespace varen::tools {
 namespace {
@@ -32,58 +32,47 @@ Eigen::Vector3d rotation_at(const MotionKeyframe& keyframe, const std::string& j
 }  // namespace
 
 MotionLibrary read_motions(const std::string& path) {
-  nlohmann::json json;
-  try {
-    json = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& error) {
-    throw file_error(path, std::string("invalid JSON: ") + error.what());
-  }
-  if (!json.contains("motions") || !json["motions"].is_object()) {
+  const nlohmann::json document = model::read_json_file(path);
+  const model::JsonField root(document, path);
+  if (!document.is_object() || !document.contains("motions") || !document["motions"].is_object()) {
     throw key_error(path, "motions", "expected an object of motion name -> {cycles, keyframes}");
   }
+  root.expect_keys({"description", "units", "motions"});
+  if (root.has("units")) root["units"].name_of<int>({{"radians", 0}}, "units");
   MotionLibrary library;
-  for (const auto& [name, entry] : json["motions"].items()) {
-    const std::string key = "motions." + name;
+  for (const auto& [name, entry] : root["motions"].members()) {
+    entry.expect_keys({"description", "cycles", "keyframes"});
     Motion motion;
     motion.name = name;
-    if (entry.contains("cycles")) {
-      if (!entry["cycles"].is_number() || !(entry["cycles"].get<double>() > 0)) {
-        throw key_error(path, key + ".cycles", "expected a positive number");
-      }
-      motion.cycles = entry["cycles"].get<double>();
+    if (entry.has("cycles")) {
+      const model::JsonField cycles = entry["cycles"];
+      if (!cycles.value().is_number() || !(cycles.number() > 0)) throw cycles.error("expected a positive number");
+      motion.cycles = cycles.number();
     }
-    if (!entry.contains("keyframes") || !entry["keyframes"].is_array() || entry["keyframes"].empty()) {
-      throw key_error(path, key + ".keyframes", "expected a non-empty list of {phase, pose}");
+    const model::JsonField keyframes = entry["keyframes"];
+    if (!keyframes.value().is_array() || keyframes.value().empty()) {
+      throw keyframes.error("expected a non-empty list of {phase, pose}");
     }
-    for (std::size_t k = 0; k < entry["keyframes"].size(); ++k) {
-      const auto& frame = entry["keyframes"][k];
-      const std::string frame_key = key + ".keyframes[" + std::to_string(k) + "]";
+    for (const model::JsonField& frame : keyframes.elements()) {
+      frame.expect_keys({"phase", "pose"});
       MotionKeyframe keyframe;
-      if (!frame.contains("phase") || !frame["phase"].is_number()) throw key_error(path, frame_key + ".phase", "expected a number");
-      keyframe.phase = frame["phase"].get<double>();
+      keyframe.phase = frame["phase"].number();
       const double previous = motion.keyframes.empty() ? -1.0 : motion.keyframes.back().phase;
       if (!(keyframe.phase > previous) || keyframe.phase < 0 || keyframe.phase > 1) {
-        throw key_error(path, frame_key + ".phase", "phases must increase within [0, 1]");
+        throw frame["phase"].error("phases must increase within [0, 1]");
       }
-      if (frame.contains("pose")) {
-        if (!frame["pose"].is_object()) throw key_error(path, frame_key + ".pose", "expected joint name -> [x, y, z]");
-        for (const auto& [joint, value] : frame["pose"].items()) {
-          const std::string joint_key = frame_key + ".pose." + joint;
-          if (!value.is_array() || value.size() != 3) throw key_error(path, joint_key, "expected [x, y, z] (radians)");
-          Eigen::Vector3d rotation;
-          for (int c = 0; c < 3; ++c) {
-            if (!value[c].is_number() || !std::isfinite(value[c].get<double>())) {
-              throw key_error(path, joint_key, "expected three finite numbers");
-            }
-            rotation[c] = value[c].get<double>();
-          }
-          keyframe.pose[joint] = rotation;
+      if (frame.has("pose")) {
+        const model::JsonField pose = frame["pose"];
+        if (!pose.value().is_object()) throw pose.error("expected joint name -> [x, y, z]");
+        for (const auto& [joint, value] : pose.members()) {
+          if (!value.value().is_array() || value.value().size() != 3) throw value.error("expected [x, y, z] (radians)");
+          keyframe.pose[joint] = value.numbers(3);
         }
       }
       motion.keyframes.push_back(keyframe);
     }
     if (motion.keyframes.front().phase != 0.0 || motion.keyframes.back().phase != 1.0) {
-      throw key_error(path, key + ".keyframes", "the first keyframe must be at phase 0 and the last at phase 1");
+      throw keyframes.error("the first keyframe must be at phase 0 and the last at phase 1");
     }
     library[name] = motion;
   }

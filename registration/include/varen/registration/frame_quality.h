@@ -35,7 +35,7 @@ struct QualityConfig {
 };
 
 // Reads and checks a config for `model`. Throws varen::Error naming `path` and the key (e.g.
-// "groups[2].parts[0]") on invalid JSON, an unknown key, a part the model lacks (listing the known
+// "groups[2].parts[0]") on invalid JSON or a repeated key (json_config.h), an unknown key, a part the model lacks (listing the known
 // ones), a group without vertices, a wrong type, or a value out of range.
 QualityConfig read_quality_config(const std::string& path, const model::BodyModel& model);
 QualityConfig parse_quality_config(const nlohmann::json& document, const std::string& source,

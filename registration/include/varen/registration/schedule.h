@@ -89,7 +89,7 @@ struct Schedule {
 };
 
 // Reads and checks a schedule for `model`. Throws varen::Error naming `path` and the key
-// (e.g. "stages[1].free") for invalid JSON, an unknown key, term or joint name, a wrong type, or
+// (e.g. "stages[1].free") for invalid JSON or a repeated key (json_config.h), an unknown key, term or joint name, a wrong type, or
 // a value out of range.
 Schedule read_schedule(const std::string& path, const model::BodyModel& model);
 Schedule parse_schedule(const nlohmann::json& document, const std::string& source, const model::BodyModel& model);

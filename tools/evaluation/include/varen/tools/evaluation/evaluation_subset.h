@@ -23,7 +23,7 @@ struct EvaluationConfig {
 std::string default_evaluation_config_path();
 
 // Reads `path`. Throws varen::Error naming the file and the key: missing or unreadable file,
-// invalid JSON, an unknown key, `exclude_parts` missing or not an array of strings.
+// invalid JSON or a repeated key (json_config.h), an unknown key, `exclude_parts` missing or not an array of strings.
 EvaluationConfig read_evaluation_config(const std::string& path);
 
 // Ascending ids of the vertices of `model` that lie in none of the excluded parts (vertices in no

@@ -25,7 +25,7 @@ struct Motion {
 
 using MotionLibrary = std::map<std::string, Motion>;
 
-// Reads a motions file. Throws varen::Error naming the file and the key: invalid JSON, a motion
+// Reads a motions file. Throws varen::Error naming the file and the key: invalid JSON or a repeated key (json_config.h), an unknown key, a motion
 // without keyframes, phases not increasing from 0 to 1, a rotation that is not three finite numbers.
 MotionLibrary read_motions(const std::string& path);
 
