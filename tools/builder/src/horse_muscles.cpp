@@ -12,15 +12,14 @@
 #include <set>
 #include <tuple>
 
-#include "varen/model/io/json_fields.h"
+#include "varen/model/error.h"
+#include "varen/model/io/json_config.h"
 #include "varen/tools/builder/bone_scaling.h"
 #include "varen/tools/geometry/ray_caster.h"
 #include "varen/tools/geometry/scene_mesh.h"
 
 namespace varen::tools {
 namespace {
-
-using namespace model::json_fields;
 
 const std::string kKey = "muscles";
 
@@ -66,41 +65,32 @@ int joint_at(const model::BodyModel& rig, const std::string& name, const std::st
   }
 }
 
-std::vector<Region> parse_regions(const model::BodyModel& rig, const nlohmann::json& regions, double left_sign,
-                                  const std::string& source) {
-  const std::string path = join(kKey, "regions");
-  array(regions, path, source);
+// The recipe's regions against the rig: joint names to indices, a paired region into its left and
+// right muscles, seed directions into the model frame.
+std::vector<Region> resolve_regions(const model::BodyModel& rig, const std::vector<MuscleRegionRecipe>& recipes,
+                                    double left_sign, const std::string& source) {
   std::vector<Region> out;
-  for (size_t r = 0; r < regions.size(); ++r) {
-    const std::string at = path + "[" + std::to_string(r) + "]";
-    const std::string name = text(member(regions[r], "name", at, source), join(at, "name"), source);
-    const bool paired = regions[r].value("paired", false);
-    std::vector<std::string> extra;
-    if (regions[r].contains("parts")) extra = texts(regions[r]["parts"], join(at, "parts"), source);
-    const nlohmann::json& seeds = array(member(regions[r], "seeds", at, source), join(at, "seeds"), source);
-    if (seeds.empty()) throw key_error(source, join(at, "seeds"), "expected at least one seed");
-    for (int side = 0; side < (paired ? 2 : 1); ++side) {
+  for (size_t r = 0; r < recipes.size(); ++r) {
+    const MuscleRegionRecipe& recipe = recipes[r];
+    const std::string at = kKey + ".regions[" + std::to_string(r) + "]";
+    for (int side = 0; side < (recipe.paired ? 2 : 1); ++side) {
       const bool right = side == 1;
       Region region;
-      region.name = paired ? name + (right ? "_right" : "_left") : name;
-      for (size_t s = 0; s < seeds.size(); ++s) {
-        const std::string seed_path = join(at, "seeds") + "[" + std::to_string(s) + "]";
-        if (!seeds[s].is_array() || seeds[s].size() != 3) {
-          throw key_error(source, seed_path, "expected [joint, fraction along the bone, [forward, up, lateral]]");
-        }
-        const std::string joint = text(seeds[s][0], seed_path + "[0]", source);
+      region.name = recipe.paired ? recipe.name + (right ? "_right" : "_left") : recipe.name;
+      for (size_t s = 0; s < recipe.seeds.size(); ++s) {
+        const MuscleSeedRecipe& seed_recipe = recipe.seeds[s];
+        const std::string joint_key = at + ".seeds[" + std::to_string(s) + "][0]";
         Seed seed;
-        seed.joint = joint_at(rig, right ? mirrored_name(rig, joint) : joint, seed_path + "[0]", source);
-        seed.along = number(seeds[s][1], seed_path + "[1]", source);
-        const Eigen::VectorXd d = numbers(seeds[s][2], 3, seed_path + "[2]", source);
+        seed.joint = joint_at(rig, right ? mirrored_name(rig, seed_recipe.joint) : seed_recipe.joint, joint_key, source);
+        seed.along = seed_recipe.along;
+        const Eigen::Vector3d& d = seed_recipe.direction;
         const double lateral = (right ? -1.0 : 1.0) * left_sign * d(2);
         seed.direction = Eigen::Vector3d(d(0), d(1), lateral);
-        if (!(seed.direction.norm() > 0.0)) throw key_error(source, seed_path + "[2]", "direction must be non-zero");
         seed.direction.normalize();
         region.seeds.push_back(seed);
       }
-      for (const std::string& part : extra) {
-        region.allowed_parts.insert(joint_at(rig, right ? mirrored_name(rig, part) : part, join(at, "parts"), source));
+      for (const std::string& part : recipe.parts) {
+        region.allowed_parts.insert(joint_at(rig, right ? mirrored_name(rig, part) : part, at + ".parts", source));
       }
       out.push_back(region);
     }
@@ -207,20 +197,19 @@ Eigen::VectorXd region_falloff(const Adjacency& adjacency, const Eigen::VectorXi
 
 void add_horse_muscles(model::BodyModel& rig, const nlohmann::json& recipe, HorseMusclesReport* report,
                        const std::string& source) {
-  const nlohmann::json& spec = member(recipe, kKey, "", source);
+  add_horse_muscles(rig, parse_horse_muscle_recipe(model::JsonField(recipe, source)[kKey].value(), source), report,
+                    source);
+}
+
+void add_horse_muscles(model::BodyModel& rig, const HorseMuscleRecipe& recipe, HorseMusclesReport* report,
+                       const std::string& source) {
   const int V = rig.num_vertices(), J = rig.num_joints();
   const Eigen::MatrixX3d joints = rig.J_regressor * rig.v_template;
-  const double amplitude = number(member(spec, "amplitude_at_45_degrees", kKey, source), join(kKey, "amplitude_at_45_degrees"), source);
-  const double falloff_width = number(member(spec, "falloff_width", kKey, source), join(kKey, "falloff_width"), source);
-  const double influence_radius = number(member(spec, "influence_radius", kKey, source), join(kKey, "influence_radius"), source);
-  const double max_total_influence =
-      number(member(spec, "max_total_influence", kKey, source), join(kKey, "max_total_influence"), source);
-  const int smoothing_iterations = integer(member(spec, "falloff_smoothing_iterations", kKey, source),
-                                           join(kKey, "falloff_smoothing_iterations"), source);
-  if (smoothing_iterations < 0) throw key_error(source, join(kKey, "falloff_smoothing_iterations"), "expected >= 0");
-  if (!(max_total_influence > 0.0)) throw key_error(source, join(kKey, "max_total_influence"), "expected a positive number");
-  if (!(falloff_width > 0.0)) throw key_error(source, join(kKey, "falloff_width"), "expected a positive length (metres)");
-  if (!(influence_radius > 0.0)) throw key_error(source, join(kKey, "influence_radius"), "expected a positive length (metres)");
+  const double amplitude = recipe.amplitude_at_45_degrees;
+  const double falloff_width = recipe.falloff_width;
+  const double influence_radius = recipe.influence_radius;
+  const double max_total_influence = recipe.max_total_influence;
+  const int smoothing_iterations = recipe.falloff_smoothing_iterations;
 
   // Part (joint index) of every vertex, from rig.parts.
   Eigen::VectorXi part_of = Eigen::VectorXi::Constant(V, -1);
@@ -229,11 +218,8 @@ void add_horse_muscles(model::BodyModel& rig, const nlohmann::json& recipe, Hors
     for (int v : ids) part_of(v) = joint;
   }
   std::vector<bool> muscle_part(J, false);
-  for (const std::string& name : texts(member(spec, "parts", kKey, source), join(kKey, "parts"), source)) {
-    muscle_part[joint_at(rig, name, join(kKey, "parts"), source)] = true;
-  }
-  std::vector<Region> regions =
-      parse_regions(rig, member(spec, "regions", kKey, source), left_side_sign(rig, joints), source);
+  for (const std::string& name : recipe.parts) muscle_part[joint_at(rig, name, kKey + ".parts", source)] = true;
+  std::vector<Region> regions = resolve_regions(rig, recipe.regions, left_side_sign(rig, joints), source);
   const int M = static_cast<int>(regions.size());
 
   // Seeds: where the ray from the bone point leaves the skin (the first hit on the closed mesh),
@@ -294,7 +280,7 @@ void add_horse_muscles(model::BodyModel& rig, const nlohmann::json& recipe, Hors
   if (!misses.empty()) {
     std::string message;
     for (const std::string& miss : misses) message += (message.empty() ? "" : "; ") + miss;
-    throw key_error(source, join(kKey, "regions"), message);
+    throw key_error(source, kKey + ".regions", message);
   }
 
   // Regions: restricted growth, then unclaimed muscle-part vertices join their nearest region.
@@ -339,7 +325,7 @@ void add_horse_muscles(model::BodyModel& rig, const nlohmann::json& recipe, Hors
   const double gain = amplitude / std::sin(M_PI / 8.0);
   for (int m = 0; m < M; ++m) {
     const std::vector<int>& list = lists[m];
-    if (list.empty()) throw key_error(source, join(kKey, "regions"), "muscle '" + regions[m].name + "' has no vertices");
+    if (list.empty()) throw key_error(source, kKey + ".regions", "muscle '" + regions[m].name + "' has no vertices");
     const Eigen::VectorXd falloff = region_falloff(adjacency, labels, border_distance, m, list, falloff_width,
                                                    smoothing_iterations);
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), mean_normal = Eigen::Vector3d::Zero();

@@ -51,6 +51,7 @@
 #include <vector>
 
 #include "varen/model/body_model.h"
+#include "varen/tools/builder/horse_muscle_recipe.h"
 
 namespace varen::tools {
 
@@ -60,10 +61,15 @@ struct HorseMusclesReport {
   int muscle_vertices = 0;                // Vertices in some I_i (labelled and in a muscle part).
 };
 
-// Sets rig.muscle_labels and rig.muscles. Needs the rig's template, faces, skinning weights,
-// parts (joint names), parents and joint regressor. `source` names the recipe in errors. Throws
-// varen::Error naming the key for a missing or malformed field, an unknown joint, a seed whose
-// ray leaves the skin outside the muscle parts (or not at all), or a muscle that ends up with no vertices.
+// Sets rig.muscle_labels and rig.muscles from the parsed "muscles" recipe. Needs the rig's template,
+// faces, skinning weights, parts (joint names), parents and joint regressor. `source` names the
+// recipe in errors. Throws varen::Error naming the key for an unknown joint, a seed whose ray
+// leaves the skin outside the muscle parts (or not at all), or a muscle that ends up with no vertices.
+void add_horse_muscles(model::BodyModel& rig, const HorseMuscleRecipe& muscles, HorseMusclesReport* report = nullptr,
+                       const std::string& source = "recipe");
+
+// The same from the whole recipe: parses its "muscles" object (parse_horse_muscle_recipe) first,
+// so also throws for a missing or malformed field there.
 void add_horse_muscles(model::BodyModel& rig, const nlohmann::json& recipe, HorseMusclesReport* report = nullptr,
                        const std::string& source = "recipe");
 
