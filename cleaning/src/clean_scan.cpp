@@ -5,6 +5,7 @@
 
 #include "varen/cleaning/point_selection.h"
 #include "varen/model/error.h"
+#include "varen/model/option_error.h"
 
 namespace varen::cleaning {
 
@@ -50,13 +51,15 @@ CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options
   const Eigen::Vector3d extent = raw.points.colwise().maxCoeff() - raw.points.colwise().minCoeff();
   const double diagonal = extent.norm();
   if (diagonal > options.max_scan_extent)
-    throw file_error(source, "the scan spans " + format_metres(diagonal) + ", more than the " +
-                                 format_metres(options.max_scan_extent) +
-                                 " a capture volume can hold: is it in millimetres read as metres? (try --units mm or auto)");
+    throw OptionError(file_error(source, "the scan spans " + format_metres(diagonal) + ", more than the " +
+                                             format_metres(options.max_scan_extent) +
+                                             " a capture volume can hold: is it in millimetres read as metres?"),
+                      "units", "mm or auto");
   if (diagonal < options.min_scan_extent)
-    throw file_error(source, "the scan spans only " + format_metres(diagonal) + ", less than the " +
-                                 format_metres(options.min_scan_extent) +
-                                 " a horse needs: is it in metres read as millimetres? (try --units m or auto)");
+    throw OptionError(file_error(source, "the scan spans only " + format_metres(diagonal) + ", less than the " +
+                                             format_metres(options.min_scan_extent) +
+                                             " a horse needs: is it in metres read as millimetres?"),
+                      "units", "m or auto");
 
   CleanResult result;
   result.raw_points = static_cast<int>(raw.size());

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "varen/model/error.h"
+#include "varen/model/option_error.h"
 #include "voxel_grid.h"
 
 namespace varen::cleaning {
@@ -18,8 +19,9 @@ ResampleResult resample_evenly(const model::PointCloud& cloud, const ResampleOpt
   const int n = static_cast<int>(cloud.size());
   if (options.points <= 0) throw Error("resampling: the number of points must be positive, got " + std::to_string(options.points));
   if (n < options.points)
-    throw Error("only " + std::to_string(n) + " points are left after cleaning, fewer than the " +
-                std::to_string(options.points) + " requested (--points)");
+    throw OptionError(Error("only " + std::to_string(n) + " points are left after cleaning, fewer than the " +
+                            std::to_string(options.points) + " requested"),
+                      "points");
   ResampleResult result;
   if (n == options.points) {
     result.kept.resize(static_cast<std::size_t>(n));

@@ -8,7 +8,9 @@
 
 #include "support/cleaning_scenes.h"
 #include "support/cli_run.h"
+#include "varen/cleaning/clean_scan.h"
 #include "varen/cleaning/point_cloud_io.h"
+#include "varen/model/error.h"
 #include "varen/model/io/atomic_file.h"
 
 namespace varen {
@@ -85,6 +87,24 @@ TEST_F(CleanCli, BadInputsFailWithOneLineAndNoOutput) {
   EXPECT_EQ(run((dir / "mm.ply").string() + " --up 0,0 --out " + out, &error), 1);
   EXPECT_NE(error.find("--up: expected three numbers"), std::string::npos) << error;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// The cleaning library words a units mistake in terms of the scan; the CLI names its flag.
+TEST_F(CleanCli, UnitsMistakeNamesTheFlagOnlyInTheCli) {
+  model::PointCloud raw = horse_scene();
+  raw.points *= 1000.0;
+  cleaning::CleanOptions options;
+  options.source = "mm.ply";
+  try {
+    cleaning::clean_scan(raw, options);
+    FAIL() << "expected an error";
+  } catch (const Error& error) {
+    EXPECT_EQ(std::string(error.what()).find("--"), std::string::npos) << error.what();
+  }
+  cleaning::write_point_cloud_ply((dir / "mm.ply").string(), raw);
+  std::string error;
+  EXPECT_EQ(run((dir / "mm.ply").string() + " --units m --out " + (dir / "out.ply").string(), &error), 1);
+  EXPECT_NE(error.find("is it in millimetres read as metres? (try --units mm or auto)"), std::string::npos) << error;
 }
 
 }  // namespace

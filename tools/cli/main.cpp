@@ -4,7 +4,24 @@
 
 #include "commands.h"
 #include "varen/model/error.h"
+#include "varen/model/option_error.h"
 #include "varen/model/version.h"
+
+namespace {
+
+// " (try --units mm or auto)" when the command that ran has a flag for the option the error is
+// about ("points" -> --points), else nothing: the library's message speaks only of the data.
+std::string flag_hint(const CLI::App& app, const varen::OptionError& error) {
+  const CLI::App* command = &app;
+  while (!command->get_subcommands().empty()) command = command->get_subcommands().front();
+  std::string flag = "--" + error.option();
+  for (char& c : flag)
+    if (c == '_') c = '-';
+  if (command->get_option_no_throw(flag) == nullptr) return "";
+  return error.suggestion().empty() ? " (" + flag + ")" : " (try " + flag + " " + error.suggestion() + ")";
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"varen: registration of the VAREN articulated horse model to 3D scans"};
@@ -27,6 +44,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     return app.exit(error);
+  } catch (const varen::OptionError& error) {
+    std::cerr << "error: " << error.what() << flag_hint(app, error) << "\n";
+    return 1;
   } catch (const varen::Error& error) {
     std::cerr << "error: " << error.what() << "\n";
     return 1;

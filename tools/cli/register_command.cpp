@@ -29,7 +29,7 @@ struct RegisterFlags {
 
 void run_register(const RegisterFlags& flags) {
   tools::BatchOptions options;
-  options.shard = tools::parse_shard(flags.shard);
+  options.shard = tools::parse_shard(flags.shard, "--shard");
   if (flags.jobs < 1) throw Error("--jobs: expected a positive count, got " + std::to_string(flags.jobs));
   options.jobs = flags.jobs;
   options.threads = resolve_threads(flags.threads);

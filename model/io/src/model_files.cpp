@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "varen/model/error.h"
+#include "varen/model/option_error.h"
 #include "varen/model/io/model_npz.h"
 #include "varen/model/io/official_model.h"
 
@@ -70,9 +71,10 @@ std::string default_model_path() {
   const fs::path built = fs::path(VAREN_BINARY_DIR) / kDefaultModelRelative;
   if (fs::exists(built, error)) return built.string();
 
-  throw Error("no default model: " + std::string(kDefaultModelRelative) + " was found neither above " +
-              (executable_directory.empty() ? std::string("the executable") : executable_directory) + " nor in " + VAREN_BINARY_DIR +
-              "; run tools/setup.sh to build it, or pass --model PATH (or set VAREN_MODEL)");
+  throw OptionError(Error("no default model: " + std::string(kDefaultModelRelative) + " was found neither above " +
+                          (executable_directory.empty() ? std::string("the executable") : executable_directory) + " nor in " +
+                          VAREN_BINARY_DIR + "; run tools/setup.sh to build it, or set VAREN_MODEL to a model file"),
+                    "model", "PATH");
 }
 
 std::string resolve_model_path(const std::string& path) { return path.empty() ? default_model_path() : path; }

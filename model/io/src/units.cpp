@@ -4,11 +4,11 @@
 
 namespace varen::model {
 
-Units parse_units(const std::string& text, const std::string& flag) {
+Units parse_units(const std::string& text, const std::string& field) {
   if (text == "m") return Units::Metres;
   if (text == "mm") return Units::Millimetres;
   if (text == "auto") return Units::Auto;
-  throw Error(flag + ": expected m, mm or auto, got '" + text + "'");
+  throw Error(field + ": expected m, mm or auto, got '" + text + "'");
 }
 
 std::string units_name(Units units) {

@@ -15,12 +15,12 @@ bool parse_count(const std::string& text, int& value) {
 
 }  // namespace
 
-Shard parse_shard(const std::string& text, const std::string& flag) {
+Shard parse_shard(const std::string& text, const std::string& field) {
   const size_t slash = text.find('/');
   Shard shard;
   if (slash == std::string::npos || !parse_count(text.substr(0, slash), shard.index) ||
       !parse_count(text.substr(slash + 1), shard.count) || shard.count < 1 || shard.index >= shard.count)
-    throw Error(flag + ": expected i/N with 0 <= i < N (e.g. 0/4), got '" + text + "'");
+    throw Error(field + ": expected i/N with 0 <= i < N (e.g. 0/4), got '" + text + "'");
   return shard;
 }
 

@@ -18,8 +18,9 @@ enum class Units {
 // Bounding-box diagonal (in file units) above which Units::Auto decides the file is millimetres.
 constexpr double kAutoMillimetreDiagonal = 20.0;
 
-// Parses "m", "mm" or "auto". Throws varen::Error naming `flag` (e.g. "--units") otherwise.
-Units parse_units(const std::string& text, const std::string& flag = "--units");
+// Parses "m", "mm" or "auto". Throws varen::Error naming `field`, the flag or key the text came
+// from (e.g. "--units"), otherwise.
+Units parse_units(const std::string& text, const std::string& field = "units");
 
 // "m", "mm" or "auto".
 std::string units_name(Units units);

@@ -16,8 +16,9 @@ struct Shard {
   int count = 1;
 };
 
-// Parses "i/N". Throws varen::Error naming `flag` unless 0 <= i < N.
-Shard parse_shard(const std::string& text, const std::string& flag = "--shard");
+// Parses "i/N". Throws varen::Error naming `field`, the flag or key the text came from (e.g.
+// "--shard"), unless 0 <= i < N.
+Shard parse_shard(const std::string& text, const std::string& field = "shard");
 
 // The sequences of `shard`, in key order; pointers into `layout`.
 std::vector<const DatasetSequence*> shard_sequences(const DatasetLayout& layout, const Shard& shard);
