@@ -6,56 +6,38 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/io/json_fields.h"
-#include "varen/model/io/atomic_file.h"
+#include "varen/model/io/json_config.h"
 #include "varen/model/error.h"
 
 namespace varen::tools {
 namespace {
 
-namespace jf = model::json_fields;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegree = kPi / 180.0;
 const char* const kLegs[] = {"fore_left", "fore_right", "hind_left", "hind_right"};
 
-double optional_number(const nlohmann::json& object, const std::string& key, double fallback,
-                       const std::string& path, const std::string& source) {
-  const auto found = object.find(key);
-  return found == object.end() ? fallback : jf::number(*found, jf::join(path, key), source);
+double optional_number(const model::JsonField& object, const std::string& key, double fallback) {
+  return object.has(key) ? object[key].number() : fallback;
 }
 
-GaitChannel read_channel(const nlohmann::json& value, const std::string& path, const std::string& source) {
+GaitChannel read_channel(const model::JsonField& value) {
+  value.expect_keys({"bone", "axis", "mean", "amplitude", "offset", "harmonic", "wave"});
   GaitChannel channel;
-  channel.bone = jf::text(jf::member(value, "bone", path, source), jf::join(path, "bone"), source);
-  const std::string axis = jf::text(jf::member(value, "axis", path, source), jf::join(path, "axis"), source);
-  if (axis != "x" && axis != "y" && axis != "z") throw key_error(source, jf::join(path, "axis"), "expected x, y or z, got '" + axis + "'");
-  channel.axis = axis[0] - 'x';
-  channel.mean_deg = optional_number(value, "mean", 0.0, path, source);
-  channel.amplitude_deg = optional_number(value, "amplitude", 0.0, path, source);
-  channel.offset = optional_number(value, "offset", 0.0, path, source);
-  channel.harmonic = optional_number(value, "harmonic", 1.0, path, source);
-  const auto wave = value.find("wave");
-  if (wave != value.end()) {
-    const std::string name = jf::text(*wave, jf::join(path, "wave"), source);
-    if (name == "swing") {
-      channel.wave = GaitWave::kSwing;
-    } else if (name != "sine") {
-      throw key_error(source, jf::join(path, "wave"), "expected sine or swing, got '" + name + "'");
-    }
-  }
+  channel.bone = value["bone"].text();
+  channel.axis = value["axis"].name_of<int>({{"x", 0}, {"y", 1}, {"z", 2}}, "axis");
+  channel.mean_deg = optional_number(value, "mean", 0.0);
+  channel.amplitude_deg = optional_number(value, "amplitude", 0.0);
+  channel.offset = optional_number(value, "offset", 0.0);
+  channel.harmonic = optional_number(value, "harmonic", 1.0);
+  if (value.has("wave"))
+    channel.wave = value["wave"].name_of<GaitWave>({{"sine", GaitWave::kSine}, {"swing", GaitWave::kSwing}}, "wave");
   return channel;
 }
 
-std::vector<GaitChannel> read_channels(const nlohmann::json& gait, const std::string& key, const std::string& path,
-                                       const std::string& source) {
+std::vector<GaitChannel> read_channels(const model::JsonField& gait, const std::string& key) {
   std::vector<GaitChannel> channels;
-  const auto found = gait.find(key);
-  if (found == gait.end()) return channels;
-  const std::string here = jf::join(path, key);
-  jf::array(*found, here, source);
-  for (size_t i = 0; i < found->size(); ++i) {
-    channels.push_back(read_channel((*found)[i], here + "[" + std::to_string(i) + "]", source));
-  }
+  if (!gait.has(key)) return channels;
+  for (const model::JsonField& channel : gait[key].elements()) channels.push_back(read_channel(channel));
   return channels;
 }
 
@@ -79,35 +61,27 @@ void play(const ForeignGait& gait, const ForeignSkeleton& skeleton, const GaitCh
 }  // namespace
 
 ForeignGaitLibrary read_foreign_gaits(const std::string& path) {
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& error) {
-    throw file_error(path, std::string("invalid JSON: ") + error.what());
-  }
-  const nlohmann::json& gaits = jf::member(root, "gaits", "", path);
-  if (!gaits.is_object() || gaits.empty()) throw key_error(path, "gaits", "expected a non-empty object");
+  const nlohmann::json document = model::read_json_file(path);
+  const model::JsonField root(document, path);
+  root.expect_keys({"description", "units", "gaits"});
+  const model::JsonField gaits = root["gaits"];
+  if (gaits.members().empty()) throw gaits.error("expected a non-empty object");
   ForeignGaitLibrary library;
-  for (const auto& [name, value] : gaits.items()) {
-    const std::string here = "gaits." + name;
+  for (const auto& [name, value] : gaits.members()) {
+    value.expect_keys({"cycles", "limb_swing_degrees", "leg_offsets", "fore", "hind", "channels"});
     ForeignGait gait;
     gait.name = name;
-    gait.cycles = optional_number(value, "cycles", 1.0, here, path);
-    if (gait.cycles <= 0.0) throw key_error(path, here + ".cycles", "expected a positive number");
-    gait.limb_swing_deg = optional_number(value, "limb_swing_degrees", 0.0, here, path);
-    const auto offsets = value.find("leg_offsets");
-    if (offsets != value.end()) {
-      if (!offsets->is_object()) throw key_error(path, here + ".leg_offsets", "expected an object");
-      for (const auto& [leg, offset] : offsets->items()) {
-        if (std::find(std::begin(kLegs), std::end(kLegs), leg) == std::end(kLegs)) {
-          throw key_error(path, here + ".leg_offsets." + leg, "expected fore_left, fore_right, hind_left or hind_right");
-        }
-        gait.leg_offsets[leg] = jf::number(offset, here + ".leg_offsets." + leg, path);
-      }
+    gait.cycles = optional_number(value, "cycles", 1.0);
+    if (gait.cycles <= 0.0) throw value["cycles"].error("expected a positive number");
+    gait.limb_swing_deg = optional_number(value, "limb_swing_degrees", 0.0);
+    if (value.has("leg_offsets")) {
+      const model::JsonField offsets = value["leg_offsets"];
+      offsets.expect_keys({std::begin(kLegs), std::end(kLegs)});
+      for (const auto& [leg, offset] : offsets.members()) gait.leg_offsets[leg] = offset.number();
     }
-    gait.fore = read_channels(value, "fore", here, path);
-    gait.hind = read_channels(value, "hind", here, path);
-    gait.channels = read_channels(value, "channels", here, path);
+    gait.fore = read_channels(value, "fore");
+    gait.hind = read_channels(value, "hind");
+    gait.channels = read_channels(value, "channels");
     library[name] = gait;
   }
   return library;
