@@ -1,4 +1,4 @@
 varen_module(varen_cleaning
   PUBLIC_DEPS varen_model_io varen_model
-  PRIVATE_DEPS ${PCL_LIBRARIES} CGAL::CGAL
+  PRIVATE_DEPS varen_model_spatial ${PCL_LIBRARIES}
   PRIVATE_SYSTEM_INCLUDES ${PCL_INCLUDE_DIRS})

@@ -29,7 +29,7 @@ function(varen_module_tests folder)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
 endfunction()
 
-varen_module_tests(model varen_model_io varen_model)
+varen_module_tests(model varen_model_io varen_model varen_model_spatial)
 varen_module_tests(cleaning varen_cleaning)
 varen_module_tests(registration varen_registration)
 varen_module_tests(builder varen_builder)

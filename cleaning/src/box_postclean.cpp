@@ -1,41 +1,14 @@
 #include "varen/cleaning/box_postclean.h"
 
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Simple_cartesian.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 
 #include "varen/model/error.h"
 #include "varen/model/parallel_for.h"
+#include "varen/model/spatial/triangle_tree.h"
 
 namespace varen::cleaning {
-
-namespace {
-
-using Kernel = CGAL::Simple_cartesian<double>;
-using Point = Kernel::Point_3;
-using Triangle = Kernel::Triangle_3;
-using TriangleIterator = std::vector<Triangle>::const_iterator;
-using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
-
-Point to_point(const Eigen::Vector3d& p) { return Point(p.x(), p.y(), p.z()); }
-
-std::vector<Triangle> mesh_triangles(const model::TriangleMesh& mesh) {
-  std::vector<Triangle> triangles;
-  triangles.reserve(static_cast<std::size_t>(mesh.num_faces()));
-  for (Eigen::Index f = 0; f < mesh.faces.rows(); ++f)
-    triangles.emplace_back(to_point(mesh.vertices.row(mesh.faces(f, 0)).transpose()),
-                           to_point(mesh.vertices.row(mesh.faces(f, 1)).transpose()),
-                           to_point(mesh.vertices.row(mesh.faces(f, 2)).transpose()));
-  return triangles;
-}
-
-}  // namespace
 
 PostcleanResult postclean_scan(const model::PointCloud& scan, const model::TriangleMesh& registration,
                                const model::BodyModel& model, const PostcleanOptions& options) {
@@ -71,14 +44,11 @@ PostcleanResult postclean_scan(const model::PointCloud& scan, const model::Trian
   }
   result.inside_boxes = static_cast<int>(in_boxes.size());
 
-  const std::vector<Triangle> triangles = mesh_triangles(registration);
-  Tree tree(triangles.begin(), triangles.end());
-  // Built here, before the threads query it: the lazy build is not thread-safe.
-  tree.accelerate_distance_queries();
+  const model::TriangleTree tree(registration.vertices, registration.faces);
   std::vector<double> distances(in_boxes.size(), 0.0);
   model::parallel_for(result.inside_boxes, options.threads, [&](int k) {
     const Eigen::Vector3d p = scan.points.row(in_boxes[static_cast<std::size_t>(k)]).transpose();
-    distances[static_cast<std::size_t>(k)] = std::sqrt(tree.squared_distance(to_point(p)));
+    distances[static_cast<std::size_t>(k)] = std::sqrt(tree.squared_distance(p));
   });
   result.kept_mask.assign(static_cast<std::size_t>(n), 0);
   for (std::size_t k = 0; k < in_boxes.size(); ++k) {

@@ -1,25 +1,15 @@
 #include "varen/registration/correspondences.h"
 
 #include <Eigen/Geometry>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Simple_cartesian.h>
 #include <flann/flann.hpp>
 
 #include <cmath>
 
 #include "varen/model/error.h"
+#include "varen/model/spatial/triangle_tree.h"
 
 namespace varen::registration {
 namespace {
-
-using Kernel = CGAL::Simple_cartesian<double>;
-using Point = Kernel::Point_3;
-using Triangle = Kernel::Triangle_3;
-using TriangleIterator = std::vector<Triangle>::const_iterator;
-using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 
 // Barycentric coordinates of `p` (a point of triangle abc) with respect to a, b, c.
 Eigen::Vector3d barycentric_of(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
@@ -42,25 +32,16 @@ Eigen::Vector3d barycentric_of(const Eigen::Vector3d& p, const Eigen::Vector3d& 
 std::vector<SurfacePoint> closest_surface_points(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
                                                  const Eigen::MatrixX3d& scan, const std::vector<int>& scan_rows) {
   if (faces.rows() == 0) throw Error("closest_surface_points: the mesh has no faces");
-  std::vector<Triangle> triangles;
-  triangles.reserve(static_cast<size_t>(faces.rows()));
-  auto point = [&](int v) { return Point(vertices(v, 0), vertices(v, 1), vertices(v, 2)); };
-  for (Eigen::Index f = 0; f < faces.rows(); ++f)
-    triangles.emplace_back(point(faces(f, 0)), point(faces(f, 1)), point(faces(f, 2)));
-  Tree tree(triangles.cbegin(), triangles.cend());
-  tree.accelerate_distance_queries();
+  const model::TriangleTree tree(vertices, faces);
 
   const Eigen::Index count = scan_rows.empty() ? scan.rows() : static_cast<Eigen::Index>(scan_rows.size());
   std::vector<SurfacePoint> result(static_cast<size_t>(count));
   for (Eigen::Index i = 0; i < count; ++i) {
     const int row = scan_rows.empty() ? static_cast<int>(i) : scan_rows[static_cast<size_t>(i)];
-    const Point query(scan(row, 0), scan(row, 1), scan(row, 2));
-    const auto [closest, primitive] = tree.closest_point_and_primitive(query);
-    const int face = static_cast<int>(primitive - triangles.cbegin());
+    const auto [p, face] = tree.closest_point(scan.row(row).transpose());
     SurfacePoint& out = result[static_cast<size_t>(i)];
     out.scan_point = row;
     out.corners = faces.row(face).transpose();
-    const Eigen::Vector3d p(closest.x(), closest.y(), closest.z());
     out.barycentric = barycentric_of(p, vertices.row(out.corners[0]).transpose(),
                                      vertices.row(out.corners[1]).transpose(), vertices.row(out.corners[2]).transpose());
     out.distance = (scan.row(row).transpose() - p).norm();

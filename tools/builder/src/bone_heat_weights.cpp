@@ -1,10 +1,5 @@
 #include "varen/tools/builder/bone_heat_weights.h"
 
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Simple_cartesian.h>
-
 #include <Eigen/Geometry>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
@@ -13,15 +8,10 @@
 #include <numeric>
 
 #include "varen/model/error.h"
+#include "varen/model/spatial/triangle_tree.h"
 
 namespace varen::tools {
 namespace {
-
-using Kernel = CGAL::Simple_cartesian<double>;
-using Triangle = Kernel::Triangle_3;
-using TriangleIterator = std::vector<Triangle>::const_iterator;
-using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 
 Eigen::Vector3d closest_on_segment(const BoneSegment& bone, const Eigen::Vector3d& p) {
   const Eigen::Vector3d d = bone.to - bone.from;
@@ -71,12 +61,7 @@ model::SparseRowMatrix bone_heat_weights(const Eigen::MatrixX3d& vertices, const
   const int J = static_cast<int>(bones.size());
   if (J == 0 || V == 0 || faces.rows() == 0) throw Error("bone heat: needs vertices, faces and at least one bone");
 
-  std::vector<Triangle> triangles;
-  triangles.reserve(faces.rows());
-  auto point = [&](int v) { return Kernel::Point_3(vertices(v, 0), vertices(v, 1), vertices(v, 2)); };
-  for (Eigen::Index f = 0; f < faces.rows(); ++f) triangles.emplace_back(point(faces(f, 0)), point(faces(f, 1)), point(faces(f, 2)));
-  Tree tree(triangles.begin(), triangles.end());
-  tree.accelerate_distance_queries();
+  const model::TriangleTree tree(vertices, faces);
 
   // Nearest visible bone of each vertex: bones in order of distance, the first whose connecting
   // segment (started 1 mm off the skin) does not cross the surface; the nearest one if none is visible.
@@ -98,8 +83,7 @@ model::SparseRowMatrix bone_heat_weights(const Eigen::MatrixX3d& vertices, const
         break;
       }
       const Eigen::Vector3d start = p + (q - p) * (1e-3 / d);
-      if (!tree.do_intersect(Kernel::Segment_3(Kernel::Point_3(start.x(), start.y(), start.z()),
-                                               Kernel::Point_3(q.x(), q.y(), q.z())))) {
+      if (!tree.segment_hits(start, q)) {
         nearest[i] = j;
         break;
       }

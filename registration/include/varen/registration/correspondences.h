@@ -1,7 +1,7 @@
 #pragma once
 // Correspondences between a scan and the posed model surface (paper section 3.1).
 //
-//  - scan-to-mesh: each scan point to its closest point on the posed triangles (CGAL AABB tree,
+//  - scan-to-mesh: each scan point to its closest point on the posed triangles (model::TriangleTree,
 //    rebuilt for every new pose). The closest point is kept as a face and barycentric
 //    coordinates, so the residual stays differentiable in the vertex positions;
 //  - mesh-to-scan: each model vertex to its nearest scan point (FLANN k-d tree over the scan,

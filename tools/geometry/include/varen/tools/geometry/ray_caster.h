@@ -1,11 +1,17 @@
 #pragma once
-// First-hit ray shooting against a SceneMesh, with CGAL's AABB tree.
+// First-hit ray shooting against a SceneMesh: the floor patch analytically, the faces with a
+// model::TriangleTree.
 
 #include <Eigen/Core>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "varen/tools/geometry/scene_mesh.h"
+
+namespace varen::model {
+class TriangleTree;
+}  // namespace varen::model
 
 namespace varen::tools {
 
@@ -31,9 +37,9 @@ class RayCaster {
   std::optional<RayHit> first_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const;
 
  private:
-  struct Tree;
   const SceneMesh& scene_;
-  std::unique_ptr<Tree> tree_;  // Null when the scene has no faces.
+  std::vector<int> tree_faces_;                // Scene face of each tree face: the non-degenerate ones.
+  std::unique_ptr<model::TriangleTree> tree_;  // Null when the scene has no non-degenerate face.
   Eigen::MatrixX3d face_normals_;
 };
 
