@@ -55,6 +55,16 @@ Eigen::Matrix3d rotation_spatial_jacobian(const Eigen::Vector3d& theta) {
   return Eigen::Matrix3d::Identity() + k.b * K + e * K * K;
 }
 
+Eigen::Vector3d axis_angle(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd rotation(R);
+  return rotation.angle() * rotation.axis();
+}
+
+Eigen::Vector3d axis_angle(const Eigen::Quaterniond& q) {
+  const Eigen::AngleAxisd rotation(q);
+  return rotation.angle() * rotation.axis();
+}
+
 Eigen::Vector4d quaternion_wxyz(const Eigen::Vector3d& theta) {
   return quaternion_wxyz_with_derivative(theta).q;
 }

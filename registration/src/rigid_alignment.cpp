@@ -5,21 +5,19 @@
 #include <limits>
 
 #include "varen/model/error.h"
+#include "varen/model/rotation.h"
 #include "varen/registration/correspondences.h"
 #include "varen/registration/fit.h"
 
 namespace varen::registration {
 namespace {
 
+// Eigen's closed form rather than model::rotation_matrix: the two differ in the last bits, and
+// this rotation is where every fit starts.
 Eigen::Matrix3d rotation_of(const Eigen::Vector3d& axis_angle) {
   const double angle = axis_angle.norm();
   if (angle == 0.0) return Eigen::Matrix3d::Identity();
   return Eigen::AngleAxisd(angle, axis_angle / angle).toRotationMatrix();
-}
-
-Eigen::Vector3d axis_angle_of(const Eigen::Matrix3d& rotation) {
-  const Eigen::AngleAxisd aa(rotation);
-  return aa.angle() * aa.axis();
 }
 
 // Applies x -> R x + t to the posed model by changing only global_orient and transl: the root
@@ -30,7 +28,7 @@ model::Params apply_rigid(const model::BodyModel& model, const model::Params& pa
   options.vertex_subset = {0};
   const Eigen::Vector3d j0 = model::evaluate(model, params, options).rest_joints.row(0).transpose();
   model::Params out = params;
-  out.global_orient = axis_angle_of(R * rotation_of(params.global_orient));
+  out.global_orient = model::axis_angle(R * rotation_of(params.global_orient));
   out.transl = R * (j0 + params.transl) + t - j0;
   return out;
 }

@@ -36,6 +36,16 @@ TEST(Rotation, QuaternionIsRealPartFirstAndMatchesEigen) {
   }
 }
 
+// Both inverses give back the vector the rotation was made from (every test angle is below pi);
+// the precision the inverse keeps falls as the angle nears zero, where cos(t) ~ 1 - t^2 / 2.
+TEST(Rotation, AxisAngleInvertsMatrixAndQuaternion) {
+  for (const Eigen::Vector3d& theta : test_angles()) {
+    const Eigen::Vector4d q = quaternion_wxyz(theta);
+    EXPECT_LT((axis_angle(rotation_matrix(theta)) - theta).norm(), 1e-8) << theta.transpose();
+    EXPECT_LT((axis_angle(Eigen::Quaterniond(q[0], q[1], q[2], q[3])) - theta).norm(), 1e-14) << theta.transpose();
+  }
+}
+
 // Central differences with step h have error ~h^2 |f'''| + eps / h; h = 1e-5 gives ~1e-10 here.
 TEST(Rotation, DerivativesMatchCentralDifferences) {
   const double h = 1e-5;

@@ -9,19 +9,17 @@
 
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/rotation.h"
 
 namespace varen::tools {
 namespace {
 
+// Eigen's conversion rather than model::quaternion_wxyz: the two differ in the last bits, and the
+// simulated captures (the example data) are made from these keyframe blends.
 Eigen::Quaterniond quaternion(const Eigen::Vector3d& axis_angle) {
   const double angle = axis_angle.norm();
   if (angle < 1e-12) return Eigen::Quaterniond::Identity();
   return Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis_angle / angle));
-}
-
-Eigen::Vector3d axis_angle(const Eigen::Quaterniond& q) {
-  const Eigen::AngleAxisd aa(q.normalized());
-  return aa.angle() * aa.axis();
 }
 
 Eigen::Vector3d rotation_at(const MotionKeyframe& keyframe, const std::string& joint) {
@@ -114,7 +112,8 @@ Eigen::MatrixX3d motion_body_pose_at(const Motion& motion, const model::BodyMode
     const int j = model.joint_index(joint);
     if (j == 0) throw Error("motion '" + motion.name + "': joint '" + joint + "' is the root; motions pose body joints only");
     body_pose.row(j - 1) =
-        axis_angle(quaternion(rotation_at(a, joint)).slerp(eased, quaternion(rotation_at(b, joint)))).transpose();
+        model::axis_angle(quaternion(rotation_at(a, joint)).slerp(eased, quaternion(rotation_at(b, joint))).normalized())
+            .transpose();
   }
   return body_pose;
 }

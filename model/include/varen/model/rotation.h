@@ -6,12 +6,21 @@
 // series below |theta| = 1e-2 (truncation error below 1e-13 there).
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 
 namespace varen::model {
 
 // Rodrigues' formula: the 3 x 3 rotation matrix of `theta`.
 Eigen::Matrix3d rotation_matrix(const Eigen::Vector3d& theta);
+
+// The inverse of rotation_matrix: the axis-angle vector of the rotation `R` (orthonormal,
+// det +1), of length in [0, pi]. Computed through Eigen::AngleAxisd (matrix to quaternion to
+// angle and axis), so it matches Eigen's conversion bit for bit.
+Eigen::Vector3d axis_angle(const Eigen::Matrix3d& R);
+
+// The axis-angle vector of the unit quaternion `q` (normalise it first), of length in [0, pi].
+Eigen::Vector3d axis_angle(const Eigen::Quaterniond& q);
 
 // The rotation matrix of `theta` and its three partial derivatives dR / dtheta_a, a = 0, 1, 2.
 struct RotationWithDerivatives {
