@@ -4,11 +4,13 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "varen/model/math_constants.h"
+
 namespace varen::testing {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using model::kPi;
 
 // Two unit vectors completing `axis` (unit) to an orthonormal frame.
 void complete_frame(const Eigen::Vector3d& axis, Eigen::Vector3d& u, Eigen::Vector3d& v) {

@@ -5,6 +5,7 @@
 
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/math_constants.h"
 #include "varen/tools/simulator/capture_layout.h"
 #include "varen/tools/simulator/horse_anchors.h"
 #include "varen/tools/simulator/synth_random.h"
@@ -13,7 +14,7 @@ namespace varen::testing {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using model::kPi;
 
 model::TriangleMesh posed_horse(const model::BodyModel& model, const model::Params& params) {
   model::TriangleMesh mesh;

@@ -5,11 +5,12 @@
 #include <cmath>
 
 #include "varen/model/error.h"
+#include "varen/model/math_constants.h"
 
 namespace varen::tools {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using model::kPi;
 
 // Any unit vector perpendicular to `axis` (unit).
 Eigen::Vector3d perpendicular(const Eigen::Vector3d& axis) {

@@ -6,12 +6,13 @@
 #include <nlohmann/json.hpp>
 
 #include "varen/model/error.h"
+#include "varen/model/math_constants.h"
 #include "varen/tools/simulator/synth_random.h"
 
 namespace varen::tools {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using model::kPi;
 
 // Random stream ids of the planning steps, fixed so adding a step does not shift the others.
 enum Stream : std::uint64_t { kTiltStream = 1, kHandlerStream = 2, kHoleStream = 3, kFrameStream = 4 };

@@ -6,11 +6,12 @@
 #include <limits>
 
 #include "varen/model/error.h"
+#include "varen/model/math_constants.h"
 
 namespace varen::tools {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using model::kPi;
 
 // The capsules of a person of `height` standing at `feet`, facing `facing` (unit, horizontal),
 // reaching towards `reach_to` with the arm on the side `reach_side` (+1: its own right).

@@ -5,11 +5,12 @@
 #include <nlohmann/json.hpp>
 
 #include "varen/model/error.h"
+#include "varen/model/math_constants.h"
 
 namespace varen::tools {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using model::kPi;
 
 CameraPod aimed_pod(const std::string& name, const Eigen::Vector3d& position, const Eigen::Vector3d& target,
                     const Eigen::Vector3d& up_hint, const ScannerRigOptions& options) {

@@ -11,6 +11,8 @@
 #include "varen/model/evaluate.h"
 #include "varen/model/io/npy.h"
 #include "varen/model/io/params_io.h"
+#include "varen/model/math_constants.h"
+#include "varen/model/rotation.h"
 #include "varen/registration/landmarks.h"
 #include "varen/tools/simulator/capture_writer.h"
 #include "varen/tools/simulator/horse_anchors.h"
@@ -19,7 +21,7 @@ namespace varen::tools {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = 3.14159265358979323846;
+using model::kPi;
 constexpr double kDegree = kPi / 180.0;
 
 // Random stream ids, fixed so that adding a stream does not shift the others.
@@ -29,11 +31,6 @@ std::string numbered(const char* prefix, int index, int digits) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%s%0*d", prefix, digits, index);
   return buffer;
-}
-
-Eigen::Vector3d axis_angle(const Eigen::Matrix3d& rotation) {
-  const Eigen::AngleAxisd aa(rotation);
-  return aa.angle() * aa.axis();
 }
 
 // Where one capture puts the horse: the floor's tilt (applied to the horse, so it stands on the
@@ -68,7 +65,7 @@ model::TriangleMesh ground_truth_mesh(const model::BodyModel& model, const model
 // Sets global_orient and transl so that the frame posed by `params` (shape and body_pose set)
 // sits at `placement`: heading, then tilt, lowest point at y = 0 before the tilt's lift.
 void place(model::Params& params, const model::BodyModel& model, const Placement& placement) {
-  params.global_orient = axis_angle(placement.tilt * placement.heading);
+  params.global_orient = model::axis_angle(placement.tilt * placement.heading);
   params.transl.setZero();
   const Eigen::MatrixX3d v = model::evaluate(model, params).vertices;
   const double cx = 0.5 * (v.col(0).maxCoeff() + v.col(0).minCoeff());
