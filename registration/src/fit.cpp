@@ -10,11 +10,11 @@
 #include "varen/model/joint_dependencies.h"
 #include "varen/model/parallel_for.h"
 #include "varen/registration/correspondences.h"
-#include "varen/registration/model_point_cost.h"
 #include "varen/registration/parameter_blocks.h"
-#include "varen/registration/priors.h"
 
-#include "model_point_evaluation.h"
+#include "model_point_cost.h"
+#include "posed_points_callback.h"
+#include "prior_costs.h"
 
 namespace varen::registration {
 namespace {
@@ -140,7 +140,7 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
   if (blocks.betas()) block_free.back() = betas_free;
 
   // Declared before the problem, which holds a pointer to it and owns the costs it prepares.
-  ModelPointEvaluation evaluation(model::resolve_threads(fit.options.threads));
+  PosedPointsCallback evaluation(model::resolve_threads(fit.options.threads));
   ceres::Problem::Options problem_options;
   problem_options.evaluation_callback = &evaluation;
   ceres::Problem problem(problem_options);

@@ -1,4 +1,4 @@
-#include "varen/registration/priors.h"
+#include "prior_costs.h"
 
 #include <cmath>
 

@@ -9,7 +9,7 @@
 
 #include "support/test_models.h"
 #include "varen/model/joint_dependencies.h"
-#include "varen/registration/model_point_cost.h"
+#include "model_point_cost.h"
 #include "varen/registration/parameter_blocks.h"
 
 namespace varen::registration {

@@ -9,9 +9,9 @@
 
 #include "support/test_models.h"
 #include "tube_model.h"
-#include "varen/registration/model_point_cost.h"
+#include "model_point_cost.h"
 #include "varen/registration/parameter_blocks.h"
-#include "varen/registration/priors.h"
+#include "prior_costs.h"
 
 namespace varen::registration {
 namespace {

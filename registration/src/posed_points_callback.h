@@ -8,14 +8,14 @@
 
 #include <vector>
 
-#include "varen/registration/model_point_cost.h"
+#include "model_point_cost.h"
 
 namespace varen::registration {
 
-class ModelPointEvaluation : public ceres::EvaluationCallback {
+class PosedPointsCallback : public ceres::EvaluationCallback {
  public:
   // `threads`: as varen::model::resolve_threads (0 = every core).
-  explicit ModelPointEvaluation(int threads) : threads_(threads) {}
+  explicit PosedPointsCallback(int threads) : threads_(threads) {}
 
   // Prepares `cost` at the values in `parameters` (the user's parameter blocks of the cost, in its
   // order, which Ceres fills before PrepareForEvaluation), with the Jacobian of the blocks i where

@@ -13,25 +13,14 @@
 
 #include <ceres/cost_function.h>
 
-#include <optional>
 #include <vector>
 
 #include "varen/model/body_model.h"
 #include "varen/model/evaluate.h"
 #include "varen/registration/parameter_blocks.h"
+#include "varen/registration/point_targets.h"
 
 namespace varen::registration {
-
-struct PointTarget {
-  Eigen::Vector3i corners = Eigen::Vector3i::Zero();       // Vertex ids (full numbering).
-  Eigen::Vector3d barycentric = Eigen::Vector3d(1, 0, 0);  // Weights of the corners.
-  Eigen::Vector3d target = Eigen::Vector3d::Zero();        // Metres, model frame after transl.
-  std::optional<Eigen::Vector3d> normal;                   // Unit normal: point-to-plane; empty: point-to-point.
-  double scale = 1.0;                                      // s_t: sqrt of the term weight.
-
-  int num_residuals() const { return normal ? 1 : 3; }
-  static PointTarget vertex(int id, const Eigen::Vector3d& target, double scale);
-};
 
 class ModelPointCost : public ceres::CostFunction {
  public:
@@ -51,7 +40,7 @@ class ModelPointCost : public ceres::CostFunction {
 
   // Evaluates the cost at `parameters` (its blocks, in its order) into its own cache, with the
   // Jacobian blocks i where `jacobian_wanted[i]` (size: its number of blocks; nullptr: none). For
-  // ModelPointEvaluation, which prepares many costs on several threads before Ceres' Evaluate
+  // PosedPointsCallback, which prepares many costs on several threads before Ceres' Evaluate
   // calls: distinct costs may prepare at once, one cost must not prepare and evaluate at once.
   void prepare(double const* const* parameters, const std::vector<bool>* jacobian_wanted) const;
 
@@ -79,22 +68,5 @@ class ModelPointCost : public ceres::CostFunction {
   mutable std::vector<double> cached_residuals_;
   mutable std::vector<std::vector<double>> cached_jacobians_;
 };
-
-// Targets split for separate ModelPointCosts.
-struct PointTargetGroup {
-  std::vector<PointTarget> targets;
-  std::vector<int> blocks;  // Ascending ParameterBlocks indices the targets depend on.
-};
-
-// Groups `targets` by the joints their corners depend on (`dependencies`: V lists from
-// model::vertex_joint_dependencies with the fit's correctives), so each group's cost lists only
-// those joints' blocks plus global_orient, transl and betas: Ceres then sees a block-sparse
-// Jacobian, and its normal equations skip the structural zeros. Sets of joints that differ by a
-// couple of joints share a group (fewer, larger costs); a group holds at most `max_targets`
-// targets (> 0), so Ceres has several costs to evaluate in parallel. Targets keep their relative
-// order. Throws varen::Error when `dependencies` does not have one list per model vertex.
-std::vector<PointTargetGroup> group_point_targets(const model::BodyModel& model,
-                                                  const std::vector<std::vector<int>>& dependencies,
-                                                  std::vector<PointTarget> targets, int max_targets);
 
 }  // namespace varen::registration

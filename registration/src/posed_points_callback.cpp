@@ -1,4 +1,4 @@
-#include "model_point_evaluation.h"
+#include "posed_points_callback.h"
 
 #include <utility>
 
@@ -6,12 +6,12 @@
 
 namespace varen::registration {
 
-void ModelPointEvaluation::add(const ModelPointCost* cost, std::vector<double*> parameters,
+void PosedPointsCallback::add(const ModelPointCost* cost, std::vector<double*> parameters,
                                std::vector<bool> jacobian_wanted) {
   entries_.push_back({cost, std::move(parameters), std::move(jacobian_wanted)});
 }
 
-void ModelPointEvaluation::PrepareForEvaluation(bool evaluate_jacobians, bool /*new_evaluation_point*/) {
+void PosedPointsCallback::PrepareForEvaluation(bool evaluate_jacobians, bool /*new_evaluation_point*/) {
   // new_evaluation_point is not needed: each cost compares the values with its cache in Evaluate,
   // and a residual-only evaluation followed by a Jacobian one at the same point has to pose the
   // model again anyway (the Jacobian was not computed the first time).
