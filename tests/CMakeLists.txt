@@ -29,9 +29,12 @@ function(varen_module_tests folder)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
 endfunction()
 
-varen_module_tests(model varen_model_io varen_model)
+varen_module_tests(model varen_model_io varen_model varen_model_spatial)
 varen_module_tests(cleaning varen_cleaning)
 varen_module_tests(registration varen_registration)
+# The registration tests check the Ceres terms too, which are private to the library.
+target_include_directories(varen_registration_tests PRIVATE ${PROJECT_SOURCE_DIR}/registration/src)
+target_link_libraries(varen_registration_tests PRIVATE Ceres::ceres)
 varen_module_tests(builder varen_builder)
 varen_module_tests(simulator varen_simulator)
 varen_module_tests(foreign varen_foreign)
