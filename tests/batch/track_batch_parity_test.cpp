@@ -71,7 +71,7 @@ TEST(TrackAndRegister, WriteTheSameParamsForTheSameSequence) {
   const std::string cleaned = scratch.file("clean");
   std::vector<std::string> clean_arguments = {"clean"};
   clean_arguments.insert(clean_arguments.end(), frames.begin(), frames.end());
-  for (const std::string& argument : {"--out", cleaned.c_str(), "--points", "1000", "--seed", "0", "--threads", "1"})
+  for (const char* argument : {"--out", cleaned.c_str(), "--points", "1000", "--seed", "0", "--threads", "1"})
     clean_arguments.push_back(argument);
   const std::string clean_log = scratch.file("clean.txt");
   ASSERT_EQ(run_varen_process(clean_arguments, clean_log), 0) << read_file(clean_log);
