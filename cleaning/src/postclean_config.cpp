@@ -42,10 +42,9 @@ PostcleanOptions read_postclean_config(const std::string& path) {
   options.margin = positive_metres(root, "margin", options.margin);
   options.max_distance_threshold = positive_metres(root, "max_distance_threshold", options.max_distance_threshold);
   options.max_point_distance = positive_metres(root, "max_point_distance", options.max_point_distance);
-  const JsonField groups = root["groups"];
-  if (!groups.value().is_array() || groups.value().empty())
-    throw groups.error("expected a non-empty list of {\"name\", \"parts\"} objects");
-  for (const JsonField& group : groups.elements()) options.groups.push_back(parse_group(group));
+  if (!root.has("groups") || !root["groups"].value().is_array() || root["groups"].value().empty())
+    throw key_error(path, "groups", "expected a non-empty list of {\"name\", \"parts\"} objects");
+  for (const JsonField& group : root["groups"].elements()) options.groups.push_back(parse_group(group));
   return options;
 }
 

@@ -91,7 +91,7 @@ TEST_F(LandmarkFileTest, UnknownDuplicateAndOverflowingKeysNameFileAndKey) {
   EXPECT_EQ(message_of(overflow).rfind(overflow + ": key 'landmarks.tail_tip[1]': invalid JSON: number overflow", 0), 0u)
       << message_of(overflow);
   const auto truncated = write("cut.json", R"({"landmarks": {"tail_tip": [0, 1)");
-  EXPECT_EQ(message_of(truncated).rfind(truncated + ": key 'landmarks.tail_tip[1]': invalid JSON", 0), 0u)
+  EXPECT_EQ(message_of(truncated).rfind(truncated + ": key 'landmarks.tail_tip[2]': invalid JSON", 0), 0u)
       << message_of(truncated);
 }
 
