@@ -36,8 +36,7 @@ TEST(Rotation, QuaternionIsRealPartFirstAndMatchesEigen) {
   }
 }
 
-// Both inverses give back the vector the rotation was made from (every test angle is below pi);
-// the precision the inverse keeps falls as the angle nears zero, where cos(t) ~ 1 - t^2 / 2.
+// Both inverses give back the vector the rotation was made from (every test angle is below pi).
 TEST(Rotation, AxisAngleInvertsMatrixAndQuaternion) {
   for (const Eigen::Vector3d& theta : test_angles()) {
     const Eigen::Vector4d q = quaternion_wxyz(theta);
