@@ -5,8 +5,8 @@
 
 #include "varen/model/error.h"
 #include "varen/model/parallel_for.h"
-#include "varen/model/stopwatch.h"
 #include "varen/model/spatial/triangle_tree.h"
+#include "varen/model/stopwatch.h"
 
 namespace varen::cleaning {
 
@@ -19,12 +19,12 @@ PostcleanResult postclean_scan(const model::PointCloud& scan, const model::Trian
   PostcleanResult result;
   result.boxes = part_boxes(registration, model, options);
   if (registration.num_faces() == 0)
-    throw file_error(options.registration_source, "the registration has no faces: scan-to-mesh distances need a surface");
+    throw file_error(options.registration_source,
+                     "the registration has no faces: scan-to-mesh distances need a surface");
   const int n = static_cast<int>(scan.size());
   const int box_count = static_cast<int>(result.boxes.size());
   // One bit per box and point: the per-box counts then come without a shared counter.
-  if (box_count > 32)
-    throw Error("postclean: at most 32 box groups are supported, got " + std::to_string(box_count));
+  if (box_count > 32) throw Error("postclean: at most 32 box groups are supported, got " + std::to_string(box_count));
   std::vector<std::uint32_t> inside(static_cast<std::size_t>(n), 0);
   model::parallel_for(n, options.threads, [&](int i) {
     const Eigen::Vector3d p = scan.points.row(i).transpose();

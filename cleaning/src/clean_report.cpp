@@ -20,7 +20,8 @@ nlohmann::json clean_report(const CleanResult& result, int max_clusters) {
   report["points"] = static_cast<int>(result.cloud.size());
   report["seconds"] = result.seconds;
   report["warnings"] = nlohmann::json::array();
-  for (const auto& [name, message] : result.warnings) report["warnings"].push_back({{"name", name}, {"message", message}});
+  for (const auto& [name, message] : result.warnings)
+    report["warnings"].push_back({{"name", name}, {"message", message}});
 
   nlohmann::json removed = nlohmann::json::object();
   for (PointFate fate : {PointFate::Floor, PointFate::BelowFloor, PointFate::OtherCluster, PointFate::Handler,
@@ -43,7 +44,9 @@ nlohmann::json clean_report(const CleanResult& result, int max_clusters) {
   const int shown = std::min<int>(max_clusters, static_cast<int>(result.clusters.clusters.size()));
   for (int c = 0; c < shown; ++c) {
     const ClusterSummary& s = result.clusters.clusters[static_cast<std::size_t>(c)];
-    largest.push_back({{"points", s.points}, {"min_mm", millimetres_json(s.min)}, {"max_mm", millimetres_json(s.max)},
+    largest.push_back({{"points", s.points},
+                       {"min_mm", millimetres_json(s.min)},
+                       {"max_mm", millimetres_json(s.max)},
                        {"horse_like", s.horse_like}});
   }
   report["clusters"] = {{"count", result.clusters.clusters.size()},
@@ -52,9 +55,12 @@ nlohmann::json clean_report(const CleanResult& result, int max_clusters) {
                         {"seconds", result.clusters.seconds}};
 
   const HandlerResult& handler = result.handler;
-  report["handler"] = {{"voxels", handler.voxels},         {"thin_voxels", handler.thin_voxels},
-                       {"bodies", handler.bodies},         {"bridges", handler.bridges},
-                       {"removed_stubs", handler.removed_stubs}, {"removed_detached", handler.removed_detached},
+  report["handler"] = {{"voxels", handler.voxels},
+                       {"thin_voxels", handler.thin_voxels},
+                       {"bodies", handler.bodies},
+                       {"bridges", handler.bridges},
+                       {"removed_stubs", handler.removed_stubs},
+                       {"removed_detached", handler.removed_detached},
                        {"used_prior", handler.used_prior},
                        {"seconds", handler.seconds}};
   report["outliers"] = {{"seconds", result.outliers.seconds}};

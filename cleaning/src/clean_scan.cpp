@@ -11,15 +11,24 @@ namespace varen::cleaning {
 
 const char* point_fate_name(PointFate fate) {
   switch (fate) {
-    case PointFate::Kept: return "kept";
-    case PointFate::Floor: return "floor";
-    case PointFate::BelowFloor: return "below_floor";
-    case PointFate::OtherCluster: return "other_cluster";
-    case PointFate::Handler: return "handler";
-    case PointFate::Rope: return "rope";
-    case PointFate::Detached: return "detached";
-    case PointFate::PriorMismatch: return "prior_mismatch";
-    case PointFate::Outlier: return "outlier";
+    case PointFate::Kept:
+      return "kept";
+    case PointFate::Floor:
+      return "floor";
+    case PointFate::BelowFloor:
+      return "below_floor";
+    case PointFate::OtherCluster:
+      return "other_cluster";
+    case PointFate::Handler:
+      return "handler";
+    case PointFate::Rope:
+      return "rope";
+    case PointFate::Detached:
+      return "detached";
+    case PointFate::PriorMismatch:
+      return "prior_mismatch";
+    case PointFate::Outlier:
+      return "outlier";
   }
   return "unknown";
 }
@@ -82,7 +91,8 @@ CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options
                                    " points lie above the floor, fewer than the " +
                                    std::to_string(options.resample.points) + " requested: an all-floor scan?");
   } else {
-    result.warnings.emplace_back("no_floor", "no floor plane found (" + result.floor.reason + "); the floor step was skipped");
+    result.warnings.emplace_back("no_floor",
+                                 "no floor plane found (" + result.floor.reason + "); the floor step was skipped");
   }
 
   // Horse cluster.
@@ -95,7 +105,8 @@ CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options
     throw file_error(source, "no cluster has a horse's size (bounding-box diagonal between " +
                                  format_metres(options.clusters.min_horse_extent) + " and " +
                                  format_metres(options.clusters.max_horse_extent) + "; the largest of " +
-                                 std::to_string(result.clusters.clusters.size()) + " spans " + format_metres(largest) + ")");
+                                 std::to_string(result.clusters.clusters.size()) + " spans " + format_metres(largest) +
+                                 ")");
   }
   mark_removed(result.fate, alive, result.clusters.kept, PointFate::OtherCluster);
   alive = compose_indices(alive, result.clusters.kept);
@@ -106,12 +117,21 @@ CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options
   for (std::size_t i = 0; i < alive.size(); ++i) {
     PointFate& fate = result.fate[static_cast<std::size_t>(alive[i])];
     switch (result.handler.removal[i]) {
-      case HandlerRemoval::None: break;
-      case HandlerRemoval::Body: fate = PointFate::Handler; break;
+      case HandlerRemoval::None:
+        break;
+      case HandlerRemoval::Body:
+        fate = PointFate::Handler;
+        break;
       case HandlerRemoval::Bridge:
-      case HandlerRemoval::Stub: fate = PointFate::Rope; break;
-      case HandlerRemoval::Detached: fate = PointFate::Detached; break;
-      case HandlerRemoval::Prior: fate = PointFate::PriorMismatch; break;
+      case HandlerRemoval::Stub:
+        fate = PointFate::Rope;
+        break;
+      case HandlerRemoval::Detached:
+        fate = PointFate::Detached;
+        break;
+      case HandlerRemoval::Prior:
+        fate = PointFate::PriorMismatch;
+        break;
     }
   }
   alive = compose_indices(alive, result.handler.kept);

@@ -52,9 +52,9 @@ ClusterResult cluster_points(const model::PointCloud& cloud, const ClusterOption
   // Number clusters by decreasing point count (PCL orders them by voxel count).
   std::vector<int> order(summaries.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return summaries[static_cast<std::size_t>(a)].points >
-                                              summaries[static_cast<std::size_t>(b)].points; });
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return summaries[static_cast<std::size_t>(a)].points > summaries[static_cast<std::size_t>(b)].points;
+  });
   std::vector<int> rank(summaries.size());
   for (std::size_t r = 0; r < order.size(); ++r) rank[static_cast<std::size_t>(order[r])] = static_cast<int>(r);
   result.clusters.resize(summaries.size());

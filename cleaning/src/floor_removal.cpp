@@ -87,9 +87,12 @@ PlaneCandidate refine(const Eigen::MatrixX3d& points, FloorPlane plane, const Fl
   candidate.plane = plane;
   for (Eigen::Index i = 0; i < points.rows(); ++i) {
     const double h = plane.height(points.row(i).transpose());
-    if (h > candidate.band) ++candidate.above;
-    else if (h < -candidate.band) ++candidate.below;
-    else ++candidate.in_band;
+    if (h > candidate.band)
+      ++candidate.above;
+    else if (h < -candidate.band)
+      ++candidate.below;
+    else
+      ++candidate.in_band;
   }
   return candidate;
 }
@@ -113,8 +116,10 @@ double band_cover(const Eigen::MatrixX3d& points, const PlaneCandidate& floor, E
   for (Eigen::Index i = 0; i < points.rows(); i += stride) {
     const Eigen::Vector3d p = points.row(i).transpose();
     const double h = floor.plane.height(p);
-    if (std::abs(h) <= floor.band) band.push_back(p - h * floor.plane.normal);
-    else if (h > floor.band) above.push_back(p - h * floor.plane.normal);
+    if (std::abs(h) <= floor.band)
+      band.push_back(p - h * floor.plane.normal);
+    else if (h > floor.band)
+      above.push_back(p - h * floor.plane.normal);
   }
   if (above.size() < 2) return 1.0;
   if (band.size() < 2) return 0.0;
@@ -194,8 +199,8 @@ FloorResult remove_floor(const model::PointCloud& cloud, const FloorOptions& opt
   const bool up_given = options.up.norm() > 0;
   const Eigen::Vector3d up = up_given ? options.up.normalized() : Eigen::Vector3d::Zero();
   // A strided sample keeps every camera's share of the frame and is deterministic.
-  const Eigen::Index stride = std::max<Eigen::Index>(1, (n + options.ransac_sample_points - 1) /
-                                                            std::max(1, options.ransac_sample_points));
+  const Eigen::Index stride =
+      std::max<Eigen::Index>(1, (n + options.ransac_sample_points - 1) / std::max(1, options.ransac_sample_points));
   std::vector<int> sample;
   for (Eigen::Index i = 0; i < n; i += stride) sample.push_back(static_cast<int>(i));
 

@@ -161,8 +161,9 @@ void grow_stub(const model::PointCloud& cluster, const HandlerOptions& options, 
 // of the handler the cluster step linked through points the voxel graph does not (a leg the
 // torso hid from the pods) or an outlier.
 std::vector<char> detached_groups(const Eigen::MatrixX3d& centroids, const std::vector<Role>& role,
-                                  const std::vector<int>& group, int group_count, const std::vector<char>& touches_horse,
-                                  const std::vector<char>& touches_body, double max_gap) {
+                                  const std::vector<int>& group, int group_count,
+                                  const std::vector<char>& touches_horse, const std::vector<char>& touches_body,
+                                  double max_gap) {
   std::vector<char> detached(static_cast<std::size_t>(group_count), 0);
   std::vector<int> horse_voxels;
   for (std::size_t v = 0; v < role.size(); ++v)
@@ -183,7 +184,8 @@ std::vector<char> detached_groups(const Eigen::MatrixX3d& centroids, const std::
     const Eigen::Vector3d c = centroids.row(static_cast<Eigen::Index>(v)).transpose();
     const pcl::PointXYZ query(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()));
     if (tree.nearestKSearch(query, 1, ids, d2) > 0)
-      gap[static_cast<std::size_t>(g)] = std::min(gap[static_cast<std::size_t>(g)], std::sqrt(static_cast<double>(d2[0])));
+      gap[static_cast<std::size_t>(g)] =
+          std::min(gap[static_cast<std::size_t>(g)], std::sqrt(static_cast<double>(d2[0])));
   }
   for (int g = 0; g < group_count; ++g) {
     const std::size_t s = static_cast<std::size_t>(g);
@@ -263,7 +265,7 @@ std::vector<char> voxels_near_prior(const CentroidCloud& centroids, const PriorS
 struct VoxelRoles {
   std::vector<int> thick_label;  // Per voxel: its thick component, -1 for a thin voxel.
   int thick_count = 0;
-  std::vector<Role> role;        // Per voxel.
+  std::vector<Role> role;  // Per voxel.
 };
 
 // The horse is the largest thick component, or with a prior every component mostly near it;
@@ -292,8 +294,7 @@ VoxelRoles classify_thick_components(const VoxelGraph& graph, const std::vector<
     if (used_prior)
       for (int c = 0; c < thick_count; ++c)
         if (2 * thick_near_prior[static_cast<std::size_t>(c)] >= thick_size[static_cast<std::size_t>(c)] &&
-            thick_near_prior[static_cast<std::size_t>(c)] > 0)
-        {
+            thick_near_prior[static_cast<std::size_t>(c)] > 0) {
           component_is_horse[static_cast<std::size_t>(c)] = 1;
           any = true;
         }
@@ -306,7 +307,8 @@ VoxelRoles classify_thick_components(const VoxelGraph& graph, const std::vector<
   for (int v = 0; v < nv; ++v) {
     const int c = thick_label[static_cast<std::size_t>(v)];
     if (c < 0) continue;
-    if (component_is_horse[static_cast<std::size_t>(c)]) roles.role[static_cast<std::size_t>(v)] = Role::Horse;
+    if (component_is_horse[static_cast<std::size_t>(c)])
+      roles.role[static_cast<std::size_t>(v)] = Role::Horse;
     else if (thick_size[static_cast<std::size_t>(c)] >= options.min_body_fraction * horse_voxels)
       roles.role[static_cast<std::size_t>(v)] = Role::Body;
   }
@@ -328,7 +330,7 @@ void merge_bodies_in_contact(const VoxelGraph& graph, const Eigen::MatrixX3d& ce
       if (role[static_cast<std::size_t>(v)] != Role::Body) continue;
       for (const Edge& e : graph.adjacency[static_cast<std::size_t>(v)]) {
         const Role r = role[static_cast<std::size_t>(e.to)];
-        const double d = r == Role::Horse ? 0.0
+        const double d = r == Role::Horse  ? 0.0
                          : r == Role::Free ? from_horse[static_cast<std::size_t>(e.to)] + e.length
                                            : kInfinity;
         if (d < options.min_bridge_length) {
@@ -340,7 +342,8 @@ void merge_bodies_in_contact(const VoxelGraph& graph, const Eigen::MatrixX3d& ce
     }
     for (int v = 0; v < nv; ++v) {
       if (role[static_cast<std::size_t>(v)] != Role::Body) continue;
-      const Eigen::AlignedBox3d& box = contact[static_cast<std::size_t>(roles.thick_label[static_cast<std::size_t>(v)])];
+      const Eigen::AlignedBox3d& box =
+          contact[static_cast<std::size_t>(roles.thick_label[static_cast<std::size_t>(v)])];
       if (!box.isEmpty() && box.diagonal().norm() >= options.min_contact_width) {
         role[static_cast<std::size_t>(v)] = Role::Horse;
         merged = true;
@@ -392,10 +395,12 @@ FreeGroups group_free_voxels(const VoxelGraph& graph, const std::vector<Role>& r
   for (int v = 0; v < nv; ++v) {
     const int g = groups.group[static_cast<std::size_t>(v)];
     if (g < 0) continue;
-    const double dh = groups.from_horse[static_cast<std::size_t>(v)], db = groups.from_body[static_cast<std::size_t>(v)];
+    const double dh = groups.from_horse[static_cast<std::size_t>(v)],
+                 db = groups.from_body[static_cast<std::size_t>(v)];
     if (dh < kInfinity) groups.touches_horse[static_cast<std::size_t>(g)] = 1;
     if (db < kInfinity) groups.touches_body[static_cast<std::size_t>(g)] = 1;
-    groups.shortest_bridge[static_cast<std::size_t>(g)] = std::min(groups.shortest_bridge[static_cast<std::size_t>(g)], dh + db);
+    groups.shortest_bridge[static_cast<std::size_t>(g)] =
+        std::min(groups.shortest_bridge[static_cast<std::size_t>(g)], dh + db);
   }
   return groups;
 }
@@ -455,13 +460,14 @@ void remove_stub(const model::PointCloud& cluster, const detail::VoxelGrid& grid
   std::vector<int> candidates;
   for (int v = 0; v < nv; ++v) {
     const std::size_t s = static_cast<std::size_t>(v);
-    if (fate[s] != VoxelFate::Keep || (grid.centroids().row(v).transpose() - rope.centre).squaredNorm() > near2) continue;
+    if (fate[s] != VoxelFate::Keep || (grid.centroids().row(v).transpose() - rope.centre).squaredNorm() > near2)
+      continue;
     for (int m = grid.member_offsets()[s]; m < grid.member_offsets()[s + 1]; ++m) {
       const int i = grid.members()[static_cast<std::size_t>(m)];
       const Eigen::Vector3d d = cluster.points.row(i).transpose() - rope.centre;
       const double t = d.dot(rope.axis);
-      const bool in_stub = t >= t_end - options.stub_fit_length && t <= t_end + reach &&
-                           (d - t * rope.axis).norm() <= radius;
+      const bool in_stub =
+          t >= t_end - options.stub_fit_length && t <= t_end + reach && (d - t * rope.axis).norm() <= radius;
       if (in_stub && !point_removed[static_cast<std::size_t>(i)]) {
         point_removed[static_cast<std::size_t>(i)] = 1;
         ++removed;
@@ -476,7 +482,8 @@ void remove_stub(const model::PointCloud& cluster, const detail::VoxelGrid& grid
 
 // Why each point goes (its voxel's fate first, then the stubs, then the prior), with the counts.
 void assign_removals(const detail::VoxelGrid& grid, const std::vector<VoxelFate>& fate,
-                     const std::vector<char>& point_removed, const std::vector<char>& near_prior, HandlerResult& result) {
+                     const std::vector<char>& point_removed, const std::vector<char>& near_prior,
+                     HandlerResult& result) {
   const int n = static_cast<int>(point_removed.size());
   result.removal.assign(static_cast<std::size_t>(n), HandlerRemoval::None);
   for (int i = 0; i < n; ++i) {
@@ -555,8 +562,9 @@ HandlerResult remove_handler(const model::PointCloud& cluster, const HandlerOpti
   result.bodies = count_bodies(roles);
 
   const FreeGroups groups = group_free_voxels(graph, roles.role);
-  const std::vector<char> detached = detached_groups(grid.centroids(), roles.role, groups.group, groups.count,
-                                                     groups.touches_horse, groups.touches_body, options.detached_distance);
+  const std::vector<char> detached =
+      detached_groups(grid.centroids(), roles.role, groups.group, groups.count, groups.touches_horse,
+                      groups.touches_body, options.detached_distance);
   const std::vector<VoxelFate> fate = voxel_fates(roles.role, groups, detached, options.path_slack);
 
   std::vector<char> point_removed(static_cast<std::size_t>(n), 0);

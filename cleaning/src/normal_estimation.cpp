@@ -13,8 +13,8 @@
 
 namespace varen::cleaning {
 
-Eigen::MatrixX3d estimate_normals(const model::PointCloud& points, const model::PointCloud& surface, const NormalOptions& options,
-                                  int threads) {
+Eigen::MatrixX3d estimate_normals(const model::PointCloud& points, const model::PointCloud& surface,
+                                  const NormalOptions& options, int threads) {
   if (surface.size() < 3)
     throw Error("normal estimation needs at least 3 surface points, got " + std::to_string(surface.size()));
   const int n = static_cast<int>(points.size());
@@ -55,8 +55,7 @@ Eigen::MatrixX3d estimate_normals(const model::PointCloud& points, const model::
     Eigen::Vector4f plane;
     float curvature = 0;
     Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-    if (pcl::computePointNormal(*reference, neighbours, plane, curvature))
-      normal = plane.head<3>().cast<double>();
+    if (pcl::computePointNormal(*reference, neighbours, plane, curvature)) normal = plane.head<3>().cast<double>();
     if (!normal.allFinite() || !(normal.norm() > 0)) normal = outward;
     normal.normalize();
     if (normal.dot(outward) < 0) normal = -normal;

@@ -83,11 +83,12 @@ std::vector<OrientedBox> part_boxes(const model::TriangleMesh& registration, con
   for (std::size_t g = 0; g < options.groups.size(); ++g) {
     const std::vector<int>& ids = vertices[g];
     if (ids.empty())
-      throw key_error(source, "groups." + options.groups[g].name,
-                      "no vertex of the group's parts at this mesh's resolution (" + std::to_string(vertex_count) +
-                          " vertices)");
+      throw key_error(
+          source, "groups." + options.groups[g].name,
+          "no vertex of the group's parts at this mesh's resolution (" + std::to_string(vertex_count) + " vertices)");
     Eigen::MatrixX3d points(static_cast<Eigen::Index>(ids.size()), 3);
-    for (std::size_t i = 0; i < ids.size(); ++i) points.row(static_cast<Eigen::Index>(i)) = registration.vertices.row(ids[i]);
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      points.row(static_cast<Eigen::Index>(i)) = registration.vertices.row(ids[i]);
     boxes.push_back(principal_box(options.groups[g].name, points, options.margin));
   }
   return boxes;

@@ -16,8 +16,8 @@
 #include <set>
 #include <sstream>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 
 namespace varen::cleaning::detail {
 namespace {
@@ -91,7 +91,8 @@ PcdHeaderSummary summarise_pcd_header(const std::string& path) {
     std::string keyword;
     words >> keyword;
     if (keyword == "FIELDS") {
-      const std::set<std::string> fields{std::istream_iterator<std::string>(words), std::istream_iterator<std::string>()};
+      const std::set<std::string> fields{std::istream_iterator<std::string>(words),
+                                         std::istream_iterator<std::string>()};
       summary.has_fields = true;
       summary.has_xyz = fields.count("x") && fields.count("y") && fields.count("z");
     } else if (keyword == "POINTS") {
@@ -108,7 +109,8 @@ PcdHeaderSummary summarise_pcd_header(const std::string& path) {
 
 model::PointCloud read_pcd(const std::string& path) {
   const PcdHeaderSummary header = summarise_pcd_header(path);
-  if (!header.has_fields || !header.has_data) throw file_error(path, "not a PCD file (no FIELDS and DATA header lines)");
+  if (!header.has_fields || !header.has_data)
+    throw file_error(path, "not a PCD file (no FIELDS and DATA header lines)");
   if (!header.has_xyz) throw file_error(path, "PCD file has no x, y, z fields: not a point set");
   if (header.points == 0) {
     model::PointCloud empty;
@@ -142,7 +144,8 @@ model::PointCloud read_pcd(const std::string& path) {
     pcl::PointCloud<pcl::Normal> normals;
     pcl::fromPCLPointCloud2(blob, normals);
     cloud.normals.resize(n, 3);
-    for (Eigen::Index i = 0; i < n; ++i) cloud.normals.row(i) = normals[i].getNormalVector3fMap().cast<double>().transpose();
+    for (Eigen::Index i = 0; i < n; ++i)
+      cloud.normals.row(i) = normals[i].getNormalVector3fMap().cast<double>().transpose();
   }
   if (has_field(blob, "rgb") || has_field(blob, "rgba")) {
     pcl::PointCloud<pcl::PointXYZRGB> colored;
@@ -161,7 +164,8 @@ void write_pcd(const std::string& path, const model::PointCloud& cloud, bool bin
     for (Eigen::Index i = 0; i < n; ++i) {
       points[i].getVector3fMap() = cloud.points.row(i).transpose().cast<float>();
       points[i].getNormalVector3fMap() = cloud.normals.row(i).transpose().cast<float>();
-      points[i].r = cloud.colors(i, 0), points[i].g = cloud.colors(i, 1), points[i].b = cloud.colors(i, 2), points[i].a = 255;
+      points[i].r = cloud.colors(i, 0), points[i].g = cloud.colors(i, 1), points[i].b = cloud.colors(i, 2),
+      points[i].a = 255;
     }
     return write_with_pcl(path, points, binary);
   }
@@ -179,7 +183,8 @@ void write_pcd(const std::string& path, const model::PointCloud& cloud, bool bin
     points.resize(n);
     for (Eigen::Index i = 0; i < n; ++i) {
       points[i].getVector3fMap() = cloud.points.row(i).transpose().cast<float>();
-      points[i].r = cloud.colors(i, 0), points[i].g = cloud.colors(i, 1), points[i].b = cloud.colors(i, 2), points[i].a = 255;
+      points[i].r = cloud.colors(i, 0), points[i].g = cloud.colors(i, 1), points[i].b = cloud.colors(i, 2),
+      points[i].a = 255;
     }
     return write_with_pcl(path, points, binary);
   }

@@ -12,7 +12,7 @@ namespace varen::cleaning::detail {
 
 // Rows of `points` (all, or those listed in `subset`) as a PCL cloud (float, metres).
 inline pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const Eigen::MatrixX3d& points,
-                                                   const std::vector<int>* subset = nullptr) {
+                                                  const std::vector<int>* subset = nullptr) {
   auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   const std::size_t n = subset ? subset->size() : static_cast<std::size_t>(points.rows());
   cloud->resize(n);

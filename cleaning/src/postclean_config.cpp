@@ -11,8 +11,8 @@ namespace varen::cleaning {
 
 namespace {
 
-using nlohmann::json;
 using model::JsonField;
+using nlohmann::json;
 
 double positive_metres(const JsonField& document, const char* key, double fallback) {
   if (!document.has(key)) return fallback;

@@ -41,12 +41,12 @@ nlohmann::json postclean_report(const PostcleanResult& result, const PostcleanOp
   report["boxes"] = nlohmann::json::array();
   for (std::size_t b = 0; b < result.boxes.size(); ++b) {
     const OrientedBox& box = result.boxes[b];
-    report["boxes"].push_back({{"name", box.name},
-                               {"points", result.box_points[b]},
-                               {"center_mm", millimetres_json(box.center)},
-                               {"axes", {vector_json(box.axes.col(0)), vector_json(box.axes.col(1)),
-                                         vector_json(box.axes.col(2))}},
-                               {"half_extents_mm", millimetres_json(box.half_extents)}});
+    report["boxes"].push_back(
+        {{"name", box.name},
+         {"points", result.box_points[b]},
+         {"center_mm", millimetres_json(box.center)},
+         {"axes", {vector_json(box.axes.col(0)), vector_json(box.axes.col(1)), vector_json(box.axes.col(2))}},
+         {"half_extents_mm", millimetres_json(box.half_extents)}});
   }
   return report;
 }

@@ -17,7 +17,8 @@ namespace varen::cleaning {
 ResampleResult resample_evenly(const model::PointCloud& cloud, const ResampleOptions& options) {
   const model::Stopwatch start;
   const int n = static_cast<int>(cloud.size());
-  if (options.points <= 0) throw Error("resampling: the number of points must be positive, got " + std::to_string(options.points));
+  if (options.points <= 0)
+    throw Error("resampling: the number of points must be positive, got " + std::to_string(options.points));
   if (n < options.points)
     throw OptionError(Error("only " + std::to_string(n) + " points are left after cleaning, fewer than the " +
                             std::to_string(options.points) + " requested"),
@@ -65,7 +66,8 @@ ResampleResult resample_evenly(const model::PointCloud& cloud, const ResampleOpt
   for (int v = 0; v < grid.num_voxels(); ++v) {
     const Eigen::Vector3d centre = grid.centroids().row(v).transpose();
     double closest = std::numeric_limits<double>::infinity();
-    for (int m = grid.member_offsets()[static_cast<std::size_t>(v)]; m < grid.member_offsets()[static_cast<std::size_t>(v) + 1]; ++m) {
+    for (int m = grid.member_offsets()[static_cast<std::size_t>(v)];
+         m < grid.member_offsets()[static_cast<std::size_t>(v) + 1]; ++m) {
       const int i = grid.members()[static_cast<std::size_t>(m)];
       const double d = (cloud.points.row(i).transpose() - centre).squaredNorm();
       if (d < closest) {

@@ -46,12 +46,14 @@ model::PointCloud sample_mesh_surface(const model::TriangleMesh& mesh, int count
     }
     if (!mesh.has_normals() || normal.norm() == 0.0) {
       const Eigen::Vector3d a = mesh.vertices.row(mesh.faces(f, 0));
-      normal = (mesh.vertices.row(mesh.faces(f, 1)).transpose() - a).cross(mesh.vertices.row(mesh.faces(f, 2)).transpose() - a);
+      normal = (mesh.vertices.row(mesh.faces(f, 1)).transpose() - a)
+                   .cross(mesh.vertices.row(mesh.faces(f, 2)).transpose() - a);
     }
     cloud.points.row(i) = point.transpose();
     cloud.normals.row(i) = normal.normalized().transpose();
     if (mesh.has_colors())
-      for (int c = 0; c < 3; ++c) cloud.colors(i, c) = static_cast<unsigned char>(std::lround(std::clamp(color[c], 0.0, 255.0)));
+      for (int c = 0; c < 3; ++c)
+        cloud.colors(i, c) = static_cast<unsigned char>(std::lround(std::clamp(color[c], 0.0, 255.0)));
   }
   return cloud;
 }

@@ -34,13 +34,16 @@ void require_finite(const Eigen::DenseBase<Derived>& values, const std::string& 
 void require_shape(Eigen::Index rows, Eigen::Index cols, Eigen::Index want_rows, Eigen::Index want_cols,
                    const std::string& source, const std::string& key) {
   if (rows != want_rows || cols != want_cols)
-    throw key_error(source, key, "expected shape " + shape_text(want_rows, want_cols) + ", got " + shape_text(rows, cols));
+    throw key_error(source, key,
+                    "expected shape " + shape_text(want_rows, want_cols) + ", got " + shape_text(rows, cols));
 }
 
-void require_vertex_ids(const std::vector<int>& ids, int num_vertices, const std::string& source, const std::string& key) {
+void require_vertex_ids(const std::vector<int>& ids, int num_vertices, const std::string& source,
+                        const std::string& key) {
   for (int id : ids)
     if (id < 0 || id >= num_vertices)
-      throw key_error(source, key, "vertex id " + std::to_string(id) + " outside [0, " + std::to_string(num_vertices) + ")");
+      throw key_error(source, key,
+                      "vertex id " + std::to_string(id) + " outside [0, " + std::to_string(num_vertices) + ")");
 }
 
 }  // namespace
@@ -56,7 +59,8 @@ int BodyModel::landmark_vertex(const std::string& landmark) const {
   if (found != landmarks.end()) return found->second;
   std::vector<std::string> names;
   for (const auto& entry : landmarks) names.push_back(entry.first);
-  throw Error("landmark '" + landmark + "' is not a landmark of model '" + name + "' (known: " + known_list(names, 20) + ")");
+  throw Error("landmark '" + landmark + "' is not a landmark of model '" + name + "' (known: " + known_list(names, 20) +
+              ")");
 }
 
 void BodyModel::validate(const std::string& source) const {
@@ -73,10 +77,13 @@ void BodyModel::validate(const std::string& source) const {
     throw key_error(source, "meta.low_res_vertex_count",
                     "expected 1.." + std::to_string(V) + ", got " + std::to_string(low_res_vertex_count));
   if (faces_low.rows() > 0 && (faces_low.minCoeff() < 0 || faces_low.maxCoeff() >= low_res_vertex_count))
-    throw key_error(source, "f_low", "face index outside the low-resolution prefix [0, " + std::to_string(low_res_vertex_count) + ")");
+    throw key_error(source, "f_low",
+                    "face index outside the low-resolution prefix [0, " + std::to_string(low_res_vertex_count) + ")");
 
   if (shapedirs.rows() != 3 * V)
-    throw key_error(source, "shapedirs", "expected " + std::to_string(V) + " x 3 x B, got " + std::to_string(shapedirs.rows()) + " rows of 3V");
+    throw key_error(
+        source, "shapedirs",
+        "expected " + std::to_string(V) + " x 3 x B, got " + std::to_string(shapedirs.rows()) + " rows of 3V");
   require_finite(shapedirs, source, "shapedirs");
   require_shape(J_regressor.rows(), J_regressor.cols(), J, V, source, "J_regressor");
   require_shape(lbs_weights.rows(), lbs_weights.cols(), V, J, source, "weights");
@@ -88,18 +95,21 @@ void BodyModel::validate(const std::string& source) const {
       if (!std::isfinite(it.value())) throw key_error(source, "weights", "contains NaN or infinite values");
 
   if (static_cast<int>(joint_names.size()) != J)
-    throw key_error(source, "meta.joint_names", "expected " + std::to_string(J) + " names, got " + std::to_string(joint_names.size()));
+    throw key_error(source, "meta.joint_names",
+                    "expected " + std::to_string(J) + " names, got " + std::to_string(joint_names.size()));
   if (parents[0] != -1) throw key_error(source, "kintree_table", "joint 0 must be the root (parent -1)");
   for (int j = 1; j < J; ++j)
     if (parents[j] < 0 || parents[j] >= j)
-      throw key_error(source, "kintree_table", "parent of joint " + std::to_string(j) + " is " + std::to_string(parents[j]) +
-                                                   "; joints must be listed parents first");
+      throw key_error(source, "kintree_table",
+                      "parent of joint " + std::to_string(j) + " is " + std::to_string(parents[j]) +
+                          "; joints must be listed parents first");
 
   for (const auto& [part, ids] : parts) require_vertex_ids(ids, V, source, "parts." + part);
   for (const auto& [landmark, id] : landmarks) require_vertex_ids({id}, V, source, "landmarks." + landmark);
   require_vertex_ids(fixed_vertices, V, source, "fixed_vertices");
   if (muscle_labels.size() != 0 && muscle_labels.size() != V)
-    throw key_error(source, "muscle_labels", "expected " + std::to_string(V) + " labels, got " + std::to_string(muscle_labels.size()));
+    throw key_error(source, "muscle_labels",
+                    "expected " + std::to_string(V) + " labels, got " + std::to_string(muscle_labels.size()));
 
   if (posedirs.cols() > 0) {
     require_shape(posedirs.rows(), posedirs.cols(), 3 * V, 9 * (J - 1), source, "posedirs");
@@ -114,7 +124,8 @@ void BodyModel::validate(const std::string& source) const {
     require_finite(muscles->A, source, "A");
     require_finite(muscles->W_m, source, "W_m");
     if (static_cast<int>(muscles->decoders.size()) != M)
-      throw key_error(source, "Bm", "expected " + std::to_string(M) + " decoders, got " + std::to_string(muscles->decoders.size()));
+      throw key_error(source, "Bm",
+                      "expected " + std::to_string(M) + " decoders, got " + std::to_string(muscles->decoders.size()));
     if (num_betas() < 2) throw key_error(source, "shapedirs", "the muscle deformer needs at least 2 betas");
     std::vector<int> muscle_of(V, -1);  // Each vertex has one muscle label, so the lists are disjoint.
     for (int i = 0; i < M; ++i) {

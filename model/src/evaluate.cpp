@@ -64,7 +64,8 @@ namespace {
 Eigen::MatrixXd gather_vertex_rows(const Eigen::MatrixXd& matrix, const VertexSelection& selection) {
   if (selection.is_prefix) return {};
   Eigen::MatrixXd out(3 * selection.ids.size(), matrix.cols());
-  for (size_t u = 0; u < selection.ids.size(); ++u) out.middleRows<3>(3 * u) = matrix.middleRows<3>(3 * selection.ids[u]);
+  for (size_t u = 0; u < selection.ids.size(); ++u)
+    out.middleRows<3>(3 * u) = matrix.middleRows<3>(3 * selection.ids[u]);
   return out;
 }
 
@@ -78,7 +79,8 @@ VertexRows::VertexRows(const Eigen::MatrixXd& matrix, const VertexSelection& sel
 Eigen::VectorXd shaped_vertices(const BodyModel& model, const VertexSelection& selection,
                                 const Eigen::Ref<const Eigen::MatrixXd>& shapedir_rows, const Eigen::VectorXd& betas) {
   Eigen::VectorXd rest = shapedir_rows * betas;
-  for (size_t u = 0; u < selection.ids.size(); ++u) rest.segment<3>(3 * u) += model.v_template.row(selection.ids[u]).transpose();
+  for (size_t u = 0; u < selection.ids.size(); ++u)
+    rest.segment<3>(3 * u) += model.v_template.row(selection.ids[u]).transpose();
   return rest;
 }
 
@@ -159,8 +161,8 @@ ModelOutput evaluate(const BodyModel& model, const Params& params, const Evaluat
     const detail::VertexRows posedir_rows(model.posedirs, selection);
     rest.noalias() += posedir_rows.get() * detail::pose_feature(kinematics);
   } else if (correctives == PoseCorrectives::Muscles) {
-    detail::add_muscle_offsets(*model.muscles, selection,
-                               detail::muscle_feature(params, betas, model.num_joints()), rest);
+    detail::add_muscle_offsets(*model.muscles, selection, detail::muscle_feature(params, betas, model.num_joints()),
+                               rest);
   }
 
   ModelOutput output;

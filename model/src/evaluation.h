@@ -13,10 +13,10 @@ namespace varen::model::detail {
 // The vertices one evaluation computes. Work is done once per distinct vertex (`ids`, in order
 // of first appearance); output rows map back to them.
 struct VertexSelection {
-  bool is_prefix = true;          // ids == 0 .. ids.size() - 1: matrices are used through topRows().
-  std::vector<int> ids;           // Distinct vertex ids.
-  std::vector<int> slot;          // V entries: index into ids, or -1 when the vertex is not computed.
-  std::vector<int> output_rows;   // Output row -> index into ids; empty when it is the identity.
+  bool is_prefix = true;         // ids == 0 .. ids.size() - 1: matrices are used through topRows().
+  std::vector<int> ids;          // Distinct vertex ids.
+  std::vector<int> slot;         // V entries: index into ids, or -1 when the vertex is not computed.
+  std::vector<int> output_rows;  // Output row -> index into ids; empty when it is the identity.
 };
 VertexSelection select_vertices(const BodyModel& model, const EvaluateOptions& options);
 
@@ -63,8 +63,8 @@ Eigen::VectorXd pose_feature(const Kinematics& kinematics);
 // The 4 (J - 1) + 2 muscle features b: quaternions (w, x, y, z) of joints 1 .. J - 1, betas[0], betas[1].
 Eigen::VectorXd muscle_feature(const Params& params, const Eigen::VectorXd& betas, int num_joints);
 // Adds the muscle offsets dv of the selected vertices to `rest` (3U, vertex-major).
-void add_muscle_offsets(const MuscleDeformer& muscles, const VertexSelection& selection,
-                        const Eigen::VectorXd& feature, Eigen::VectorXd& rest);
+void add_muscle_offsets(const MuscleDeformer& muscles, const VertexSelection& selection, const Eigen::VectorXd& feature,
+                        Eigen::VectorXd& rest);
 
 // The derivative of one vertex's corrective offset du, 3 x (3 (J - 1) + 2): column 3 (k - 1) + a
 // is d/dtheta_k[a] for k = 1 .. J - 1, the last two are d/dbetas[0] and d/dbetas[1].

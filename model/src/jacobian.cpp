@@ -22,8 +22,8 @@ using RowMatrix3Xd = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>;
 // Derivatives of the chain with respect to the betas (through the rest joints) and the world axes.
 struct ChainDerivatives {
   std::vector<Eigen::Matrix3d> world_axes;  // Omega_k: column a is the world axis of d theta_k[a].
-  std::vector<Matrix3Xd> d_world_t;          // d world_t_j / d betas, 3 x B.
-  std::vector<RowMatrix3Xd> d_skin_t;        // d skin_t_j / d betas, 3 x B.
+  std::vector<Matrix3Xd> d_world_t;         // d world_t_j / d betas, 3 x B.
+  std::vector<RowMatrix3Xd> d_skin_t;       // d skin_t_j / d betas, 3 x B.
 };
 
 ChainDerivatives chain_derivatives(const BodyModel& model, const Params& params, const detail::Kinematics& kinematics) {
@@ -42,7 +42,8 @@ ChainDerivatives chain_derivatives(const BodyModel& model, const Params& params,
       d.d_world_t[j] = d_rest;
     } else {
       d.world_axes[j] = kinematics.world_R[parent] * spatial;
-      d.d_world_t[j] = d.d_world_t[parent] + kinematics.world_R[parent] * (d_rest - joint_shapedirs.middleRows<3>(3 * parent));
+      d.d_world_t[j] =
+          d.d_world_t[parent] + kinematics.world_R[parent] * (d_rest - joint_shapedirs.middleRows<3>(3 * parent));
     }
     d.d_skin_t[j] = d.d_world_t[j] - kinematics.world_R[j] * d_rest;
   }
@@ -58,7 +59,8 @@ void fill_joint_jacobian(const BodyModel& model, const detail::Kinematics& kinem
     rows.middleCols<3>(layout.transl()).setIdentity();
     rows.middleCols(layout.betas(), layout.num_betas) = d.d_world_t[j];
     for (int k = model.parents[j]; k >= 0; k = model.parents[k])
-      rows.middleCols<3>(layout.rotation(k)).noalias() = -skew(kinematics.world_t[j] - kinematics.world_t[k]) * d.world_axes[k];
+      rows.middleCols<3>(layout.rotation(k)).noalias() =
+          -skew(kinematics.world_t[j] - kinematics.world_t[k]) * d.world_axes[k];
   }
 }
 
@@ -71,10 +73,20 @@ class SkinningChain {
   SkinningChain(const BodyModel& model, const detail::VertexSelection& selection, const detail::Kinematics& kinematics,
                 const ChainDerivatives& d, const Eigen::VectorXd& rest, const ParameterLayout& layout,
                 RowMatrixXd& jacobian)
-      : model_(model), selection_(selection), kinematics_(kinematics), d_(d), rest_(rest), layout_(layout),
-        jacobian_(jacobian), J_(model.num_joints()), P_(layout.size()),
-        blend_(selection.ids.size()), beta_correctives_(selection.ids.size(), Eigen::Matrix<double, 3, 2>::Zero()),
-        below_(J_, Eigen::Vector3d::Zero()), weight_below_(J_, 0.0), is_touched_(J_, 0) {
+      : model_(model),
+        selection_(selection),
+        kinematics_(kinematics),
+        d_(d),
+        rest_(rest),
+        layout_(layout),
+        jacobian_(jacobian),
+        J_(model.num_joints()),
+        P_(layout.size()),
+        blend_(selection.ids.size()),
+        beta_correctives_(selection.ids.size(), Eigen::Matrix<double, 3, 2>::Zero()),
+        below_(J_, Eigen::Vector3d::Zero()),
+        weight_below_(J_, 0.0),
+        is_touched_(J_, 0) {
     touched_.reserve(J_);
     for (size_t u = 0; u < selection.ids.size(); ++u) {
       Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
@@ -154,7 +166,8 @@ class SkinningChain {
         shape.noalias() += it.value() * d_.d_skin_t[it.col()];
       const Eigen::Matrix3d& R = blend_[u];
       for (int c = 0; c < 3; ++c) {
-        Eigen::Map<Eigen::RowVectorXd> row(jacobian_.data() + (3 * static_cast<Eigen::Index>(u) + c) * P_ + layout_.betas(), B);
+        Eigen::Map<Eigen::RowVectorXd> row(
+            jacobian_.data() + (3 * static_cast<Eigen::Index>(u) + c) * P_ + layout_.betas(), B);
         row = R(c, 0) * tile.row(t) + R(c, 1) * tile.row(t + 1) + R(c, 2) * tile.row(t + 2) + shape.row(c);
       }
     }
@@ -170,8 +183,8 @@ class SkinningChain {
   RowMatrixXd& jacobian_;
   const int J_;
   const Eigen::Index P_;
-  std::vector<Eigen::Matrix3d> blend_;                           // R_b of each distinct vertex.
-  std::vector<Eigen::Matrix<double, 3, 2>> beta_correctives_;    // du/dbetas[0..1] of the correctives.
+  std::vector<Eigen::Matrix3d> blend_;                         // R_b of each distinct vertex.
+  std::vector<Eigen::Matrix<double, 3, 2>> beta_correctives_;  // du/dbetas[0..1] of the correctives.
   // Per-joint sums y_k, W_k of the current vertex; `touched_` lists the joints to visit and reset.
   std::vector<Eigen::Vector3d> below_;
   std::vector<double> weight_below_;
@@ -201,7 +214,8 @@ ModelOutput evaluate_with_jacobian(const BodyModel& model, const Params& params,
   const detail::VertexRows shapedir_rows(model.shapedirs, selection);
   Eigen::VectorXd rest = detail::shaped_vertices(model, selection, shapedir_rows.get(), betas);
   if (correctives == PoseCorrectives::Muscles)
-    detail::add_muscle_offsets(*model.muscles, selection, detail::muscle_feature(params, betas, model.num_joints()), rest);
+    detail::add_muscle_offsets(*model.muscles, selection, detail::muscle_feature(params, betas, model.num_joints()),
+                               rest);
   std::optional<detail::VertexRows> posedir_rows;
   if (correctives == PoseCorrectives::PoseBlendShapes) {
     posedir_rows.emplace(model.posedirs, selection);
@@ -213,7 +227,8 @@ ModelOutput evaluate_with_jacobian(const BodyModel& model, const Params& params,
     // The blend shape derivatives are written into the output rows first and chained in place.
     detail::set_pose_blend_shape_derivatives(params, posedir_rows->get(), layout, rest_jacobian);
     for (Eigen::Index u = 0; u < U; ++u) {
-      const detail::CorrectiveRows du{rest_jacobian.data() + 3 * u * layout.size() + layout.rotation(1), layout.size(), 1};
+      const detail::CorrectiveRows du{rest_jacobian.data() + 3 * u * layout.size() + layout.rotation(1), layout.size(),
+                                      1};
       skinning.pose_columns(static_cast<int>(u), &du, false);
     }
   } else {

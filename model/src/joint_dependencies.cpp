@@ -48,7 +48,8 @@ std::vector<std::vector<int>> vertex_joint_dependencies(const BodyModel& model, 
     uses[0] = 1;
     for (SparseRowMatrix::InnerIterator it(model.lbs_weights, v); it; ++it)
       if (it.value() != 0.0)
-        for (int k = static_cast<int>(it.col()); k >= 0 && !uses[static_cast<size_t>(k)]; k = model.parents[static_cast<size_t>(k)])
+        for (int k = static_cast<int>(it.col()); k >= 0 && !uses[static_cast<size_t>(k)];
+             k = model.parents[static_cast<size_t>(k)])
           uses[static_cast<size_t>(k)] = 1;
     if (muscle_of[static_cast<size_t>(v)] >= 0)
       for (int k : of_muscle[static_cast<size_t>(muscle_of[static_cast<size_t>(v)])]) uses[static_cast<size_t>(k)] = 1;

@@ -14,8 +14,7 @@ Eigen::MatrixX3d regress_joints(const BodyModel& model, const Eigen::VectorXd& b
   for (int j = 0; j < J; ++j) {
     for (SparseRowMatrix::InnerIterator it(model.J_regressor, j); it; ++it) {
       const Eigen::Index v = it.col();
-      const Eigen::Vector3d shaped =
-          model.v_template.row(v).transpose() + model.shapedirs.middleRows<3>(3 * v) * betas;
+      const Eigen::Vector3d shaped = model.v_template.row(v).transpose() + model.shapedirs.middleRows<3>(3 * v) * betas;
       joints.row(j) += it.value() * shaped.transpose();
     }
   }

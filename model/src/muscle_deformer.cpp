@@ -29,8 +29,8 @@ Eigen::VectorXd decode(const Rows& decoder, const Eigen::VectorXd& weights, cons
 
 }  // namespace
 
-void add_muscle_offsets(const MuscleDeformer& muscles, const VertexSelection& selection,
-                        const Eigen::VectorXd& feature, Eigen::VectorXd& rest) {
+void add_muscle_offsets(const MuscleDeformer& muscles, const VertexSelection& selection, const Eigen::VectorXd& feature,
+                        Eigen::VectorXd& rest) {
   std::vector<int> needed;  // Decoder rows r (vertex vertex_lists[i][r]) the selection uses.
   std::vector<int> nonzero;
   for (int i = 0; i < muscles.num_muscles(); ++i) {
@@ -88,7 +88,8 @@ void visit_muscle_offset_derivatives(const MuscleDeformer& muscles, const Vertex
     const bool all_rows = 4 * needed.size() >= list.size();
     if (!all_rows) {
       gathered.resize(3 * needed.size(), muscles.num_features());
-      for (size_t n = 0; n < needed.size(); ++n) gathered.middleRows<3>(3 * n) = muscles.decoders[i].middleRows<3>(3 * needed[n]);
+      for (size_t n = 0; n < needed.size(); ++n)
+        gathered.middleRows<3>(3 * n) = muscles.decoders[i].middleRows<3>(3 * needed[n]);
     }
     const Eigen::MatrixXd& decoder = all_rows ? muscles.decoders[i] : gathered;
     const int rows_total = static_cast<int>(decoder.rows()) / 3;

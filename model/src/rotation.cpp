@@ -65,9 +65,7 @@ Eigen::Vector3d axis_angle(const Eigen::Quaterniond& q) {
   return rotation.angle() * rotation.axis();
 }
 
-Eigen::Vector4d quaternion_wxyz(const Eigen::Vector3d& theta) {
-  return quaternion_wxyz_with_derivative(theta).q;
-}
+Eigen::Vector4d quaternion_wxyz(const Eigen::Vector3d& theta) { return quaternion_wxyz_with_derivative(theta).q; }
 
 QuaternionWithDerivative quaternion_wxyz_with_derivative(const Eigen::Vector3d& theta) {
   // q = (cos(t/2), s theta) with s = sin(t/2) / t; ds/dtheta_a = s' theta_a with s' = (ds/dt) / t.

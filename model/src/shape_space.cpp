@@ -17,9 +17,11 @@ ShapeSpace build_shape_space(const std::vector<Eigen::MatrixX3d>& prototypes, co
   for (int n = 0; n < N; ++n) {
     if (prototypes[n].rows() != V) {
       throw Error("shape space: prototype " + std::to_string(n) + " has " + std::to_string(prototypes[n].rows()) +
-                  " vertices, expected " + std::to_string(V) + " like prototype 0 (prototypes must be in correspondence)");
+                  " vertices, expected " + std::to_string(V) +
+                  " like prototype 0 (prototypes must be in correspondence)");
     }
-    if (!prototypes[n].allFinite()) throw Error("shape space: prototype " + std::to_string(n) + " has non-finite coordinates");
+    if (!prototypes[n].allFinite())
+      throw Error("shape space: prototype " + std::to_string(n) + " has non-finite coordinates");
   }
 
   ShapeSpace space;

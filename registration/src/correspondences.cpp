@@ -42,8 +42,9 @@ std::vector<SurfacePoint> closest_surface_points(const Eigen::MatrixX3d& vertice
     SurfacePoint& out = result[static_cast<size_t>(i)];
     out.scan_point = row;
     out.corners = faces.row(face).transpose();
-    out.barycentric = barycentric_of(p, vertices.row(out.corners[0]).transpose(),
-                                     vertices.row(out.corners[1]).transpose(), vertices.row(out.corners[2]).transpose());
+    out.barycentric =
+        barycentric_of(p, vertices.row(out.corners[0]).transpose(), vertices.row(out.corners[1]).transpose(),
+                       vertices.row(out.corners[2]).transpose());
     out.distance = (scan.row(row).transpose() - p).norm();
   }
   return result;
@@ -89,7 +90,8 @@ void ScanIndex::nearest(const Eigen::MatrixX3d& queries, std::vector<int>& rows,
   const size_t n = static_cast<size_t>(queries.rows());
   std::vector<double> query_storage(3 * n);
   for (size_t r = 0; r < n; ++r)
-    for (int c = 0; c < 3; ++c) query_storage[3 * r + static_cast<size_t>(c)] = queries(static_cast<Eigen::Index>(r), c);
+    for (int c = 0; c < 3; ++c)
+      query_storage[3 * r + static_cast<size_t>(c)] = queries(static_cast<Eigen::Index>(r), c);
   std::vector<size_t> indices(n);
   std::vector<double> squared(n);
   flann::Matrix<double> query_matrix(query_storage.data(), n, 3);
@@ -106,8 +108,8 @@ void ScanIndex::nearest(const Eigen::MatrixX3d& queries, std::vector<int>& rows,
   }
 }
 
-std::vector<VertexMatch> ScanIndex::match_vertices(const std::vector<int>& vertex_ids, const Eigen::MatrixX3d& positions,
-                                                   const Eigen::MatrixX3d& normals,
+std::vector<VertexMatch> ScanIndex::match_vertices(const std::vector<int>& vertex_ids,
+                                                   const Eigen::MatrixX3d& positions, const Eigen::MatrixX3d& normals,
                                                    const NearestScanOptions& options) const {
   std::vector<int> rows;
   std::vector<double> distances;

@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/params_io.h"
 
@@ -20,8 +20,11 @@ nlohmann::json stats_json(const DistanceStats& s) {
 nlohmann::json fit_metrics_json(const FitResult& result) {
   nlohmann::json stages = nlohmann::json::array();
   for (const StageReport& s : result.stages)
-    stages.push_back({{"name", s.name}, {"initial_cost", s.initial_cost}, {"final_cost", s.final_cost},
-                      {"iterations", s.iterations}, {"seconds", s.seconds}});
+    stages.push_back({{"name", s.name},
+                      {"initial_cost", s.initial_cost},
+                      {"final_cost", s.final_cost},
+                      {"iterations", s.iterations},
+                      {"seconds", s.seconds}});
   return {{"scan_to_mesh_mm", stats_json(result.metrics.scan_to_mesh)},
           {"mesh_to_scan_mm", stats_json(result.metrics.mesh_to_scan)},
           {"stages", stages},

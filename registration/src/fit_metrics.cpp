@@ -12,7 +12,9 @@ DistanceStats distance_stats_mm(std::vector<double> metres) {
   std::sort(metres.begin(), metres.end());
   double sum = 0.0;
   for (double d : metres) sum += d;
-  auto quantile = [&](double q) { return metres[static_cast<size_t>(q * static_cast<double>(metres.size() - 1) + 0.5)]; };
+  auto quantile = [&](double q) {
+    return metres[static_cast<size_t>(q * static_cast<double>(metres.size() - 1) + 0.5)];
+  };
   s.mean = 1e3 * sum / static_cast<double>(metres.size());
   s.median = 1e3 * quantile(0.5);
   s.p95 = 1e3 * quantile(0.95);

@@ -20,7 +20,8 @@ namespace {
 constexpr double kMillimetresPerMetre = 1000.0;
 
 double correspondence_weight(const Schedule& schedule, const Stage& stage, double distance) {
-  return robust_weight(schedule.robust_loss, distance, stage.robust_scale > 0.0 ? stage.robust_scale : schedule.robust_scale);
+  return robust_weight(schedule.robust_loss, distance,
+                       stage.robust_scale > 0.0 ? stage.robust_scale : schedule.robust_scale);
 }
 
 std::vector<int> strided_rows(Eigen::Index count, int samples) {
@@ -84,8 +85,9 @@ std::vector<PointTarget> data_targets(const FitContext& fit, const Stage& stage,
     const std::vector<VertexMatch> matches = fit.scan_index.match_vertices(ids, positions, id_normals, nearest);
     const double base = stage.weights.mesh_to_scan / static_cast<double>(std::max<size_t>(1, matches.size()));
     for (const VertexMatch& m : matches) {
-      PointTarget t = PointTarget::vertex(m.vertex, fit.scan.points.row(m.scan_point).transpose(),
-                                          kMillimetresPerMetre * std::sqrt(base * correspondence_weight(fit.schedule, stage, m.distance)));
+      PointTarget t = PointTarget::vertex(
+          m.vertex, fit.scan.points.row(m.scan_point).transpose(),
+          kMillimetresPerMetre * std::sqrt(base * correspondence_weight(fit.schedule, stage, m.distance)));
       // Point-to-plane when the scan has normals: sliding along the surface costs nothing, so the
       // sampling pattern of the scan does not bias the vertices.
       if (fit.scan.has_normals()) t.normal = fit.scan.normals.row(m.scan_point).transpose();
@@ -98,7 +100,8 @@ std::vector<PointTarget> data_targets(const FitContext& fit, const Stage& stage,
 std::vector<PointTarget> landmark_targets(const FitContext& fit, const Stage& stage) {
   std::vector<PointTarget> targets;
   if (stage.weights.landmarks <= 0.0 || fit.landmarks.empty()) return targets;
-  const double scale = kMillimetresPerMetre * std::sqrt(stage.weights.landmarks / static_cast<double>(fit.landmarks.size()));
+  const double scale =
+      kMillimetresPerMetre * std::sqrt(stage.weights.landmarks / static_cast<double>(fit.landmarks.size()));
   for (const auto& [name, point] : fit.landmarks)
     targets.push_back(PointTarget::vertex(fit.model.landmark_vertex(name), point, scale));
   return targets;
@@ -148,13 +151,14 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
   landmark_options.correctives = fit.options.correctives;
   add_point_costs(landmark_targets(fit, stage), landmark_options);
   if (betas_free && stage.weights.shape_prior > 0.0)
-    problem.AddResidualBlock(new ShapePriorCost(blocks.num_betas(), stage.weights.shape_prior), nullptr, blocks.betas());
+    problem.AddResidualBlock(new ShapePriorCost(blocks.num_betas(), stage.weights.shape_prior), nullptr,
+                             blocks.betas());
   for (int j : stage.free_joints) {
     const double weight = stage.weights.pose_prior * fit.schedule.joint_prior_weights[static_cast<size_t>(j)];
     if (weight > 0.0)
-      problem.AddResidualBlock(new PosePriorCost(fit.reference_pose.row(j - 1).transpose(), weight,
-                                                 fit.schedule.pose_prior_epsilon),
-                               nullptr, blocks.joint(j));
+      problem.AddResidualBlock(
+          new PosePriorCost(fit.reference_pose.row(j - 1).transpose(), weight, fit.schedule.pose_prior_epsilon),
+          nullptr, blocks.joint(j));
   }
   if (problem.NumResidualBlocks() == 0) return 0;
   for (size_t b = 0; b < pointers.size(); ++b)
@@ -198,7 +202,8 @@ FitResult run_stages(const FitContext& fit, const model::Params& start, const mo
     result.stages.push_back(report);
   }
   result.params = blocks.params();
-  if (fit.options.compute_metrics) result.metrics = fit_metrics(fit.model, result.params, fit.scan, fit.options.correctives);
+  if (fit.options.compute_metrics)
+    result.metrics = fit_metrics(fit.model, result.params, fit.scan, fit.options.correctives);
   result.seconds = started.seconds();
   return result;
 }

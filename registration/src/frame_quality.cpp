@@ -37,8 +37,8 @@ PartGroup parse_group(const model::JsonField& object, const model::BodyModel& mo
   for (const model::JsonField& part : parts.elements()) {
     const std::string name = part.text();
     if (!model.parts.count(name))
-      throw part.error("'" + name + "' is not a part of model " + model.name + " (known: " +
-                       model::known_names(part_names(model)) + ")");
+      throw part.error("'" + name + "' is not a part of model " + model.name +
+                       " (known: " + model::known_names(part_names(model)) + ")");
     group.parts.push_back(name);
   }
   size_t vertices = 0;

@@ -10,8 +10,8 @@
 namespace varen::registration {
 namespace {
 
-using nlohmann::json;
 using model::JsonField;
+using nlohmann::json;
 
 double unit_scale(const JsonField& document) {
   if (!document.has("units")) return 1.0;

@@ -38,7 +38,8 @@ std::vector<std::pair<int, int>> self_intersecting_face_pairs(const Eigen::Matri
                                                               const Eigen::MatrixX3i& faces) {
   std::vector<Kernel::Point_3> points;
   points.reserve(static_cast<size_t>(vertices.rows()));
-  for (Eigen::Index v = 0; v < vertices.rows(); ++v) points.emplace_back(vertices(v, 0), vertices(v, 1), vertices(v, 2));
+  for (Eigen::Index v = 0; v < vertices.rows(); ++v)
+    points.emplace_back(vertices(v, 0), vertices(v, 1), vertices(v, 2));
   std::vector<std::array<std::size_t, 3>> polygons;
   polygons.reserve(static_cast<size_t>(faces.rows()));
   for (Eigen::Index f = 0; f < faces.rows(); ++f)

@@ -26,7 +26,8 @@ ModelPointCost::ModelPointCost(const model::BodyModel& model, std::vector<PointT
     : ModelPointCost(model, std::move(targets), options, all_blocks(model), model::Params::zero(model)) {}
 
 ModelPointCost::ModelPointCost(const model::BodyModel& model, std::vector<PointTarget> targets,
-                               const model::EvaluateOptions& options, std::vector<int> blocks, const model::Params& held)
+                               const model::EvaluateOptions& options, std::vector<int> blocks,
+                               const model::Params& held)
     : model_(model), targets_(std::move(targets)), options_(options), blocks_(std::move(blocks)), held_(model, held) {
   if (targets_.empty()) throw Error("ModelPointCost: no targets");
   std::vector<int> ids;
@@ -47,7 +48,8 @@ ModelPointCost::ModelPointCost(const model::BodyModel& model, std::vector<PointT
   const std::vector<int> sizes = held_.block_sizes();
   for (size_t i = 0; i < blocks_.size(); ++i) {
     if (blocks_[i] < 0 || blocks_[i] >= static_cast<int>(sizes.size()) || (i > 0 && blocks_[i] <= blocks_[i - 1]))
-      throw Error("ModelPointCost: parameter block indices must ascend within [0, " + std::to_string(sizes.size()) + ")");
+      throw Error("ModelPointCost: parameter block indices must ascend within [0, " + std::to_string(sizes.size()) +
+                  ")");
     mutable_parameter_block_sizes()->push_back(sizes[static_cast<size_t>(blocks_[i])]);
   }
   set_num_residuals(rows);

@@ -31,8 +31,8 @@ class ModelPointCost : public ceres::CostFunction {
   // A cost over the parameter blocks `blocks` only (ascending indices into ParameterBlocks'
   // order); every other block is held at its value in `held`. Correct only when the targets do
   // not depend on the blocks left out (group_point_targets chooses `blocks` so).
-  ModelPointCost(const model::BodyModel& model, std::vector<PointTarget> targets,
-                 const model::EvaluateOptions& options, std::vector<int> blocks, const model::Params& held);
+  ModelPointCost(const model::BodyModel& model, std::vector<PointTarget> targets, const model::EvaluateOptions& options,
+                 std::vector<int> blocks, const model::Params& held);
 
   // Copies from the cache of prepare() when `parameters` hold bit-identical values and the cache
   // has every Jacobian block asked for; otherwise poses the model itself.

@@ -20,7 +20,8 @@ ParameterBlocks::ParameterBlocks(const model::BodyModel& model, const model::Par
   }
   for (int j = 1; j < num_joints_; ++j)
     for (int c = 0; c < 3; ++c) joint(j)[c] = params.body_pose(j - 1, c);
-  for (int k = 0; k < std::min<int>(num_betas_, static_cast<int>(params.betas.size())); ++k) betas()[k] = params.betas[k];
+  for (int k = 0; k < std::min<int>(num_betas_, static_cast<int>(params.betas.size())); ++k)
+    betas()[k] = params.betas[k];
 }
 
 std::vector<int> ParameterBlocks::block_sizes() const {
@@ -44,8 +45,9 @@ model::Params ParameterBlocks::params_from(double const* const* parameters, int 
   params.transl = Eigen::Vector3d(parameters[1]);
   params.body_pose.resize(num_joints - 1, 3);
   for (int j = 1; j < num_joints; ++j) params.body_pose.row(j - 1) = Eigen::RowVector3d(parameters[1 + j]);
-  params.betas = num_betas > 0 ? Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(parameters[num_joints + 1], num_betas))
-                               : Eigen::VectorXd();
+  params.betas = num_betas > 0
+                     ? Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(parameters[num_joints + 1], num_betas))
+                     : Eigen::VectorXd();
   return params;
 }
 

@@ -52,7 +52,8 @@ std::vector<PointTargetGroup> group_point_targets(const model::BodyModel& model,
     std::vector<size_t> members;
   };
   std::vector<std::pair<std::vector<int>, std::vector<size_t>>> sets(by_joints.begin(), by_joints.end());
-  std::stable_sort(sets.begin(), sets.end(), [](const auto& a, const auto& b) { return a.second.size() > b.second.size(); });
+  std::stable_sort(sets.begin(), sets.end(),
+                   [](const auto& a, const auto& b) { return a.second.size() > b.second.size(); });
   std::vector<Bin> bins;
   std::vector<int> merged;
   for (auto& [joints_of_set, members] : sets) {
@@ -60,7 +61,8 @@ std::vector<PointTargetGroup> group_point_targets(const model::BodyModel& model,
     size_t best_extra = kExtraJoints + 1;
     for (Bin& bin : bins) {
       merged.clear();
-      std::set_union(bin.joints.begin(), bin.joints.end(), joints_of_set.begin(), joints_of_set.end(), std::back_inserter(merged));
+      std::set_union(bin.joints.begin(), bin.joints.end(), joints_of_set.begin(), joints_of_set.end(),
+                     std::back_inserter(merged));
       const size_t extra = merged.size() - std::min(bin.joints.size(), joints_of_set.size());
       if (extra < best_extra) best = &bin, best_extra = extra;
     }
@@ -69,7 +71,8 @@ std::vector<PointTargetGroup> group_point_targets(const model::BodyModel& model,
       best = &bins.back();
     }
     merged.clear();
-    std::set_union(best->joints.begin(), best->joints.end(), joints_of_set.begin(), joints_of_set.end(), std::back_inserter(merged));
+    std::set_union(best->joints.begin(), best->joints.end(), joints_of_set.begin(), joints_of_set.end(),
+                   std::back_inserter(merged));
     best->joints = merged;
     best->members.insert(best->members.end(), members.begin(), members.end());
   }

@@ -7,7 +7,7 @@
 namespace varen::registration {
 
 void PosedPointsCallback::add(const ModelPointCost* cost, std::vector<double*> parameters,
-                               std::vector<bool> jacobian_wanted) {
+                              std::vector<bool> jacobian_wanted) {
   entries_.push_back({cost, std::move(parameters), std::move(jacobian_wanted)});
 }
 

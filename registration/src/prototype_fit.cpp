@@ -16,10 +16,17 @@ FitResult fit_prototype(const model::BodyModel& model, const model::PointCloud& 
   check_landmarks(model, landmarks);
   model::Params start = initial ? *initial : model::Params::zero(model);
   if (options.rigid_initialisation)
-    start = landmarks.size() >= 3 ? align_to_landmarks(model, start, landmarks) : align_principal_axes(model, start, scan);
+    start =
+        landmarks.size() >= 3 ? align_to_landmarks(model, start, landmarks) : align_principal_axes(model, start, scan);
   const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
-  const FitContext fit{model, scan, index, landmarks, schedule, options,
-                       Eigen::MatrixX3d::Zero(model.num_joints() - 1, 3), false,
+  const FitContext fit{model,
+                       scan,
+                       index,
+                       landmarks,
+                       schedule,
+                       options,
+                       Eigen::MatrixX3d::Zero(model.num_joints() - 1, 3),
+                       false,
                        model::vertex_joint_dependencies(model, options.correctives)};
   return run_stages(fit, start, started);
 }

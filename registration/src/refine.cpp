@@ -54,7 +54,8 @@ Pairing pair_with_scan(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i&
   for (const SurfacePoint& p : closest_points(vertices, faces, scan, threads)) {
     if (p.distance > options.max_distance) continue;
     if (scan_normals) {
-      const Eigen::Vector3d a = vertices.row(p.corners[0]), b = vertices.row(p.corners[1]), c = vertices.row(p.corners[2]);
+      const Eigen::Vector3d a = vertices.row(p.corners[0]), b = vertices.row(p.corners[1]),
+                            c = vertices.row(p.corners[2]);
       const Eigen::Vector3d n = (b - a).cross(c - a);
       if (n.dot(index.normals().row(p.scan_point).transpose()) < min_cosine * n.norm()) continue;
     }
@@ -108,8 +109,7 @@ void check_inputs(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i
 }  // namespace
 
 RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i& faces,
-                         const std::vector<int>& fixed, const model::PointCloud& scan,
-                         const RefineOptions& options) {
+                         const std::vector<int>& fixed, const model::PointCloud& scan, const RefineOptions& options) {
   check_inputs(model_vertices, faces, fixed, scan);
   const model::Stopwatch start;
   const int threads = model::resolve_threads(options.threads);

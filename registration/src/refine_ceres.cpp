@@ -67,8 +67,8 @@ Eigen::MatrixX3d solve_with_ceres(const Eigen::SparseMatrix<double>& weights, co
     for (Eigen::SparseMatrix<double>::InnerIterator it(weights, i); it; ++it) {
       if (it.value() <= 0.0) continue;
       const int j = static_cast<int>(it.row());
-      auto* cost = new ceres::AutoDiffCostFunction<ArapEdgeResidual, 3, 3, 3, 3>(new ArapEdgeResidual{
-          (rest.row(i) - rest.row(j)).transpose(), std::sqrt(0.5 * arap_weight * it.value())});
+      auto* cost = new ceres::AutoDiffCostFunction<ArapEdgeResidual, 3, 3, 3, 3>(
+          new ArapEdgeResidual{(rest.row(i) - rest.row(j)).transpose(), std::sqrt(0.5 * arap_weight * it.value())});
       problem.AddResidualBlock(cost, nullptr, theta.data() + 3 * i, position(static_cast<int>(i)), position(j));
     }
   for (const PointTerm& term : terms) {

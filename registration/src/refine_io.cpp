@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/ndarray.h"
 #include "varen/model/io/npy.h"
@@ -29,7 +29,8 @@ nlohmann::json refine_metrics_json(const RefineResult& result, const FrameQualit
   out["mesh_to_scan_data_mm"] = stats_json(result.mesh_to_scan_data);
   out["model_fit"] = distances_json(result.model_metrics);
   const Eigen::VectorXd lengths = result.displacement.rowwise().norm();
-  out["displacement_mm"] = stats_json(distance_stats_mm(std::vector<double>(lengths.data(), lengths.data() + lengths.size())));
+  out["displacement_mm"] =
+      stats_json(distance_stats_mm(std::vector<double>(lengths.data(), lengths.data() + lengths.size())));
   out["vertices_with_data"] = result.has_data.sum();
   out["flipped_faces"] = result.check.flipped_faces;
   out["new_self_intersections"] = result.check.new_self_intersections;

@@ -37,8 +37,8 @@ class RefineSystem {
  private:
   double arap_weight_;
   Eigen::MatrixX3d anchor_;
-  std::vector<int> free_index_;     // V: row in the system, -1 for fixed vertices.
-  std::vector<int> free_vertices_;  // Row -> vertex.
+  std::vector<int> free_index_;         // V: row in the system, -1 for fixed vertices.
+  std::vector<int> free_vertices_;      // Row -> vertex.
   Eigen::SparseMatrix<double> base_;    // w_arap L over the free vertices (full symmetric storage).
   Eigen::SparseMatrix<double> matrix_;  // base_ plus the current terms.
   Eigen::MatrixX3d fixed_rhs_;          // ARAP coupling of free rows to fixed neighbours.

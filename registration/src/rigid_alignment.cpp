@@ -44,7 +44,8 @@ void principal_frame(const Eigen::MatrixX3d& points, Eigen::Vector3d& centroid, 
 
 }  // namespace
 
-model::Params align_to_landmarks(const model::BodyModel& model, const model::Params& params, const Landmarks& landmarks) {
+model::Params align_to_landmarks(const model::BodyModel& model, const model::Params& params,
+                                 const Landmarks& landmarks) {
   if (landmarks.size() < 3)
     throw Error("rigid initialisation needs at least 3 landmarks, got " + std::to_string(landmarks.size()));
   model::EvaluateOptions options;
@@ -78,8 +79,9 @@ double capped_mean(const std::vector<double>& distances) {
   return distances.empty() ? kScoreCap : sum / static_cast<double>(distances.size());
 }
 
-Eigen::Matrix4d rigid_icp(const Eigen::MatrixX3d& model_points, const ScanIndex& scan_index, const Eigen::MatrixX3d& scan_sample,
-                          const Eigen::Matrix4d& start, int iterations, double& score) {
+Eigen::Matrix4d rigid_icp(const Eigen::MatrixX3d& model_points, const ScanIndex& scan_index,
+                          const Eigen::MatrixX3d& scan_sample, const Eigen::Matrix4d& start, int iterations,
+                          double& score) {
   Eigen::Matrix4d T = start;
   std::vector<int> rows_m, rows_s;
   std::vector<double> d_m, d_s;
@@ -119,7 +121,8 @@ Eigen::Matrix4d rigid_icp(const Eigen::MatrixX3d& model_points, const ScanIndex&
 // The candidate starts of a search: the model's principal axes onto the scan's, with the four
 // proper rotations that flip the body axis and the second axis (the upright and the rolled
 // horse both among them); ICP then decides.
-std::vector<Eigen::Matrix4d> principal_axes_candidates(const Eigen::MatrixX3d& model_points, const Eigen::MatrixX3d& scan) {
+std::vector<Eigen::Matrix4d> principal_axes_candidates(const Eigen::MatrixX3d& model_points,
+                                                       const Eigen::MatrixX3d& scan) {
   Eigen::Vector3d model_centroid, scan_centroid;
   Eigen::Matrix3d model_axes, scan_axes;
   principal_frame(model_points, model_centroid, model_axes);

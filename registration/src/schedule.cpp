@@ -12,8 +12,8 @@
 namespace varen::registration {
 namespace {
 
-using nlohmann::json;
 using model::JsonField;
+using nlohmann::json;
 
 double number_at_least(const JsonField& field, double min) {
   const double x = field.number();
@@ -59,9 +59,12 @@ Stage parse_stage(const JsonField& object, const model::BodyModel& model) {
   std::set<int> joints;
   for (const JsonField& group : free.elements()) {
     const std::string name = group.text();
-    if (name == "global_orient") stage.free_global_orient = true;
-    else if (name == "transl") stage.free_transl = true;
-    else if (name == "betas") stage.free_betas = true;
+    if (name == "global_orient")
+      stage.free_global_orient = true;
+    else if (name == "transl")
+      stage.free_transl = true;
+    else if (name == "betas")
+      stage.free_betas = true;
     else if (name == "body_pose")
       for (int j = 1; j < model.num_joints(); ++j) joints.insert(j);
     else
@@ -108,7 +111,8 @@ double robust_weight(RobustLoss loss, double distance, double scale) {
 
 Schedule parse_schedule(const json& document, const std::string& source, const model::BodyModel& model) {
   const JsonField root(document, source);
-  root.expect_keys({"description", "pose_prior_epsilon", "joint_prior_weights", "robust_loss", "robust_scale_mm", "stages"});
+  root.expect_keys(
+      {"description", "pose_prior_epsilon", "joint_prior_weights", "robust_loss", "robust_scale_mm", "stages"});
   Schedule schedule;
   schedule.source = source;
   schedule.joint_prior_weights.assign(static_cast<size_t>(model.num_joints()), 1.0);

@@ -18,9 +18,11 @@ FitResult track_frame(const model::BodyModel& model, const model::PointCloud& sc
   check_landmarks(model, landmarks);
   const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
   model::Params start = previous;
-  if (start.body_pose.rows() != model.num_joints() - 1) start.body_pose = Eigen::MatrixX3d::Zero(model.num_joints() - 1, 3);
-  const FitContext fit{model, scan, index, landmarks, schedule, options, start.body_pose, true,
-                       model::vertex_joint_dependencies(model, options.correctives)};
+  if (start.body_pose.rows() != model.num_joints() - 1)
+    start.body_pose = Eigen::MatrixX3d::Zero(model.num_joints() - 1, 3);
+  const FitContext fit{model,           scan,     index,
+                       landmarks,       schedule, options,
+                       start.body_pose, true,     model::vertex_joint_dependencies(model, options.correctives)};
   return run_stages(fit, start, started);
 }
 
@@ -28,9 +30,9 @@ FitResult SequenceFrame::fit(const model::PointCloud& scan, const Landmarks& lan
   const model::Stopwatch started;
   if (scan.empty()) throw Error("track: the scan has no points");
   check_landmarks(model_, landmarks);
-  FitResult result = track_frame(model_, scan, landmarks,
-                                 placed_rigidly_ ? place_rigidly(model_, start_, scan, landmarks) : start_, schedule_,
-                                 options_);
+  FitResult result =
+      track_frame(model_, scan, landmarks, placed_rigidly_ ? place_rigidly(model_, start_, scan, landmarks) : start_,
+                  schedule_, options_);
   const bool check = options_.compute_metrics && options_.slip_scan_to_mesh_mm > 0.0;
   if (check && result.metrics.scan_to_mesh.median > options_.slip_scan_to_mesh_mm) {
     FitResult rescue =

@@ -19,7 +19,8 @@ VertexErrorConfig read_vertex_error_config(const std::string& path, const model:
     if (!model.parts.count(name)) {
       std::vector<std::string> known;
       for (const auto& entry : model.parts) known.push_back(entry.first);
-      throw part.error("'" + name + "' is not a part of model " + model.name + " (known: " + model::known_names(known) + ")");
+      throw part.error("'" + name + "' is not a part of model " + model.name + " (known: " + model::known_names(known) +
+                       ")");
     }
     config.excluded_parts.push_back(name);
   }
@@ -47,7 +48,8 @@ std::vector<int> vertices_outside_parts(const model::BodyModel& model, const std
   return kept;
 }
 
-DistanceStats vertex_error(const Eigen::MatrixX3d& fitted, const Eigen::MatrixX3d& truth, const std::vector<int>& vertices) {
+DistanceStats vertex_error(const Eigen::MatrixX3d& fitted, const Eigen::MatrixX3d& truth,
+                           const std::vector<int>& vertices) {
   if (fitted.rows() != truth.rows())
     throw Error("vertex error: the fitted mesh has " + std::to_string(fitted.rows()) + " vertices, the ground truth " +
                 std::to_string(truth.rows()) + " (expected the same topology)");
@@ -57,7 +59,8 @@ DistanceStats vertex_error(const Eigen::MatrixX3d& fitted, const Eigen::MatrixX3
   } else {
     for (int v : vertices) {
       if (v < 0 || v >= fitted.rows())
-        throw Error("vertex error: vertex id " + std::to_string(v) + " outside [0, " + std::to_string(fitted.rows()) + ")");
+        throw Error("vertex error: vertex id " + std::to_string(v) + " outside [0, " + std::to_string(fitted.rows()) +
+                    ")");
       distances.push_back((fitted.row(v) - truth.row(v)).norm());
     }
   }

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "batch/batch_fixture.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/npz.h"
 #include "varen/tools/batch/alignment_export.h"
 

@@ -13,8 +13,8 @@
 
 #include "batch/batch_fixture.h"
 #include "varen/model/io/atomic_file.h"
-#include "varen/model/io/npz.h"
 #include "varen/model/io/mesh_io.h"
+#include "varen/model/io/npz.h"
 #include "varen/model/io/params_io.h"
 #include "varen/tools/batch/register_dataset.h"
 
@@ -42,8 +42,8 @@ std::vector<std::string> item_dirs() {
 
 std::vector<std::string> register_arguments(const std::string& dataset, const std::string& out) {
   const testing::BatchFixture& fixture = batch_fixture();
-  return {"register", dataset, "--out", out, "--model", fixture.model_path, "--config", fixture.config_path,
-          "--threads", "2", "--jobs", "2"};
+  return {"register",          dataset,     "--out", out,      "--model", fixture.model_path, "--config",
+          fixture.config_path, "--threads", "2",     "--jobs", "2"};
 }
 
 std::vector<std::string> with(std::vector<std::string> arguments, const std::vector<std::string>& more) {
@@ -72,7 +72,8 @@ const ReferenceRun& reference_run() {
     const std::vector<std::string> arguments = register_arguments(fixture.dataset, reference.out);
     for (int shard = 0; shard < 2; ++shard) {
       const std::string log = scratch.file("shard-" + std::to_string(shard) + ".txt");
-      EXPECT_EQ(run_varen_process(with(arguments, {"--shard", std::to_string(shard) + "/2"}), log), 0) << read_file(log);
+      EXPECT_EQ(run_varen_process(with(arguments, {"--shard", std::to_string(shard) + "/2"}), log), 0)
+          << read_file(log);
       reference.shards[shard] = read_json(reference.out + "/summary-shard-" + std::to_string(shard) + "-of-2.json");
     }
     const std::string log = scratch.file("all.txt");
@@ -142,7 +143,8 @@ TEST(BatchRegister, RegistersAndExportsEveryFrameNearTheGroundTruth) {
   EXPECT_TRUE(summary["failures"].empty()) << summary["failures"].dump();
   EXPECT_EQ(summary["model"]["crc32"].get<std::string>().size(), 8u);
   bool noted_ground_truth = false;
-  for (const auto& note : summary["notes"]) noted_ground_truth |= note.get<std::string>().find("ground-truth") != std::string::npos;
+  for (const auto& note : summary["notes"])
+    noted_ground_truth |= note.get<std::string>().find("ground-truth") != std::string::npos;
   EXPECT_TRUE(noted_ground_truth);
 
   for (const DatasetHorse& horse : read_dataset_layout(fixture.dataset).horses) {
@@ -159,12 +161,14 @@ TEST(BatchRegister, RegistersAndExportsEveryFrameNearTheGroundTruth) {
             << sequence.key() << "/" << frame << ": " << metrics["flags"].dump();
         // Every tracked frame is refined: the refined mesh is in the model's vertex order and
         // sits closer to the scan than the model fit it started from.
-        EXPECT_EQ(model::read_mesh(seq_out + "/" + frame + "/refined.ply").num_vertices(), fixture.model.num_vertices());
+        EXPECT_EQ(model::read_mesh(seq_out + "/" + frame + "/refined.ply").num_vertices(),
+                  fixture.model.num_vertices());
         EXPECT_LT(metrics["refine"]["scan_to_mesh_mm"]["mean"].get<double>(),
                   metrics["fit"]["scan_to_mesh_mm"]["mean"].get<double>());
       }
       const std::map<std::string, NdArray> arrays = read_npz(seq_out + "/alignments.npz");
-      EXPECT_EQ(arrays.at("frame_names").to_strings(), std::vector<std::string>(std::begin(kFrames), std::end(kFrames)));
+      EXPECT_EQ(arrays.at("frame_names").to_strings(),
+                std::vector<std::string>(std::begin(kFrames), std::end(kFrames)));
       EXPECT_EQ(arrays.at("scan_points").shape, (std::vector<std::int64_t>{3, 1000, 3}));
       const std::string csv = read_file(seq_out + "/summary.csv");
       EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4) << csv;
@@ -187,7 +191,8 @@ TEST(BatchRegister, RegistersAndExportsEveryFrameNearTheGroundTruth) {
     EXPECT_EQ(s["refined_frames"], 3);
     EXPECT_LT(s["refined_vertex_error_mean_mm"].get<double>(), 20.0) << sequence["sequence"];
     for (const nlohmann::json& frame : sequence["frames"]) {
-      EXPECT_LT(frame["truth_errors"]["refined_mm"]["mean"].get<double>(), 25.0) << sequence["sequence"] << "/" << frame["frame"];
+      EXPECT_LT(frame["truth_errors"]["refined_mm"]["mean"].get<double>(), 25.0)
+          << sequence["sequence"] << "/" << frame["frame"];
       EXPECT_GT(frame["truth_errors"]["with_data"]["vertices"].get<int>(), 0);
     }
   }
@@ -206,7 +211,8 @@ void kill_after_frames(pid_t pid, const std::string& out, int count) {
     int done = 0;
     if (batch_fs::exists(out))
       for (const auto& entry : batch_fs::recursive_directory_iterator(out))
-        done += entry.path().filename() == "metrics.json" && entry.path().parent_path().filename().string().rfind("frame_", 0) == 0;
+        done += entry.path().filename() == "metrics.json" &&
+                entry.path().parent_path().filename().string().rfind("frame_", 0) == 0;
     if (done >= count) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
@@ -220,7 +226,8 @@ TEST(BatchRegister, AKilledRunResumedGivesTheSameBytes) {
   const std::string out = scratch.file("out");
   seed_items(out, seeded_items(true));
   const std::vector<std::string> arguments = with(register_arguments(batch_fixture().dataset, out), {"--resume"});
-  const int killed = run_varen_process(arguments, scratch.file("killed.txt"), [&](pid_t pid) { kill_after_frames(pid, out, 3); });
+  const int killed =
+      run_varen_process(arguments, scratch.file("killed.txt"), [&](pid_t pid) { kill_after_frames(pid, out, 3); });
   ASSERT_EQ(killed, -SIGKILL) << "the run ended before it could be killed: " << read_file(scratch.file("killed.txt"));
   EXPECT_FALSE(batch_fs::exists(out + "/summary.json"));
   ASSERT_EQ(run_varen_process(arguments, scratch.file("resumed.txt")), 0) << read_file(scratch.file("resumed.txt"));
@@ -248,9 +255,12 @@ TEST(BatchRegister, ACorruptAndAnEmptyFrameAreReportedAndTheRunGoesOn) {
   const DatasetLayout layout = read_dataset_layout(dataset);
   const DatasetSequence& first = layout.horses[0].sequences[0];
   const DatasetSequence& second = layout.horses[1].sequences[0];
-  write_file_atomically(first.frames[1].path, "ply\nformat binary_little_endian 1.0\nelement vertex 900\nproperty float x\nend_header\n\x01\x02");
-  write_file_atomically(second.frames[0].path,
-                        "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n");
+  write_file_atomically(
+      first.frames[1].path,
+      "ply\nformat binary_little_endian 1.0\nelement vertex 900\nproperty float x\nend_header\n\x01\x02");
+  write_file_atomically(
+      second.frames[0].path,
+      "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n");
   const std::string out = scratch.file("out");
   // The first sequence's first frame is good: it comes from the reference with the prototypes.
   std::vector<std::string> seeded = seeded_items(false);
@@ -268,16 +278,22 @@ TEST(BatchRegister, ACorruptAndAnEmptyFrameAreReportedAndTheRunGoesOn) {
     failed.insert(failure["item"].get<std::string>());
     EXPECT_FALSE(failure["reason"].get<std::string>().empty());
   }
-  EXPECT_EQ(failed, (std::set<std::string>{first.key() + "/" + first.frames[1].name, second.key() + "/" + second.frames[0].name}));
-  const nlohmann::json empty = read_json(out + "/" + second.horse + "/sequences/" + second.name + "/" + second.frames[0].name + "/metrics.json");
+  EXPECT_EQ(failed, (std::set<std::string>{first.key() + "/" + first.frames[1].name,
+                                           second.key() + "/" + second.frames[0].name}));
+  const nlohmann::json empty =
+      read_json(out + "/" + second.horse + "/sequences/" + second.name + "/" + second.frames[0].name + "/metrics.json");
   EXPECT_EQ(empty["status"], "failed");
   EXPECT_NE(empty["reason"].get<std::string>().find("no points"), std::string::npos) << empty["reason"];
-  EXPECT_FALSE(batch_fs::exists(out + "/" + second.horse + "/sequences/" + second.name + "/" + second.frames[0].name + "/params.json"));
+  EXPECT_FALSE(batch_fs::exists(out + "/" + second.horse + "/sequences/" + second.name + "/" + second.frames[0].name +
+                                "/params.json"));
   // The frame after a bad one is tracked from the last good frame (the first sequence) or placed
   // rigidly (the second); the export holds exactly the good frames.
-  EXPECT_EQ(read_npz(out + "/" + first.horse + "/sequences/" + first.name + "/alignments.npz").at("frame_names").to_strings(),
-            (std::vector<std::string>{first.frames[0].name, first.frames[2].name}));
-  EXPECT_EQ(read_npz(out + "/" + second.horse + "/sequences/" + second.name + "/alignments.npz").at("frame_names").to_strings(),
+  EXPECT_EQ(
+      read_npz(out + "/" + first.horse + "/sequences/" + first.name + "/alignments.npz").at("frame_names").to_strings(),
+      (std::vector<std::string>{first.frames[0].name, first.frames[2].name}));
+  EXPECT_EQ(read_npz(out + "/" + second.horse + "/sequences/" + second.name + "/alignments.npz")
+                .at("frame_names")
+                .to_strings(),
             (std::vector<std::string>{second.frames[1].name, second.frames[2].name}));
   const std::string csv = read_file(out + "/" + first.horse + "/sequences/" + first.name + "/summary.csv");
   EXPECT_NE(csv.find(first.frames[1].name + ",failed,"), std::string::npos) << csv;

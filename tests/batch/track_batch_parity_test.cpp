@@ -48,7 +48,8 @@ TEST(TrackAndRegister, WriteTheSameParamsForTheSameSequence) {
   const batch_fs::path prototype_scan = prototype_dir / batch_fs::path(horse.prototype_scan).filename();
   copy_with_normals(horse.prototype_scan, prototype_scan.string());
   if (!horse.prototype_landmarks.empty())
-    copy_file(horse.prototype_landmarks, (prototype_dir / batch_fs::path(horse.prototype_landmarks).filename()).string());
+    copy_file(horse.prototype_landmarks,
+              (prototype_dir / batch_fs::path(horse.prototype_landmarks).filename()).string());
   const batch_fs::path sequence_dir = dataset / horse.name / "sequences" / sequence.name;
   std::vector<std::string> frames;
   for (const DatasetFrame& frame : sequence.frames) {
@@ -86,7 +87,8 @@ TEST(TrackAndRegister, WriteTheSameParamsForTheSameSequence) {
       << read_file(track_log);
 
   for (const DatasetFrame& frame : sequence.frames) {
-    const std::string batch_params = out + "/" + horse.name + "/sequences/" + sequence.name + "/" + frame.name + "/params.json";
+    const std::string batch_params =
+        out + "/" + horse.name + "/sequences/" + sequence.name + "/" + frame.name + "/params.json";
     ASSERT_TRUE(batch_fs::exists(batch_params)) << frame.name << " failed in the batch: " << read_file(register_log);
     const model::Params batch = model::read_params(batch_params, fixture.model);
     const model::Params track = model::read_params(tracked + "/" + frame.name + ".params.json", fixture.model);

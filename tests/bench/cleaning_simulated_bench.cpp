@@ -28,12 +28,13 @@ const Frame& frame() {
     spec.phase_offset = 0.5;
     spec.points_per_frame = 200000;
     spec.seed = 3;
-    result.frame = std::move(testing::simulate_frames(result.model, tools::read_motions(tools::default_motions_path()), spec)[0]);
+    result.frame =
+        std::move(testing::simulate_frames(result.model, tools::read_motions(tools::default_motions_path()), spec)[0]);
     CleanOptions options;
     options.threads = 2;
     std::vector<int> raw_index;
-    result.cleaned = testing::raw_subset(result.frame, testing::kept_by_cleaning(clean_scan(result.frame.raw, options)),
-                                         raw_index);
+    result.cleaned =
+        testing::raw_subset(result.frame, testing::kept_by_cleaning(clean_scan(result.frame.raw, options)), raw_index);
     return result;
   }();
   return f;
@@ -48,7 +49,12 @@ void BM_CleanSimulatedFrame(benchmark::State& state) {
   state.counters["raw_points"] = static_cast<double>(raw.size());
   state.counters["horse_points"] = kept;
 }
-BENCHMARK(BM_CleanSimulatedFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_CleanSimulatedFrame)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 
 void BM_PostcleanSimulatedFrame(benchmark::State& state) {
   PostcleanOptions options = read_postclean_config(default_postclean_config_path());
@@ -58,7 +64,12 @@ void BM_PostcleanSimulatedFrame(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(frame().cleaned.size());
   state.counters["faces"] = static_cast<double>(frame().frame.horse.num_faces());
 }
-BENCHMARK(BM_PostcleanSimulatedFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_PostcleanSimulatedFrame)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 
 // The whole raw frame (floor, handler and all): the boxes test every point, the distances only
 // those kept.
@@ -66,7 +77,8 @@ void BM_PostcleanRawFrame(benchmark::State& state) {
   PostcleanOptions options = read_postclean_config(default_postclean_config_path());
   options.threads = static_cast<int>(state.range(0));
   for (auto _ : state)
-    benchmark::DoNotOptimize(postclean_scan(frame().frame.raw, frame().frame.horse, frame().model, options).max_distance);
+    benchmark::DoNotOptimize(
+        postclean_scan(frame().frame.raw, frame().frame.horse, frame().model, options).max_distance);
   state.counters["points"] = static_cast<double>(frame().frame.raw.size());
 }
 BENCHMARK(BM_PostcleanRawFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();

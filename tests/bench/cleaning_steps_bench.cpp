@@ -20,8 +20,7 @@ const model::PointCloud& frame() {
     for (double x : {-0.5, 0.5})
       for (double z : {-0.15, 0.15})
         scene.cylinder("horse", Eigen::Vector3d(x, 0.0, z), Eigen::Vector3d(x, 0.95, z), 0.035, 0.0066, 0.0015);
-    scene.capsule("handler", Eigen::Vector3d(1.85, 0.16, 0.3), Eigen::Vector3d(1.85, 1.6, 0.3), 0.15, 0.0066,
-                  0.0015);
+    scene.capsule("handler", Eigen::Vector3d(1.85, 0.16, 0.3), Eigen::Vector3d(1.85, 1.6, 0.3), 0.15, 0.0066, 0.0015);
     scene.cylinder("rope", Eigen::Vector3d(0.905, 1.15, 0.05), Eigen::Vector3d(1.72, 1.1, 0.27), 0.01, 0.004, 0.0005);
     return scene.cloud();
   }();
@@ -57,7 +56,8 @@ void BM_Clusters(benchmark::State& state) {
 
 void BM_Handler(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
-  for (auto _ : state) benchmark::DoNotOptimize(remove_handler(stages().horse_cluster, {}, nullptr, threads).kept.size());
+  for (auto _ : state)
+    benchmark::DoNotOptimize(remove_handler(stages().horse_cluster, {}, nullptr, threads).kept.size());
   state.counters["points"] = static_cast<double>(stages().horse_cluster.size());
 }
 

@@ -28,7 +28,8 @@ const model::BodyModel& varen_sized_model() {
 const std::string& varen_sized_archive() {
   static const std::string* path = [] {
     auto* file = new std::string(
-        (std::filesystem::temp_directory_path() / ("varen-model-io-bench-" + std::to_string(::getpid()) + ".npz")).string());
+        (std::filesystem::temp_directory_path() / ("varen-model-io-bench-" + std::to_string(::getpid()) + ".npz"))
+            .string());
     model::save_model_npz(varen_sized_model(), *file);
     std::atexit([] { std::remove(varen_sized_archive().c_str()); });
     return file;

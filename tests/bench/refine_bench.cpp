@@ -71,7 +71,8 @@ void BM_Refine(benchmark::State& state) {
   state.counters["vertices"] = static_cast<double>(b.model.num_vertices());
   state.counters["points"] = static_cast<double>(b.frame.scan.size());
   state.counters["vertex_error_mm"] = 1e3 * error / count;
-  state.counters["s2m_over_floor"] = mean_distance(result.vertices, b.model.faces, b.frame.horse_points) / b.noise_floor;
+  state.counters["s2m_over_floor"] =
+      mean_distance(result.vertices, b.model.faces, b.frame.horse_points) / b.noise_floor;
   state.counters["noise_floor_mm"] = 1e3 * b.noise_floor;
   state.counters["iterations"] = result.iterations;
 }

@@ -19,7 +19,8 @@ namespace {
 using namespace varen;
 
 const model::BodyModel& horse() {
-  static const model::BodyModel m = model::load_model(std::string(VAREN_BINARY_DIR) + "/share/models/horse-default/model.npz");
+  static const model::BodyModel m =
+      model::load_model(std::string(VAREN_BINARY_DIR) + "/share/models/horse-default/model.npz");
   return m;
 }
 
@@ -68,11 +69,12 @@ void BM_TrackFrame(benchmark::State& state) {
   registration::FitResult result;
   for (auto _ : state) {
     // Frame 0 is the known previous frame, so frame 1 is tracked from it as in a running sequence.
-    registration::track_sequence(horse(), 2, previous, schedule, options, [&](const registration::SequenceFrame& frame) {
-      if (frame.index() == 0) return std::optional<model::Params>(previous);
-      result = frame.fit(scan, {});
-      return std::optional<model::Params>(result.params);
-    });
+    registration::track_sequence(horse(), 2, previous, schedule, options,
+                                 [&](const registration::SequenceFrame& frame) {
+                                   if (frame.index() == 0) return std::optional<model::Params>(previous);
+                                   result = frame.fit(scan, {});
+                                   return std::optional<model::Params>(result.params);
+                                 });
     benchmark::DoNotOptimize(result);
   }
   report_error(state, result.params, truth);

@@ -28,7 +28,8 @@ const PointCloud& cloud() {
 }
 
 std::string scratch(const std::string& extension) {
-  return (std::filesystem::temp_directory_path() / ("varen_scan_io_bench_" + std::to_string(::getpid()) + extension)).string();
+  return (std::filesystem::temp_directory_path() / ("varen_scan_io_bench_" + std::to_string(::getpid()) + extension))
+      .string();
 }
 
 enum class Format { BinaryPly, AsciiPly, BinaryPcd };

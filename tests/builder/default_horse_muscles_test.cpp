@@ -153,13 +153,14 @@ TEST_F(DefaultHorseMuscles, OffsetsFadeToZeroOnEveryRegionBorder) {
     }
   }
   const double amplitude = muscle_recipe()["amplitude_at_45_degrees"].get<double>();
-  const double max_slope =
-      muscle_recipe()["max_total_influence"].get<double>() * amplitude * (1.5 / muscle_recipe()["falloff_width"].get<double>() + 1.0 / 0.05);
+  const double max_slope = muscle_recipe()["max_total_influence"].get<double>() * amplitude *
+                           (1.5 / muscle_recipe()["falloff_width"].get<double>() + 1.0 / 0.05);
   std::mt19937 random(11);
   std::uniform_real_distribution<double> angle(-M_PI / 4, M_PI / 4);
   for (int trial = 0; trial < 3; ++trial) {
     Eigen::MatrixX3d pose(model.num_joints() - 1, 3);
-    for (int r = 0; r < pose.rows(); ++r) pose.row(r) = Eigen::RowVector3d(angle(random), angle(random), angle(random)) / std::sqrt(3.0);
+    for (int r = 0; r < pose.rows(); ++r)
+      pose.row(r) = Eigen::RowVector3d(angle(random), angle(random), angle(random)) / std::sqrt(3.0);
     const Eigen::MatrixX3d dv = muscle_offsets(model, pose);
     const double peak = dv.rowwise().norm().maxCoeff();
     ASSERT_GT(peak, 1e-3);
@@ -180,7 +181,7 @@ TEST_F(DefaultHorseMuscles, OffsetsFadeToZeroOnEveryRegionBorder) {
       }
     }
     EXPECT_LT(slope, max_slope) << "at vertex " << steepest << " (" << model.v_template.row(steepest) << "), muscle "
-                                 << model.muscle_labels(steepest);
+                                << model.muscle_labels(steepest);
   }
 }
 

@@ -33,7 +33,9 @@ class DefaultHorse : public ::testing::Test {
 
 const model::BodyModel* DefaultHorse::model_ = nullptr;
 
-Eigen::MatrixX3d low_vertices(const model::BodyModel& model) { return model.v_template.topRows(model.low_res_vertex_count); }
+Eigen::MatrixX3d low_vertices(const model::BodyModel& model) {
+  return model.v_template.topRows(model.low_res_vertex_count);
+}
 
 TEST_F(DefaultHorse, BothResolutionsAreClosedManifoldGenusZero) {
   const model::BodyModel& model = horse();
@@ -135,7 +137,8 @@ TEST_F(DefaultHorse, MeetsTheRecipeSizeTargetsAndStandsOnTheGround) {
   const model::BodyModel& model = horse();
   const auto& targets = default_horse_recipe()["targets"];
   const double tolerance = targets["tolerance"].get<double>();
-  EXPECT_NEAR(model.v_template(model.landmark_vertex("withers"), 1), targets["withers_height"].get<double>(), tolerance);
+  EXPECT_NEAR(model.v_template(model.landmark_vertex("withers"), 1), targets["withers_height"].get<double>(),
+              tolerance);
   const double length = model.v_template(model.landmark_vertex("lshoulder_point"), 0) -
                         model.v_template(model.landmark_vertex("lbuttock_point"), 0);
   EXPECT_NEAR(length, targets["body_length"].get<double>(), tolerance);
@@ -175,17 +178,17 @@ TEST_F(DefaultHorse, LandmarksAreLowResolutionVerticesOnTheRightSide) {
 TEST_F(DefaultHorse, ThirtyDegreesOnEachMajorJointKeepsTheSkinFreeOfSelfIntersections) {
   const model::BodyModel& model = horse();
   const std::vector<std::pair<std::string, double>> flexions = {
-      {"Spine", 1.0},   {"Spine1", 1.0},  {"Spine2", 1.0},  {"LScapula", -0.5}, {"RScapula", -0.5},
-      {"LFLeg1", -1.0}, {"LFLeg2", 1.0},  {"LFLeg3", -1.0}, {"LFLeg4", -1.0},  {"LFToe", -1.0},
-      {"RFLeg1", -1.0}, {"RFLeg2", 1.0},  {"RFLeg3", -1.0}, {"RFLeg4", -1.0},  {"RFToe", -1.0},
-      {"LBLeg1", -1.0}, {"LBLeg2", -1.0}, {"LBLeg3", 1.0},  {"LBLeg4", -1.0},  {"LBToe", -1.0},
-      {"RBLeg1", -1.0}, {"RBLeg2", -1.0}, {"RBLeg3", 1.0},  {"RBLeg4", -1.0},  {"RBToe", -1.0},
-      {"Neck", -1.0},   {"Neck1", -1.0},  {"Neck2", -1.0},  {"Head", -1.0},    {"Tail1", -1.0}};
+      {"Spine", 1.0},   {"Spine1", 1.0},  {"Spine2", 1.0},  {"LScapula", -0.5}, {"RScapula", -0.5}, {"LFLeg1", -1.0},
+      {"LFLeg2", 1.0},  {"LFLeg3", -1.0}, {"LFLeg4", -1.0}, {"LFToe", -1.0},    {"RFLeg1", -1.0},   {"RFLeg2", 1.0},
+      {"RFLeg3", -1.0}, {"RFLeg4", -1.0}, {"RFToe", -1.0},  {"LBLeg1", -1.0},   {"LBLeg2", -1.0},   {"LBLeg3", 1.0},
+      {"LBLeg4", -1.0}, {"LBToe", -1.0},  {"RBLeg1", -1.0}, {"RBLeg2", -1.0},   {"RBLeg3", 1.0},    {"RBLeg4", -1.0},
+      {"RBToe", -1.0},  {"Neck", -1.0},   {"Neck1", -1.0},  {"Neck2", -1.0},    {"Head", -1.0},     {"Tail1", -1.0}};
   for (const auto& [joint, sign] : flexions) {
     model::Params params = model::Params::zero(model);
     params.body_pose.row(model.joint_index(joint) - 1) = Eigen::Vector3d(0.0, 0.0, sign * M_PI / 6.0);
     const Eigen::MatrixX3d posed = model::evaluate(model, params).vertices;
-    EXPECT_FALSE(mesh_self_intersects(posed, model.faces)) << joint << " flexed by " << std::abs(sign) * 30 << " degrees";
+    EXPECT_FALSE(mesh_self_intersects(posed, model.faces))
+        << joint << " flexed by " << std::abs(sign) * 30 << " degrees";
   }
 }
 

@@ -80,7 +80,8 @@ TEST_F(HorseFixedVertices, BadRulesNameTheKey) {
   expect_error(nlohmann::json::parse(R"([{"near": [0, 1, 0]}])"), "fixed_vertices[0].radius");
   expect_error(nlohmann::json::parse(R"([{"near": [0, 1], "radius": 0.1}])"), "fixed_vertices[0].near");
   expect_error(nlohmann::json::parse(R"([{"near": [0, 1, 0], "radius": -0.1}])"), "fixed_vertices[0].radius");
-  expect_error(nlohmann::json::parse(R"([{"near": [0, 1, 0], "radius": 0.1, "part": "Wing"}])"), "fixed_vertices[0].part");
+  expect_error(nlohmann::json::parse(R"([{"near": [0, 1, 0], "radius": 0.1, "part": "Wing"}])"),
+               "fixed_vertices[0].part");
   expect_error(nlohmann::json::parse(R"([{"near": [9, 9, 9], "radius": 0.1}])"), "fixed_vertices[0]");
 }
 

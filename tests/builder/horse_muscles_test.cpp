@@ -4,8 +4,8 @@
 
 #include <set>
 
-#include "support/muscle_offsets.h"
 #include "builder/tube_rig.h"
+#include "support/muscle_offsets.h"
 #include "varen/model/error.h"
 
 namespace {
@@ -91,8 +91,8 @@ TEST(HorseMuscles, FlexingBulgesTheInsideAndFlattensTheOutsideByAboutOneCentimet
   // 45 degrees about z at B swings the bone of B (+x) towards +y: the dorsal side is inside the bend.
   const Eigen::MatrixX3d dv = muscle_offsets(model, pose_of(model, 2, Eigen::Vector3d(0, 0, M_PI / 4)));
   double dorsal = 0.0, ventral = 0.0;
-  for (int v : model.muscles->vertex_lists[0]) dorsal = std::max(dorsal, dv(v, 1));   // outwards: +y
-  for (int v : model.muscles->vertex_lists[1]) ventral = std::max(ventral, dv(v, 1)); // inwards: +y
+  for (int v : model.muscles->vertex_lists[0]) dorsal = std::max(dorsal, dv(v, 1));    // outwards: +y
+  for (int v : model.muscles->vertex_lists[1]) ventral = std::max(ventral, dv(v, 1));  // inwards: +y
   // Peak = 1 cm x B's influence on the muscle x the alignment of the muscle's mean normal with
   // the bend (a quarter of the tube: about 0.9).
   const double influence = model.muscles->W_m(0, 4 * 1 + 3);
@@ -116,7 +116,8 @@ TEST(HorseMuscles, OffsetsFadeToZeroOnEveryRegionBorder) {
   for (int f = 0; f < model.faces.rows(); ++f) {
     for (int k = 0; k < 3; ++k) neighbours[model.faces(f, k)].insert(model.faces(f, (k + 1) % 3));
   }
-  for (const Eigen::Vector3d& rotation : {Eigen::Vector3d(0, 0, 0.8), Eigen::Vector3d(0.5, 0.6, 0), Eigen::Vector3d(0, -0.9, 0.2)}) {
+  for (const Eigen::Vector3d& rotation :
+       {Eigen::Vector3d(0, 0, 0.8), Eigen::Vector3d(0.5, 0.6, 0), Eigen::Vector3d(0, -0.9, 0.2)}) {
     for (int joint : {1, 2}) {
       const Eigen::MatrixX3d dv = muscle_offsets(model, pose_of(model, joint, rotation));
       for (int v = 0; v < model.num_vertices(); ++v) {

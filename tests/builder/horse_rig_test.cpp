@@ -41,7 +41,8 @@ class HorseRigBuild : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     const std::vector<std::unique_ptr<char[]>> held = churn_heap();
-    rig_ = new model::BodyModel(build_horse_rig(default_horse_recipe(), &report_, testing::default_horse_recipe_path()));
+    rig_ =
+        new model::BodyModel(build_horse_rig(default_horse_recipe(), &report_, testing::default_horse_recipe_path()));
   }
   static void TearDownTestSuite() {
     delete rig_;
@@ -102,7 +103,8 @@ TEST(HorseRig, BadRecipeNamesTheKey) {
     build_horse_rig(recipe, nullptr, "bad.json");
     FAIL() << "expected varen::Error";
   } catch (const Error& error) {
-    EXPECT_NE(std::string(error.what()).find("bad.json: key 'skeleton.joints[3].parent'"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("bad.json: key 'skeleton.joints[3].parent'"), std::string::npos)
+        << error.what();
   }
   recipe = default_horse_recipe();
   recipe["surface"]["primitives"][0]["sections"][0] = {0.0, -0.1, 0.2};

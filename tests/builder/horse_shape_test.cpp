@@ -41,7 +41,8 @@ Eigen::MatrixX3d shaped(const BodyModel& model, int beta, double value) {
 SurfaceMesh surface_mesh(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces) {
   SurfaceMesh mesh;
   std::vector<SurfaceMesh::Vertex_index> ids;
-  for (int v = 0; v < vertices.rows(); ++v) ids.push_back(mesh.add_vertex({vertices(v, 0), vertices(v, 1), vertices(v, 2)}));
+  for (int v = 0; v < vertices.rows(); ++v)
+    ids.push_back(mesh.add_vertex({vertices(v, 0), vertices(v, 1), vertices(v, 2)}));
   for (int f = 0; f < faces.rows(); ++f) mesh.add_face(ids[faces(f, 0)], ids[faces(f, 1)], ids[faces(f, 2)]);
   return mesh;
 }

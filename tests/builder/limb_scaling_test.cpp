@@ -16,7 +16,8 @@ varen::model::BodyModel hanging_leg() {
 }
 
 Eigen::MatrixX3d unstack(const Eigen::VectorXd& stacked) {
-  return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(stacked.data(), stacked.size() / 3, 3);
+  return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(stacked.data(), stacked.size() / 3,
+                                                                                     3);
 }
 
 TEST(LimbScaling, VerticalScalingMovesOnlyTheLimbAndKeepsItAttached) {

@@ -4,8 +4,8 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <limits>
 
 #include "varen/cleaning/box_postclean.h"
@@ -98,7 +98,7 @@ TEST(PostcleanScan, KeepsPointsInAnyBoxAndMeasuresTheirDistance) {
   const Scene scene = two_part_scene();
   model::PointCloud scan;
   scan.points.resize(5, 3);
-  scan.points.row(0) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.6, 0.0, 0.0)).transpose();   // on the trunk
+  scan.points.row(0) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.6, 0.0, 0.0)).transpose();  // on the trunk
   scan.points.row(1) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.62, 0.0, 0.0)).transpose();  // 2 cm out
   scan.points.row(2) = Eigen::RowVector3d(1.0, 1.0, 0.0);   // between the boxes: dropped
   scan.points.row(3) = Eigen::RowVector3d(2.0, 0.42, 0.0);  // above the leg, 2 cm out
@@ -126,10 +126,10 @@ TEST(PostcleanScan, DropsPointsInsideABoxButFarFromTheSurface) {
   const Scene scene = two_part_scene();
   model::PointCloud scan;
   scan.points.resize(4, 3);
-  scan.points.row(0) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.6, 0.0, 0.0)).transpose();     // on the trunk
-  scan.points.row(1) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.605, 0.0, 0.0)).transpose();   // 5 mm out
-  scan.points.row(2) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.62, 0.0, 0.0)).transpose();    // 2 cm out
-  scan.points.row(3) = Eigen::RowVector3d(2.0, 0.42, 0.0);                                                  // 2 cm above the leg
+  scan.points.row(0) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.6, 0.0, 0.0)).transpose();  // on the trunk
+  scan.points.row(1) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.605, 0.0, 0.0)).transpose();  // 5 mm out
+  scan.points.row(2) = (Eigen::Vector3d(0, 1, 0) + kTilt * Eigen::Vector3d(0.62, 0.0, 0.0)).transpose();   // 2 cm out
+  scan.points.row(3) = Eigen::RowVector3d(2.0, 0.42, 0.0);  // 2 cm above the leg
   PostcleanOptions options = two_group_options();
   options.max_point_distance = 0.01;
   const PostcleanResult result = postclean_scan(scan, scene.mesh, scene.model, options);
@@ -237,8 +237,9 @@ TEST(PostcleanConfig, UnknownAndDuplicateKeysNameTheFileAndKey) {
     return message_of([&] { read_postclean_config(path); });
   };
   EXPECT_EQ(message_for(R"({"margins": 0.02, "groups": [{"name": "a", "parts": ["X"]}]})"),
-            path + ": key 'margins': unknown key (known: description, margin, max_distance_threshold, "
-                   "max_point_distance, groups)");
+            path +
+                ": key 'margins': unknown key (known: description, margin, max_distance_threshold, "
+                "max_point_distance, groups)");
   EXPECT_EQ(message_for(R"({"groups": [{"name": "a", "part": ["X"]}]})"),
             path + ": key 'groups[0].part': unknown key (known: name, parts)");
   EXPECT_EQ(message_for(R"({"margin": 0.02, "margin": 0.03, "groups": []})"), path + ": key 'margin': duplicate key");

@@ -28,7 +28,9 @@ struct CleanCli : ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir); }
   // Runs `varen clean ARGS`; returns the exit code, stderr in `error`.
-  int run(const std::string& args, std::string* error = nullptr) { return testing::run_varen("clean " + args, dir, error); }
+  int run(const std::string& args, std::string* error = nullptr) {
+    return testing::run_varen("clean " + args, dir, error);
+  }
 };
 
 model::PointCloud horse_scene() {

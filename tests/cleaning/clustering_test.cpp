@@ -6,8 +6,8 @@
 namespace varen::cleaning {
 namespace {
 
-using testing::TaggedScene;
 using testing::fraction_kept;
+using testing::TaggedScene;
 
 TEST(Clustering, TheHorseIsTheLargestHorseSizedCluster) {
   TaggedScene scene;

@@ -9,8 +9,8 @@
 namespace varen::cleaning {
 namespace {
 
-using testing::TaggedScene;
 using testing::fraction_kept;
+using testing::TaggedScene;
 
 constexpr double kFloorNoise = 0.001;  // metres, as the capture simulator's floor
 
@@ -20,8 +20,8 @@ struct BoxOnFloor {
   TaggedScene scene;
   Eigen::Vector3d true_up;
   BoxOnFloor() {
-    scene.rectangle("floor", Eigen::Vector3d(-1.5, 0, -1.5), Eigen::Vector3d(0, 0, 3), Eigen::Vector3d(3, 0, 0),
-                    0.008, kFloorNoise);
+    scene.rectangle("floor", Eigen::Vector3d(-1.5, 0, -1.5), Eigen::Vector3d(0, 0, 3), Eigen::Vector3d(3, 0, 0), 0.008,
+                    kFloorNoise);
     scene.open_box("box", Eigen::Vector3d(0.2, 0, -0.1), Eigen::Vector3d(0.2, 0.3, 0.2), 0.004, 0.0005);
     const Eigen::Matrix3d tilt =
         Eigen::AngleAxisd(2.0 * M_PI / 180, Eigen::Vector3d(1, 0, 1).normalized()).toRotationMatrix();

@@ -7,8 +7,8 @@
 namespace varen::cleaning {
 namespace {
 
-using testing::TaggedScene;
 using testing::fraction_kept;
+using testing::TaggedScene;
 
 constexpr double kSpacing = 0.005;  // metres between samples, as a scan of a horse from ~2 m
 constexpr double kNoise = 0.0015;   // range noise of the capture simulator

@@ -12,8 +12,8 @@
 namespace varen::cleaning {
 namespace {
 
-using testing::TaggedScene;
 using testing::fraction_kept;
+using testing::TaggedScene;
 
 TEST(OutlierRemoval, RemovesScatteredPointsNearASurface) {
   TaggedScene scene;

@@ -2,14 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <unistd.h>
 
 #include "varen/cleaning/surface_sampling.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 
 namespace varen::cleaning {
@@ -78,15 +78,17 @@ TEST_F(PointCloudIoTest, PcdRoundTripsEveryCombinationOfAttributes) {
         if (!normals) cloud.normals.resize(0, 3);
         if (!colors) cloud.colors.resize(0, 3);
         write_point_cloud_pcd(path("scan.pcd"), cloud, binary);
-        SCOPED_TRACE("normals " + std::to_string(normals) + " colours " + std::to_string(colors) + " binary " + std::to_string(binary));
+        SCOPED_TRACE("normals " + std::to_string(normals) + " colours " + std::to_string(colors) + " binary " +
+                     std::to_string(binary));
         expect_same(read_point_cloud(path("scan.pcd"), Units::Metres), cloud);
       }
 }
 
 TEST_F(PointCloudIoTest, PcdWrittenByHandReads) {
-  const std::string file = write("hand.pcd",
-                                 "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
-                                 "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0.5 1 -2\n3 0.25 1\n");
+  const std::string file =
+      write("hand.pcd",
+            "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+            "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0.5 1 -2\n3 0.25 1\n");
   const model::PointCloud cloud = read_point_cloud(file, Units::Metres);
   ASSERT_EQ(cloud.size(), 2);
   EXPECT_EQ(cloud.points.row(1), Eigen::RowVector3d(3, 0.25, 1));
@@ -107,8 +109,10 @@ TEST_F(PointCloudIoTest, UnitsConvertOnRead) {
     EXPECT_LE((read_point_cloud(path(name), Units::Millimetres).points - metres.points).cwiseAbs().maxCoeff(), 2e-7);
     EXPECT_GT(read_point_cloud(path(name), Units::Metres).points.maxCoeff(), 20.0);
   }
-  EXPECT_LE((read_point_cloud(path("m.ply"), Units::Auto).points - metres.points).cwiseAbs().maxCoeff(), kFloatTolerance);
-  EXPECT_LE((read_point_cloud(path("m.ply"), Units::Millimetres).points - metres.points * 1e-3).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LE((read_point_cloud(path("m.ply"), Units::Auto).points - metres.points).cwiseAbs().maxCoeff(),
+            kFloatTolerance);
+  EXPECT_LE((read_point_cloud(path("m.ply"), Units::Millimetres).points - metres.points * 1e-3).cwiseAbs().maxCoeff(),
+            1e-9);
 }
 
 TEST_F(PointCloudIoTest, AutoUnitsUseTheTwentyUnitDiagonal) {
@@ -192,22 +196,28 @@ TEST_F(PointCloudIoTest, BadFilesFailWithAnErrorNamingTheFile) {
   expect_read_error(path("missing.pcd"), "no such file");
   expect_read_error(path("missing.ply"), "no such file");
   expect_read_error(write("scan.xyz", "0 0 0\n"), "unsupported scan extension '.xyz'");
-  expect_read_error(write("nan.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
-                                     "property float z\nend_header\n0 0 0\n1 inf 0\n"),
+  expect_read_error(write("nan.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                          "property float z\nend_header\n0 0 0\n1 inf 0\n"),
                     "vertex 1 has a NaN or infinite coordinate");
-  expect_read_error(write("nan.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
-                                     "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 0\nnan 1 2\n"),
+  expect_read_error(write("nan.pcd",
+                          "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                          "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 0\nnan 1 2\n"),
                     "point 1 has a NaN or infinite coordinate");
-  expect_read_error(write("noxyz.pcd", "VERSION 0.7\nFIELDS intensity\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 1\nHEIGHT 1\n"
-                                       "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n5\n"),
+  expect_read_error(write("noxyz.pcd",
+                          "VERSION 0.7\nFIELDS intensity\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 1\nHEIGHT 1\n"
+                          "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n5\n"),
                     "not a point set");
-  expect_read_error(write("nopoints.ply", "ply\nformat ascii 1.0\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n"),
-                    "not a point set");
+  expect_read_error(
+      write("nopoints.ply",
+            "ply\nformat ascii 1.0\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n"),
+      "not a point set");
   // PCL 1.13 itself crashes on these two.
   expect_read_error(write("garbage.pcd", "this is not a point cloud\n"), "not a PCD file");
   expect_read_error(write("zero.pcd", ""), "not a PCD file");
-  expect_read_error(write("short.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
-                                       "POINTS 2\nDATA ascii\n1 2 3\n"),
+  expect_read_error(write("short.pcd",
+                          "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                          "POINTS 2\nDATA ascii\n1 2 3\n"),
                     "PCL could not read");
 }
 

@@ -96,7 +96,8 @@ TEST(SimulatedPostclean, BoxesDropTheHandlerAndRopeAndKeepTheHorse) {
   for (const SimulatedFrame& frame : f.frames) {
     std::vector<unsigned char> input(static_cast<std::size_t>(frame.capture.size()));
     for (std::size_t i = 0; i < input.size(); ++i)
-      input[i] = frame.capture.labels[static_cast<Eigen::Index>(i)] != static_cast<std::uint8_t>(tools::PointLabel::Floor);
+      input[i] =
+          frame.capture.labels[static_cast<Eigen::Index>(i)] != static_cast<std::uint8_t>(tools::PointLabel::Floor);
     total.add(testing::postclean_tally(frame, f.model, input, shipped_postclean_options()));
   }
   EXPECT_GE(testing::handler_and_rope_removed(total), 0.99);
@@ -109,7 +110,7 @@ TEST(SimulatedPostclean, KeepsTheCleanedHorseAndDoesNotFlagTheTrueRegistration) 
   for (std::size_t k = 0; k < f.frames.size(); ++k) {
     PostcleanResult result;
     total.add(testing::postclean_tally(f.frames[k], f.model, testing::kept_by_cleaning(f.cleaned[k]),
-                                        shipped_postclean_options(), &result));
+                                       shipped_postclean_options(), &result));
     EXPECT_FALSE(result.flagged) << f.frames[k].name << ": " << result.flag_reason;
   }
   EXPECT_GE(total.horse.kept_fraction(), 0.995);

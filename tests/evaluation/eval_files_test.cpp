@@ -5,9 +5,9 @@
 
 #include "support/batch_out_tree.h"
 #include "support/capsule_horse_model.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/tools/evaluation/accuracy_io.h"
 
@@ -22,8 +22,8 @@ tools::EvaluationResult evaluated_tree(const varen::testing::BatchOutTree& tree)
   mesh.faces = horse.faces;
   tree.write_frame("horse_a", "", "prototype", mesh, mesh.vertices);
   const std::string refined_frame =
-      tree.write_frame("horse_a", "walk", "frame_000000", varen::testing::offset_along_normals(mesh, 0.001), mesh.vertices,
-                       "ok", "", {"large_residual"});
+      tree.write_frame("horse_a", "walk", "frame_000000", varen::testing::offset_along_normals(mesh, 0.001),
+                       mesh.vertices, "ok", "", {"large_residual"});
   varen::model::write_mesh_ply(refined_frame + "/refined.ply", varen::testing::offset_along_normals(mesh, 0.0005));
   std::filesystem::create_directories(tree.root() / "gt" / "horse_a" / "sequences" / "walk");
   varen::model::write_mesh_ply(tree.path("gt/horse_a/sequences/walk/frame_000000.mesh.ply"), mesh);

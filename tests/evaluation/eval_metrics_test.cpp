@@ -8,9 +8,9 @@
 
 #include "support/batch_out_tree.h"
 #include "support/capsule_horse_model.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/params_io.h"
 #include "varen/tools/batch/run_outputs.h"
@@ -101,8 +101,8 @@ TEST(Evaluation, RegistrationTwoMillimetresOutsideTheTruthMeasuresTwoMillimetres
   write_truth(tree, "walk", "frame_000000", truth);
   tools::EvaluationOptions options;
   options.ground_truth_dir = tree.path("gt");
-  const tools::EvaluationResult result = tools::evaluate_batch_outputs(
-      tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({"Head"}), options);
+  const tools::EvaluationResult result = tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()),
+                                                                       horse(), config_excluding({"Head"}), options);
   ASSERT_EQ(result.sequences.size(), 1u);
   const tools::FrameEvaluation& frame = result.sequences[0].frames.at(0);
   ASSERT_TRUE(frame.ok) << frame.reason;
@@ -131,10 +131,12 @@ TEST(Evaluation, ScanToMeshSkipsScanPointsOfExcludedParts) {
   std::vector<Eigen::RowVector3d> centroids;
   for (int f = 0; f < truth.num_faces(); ++f) {
     bool in_head = true;
-    for (int c = 0; c < 3; ++c) in_head = in_head && std::find(head.begin(), head.end(), truth.faces(f, c)) != head.end();
+    for (int c = 0; c < 3; ++c)
+      in_head = in_head && std::find(head.begin(), head.end(), truth.faces(f, c)) != head.end();
     if (in_head) {
       centroids.push_back((truth.vertices.row(truth.faces(f, 0)) + truth.vertices.row(truth.faces(f, 1)) +
-                           truth.vertices.row(truth.faces(f, 2))) / 3.0);
+                           truth.vertices.row(truth.faces(f, 2))) /
+                          3.0);
     }
   }
   ASSERT_GT(centroids.size(), 10u);
@@ -143,8 +145,8 @@ TEST(Evaluation, ScanToMeshSkipsScanPointsOfExcludedParts) {
   tree.write_frame("horse_a", "walk", "frame_000000", truth, scan);
   const tools::EvaluationResult with_head =
       tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({}));
-  const tools::EvaluationResult without_head =
-      tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({"Head"}));
+  const tools::EvaluationResult without_head = tools::evaluate_batch_outputs(
+      tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({"Head"}));
   EXPECT_EQ(with_head.sequences[0].frames[0].surface.scan_to_mesh.count, scan.rows());
   EXPECT_EQ(without_head.sequences[0].frames[0].surface.scan_to_mesh.count, 0);
 }
@@ -152,13 +154,14 @@ TEST(Evaluation, ScanToMeshSkipsScanPointsOfExcludedParts) {
 TEST(Evaluation, RefinedMeshIsMeasuredWhenPresentAndNamed) {
   BatchOutTree tree;
   const model::TriangleMesh truth = posed_horse(0.2);
-  const std::string dir = tree.write_frame("horse_a", "walk", "frame_000000", offset_along_normals(truth, 0.003), truth.vertices);
+  const std::string dir =
+      tree.write_frame("horse_a", "walk", "frame_000000", offset_along_normals(truth, 0.003), truth.vertices);
   model::write_mesh_ply(dir + "/refined.ply", truth);
   write_truth(tree, "walk", "frame_000000", truth);
   tools::EvaluationOptions options;
   options.ground_truth_dir = tree.path("gt");
-  const tools::EvaluationResult result = tools::evaluate_batch_outputs(
-      tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({}), options);
+  const tools::EvaluationResult result = tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()),
+                                                                       horse(), config_excluding({}), options);
   const tools::FrameEvaluation& frame = result.sequences[0].frames[0];
   EXPECT_EQ(frame.mesh_source, "refined");
   EXPECT_NEAR(frame.vertex_error->max, 0.0, kFloatMm);
@@ -186,8 +189,8 @@ TEST(Evaluation, ModelFitAndRefinedErrorsSideBySideWhereTheScanHasData) {
   tools::EvaluationOptions options;
   options.ground_truth_dir = tree.path("gt");
   options.coverage_radius = 0.0015;
-  const tools::EvaluationResult result = tools::evaluate_batch_outputs(
-      tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({"Head"}), options);
+  const tools::EvaluationResult result = tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()),
+                                                                       horse(), config_excluding({"Head"}), options);
   const tools::FrameEvaluation& frame = result.sequences.at(0).frames.at(0);
   ASSERT_TRUE(frame.truth_errors.has_value()) << frame.reason;
   const tools::TruthErrors& t = *frame.truth_errors;
@@ -218,8 +221,8 @@ TEST(Evaluation, ARefinedFrameWithoutItsModelFitIsFailedWithTheReason) {
   write_truth(tree, "walk", "frame_000000", truth);
   tools::EvaluationOptions options;
   options.ground_truth_dir = tree.path("gt");
-  const tools::EvaluationResult result = tools::evaluate_batch_outputs(
-      tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({}), options);
+  const tools::EvaluationResult result = tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()),
+                                                                       horse(), config_excluding({}), options);
   const tools::FrameEvaluation& frame = result.sequences.at(0).frames.at(0);
   EXPECT_FALSE(frame.ok);
   EXPECT_NE(frame.reason.find("model.ply missing"), std::string::npos) << frame.reason;
@@ -238,8 +241,8 @@ TEST(Evaluation, PrototypeGroundTruthFromParamsIsEvaluatedWithTheModel) {
   model::write_params(tree.path("gt/horse_a/prototype/scan.params.json"), params, horse());
   tools::EvaluationOptions options;
   options.ground_truth_dir = tree.path("gt");
-  const tools::EvaluationResult result = tools::evaluate_batch_outputs(
-      tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({}), options);
+  const tools::EvaluationResult result = tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()),
+                                                                       horse(), config_excluding({}), options);
   ASSERT_EQ(result.prototypes.size(), 1u);
   ASSERT_TRUE(result.prototypes[0].vertex_error.has_value());
   EXPECT_NEAR(result.prototypes[0].vertex_error->mean, 1.0, kFloatMm);
@@ -259,8 +262,8 @@ TEST(Evaluation, SequenceSummaryAveragesFramesAndNamesWorstAndMedian) {
   tools::EvaluationOptions options;
   options.ground_truth_dir = tree.path("gt");
   options.threads = 2;
-  const tools::EvaluationResult result = tools::evaluate_batch_outputs(
-      tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({"Head"}), options);
+  const tools::EvaluationResult result = tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()),
+                                                                       horse(), config_excluding({"Head"}), options);
   const tools::GroupSummary& s = result.sequences.at(0).summary;
   EXPECT_EQ(s.ok_frames, 3);
   EXPECT_NEAR(s.vertex_error_mean_mm, 2.0, kFloatMm);
@@ -281,7 +284,8 @@ TEST(Evaluation, BrokenFramesAreFailedWithTheirReasonAndTheRestIsMeasured) {
   std::filesystem::remove(no_metrics + "/metrics.json");
   const std::string corrupt = tree.write_frame("horse_a", "walk", "frame_000004", truth, truth.vertices);
   varen::write_file_atomically(corrupt + "/model.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 9\n");
-  const std::string flagged = tree.write_frame("horse_a", "walk", "frame_000005", truth, truth.vertices, "ok", "", {"few_points"});
+  const std::string flagged =
+      tree.write_frame("horse_a", "walk", "frame_000005", truth, truth.vertices, "ok", "", {"few_points"});
 
   const tools::EvaluationResult result =
       tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({}));

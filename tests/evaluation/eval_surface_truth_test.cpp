@@ -55,7 +55,8 @@ std::filesystem::path truth_dir(const BatchOutTree& tree) {
 // A refined frame: model.ply `offset` metres out along the normals, refined.ply the posed mesh.
 void write_refined_frame(const BatchOutTree& tree, const std::string& frame, const model::TriangleMesh& posed,
                          double offset) {
-  const std::string dir = tree.write_frame("horse_a", "walk", frame, offset_along_normals(posed, offset), posed.vertices);
+  const std::string dir =
+      tree.write_frame("horse_a", "walk", frame, offset_along_normals(posed, offset), posed.vertices);
   model::write_mesh_ply(dir + "/refined.ply", posed);
 }
 
@@ -138,8 +139,8 @@ TEST(EvaluationSurfaceTruth, BadTrueMeshesFailTheirFrameNamingTheFileAndTheOther
            << "\nproperty float x\nproperty float y\nproperty float z\nelement face " << truth.num_faces()
            << "\nproperty list uchar int vertex_indices\nend_header\n";
   for (int v = 0; v < truth.num_vertices(); ++v)
-    nan_file << (v == 7 ? std::string("nan") : std::to_string(truth.vertices(v, 0))) << ' ' << truth.vertices(v, 1) << ' '
-             << truth.vertices(v, 2) << '\n';
+    nan_file << (v == 7 ? std::string("nan") : std::to_string(truth.vertices(v, 0))) << ' ' << truth.vertices(v, 1)
+             << ' ' << truth.vertices(v, 2) << '\n';
   for (int f = 0; f < truth.num_faces(); ++f)
     nan_file << "3 " << truth.faces(f, 0) << ' ' << truth.faces(f, 1) << ' ' << truth.faces(f, 2) << '\n';
   nan_file.close();

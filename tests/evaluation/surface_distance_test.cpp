@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "varen/model/error.h"
-#include "varen/tools/geometry/midpoint_subdivision.h"
 #include "varen/tools/evaluation/surface_distance.h"
+#include "varen/tools/geometry/midpoint_subdivision.h"
 
 namespace {
 
@@ -19,8 +19,8 @@ TriangleMesh icosphere(int levels, double radius) {
   mesh.vertices << -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, 0, 0, -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, t, 0, -1, t, 0, 1,
       -t, 0, -1, -t, 0, 1;
   mesh.faces.resize(20, 3);
-  mesh.faces << 0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3, 9, 4,
-      3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1;
+  mesh.faces << 0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3, 9,
+      4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1;
   for (int level = 0; level < levels; ++level) {
     const tools::Subdivision finer = tools::subdivide_midpoints(mesh.vertices, mesh.faces);
     mesh.vertices = finer.vertices;

@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "varen/model/error.h"
 #include "varen/tools/foreign/gait.h"
@@ -35,9 +35,11 @@ TEST(ForeignGait, EveryLegSwingsThroughTheStatedRange) {
   const ForeignGaitLibrary gaits = read_foreign_gaits(default_foreign_gaits_path());
   for (const char* name : {"stand", "walk", "trot", "canter", "gallop"}) ASSERT_EQ(gaits.count(name), 1u) << name;
   for (const auto& [name, gait] : gaits) {
-    for (const auto& [top, hoof] : std::vector<std::pair<std::string, std::string>>{
-             {"fore_left_shoulder", "fore_left_hoof"}, {"fore_right_shoulder", "fore_right_hoof"},
-             {"hind_left_thigh", "hind_left_hoof"}, {"hind_right_thigh", "hind_right_hoof"}}) {
+    for (const auto& [top, hoof] :
+         std::vector<std::pair<std::string, std::string>>{{"fore_left_shoulder", "fore_left_hoof"},
+                                                          {"fore_right_shoulder", "fore_right_hoof"},
+                                                          {"hind_left_thigh", "hind_left_hoof"},
+                                                          {"hind_right_thigh", "hind_right_hoof"}}) {
       const LimbRange range = limb_range(gait, top, hoof);
       EXPECT_GE(range.high, gait.limb_swing_deg) << name << " " << top;
       EXPECT_LE(range.low, -gait.limb_swing_deg) << name << " " << top;
@@ -67,7 +69,8 @@ TEST(ForeignGait, FastGaitsRaiseTheTailAndSwingTheNeck) {
 }
 
 TEST(ForeignGait, BadFilesAndUnknownBonesAreOneLineErrors) {
-  const std::string path = (std::filesystem::temp_directory_path() / ("varen-gaits-" + std::to_string(::getpid()) + ".json")).string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("varen-gaits-" + std::to_string(::getpid()) + ".json")).string();
   auto expect_error = [&](const std::string& text, const std::string& expected) {
     std::ofstream(path) << text;
     try {

@@ -2,13 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <map>
 #include <set>
-#include <unistd.h>
 
-#include "support/default_horse.h"
 #include "foreign/foreign_horse_fixture.h"
+#include "support/default_horse.h"
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/tools/foreign/gait.h"
@@ -57,7 +57,8 @@ TEST(ForeignHorse, StandsOnTheGroundAtItsWithersHeightFacingPlusX) {
   const ForeignTrunk trunk = foreign_trunk(horse.anatomy);
   double withers_top = 0.0;
   for (Eigen::Index i = 0; i < v.rows(); ++i) {
-    if (std::abs(v(i, 0) - 0.35 * trunk.half_length) < 0.1 * trunk.half_length) withers_top = std::max(withers_top, v(i, 1));
+    if (std::abs(v(i, 0) - 0.35 * trunk.half_length) < 0.1 * trunk.half_length)
+      withers_top = std::max(withers_top, v(i, 1));
   }
   EXPECT_NEAR(withers_top, horse.anatomy.withers_height, 0.03);
   EXPECT_GE(horse.anatomy.withers_height, 1.3);
@@ -94,7 +95,8 @@ TEST(ForeignHorse, PosedFramesKeepTheTopologyAndStayFinite) {
 TEST(ForeignHorse, SameSeedSameBytesOtherSeedsOtherAnatomy) {
   const ForeignHorse again =
       build_foreign_horse(testing::foreign_anatomy_of_seed(3), testing::small_foreign_horse_options());
-  const std::string dir = (std::filesystem::temp_directory_path() / ("varen-foreign-" + std::to_string(::getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("varen-foreign-" + std::to_string(::getpid()))).string();
   std::filesystem::create_directories(dir);
   model::write_mesh_ply(dir + "/a.ply", small_foreign_horse().rest);
   model::write_mesh_ply(dir + "/b.ply", again.rest);
@@ -134,7 +136,8 @@ TEST(ForeignHorse, LandmarksLandOnTheNamedAnatomy) {
   double head_top = -1e9;
   for (int i : vertices_of(horse, "poll")) head_top = std::max(head_top, v(i, 1));
   for (const char* ear : {"lear_tip", "rear_tip"}) {
-    EXPECT_GT(v(horse.landmarks.at(ear), 1), head_top + 0.5 * horse.anatomy.ear_length * foreign_trunk(horse.anatomy).scale)
+    EXPECT_GT(v(horse.landmarks.at(ear), 1),
+              head_top + 0.5 * horse.anatomy.ear_length * foreign_trunk(horse.anatomy).scale)
         << ear;
   }
   EXPECT_LT(v(horse.landmarks.at("lear_tip"), 2), 0.0);

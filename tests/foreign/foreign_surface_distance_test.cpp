@@ -12,9 +12,9 @@
 #include <iomanip>
 #include <iostream>
 
-#include "varen/tools/evaluation/surface_distance.h"
 #include "foreign/foreign_horse_fixture.h"
 #include "varen/model/io/mesh_io.h"
+#include "varen/tools/evaluation/surface_distance.h"
 
 namespace varen::testing {
 namespace {
@@ -76,8 +76,8 @@ TEST(ForeignBenchmarkTable, MeasuresARegisterRunAgainstForeignTruth) {
     const registration::DistanceStats& b = row.distance.from_truth;
     csv << row.horse << "," << row.frame << "," << a.mean << "," << a.p95 << "," << b.mean << "," << b.p95 << "\n";
     std::cout << std::fixed << std::setprecision(1) << std::left << std::setw(11) << row.horse << std::setw(11)
-              << row.frame << std::right << std::setw(10) << a.mean << std::setw(8) << a.p95 << std::setw(14)
-              << b.mean << std::setw(8) << b.p95 << "\n";
+              << row.frame << std::right << std::setw(10) << a.mean << std::setw(8) << a.p95 << std::setw(14) << b.mean
+              << std::setw(8) << b.p95 << "\n";
   }
   if (const char* table = std::getenv("VAREN_FOREIGN_TABLE")) std::ofstream(table) << csv.str();
 }

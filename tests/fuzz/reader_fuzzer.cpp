@@ -43,7 +43,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } else {
       consume(*varen::model::read_pickle(bytes, "fuzz.pkl"));
     }
-  } catch (const varen::Error&) {
-  }
+  } catch (const varen::Error&) {}
   return 0;
 }

@@ -11,8 +11,8 @@
 #include <sstream>
 
 #include "support/test_models.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/model_files.h"
 #include "varen/model/io/params_io.h"
@@ -43,8 +43,8 @@ class CliModelTest : public ::testing::Test {
 
   // Runs `varen <arguments>` with stdout and stderr captured.
   CliRun run(const std::string& arguments, const std::string& environment = "") const {
-    const std::string command = environment + " " + quoted(VAREN_CLI) + " " + arguments + " >" + quoted(path("stdout")) + " 2>" +
-                                quoted(path("stderr"));
+    const std::string command = environment + " " + quoted(VAREN_CLI) + " " + arguments + " >" +
+                                quoted(path("stdout")) + " 2>" + quoted(path("stderr"));
     const int status = std::system(command.c_str());
     CliRun result;
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -72,7 +72,8 @@ TEST_F(CliModelTest, HelpListsTheCommands) {
   EXPECT_NE(top.out.find("model"), std::string::npos) << top.out;
   const CliRun group = run("model --help");
   EXPECT_EQ(group.exit_code, 0);
-  for (const char* command : {"info", "eval", "export"}) EXPECT_NE(group.out.find(command), std::string::npos) << command;
+  for (const char* command : {"info", "eval", "export"})
+    EXPECT_NE(group.out.find(command), std::string::npos) << command;
 }
 
 TEST_F(CliModelTest, InfoPrintsTheModelsCountsAndNames) {
@@ -114,8 +115,8 @@ TEST_F(CliModelTest, EvalWritesTheMeshThatEvaluateComputes) {
   no_muscles.correctives = model::PoseCorrectives::PoseBlendShapes;
   for (const Case& test : {Case{"", {}}, Case{"--low-res", low}, Case{"--no-muscles", no_muscles}}) {
     SCOPED_TRACE(test.flags);
-    const CliRun result = run("model eval --model " + quoted(path("model.npz")) + " --params " + quoted(path("params.json")) + " --out " +
-                           quoted(path("mesh.ply")) + " " + test.flags);
+    const CliRun result = run("model eval --model " + quoted(path("model.npz")) + " --params " +
+                              quoted(path("params.json")) + " --out " + quoted(path("mesh.ply")) + " " + test.flags);
     ASSERT_EQ(result.exit_code, 0) << result.err;
     const model::TriangleMesh mesh = model::read_mesh(path("mesh.ply"));
     const model::ModelOutput expected = model::evaluate(model_, params, test.options);
@@ -125,7 +126,10 @@ TEST_F(CliModelTest, EvalWritesTheMeshThatEvaluateComputes) {
     EXPECT_EQ(mesh.faces, model::faces_of(model_, test.options.resolution));
   }
   // The muscle deformer moved something: with and without it the meshes differ.
-  EXPECT_GT((model::evaluate(model_, params).vertices - model::evaluate(model_, params, no_muscles).vertices).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_GT((model::evaluate(model_, params).vertices - model::evaluate(model_, params, no_muscles).vertices)
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-6);
 }
 
 TEST_F(CliModelTest, ExportRoundTripsTheModel) {
@@ -153,8 +157,9 @@ TEST_F(CliModelTest, ExportRoundTripsTheModel) {
 TEST_F(CliModelTest, MissingModelFileIsOneErrorLine) {
   expect_one_error_line(run("model info --model " + quoted(path("absent.npz"))), path("absent.npz"));
   expect_one_error_line(run("model info", "VAREN_MODEL=" + quoted(path("absent.npz"))), path("absent.npz"));
-  expect_one_error_line(run("model export --model " + quoted(path("absent.npz")) + " --out " + quoted(path("copy.npz"))),
-                        path("absent.npz"));
+  expect_one_error_line(
+      run("model export --model " + quoted(path("absent.npz")) + " --out " + quoted(path("copy.npz"))),
+      path("absent.npz"));
   EXPECT_FALSE(fs::exists(path("copy.npz")));
 }
 
@@ -178,7 +183,8 @@ TEST_F(CliModelTest, WithoutModelFlagTheDefaultModelIsUsedOrTheErrorSaysHowToBui
 }
 
 TEST_F(CliModelTest, BadParamsAreOneErrorLineAndNoMesh) {
-  const std::string eval = "model eval --model " + quoted(path("model.npz")) + " --out " + quoted(path("mesh.ply")) + " --params ";
+  const std::string eval =
+      "model eval --model " + quoted(path("model.npz")) + " --out " + quoted(path("mesh.ply")) + " --params ";
   expect_one_error_line(run(eval + quoted(path("absent.json"))), path("absent.json"));
   std::ofstream(path("params.json")) << R"({"betas": [1, 2, 3, 4, 5, 6, 7]})";
   const CliRun too_many = run(eval + quoted(path("params.json")));

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/io/cpython_set_order.h"
 #include "varen/model/error.h"
+#include "varen/model/io/cpython_set_order.h"
 #include "varen/model/io/official_model.h"
 
 namespace varen::model {
@@ -45,14 +45,16 @@ TEST(CPythonSetOrder, VarenMuscleVertexListsMatchTheReferenceConstruction) {
   const auto part_of_vertex = fixture["part_of_vertex"].get<std::vector<int>>();
   const auto labels = fixture["muscle_labels"].get<std::vector<int>>();
   const std::vector<std::string> joints = {
-      "Pelvis", "Spine", "Spine1", "Spine2", "LScapula", "RScapula", "LFLeg1", "LFLeg2", "LFLeg3", "LFLeg4",
-      "LFToe", "RFLeg1", "RFLeg2", "RFLeg3", "RFLeg4", "RFToe", "LBLeg1", "LBLeg2", "LBLeg3", "LBLeg4",
-      "LBToe", "RBLeg1", "RBLeg2", "RBLeg3", "RBLeg4", "RBToe", "Neck", "Neck1", "Neck2", "Head",
-      "Tail1", "Tail2", "Tail3", "Tail4", "Tail5", "Mouth", "LEar", "REar"};
+      "Pelvis", "Spine",  "Spine1", "Spine2", "LScapula", "RScapula", "LFLeg1", "LFLeg2", "LFLeg3", "LFLeg4",
+      "LFToe",  "RFLeg1", "RFLeg2", "RFLeg3", "RFLeg4",   "RFToe",    "LBLeg1", "LBLeg2", "LBLeg3", "LBLeg4",
+      "LBToe",  "RBLeg1", "RBLeg2", "RBLeg3", "RBLeg4",   "RBToe",    "Neck",   "Neck1",  "Neck2",  "Head",
+      "Tail1",  "Tail2",  "Tail3",  "Tail4",  "Tail5",    "Mouth",    "LEar",   "REar"};
   std::map<std::string, std::vector<int>> parts;
-  for (std::size_t v = 0; v < part_of_vertex.size(); ++v) parts[joints[part_of_vertex[v]]].push_back(static_cast<int>(v));
+  for (std::size_t v = 0; v < part_of_vertex.size(); ++v)
+    parts[joints[part_of_vertex[v]]].push_back(static_cast<int>(v));
   EXPECT_EQ(fixture["muscle_parts"].get<std::vector<std::string>>(), varen_muscle_parts());
-  const Eigen::VectorXi label_vector = Eigen::Map<const Eigen::VectorXi>(labels.data(), static_cast<Eigen::Index>(labels.size()));
+  const Eigen::VectorXi label_vector =
+      Eigen::Map<const Eigen::VectorXi>(labels.data(), static_cast<Eigen::Index>(labels.size()));
   const auto lists = varen_muscle_vertex_lists(parts, label_vector, "set_order.json");
   const auto expected = fixture["vertex_lists"].get<std::vector<std::vector<int>>>();
   ASSERT_EQ(lists.size(), 76u);

@@ -51,7 +51,8 @@ Eigen::MatrixX3d reference_lbs(const BodyModel& model, const Params& params, con
       to_joint.topRightCorner<3, 1>() = -joints.row(j).transpose();
       blended += weights(v, j) * G[j] * to_joint;
     }
-    const Eigen::Vector4d x = blended * Eigen::Vector4d(rest_vertices(v, 0), rest_vertices(v, 1), rest_vertices(v, 2), 1.0);
+    const Eigen::Vector4d x =
+        blended * Eigen::Vector4d(rest_vertices(v, 0), rest_vertices(v, 1), rest_vertices(v, 2), 1.0);
     out.row(v) = (x.head<3>() + params.transl).transpose();
   }
   return out;
@@ -73,8 +74,9 @@ Eigen::MatrixXd reference_muscle_offsets(const BodyModel& model, const Params& p
   Eigen::VectorXd b(4 * (J - 1) + 2);
   for (int k = 1; k < J; ++k) {
     const Eigen::Vector3d theta = params.body_pose.row(k - 1).transpose();
-    Eigen::Quaterniond q = theta.norm() == 0.0 ? Eigen::Quaterniond::Identity()
-                                               : Eigen::Quaterniond(Eigen::AngleAxisd(theta.norm(), theta.normalized()));
+    Eigen::Quaterniond q = theta.norm() == 0.0
+                               ? Eigen::Quaterniond::Identity()
+                               : Eigen::Quaterniond(Eigen::AngleAxisd(theta.norm(), theta.normalized()));
     b.segment<4>(4 * (k - 1)) << q.w(), q.x(), q.y(), q.z();
   }
   b[4 * (J - 1)] = params.betas[0];
@@ -221,7 +223,8 @@ TEST(Evaluate, MuscleDeformerMatchesAtVarenSize) {
 TEST(Evaluate, LowResolutionIsThePrefixOfTheFullMesh) {
   const BodyModel model = make_random_model(RandomModelSpec::small());
   const Params params = make_random_params(model, 16);
-  for (PoseCorrectives correctives : {PoseCorrectives::None, PoseCorrectives::PoseBlendShapes, PoseCorrectives::Muscles}) {
+  for (PoseCorrectives correctives :
+       {PoseCorrectives::None, PoseCorrectives::PoseBlendShapes, PoseCorrectives::Muscles}) {
     const ModelOutput full = evaluate(model, params, with(correctives));
     const ModelOutput low = evaluate(model, params, with(correctives, Resolution::Low));
     ASSERT_EQ(low.vertices.rows(), model.low_res_vertex_count);
@@ -236,7 +239,8 @@ TEST(Evaluate, VertexSubsetGivesTheSameRowsInTheGivenOrder) {
   const BodyModel model = make_random_model(RandomModelSpec::small());
   const Params params = make_random_params(model, 17);
   const std::vector<int> subset{150, 3, 77, 3, 199, 0, 120};
-  for (PoseCorrectives correctives : {PoseCorrectives::None, PoseCorrectives::PoseBlendShapes, PoseCorrectives::Muscles}) {
+  for (PoseCorrectives correctives :
+       {PoseCorrectives::None, PoseCorrectives::PoseBlendShapes, PoseCorrectives::Muscles}) {
     const ModelOutput full = evaluate(model, params, with(correctives));
     EvaluateOptions options = with(correctives);
     options.vertex_subset = subset;

@@ -65,7 +65,8 @@ void expect_blocks_match(const ModelJacobian& jacobian, const RowMatrixXd& analy
       const double error = (a - n).norm() / std::max(n.norm(), 1e-3);
       worst = std::max(worst, error);
       ASSERT_LT(error, 1e-6) << what << " row " << r << " columns " << col << ".." << col + width << "\nanalytic\n"
-                             << a << "\nnumeric\n" << n;
+                             << a << "\nnumeric\n"
+                             << n;
     }
   }
   char text[32];
@@ -129,7 +130,8 @@ TEST_F(JacobianTest, ZeroAndNearZeroRotationsMatchCentralDifferences) {
   params.body_pose.setZero();
   params.body_pose.row(1) << 1e-9, -3e-10, 2e-9;
   params.body_pose.row(2) << 4e-3, 2e-3, -5e-3;  // Just inside the series branch.
-  for (PoseCorrectives correctives : {PoseCorrectives::None, PoseCorrectives::PoseBlendShapes, PoseCorrectives::Muscles})
+  for (PoseCorrectives correctives :
+       {PoseCorrectives::None, PoseCorrectives::PoseBlendShapes, PoseCorrectives::Muscles})
     expect_jacobian_matches(model, params, with(correctives));
 }
 
@@ -150,7 +152,8 @@ TEST_F(JacobianTest, BlockAccessorsReadTheLayout) {
   const int r = 17, joint = 3;
   EXPECT_EQ(Eigen::MatrixXd(jacobian.vertex_rotation(r, joint)), jacobian.vertices.block(3 * r, 3 * joint, 3, 3));
   EXPECT_EQ(Eigen::MatrixXd(jacobian.vertex_transl(r)), Eigen::MatrixXd::Identity(3, 3));
-  EXPECT_EQ(Eigen::MatrixXd(jacobian.vertex_betas(r)), jacobian.vertices.block(3 * r, layout.betas(), 3, layout.num_betas));
+  EXPECT_EQ(Eigen::MatrixXd(jacobian.vertex_betas(r)),
+            jacobian.vertices.block(3 * r, layout.betas(), 3, layout.num_betas));
   EXPECT_EQ(Eigen::MatrixXd(jacobian.joint_betas(2)), jacobian.joints.block(6, layout.betas(), 3, layout.num_betas));
 }
 

@@ -42,7 +42,8 @@ TEST(JsonConfigTest, SameKeyInSiblingObjectsIsNoDuplicate) {
 
 TEST(JsonConfigTest, OverflowingNumberNamesFileAndKeyPath) {
   const std::string error = parse_error_of(R"({"stages": [{"max_distance_mm": 1e400}]})");
-  EXPECT_EQ(error.rfind("configs/run.json: key 'stages[0].max_distance_mm': invalid JSON: number overflow", 0), 0u) << error;
+  EXPECT_EQ(error.rfind("configs/run.json: key 'stages[0].max_distance_mm': invalid JSON: number overflow", 0), 0u)
+      << error;
 }
 
 TEST(JsonConfigTest, TruncatedFileNamesFileAndKeyPath) {
@@ -61,7 +62,10 @@ TEST(JsonConfigTest, NanIsExplained) {
 TEST(JsonConfigTest, ReadJsonFileNamesTheFile) {
   const testing::ScratchDir dir;
   std::ofstream(dir.file("broken.json")) << "{\"scan_points\": ";
-  EXPECT_EQ(error_of([&] { read_json_file(dir.file("broken.json")); }).rfind(dir.file("broken.json") + ": key 'scan_points': invalid JSON", 0), 0u);
+  EXPECT_EQ(error_of([&] {
+              read_json_file(dir.file("broken.json"));
+            }).rfind(dir.file("broken.json") + ": key 'scan_points': invalid JSON", 0),
+            0u);
   std::ofstream(dir.file("good.json")) << "{\"scan_points\": 20000}";
   EXPECT_EQ(read_json_file(dir.file("good.json"))["scan_points"], 20000);
 }
@@ -69,7 +73,9 @@ TEST(JsonConfigTest, ReadJsonFileNamesTheFile) {
 TEST(JsonConfigTest, UnknownKeyListsTheKnownOnes) {
   const nlohmann::json document = nlohmann::json::parse(R"({"stages": [{"name": "a", "iterations": 3}]})");
   const JsonField stage = JsonField(document, "run.json")["stages"][0];
-  EXPECT_EQ(error_of([&] { stage.expect_keys({"name", "free"}); }),
+  EXPECT_EQ(error_of([&] {
+              stage.expect_keys({"name", "free"});
+            }),
             "run.json: key 'stages[0].iterations': unknown key (known: name, free)");
   EXPECT_NO_THROW(stage.expect_keys({"name", "iterations"}));
 }

@@ -2,12 +2,12 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 
 namespace varen::model {
 namespace {
@@ -17,8 +17,9 @@ namespace fs = std::filesystem;
 class MeshIoTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    directory_ = fs::temp_directory_path() / ("varen_mesh_io_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                                              "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    directory_ = fs::temp_directory_path() /
+                 ("varen_mesh_io_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(directory_);
   }
   void TearDown() override { fs::remove_all(directory_); }
@@ -67,7 +68,8 @@ void expect_same(const TriangleMesh& actual, const TriangleMesh& expected, doubl
   for (const auto& [name, values] : expected.vertex_properties) {
     ASSERT_TRUE(actual.vertex_properties.count(name)) << name;
     // Properties are stored as float: exact for these values, 6e-8 relative in general.
-    EXPECT_LE((actual.vertex_properties.at(name) - values).cwiseAbs().maxCoeff(), 1e-7 * values.cwiseAbs().maxCoeff()) << name;
+    EXPECT_LE((actual.vertex_properties.at(name) - values).cwiseAbs().maxCoeff(), 1e-7 * values.cwiseAbs().maxCoeff())
+        << name;
   }
 }
 
@@ -119,12 +121,13 @@ TEST_F(MeshIoTest, BinaryOutputIsDeterministic) {
 }
 
 TEST_F(MeshIoTest, PlyQuadsBecomeTriangleFansAndOtherElementsAreSkipped) {
-  const std::string file = write("quad.ply",
-                                 "ply\nformat ascii 1.0\ncomment by hand\nelement vertex 4\nproperty double x\nproperty double y\n"
-                                 "property double z\nproperty float red\nproperty float green\nproperty float blue\n"
-                                 "element face 1\nproperty uchar intensity\nproperty list uchar int vertex_index\n"
-                                 "element edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n"
-                                 "0 0 0 1 0 0\n1 0 0 0 1 0\n1 1 0 0 0 1\n0 1 0 0.5 0.5 0.5\n7 4 0 1 2 3\n0 1\n");
+  const std::string file =
+      write("quad.ply",
+            "ply\nformat ascii 1.0\ncomment by hand\nelement vertex 4\nproperty double x\nproperty double y\n"
+            "property double z\nproperty float red\nproperty float green\nproperty float blue\n"
+            "element face 1\nproperty uchar intensity\nproperty list uchar int vertex_index\n"
+            "element edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n"
+            "0 0 0 1 0 0\n1 0 0 0 1 0\n1 1 0 0 0 1\n0 1 0 0.5 0.5 0.5\n7 4 0 1 2 3\n0 1\n");
   const TriangleMesh mesh = read_mesh(file);
   ASSERT_EQ(mesh.num_faces(), 2);
   EXPECT_EQ(mesh.faces.row(0), Eigen::RowVector3i(0, 1, 2));
@@ -136,7 +139,9 @@ TEST_F(MeshIoTest, PlyQuadsBecomeTriangleFansAndOtherElementsAreSkipped) {
 }
 
 TEST_F(MeshIoTest, BigEndianPlyReads) {
-  std::string bytes = "ply\nformat binary_big_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  std::string bytes =
+      "ply\nformat binary_big_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float "
+      "z\nend_header\n";
   for (float value : {1.0f, -2.0f, 0.5f}) {
     unsigned char raw[4];
     std::memcpy(raw, &value, 4);
@@ -165,14 +170,16 @@ TEST_F(MeshIoTest, ObjWrittenByHandReads) {
 
 TEST_F(MeshIoTest, ObjKeepsNonManifoldFaces) {
   // Three triangles on one edge: a half-edge mesh would drop the third; scans have such faces.
-  const std::string file = write("fin.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n");
+  const std::string file =
+      write("fin.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n");
   EXPECT_EQ(read_mesh(file).num_faces(), 3);
 }
 
 TEST_F(MeshIoTest, OffWrittenByHandReadsWithColours) {
-  const std::string file = write("hand.off",
-                                 "COFF\n4 2 0\n0 0 0 255 0 0 255\n2 0 0 0 255 0 255\n2 2 0 0 0 255 255\n0 2 0 9 9 9 255\n"
-                                 "3 0 1 2\n3 0 2 3\n");
+  const std::string file =
+      write("hand.off",
+            "COFF\n4 2 0\n0 0 0 255 0 0 255\n2 0 0 0 255 0 255\n2 2 0 0 0 255 255\n0 2 0 9 9 9 255\n"
+            "3 0 1 2\n3 0 2 3\n");
   const TriangleMesh mesh = read_mesh(file);
   ASSERT_EQ(mesh.num_vertices(), 4);
   EXPECT_EQ(mesh.vertices.row(2), Eigen::RowVector3d(2, 2, 0));
@@ -214,34 +221,44 @@ TEST_F(MeshIoTest, BadInputFailsWithOneErrorNamingTheFile) {
   expect_read_error(write("mesh.stl", "solid x\n"), "unsupported mesh extension '.stl'");
   expect_read_error(write("text.ply", "hello\n"), "not a PLY file");
   expect_read_error(write("noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\n"), "end_header");
-  expect_read_error(write("nox.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float u\nend_header\n1\n"), "no x, y, z");
-  expect_read_error(write("badtype.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty real x\nend_header\n"), "property");
-  expect_read_error(write("short.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
-                                       "property float z\nend_header\n1 2 3\n4 5\n"),
+  expect_read_error(write("nox.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float u\nend_header\n1\n"),
+                    "no x, y, z");
+  expect_read_error(write("badtype.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty real x\nend_header\n"),
+                    "property");
+  expect_read_error(write("short.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                          "property float z\nend_header\n1 2 3\n4 5\n"),
                     "truncated");
-  expect_read_error(write("word.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                                      "property float z\nend_header\n1 two 3\n"),
+  expect_read_error(write("word.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                          "property float z\nend_header\n1 two 3\n"),
                     "'two' is not a number");
-  expect_read_error(write("overflow.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                                      "property float z\nend_header\n1 1e400 3\n"),
+  expect_read_error(write("overflow.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                          "property float z\nend_header\n1 1e400 3\n"),
                     "'1e400' is out of the range of double");
-  expect_read_error(write("list.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                                      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
-                                      "0 0 0\n1e30 0 0 0\n"),
+  expect_read_error(write("list.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                          "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                          "0 0 0\n1e30 0 0 0\n"),
                     "list length");
-  expect_read_error(write("nan.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                                     "property float z\nend_header\n1 nan 3\n"),
+  expect_read_error(write("nan.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                          "property float z\nend_header\n1 nan 3\n"),
                     "vertex 0 has a NaN");
-  expect_read_error(write("index.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                                       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
-                                       "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
+  expect_read_error(write("index.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                          "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                          "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
                     "face 0 has vertex index 7");
-  expect_read_error(write("negative.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                                          "property float z\nelement face 1\nproperty list uchar float vertex_indices\nend_header\n"
-                                          "0 0 0\n1 0 0\n0 1 0\n3 0 1 -1e30\n"),
+  expect_read_error(write("negative.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                          "property float z\nelement face 1\nproperty list uchar float vertex_indices\nend_header\n"
+                          "0 0 0\n1 0 0\n0 1 0\n3 0 1 -1e30\n"),
                     "PLY face 0 has vertex index");
-  expect_read_error(write("huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
-                                      "property float y\nproperty float z\nend_header\n"),
+  expect_read_error(write("huge.ply",
+                          "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
+                          "property float y\nproperty float z\nend_header\n"),
                     "truncated");
   expect_read_error(write("broken.off", "OFF\n3 1 0\n0 0 0\n"), "truncated OFF");
   expect_read_error(write("notoff.off", "hello\n"), "could not parse");
@@ -250,10 +267,13 @@ TEST_F(MeshIoTest, BadInputFailsWithOneErrorNamingTheFile) {
 TEST_F(MeshIoTest, TruncatedBinaryBodyIsAnError) {
   write_mesh_ply(path("full.ply"), decorated_tetrahedron());
   const std::string bytes = read_file(path("full.ply"));
-  expect_read_error(write("cut.ply", bytes.substr(0, bytes.size() - 5)), "truncated PLY body: element 'face' ends after 3 of 4");
+  expect_read_error(write("cut.ply", bytes.substr(0, bytes.size() - 5)),
+                    "truncated PLY body: element 'face' ends after 3 of 4");
   // 35 bytes per vertex: the cut falls inside the second one.
-  expect_read_error(write("cut2.ply", bytes.substr(0, bytes.find("end_header") + 11 + 60)), "element 'vertex' ends after 1 of 4");
-  expect_read_error(write("cut3.ply", bytes.substr(0, bytes.find("end_header") + 11 + 20)), "header declares 4 'vertex' items");
+  expect_read_error(write("cut2.ply", bytes.substr(0, bytes.find("end_header") + 11 + 60)),
+                    "element 'vertex' ends after 1 of 4");
+  expect_read_error(write("cut3.ply", bytes.substr(0, bytes.find("end_header") + 11 + 20)),
+                    "header declares 4 'vertex' items");
 }
 
 TEST_F(MeshIoTest, InvalidMeshIsNotWritten) {

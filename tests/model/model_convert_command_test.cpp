@@ -11,8 +11,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/model_files.h"
 #include "varen/model/io/params_io.h"
@@ -37,7 +37,8 @@ class ModelConvertCommandTest : public ::testing::Test {
 
   // Runs `varen <arguments>`; returns the exit code, stdout and stderr in out_ / err_.
   int run(const std::string& arguments) {
-    const std::string command = "'" + std::string(VAREN_CLI) + "' " + arguments + " >'" + path("stdout") + "' 2>'" + path("stderr") + "'";
+    const std::string command =
+        "'" + std::string(VAREN_CLI) + "' " + arguments + " >'" + path("stdout") + "' 2>'" + path("stderr") + "'";
     const int status = std::system(command.c_str());
     out_ = read_file(path("stdout"));
     err_ = read_file(path("stderr"));
@@ -61,7 +62,9 @@ TEST_F(ModelConvertCommandTest, InfoEvalAndConvertWorkOnEveryOfficialLayout) {
     params.body_pose.setConstant(0.15);
     params.betas.setLinSpaced(-0.5, 0.5);
     model::write_params(path("params.json"), params, model);
-    ASSERT_EQ(run("model eval --model '" + source + "' --params '" + path("params.json") + "' --out '" + path("mesh.ply") + "'"), 0)
+    ASSERT_EQ(run("model eval --model '" + source + "' --params '" + path("params.json") + "' --out '" +
+                  path("mesh.ply") + "'"),
+              0)
         << err_;
     const Eigen::MatrixXd expected = model::evaluate(model, params).vertices;
     EXPECT_LE((model::read_mesh(path("mesh.ply")).vertices - expected).cwiseAbs().maxCoeff(), 2.4e-7);

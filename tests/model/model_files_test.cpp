@@ -62,7 +62,9 @@ TEST(LoadModel, UnsupportedPathsSayWhatIsExpected) {
   for (const std::string& path : {dir.file("scan.obj"), dir.file("no_extension")}) {
     const std::string message = error_of(path);
     EXPECT_NE(message.find("unsupported model path " + path), std::string::npos) << message;
-    EXPECT_NE(message.find("expected a .npz archive, an SMPL-family .pkl or a VAREN download folder"), std::string::npos) << message;
+    EXPECT_NE(message.find("expected a .npz archive, an SMPL-family .pkl or a VAREN download folder"),
+              std::string::npos)
+        << message;
   }
 }
 

@@ -7,8 +7,8 @@
 #include <random>
 
 #include "model/scratch_dir.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/model_files.h"
 #include "varen/model/io/npz.h"
 
@@ -25,7 +25,8 @@ void expect_error(Action action, std::initializer_list<std::string> parts) {
     action();
     ADD_FAILURE() << "no varen::Error thrown";
   } catch (const Error& error) {
-    for (const std::string& part : parts) EXPECT_NE(std::string(error.what()).find(part), std::string::npos) << error.what();
+    for (const std::string& part : parts)
+      EXPECT_NE(std::string(error.what()).find(part), std::string::npos) << error.what();
   }
 }
 
@@ -81,12 +82,12 @@ BodyModel hand_built_model() {
 }
 
 // Eigen's operator== needs equal sizes; a size mismatch is a failure, not undefined behaviour.
-#define EXPECT_SAME_MATRIX(a, b)                                                               \
-  do {                                                                                         \
+#define EXPECT_SAME_MATRIX(a, b)                                                                   \
+  do {                                                                                             \
     const Eigen::MatrixXd left = (a).template cast<double>(), right = (b).template cast<double>(); \
-    ASSERT_EQ(left.rows(), right.rows()) << #a;                                                 \
-    ASSERT_EQ(left.cols(), right.cols()) << #a;                                                 \
-    EXPECT_EQ(left, right) << #a;                                                               \
+    ASSERT_EQ(left.rows(), right.rows()) << #a;                                                    \
+    ASSERT_EQ(left.cols(), right.cols()) << #a;                                                    \
+    EXPECT_EQ(left, right) << #a;                                                                  \
   } while (0)
 
 void expect_same_model(const BodyModel& a, const BodyModel& b) {
@@ -111,7 +112,8 @@ void expect_same_model(const BodyModel& a, const BodyModel& b) {
     EXPECT_SAME_MATRIX(a.muscles->W_m, b.muscles->W_m);
     EXPECT_EQ(a.muscles->vertex_lists, b.muscles->vertex_lists);
     ASSERT_EQ(a.muscles->decoders.size(), b.muscles->decoders.size());
-    for (size_t i = 0; i < a.muscles->decoders.size(); ++i) EXPECT_SAME_MATRIX(a.muscles->decoders[i], b.muscles->decoders[i]);
+    for (size_t i = 0; i < a.muscles->decoders.size(); ++i)
+      EXPECT_SAME_MATRIX(a.muscles->decoders[i], b.muscles->decoders[i]);
   }
 }
 
@@ -135,7 +137,8 @@ TEST(ModelNpz, RoundTripWithoutOptionalParts) {
   model.landmarks.clear();
   model.fixed_vertices.clear();
   const Arrays arrays = model_to_npz_arrays(model);
-  for (const char* absent : {"posedirs", "f_low", "muscle_labels", "A", "W_m", "Bm_weights"}) EXPECT_FALSE(arrays.count(absent)) << absent;
+  for (const char* absent : {"posedirs", "f_low", "muscle_labels", "A", "W_m", "Bm_weights"})
+    EXPECT_FALSE(arrays.count(absent)) << absent;
   ScratchDir dir;
   save_model_npz(model, dir.file("bare.npz"));
   expect_same_model(model, load_model(dir.file("bare.npz")));
@@ -202,12 +205,14 @@ TEST(ModelNpz, LoadsArchiveWrittenByNumpy) {
 
 TEST(ModelNpz, MissingKeysAreNamed) {
   const Arrays good = model_to_npz_arrays(hand_built_model());
-  for (const char* key : {"v_template", "f", "shapedirs", "J_regressor", "weights", "kintree_table", "part_names", "part_vertices",
-                          "part_offsets", "landmark_names", "landmark_vertices", "fixed_vertices", "meta", "muscle_vertex_lists",
-                          "muscle_vertex_offsets", "Bm_weights", "Bm_offsets", "A", "W_m"}) {
+  for (const char* key :
+       {"v_template", "f", "shapedirs", "J_regressor", "weights", "kintree_table", "part_names", "part_vertices",
+        "part_offsets", "landmark_names", "landmark_vertices", "fixed_vertices", "meta", "muscle_vertex_lists",
+        "muscle_vertex_offsets", "Bm_weights", "Bm_offsets", "A", "W_m"}) {
     Arrays broken = good;
     broken.erase(key);
-    expect_error([&] { model_from_npz_arrays(broken, "broken.npz"); }, {"broken.npz", std::string("key '") + key + "'", "missing"});
+    expect_error([&] { model_from_npz_arrays(broken, "broken.npz"); },
+                 {"broken.npz", std::string("key '") + key + "'", "missing"});
   }
 }
 
@@ -216,7 +221,8 @@ TEST(ModelNpz, MissingKeyInAFileNamesTheFile) {
   Arrays arrays = model_to_npz_arrays(hand_built_model());
   arrays.erase("shapedirs");
   write_npz(dir.file("no_shapedirs.npz"), arrays);
-  expect_error([&] { load_model(dir.file("no_shapedirs.npz")); }, {dir.file("no_shapedirs.npz"), "'shapedirs'", "missing"});
+  expect_error([&] { load_model(dir.file("no_shapedirs.npz")); },
+               {dir.file("no_shapedirs.npz"), "'shapedirs'", "missing"});
 }
 
 TEST(ModelNpz, WrongShapesAreNamed) {
@@ -258,7 +264,8 @@ TEST(ModelNpz, NaNValuesAreNamed) {
     NdArray& array = broken[key];
     const double nan = std::nan("");
     std::memcpy(array.data.data() + 8 * (array.size() - 1), &nan, 8);
-    expect_error([&] { model_from_npz_arrays(broken, "nan.npz"); }, {"nan.npz", std::string("key '") + key + "'", "NaN"});
+    expect_error([&] { model_from_npz_arrays(broken, "nan.npz"); },
+                 {"nan.npz", std::string("key '") + key + "'", "NaN"});
   }
 }
 
@@ -271,18 +278,37 @@ TEST(ModelNpz, BadValuesAreNamed) {
   };
   Eigen::MatrixXd fractional_faces = Eigen::MatrixXd::Zero(4, 3);
   fractional_faces(1, 1) = 0.5;
-  expect_error([&] { model_from_npz_arrays(with("f", NdArray::from_matrix(fractional_faces)), "v.npz"); }, {"v.npz", "'f'", "integers"});
-  expect_error([&] { model_from_npz_arrays(with("f", NdArray::from_ints({0, 1, 9}, {1, 3})), "v.npz"); }, {"v.npz", "'f'"});
-  expect_error([&] { model_from_npz_arrays(with("fixed_vertices", NdArray::from_ints({6}, {1})), "v.npz"); }, {"v.npz", "fixed_vertices"});
-  expect_error([&] { model_from_npz_arrays(with("kintree_table", NdArray::from_ints({-1, 2, 0, 0, 1, 2}, {2, 3})), "v.npz"); },
-               {"v.npz", "'kintree_table'"});
-  expect_error([&] { model_from_npz_arrays(with("part_names", NdArray::from_strings({"A", "A", "B"})), "v.npz"); },
-               {"v.npz", "'part_names'", "twice"});
-  expect_error([&] { model_from_npz_arrays(with("landmark_names", NdArray::from_ints({1, 2}, {2})), "v.npz"); },
-               {"v.npz", "'landmark_names'", "unicode"});
-  expect_error([&] { model_from_npz_arrays(with("muscle_labels", NdArray::from_ints({0, 0, 0, 0, -2, 0}, {6})), "v.npz"); },
-               {"v.npz", "'muscle_labels'"});
-  expect_error([&] { model_from_npz_arrays(with("meta", NdArray::from_string("{not json")), "v.npz"); }, {"v.npz", "'meta'", "JSON"});
+  expect_error([&] { model_from_npz_arrays(with("f", NdArray::from_matrix(fractional_faces)), "v.npz"); },
+               {"v.npz", "'f'", "integers"});
+  expect_error(
+      [&] {
+        model_from_npz_arrays(with("f", NdArray::from_ints({0, 1, 9}, {1, 3})), "v.npz");
+      },
+      {"v.npz", "'f'"});
+  expect_error([&] { model_from_npz_arrays(with("fixed_vertices", NdArray::from_ints({6}, {1})), "v.npz"); },
+               {"v.npz", "fixed_vertices"});
+  expect_error(
+      [&] {
+        model_from_npz_arrays(with("kintree_table", NdArray::from_ints({-1, 2, 0, 0, 1, 2}, {2, 3})), "v.npz");
+      },
+      {"v.npz", "'kintree_table'"});
+  expect_error(
+      [&] {
+        model_from_npz_arrays(with("part_names", NdArray::from_strings({"A", "A", "B"})), "v.npz");
+      },
+      {"v.npz", "'part_names'", "twice"});
+  expect_error(
+      [&] {
+        model_from_npz_arrays(with("landmark_names", NdArray::from_ints({1, 2}, {2})), "v.npz");
+      },
+      {"v.npz", "'landmark_names'", "unicode"});
+  expect_error(
+      [&] {
+        model_from_npz_arrays(with("muscle_labels", NdArray::from_ints({0, 0, 0, 0, -2, 0}, {6})), "v.npz");
+      },
+      {"v.npz", "'muscle_labels'"});
+  expect_error([&] { model_from_npz_arrays(with("meta", NdArray::from_string("{not json")), "v.npz"); },
+               {"v.npz", "'meta'", "JSON"});
 
   auto meta_with = [&](const std::string& field, const nlohmann::json& value) {
     auto meta = nlohmann::json::parse(good.at("meta").string_at(0));
@@ -292,9 +318,13 @@ TEST(ModelNpz, BadValuesAreNamed) {
   expect_error([&] { model_from_npz_arrays(meta_with("units", "mm"), "v.npz"); }, {"v.npz", "'meta.units'"});
   expect_error([&] { model_from_npz_arrays(meta_with("format_version", kModelArchiveVersion + 1), "v.npz"); },
                {"v.npz", "'meta.format_version'", "newer"});
-  expect_error([&] { model_from_npz_arrays(meta_with("joint_names", nlohmann::json::array({"a", "b"})), "v.npz"); },
-               {"v.npz", "'meta.joint_names'"});
-  expect_error([&] { model_from_npz_arrays(meta_with("low_res_vertex_count", 7), "v.npz"); }, {"v.npz", "'meta.low_res_vertex_count'"});
+  expect_error(
+      [&] {
+        model_from_npz_arrays(meta_with("joint_names", nlohmann::json::array({"a", "b"})), "v.npz");
+      },
+      {"v.npz", "'meta.joint_names'"});
+  expect_error([&] { model_from_npz_arrays(meta_with("low_res_vertex_count", 7), "v.npz"); },
+               {"v.npz", "'meta.low_res_vertex_count'"});
   expect_error([&] { model_from_npz_arrays(meta_with("name", 3), "v.npz"); }, {"v.npz", "'meta.name'"});
 }
 

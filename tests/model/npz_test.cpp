@@ -5,8 +5,8 @@
 #include <filesystem>
 
 #include "model/scratch_dir.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/npy.h"
 
 namespace varen {
@@ -21,7 +21,8 @@ void expect_error(Action action, std::initializer_list<std::string> parts) {
     action();
     ADD_FAILURE() << "no varen::Error thrown";
   } catch (const Error& error) {
-    for (const std::string& part : parts) EXPECT_NE(std::string(error.what()).find(part), std::string::npos) << error.what();
+    for (const std::string& part : parts)
+      EXPECT_NE(std::string(error.what()).find(part), std::string::npos) << error.what();
   }
 }
 
@@ -181,7 +182,8 @@ TEST(Npy, SerializedHeaderIsAlignedAndRoundTrips) {
 }
 
 TEST(Npy, UnsupportedDtypesAreRefusedNamingTheDescr) {
-  expect_error([] { parse_npy(read_file(fixture("float16.npy")), "float16.npy", "h"); }, {"float16.npy", "'h'", "'<f2'"});
+  expect_error([] { parse_npy(read_file(fixture("float16.npy")), "float16.npy", "h"); },
+               {"float16.npy", "'h'", "'<f2'"});
   expect_error([] { parse_npy(read_file(fixture("structured.npy")), "structured.npy"); },
                {"structured.npy", "[('x', '<f4'), ('y', '<i4')]"});
 }

@@ -18,7 +18,8 @@ const std::string kFixtures = std::string(VAREN_SOURCE_DIR) + "/tests/fixtures/o
 Eigen::MatrixXd matrix_of(const nlohmann::json& rows) {
   Eigen::MatrixXd out(rows.size(), rows.empty() ? 0 : rows[0].size());
   for (std::size_t r = 0; r < rows.size(); ++r)
-    for (std::size_t c = 0; c < rows[r].size(); ++c) out(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = rows[r][c];
+    for (std::size_t c = 0; c < rows[r].size(); ++c)
+      out(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = rows[r][c];
   return out;
 }
 

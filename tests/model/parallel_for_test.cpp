@@ -28,7 +28,8 @@ TEST(ParallelForChunks, ChunksCoverTheRangeExactlyOnce) {
             for (long long i = begin; i < end; ++i) ++visits[static_cast<size_t>(i)];
           },
           100);
-      for (long long i = 0; i < count; ++i) EXPECT_EQ(visits[static_cast<size_t>(i)], 1) << count << " " << threads << " " << i;
+      for (long long i = 0; i < count; ++i)
+        EXPECT_EQ(visits[static_cast<size_t>(i)], 1) << count << " " << threads << " " << i;
       EXPECT_LE(chunks.load(), std::max(1, threads));
       EXPECT_LE(static_cast<long long>(chunks.load()), std::max(1LL, count / 100));
     }
@@ -42,11 +43,10 @@ TEST(ParallelFor, VisitsEveryIndexOnce) {
 }
 
 TEST(ParallelFor, ABodysExceptionReachesTheCaller) {
-  EXPECT_THROW(parallel_for(
-                   4000, 2,
-                   [](long long i) {
-                     if (i == 3999) throw std::runtime_error("last index");
-                   }),
+  EXPECT_THROW(parallel_for(4000, 2,
+                            [](long long i) {
+                              if (i == 3999) throw std::runtime_error("last index");
+                            }),
                std::runtime_error);
 }
 

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "support/test_models.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 
 namespace varen::model {
 namespace {
@@ -90,20 +90,24 @@ TEST_F(ParamsIoTest, BadFilesFailNamingTheKey) {
   expect_error(write("broken.json", "{\"betas\": [1,"), model_, "invalid JSON");
   expect_error(write("list.json", "[1, 2]"), model_, "expected a JSON object");
   expect_error(write("typo.json", R"({"body_pos": []})"), model_, "key 'body_pos': unknown key");
-  expect_error(write("model.json", R"({"model": "VAREN"})"), model_, "key 'model': the parameters are for model 'VAREN', not 'random-small'");
-  expect_error(write("betas.json", R"({"betas": [1,2,3,4,5,6,7]})"), model_, "key 'betas': has 7 values, but model 'random-small' has 6");
+  expect_error(write("model.json", R"({"model": "VAREN"})"), model_,
+               "key 'model': the parameters are for model 'VAREN', not 'random-small'");
+  expect_error(write("betas.json", R"({"betas": [1,2,3,4,5,6,7]})"), model_,
+               "key 'betas': has 7 values, but model 'random-small' has 6");
   expect_error(write("text.json", R"({"betas": [1, "two"]})"), model_, "key 'betas[1]': expected a number");
   // What Python's json.dump writes for non-finite floats.
-  expect_error(write("nan.json", R"({"betas": [0], "transl": [0, NaN, 0], "body_pose": []})"), model_, "key 'transl[1]': invalid JSON");
+  expect_error(write("nan.json", R"({"betas": [0], "transl": [0, NaN, 0], "body_pose": []})"), model_,
+               "key 'transl[1]': invalid JSON");
   expect_error(write("inf.json", R"({"transl": [0, 1e999, 0]})"), model_, "number overflow parsing '1e999'");
-  expect_error(write("orient.json", R"({"global_orient": [0, 1]})"), model_, "key 'global_orient': expected 3 numbers, got 2");
+  expect_error(write("orient.json", R"({"global_orient": [0, 1]})"), model_,
+               "key 'global_orient': expected 3 numbers, got 2");
   expect_error(write("rows.json", R"({"body_pose": [[0,0,0],[0,0,0]]})"), model_,
                "key 'body_pose': expected 7 rows of [x, y, z] or 21 numbers, got 2 rows");
   expect_error(write("flat.json", R"({"body_pose": [0,0,0,0]})"), model_, "got 4 numbers");
   expect_error(write("row.json", R"({"body_pose": [[0,0,0],[0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]})"), model_,
                "key 'body_pose[1]': expected 3 numbers");
-  expect_error(write("names.json", R"({"joint_names": ["Spine", "Neck", "Head", "RLeg", "LLeg", "Tail", "Ear"]})"), model_,
-               "key 'joint_names': entry 3 is \"RLeg\", but joint 4 of model 'random-small' is 'LLeg'");
+  expect_error(write("names.json", R"({"joint_names": ["Spine", "Neck", "Head", "RLeg", "LLeg", "Tail", "Ear"]})"),
+               model_, "key 'joint_names': entry 3 is \"RLeg\", but joint 4 of model 'random-small' is 'LLeg'");
   expect_error(write("count.json", R"({"joint_names": ["Spine"]})"), model_, "expected the 7 names of joints 1..7");
 }
 

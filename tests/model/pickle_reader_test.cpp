@@ -4,11 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <string>
 #include <nlohmann/json.hpp>
+#include <string>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/pickle_reader.h"
 
 namespace varen::model {
@@ -103,16 +103,29 @@ TEST(PickleReader, ReadsPython2StylePickleWithChumpyAndLatin1Strings) {
 TEST(PickleReader, RefusesGlobalsOutsideTheAllowList) {
   expect_refused("cos\nsystem\n(S'echo owned'\ntR.", "global 'os.system' is not allowed");
   expect_refused("cposix\nsystem\n(S'echo owned'\ntR.", "global 'posix.system' is not allowed");
-  expect_refused("\x80\x04\x8c\x08" "builtins\x8c\x04" "eval\x93\x8c\x03" "1+1\x85R."s,
-                 "global 'builtins.eval' is not allowed");
+  expect_refused(
+      "\x80\x04\x8c\x08"
+      "builtins\x8c\x04"
+      "eval\x93\x8c\x03"
+      "1+1\x85R."s,
+      "global 'builtins.eval' is not allowed");
   expect_refused("c__builtin__\ngetattr\n.", "global '__builtin__.getattr' is not allowed");
   expect_refused("csubprocess\nPopen\n.", "subprocess.Popen");
 }
 
 TEST(PickleReader, AllowedClassesCannotBeCalledArbitrarily) {
-  expect_refused("\x80\x02" "cnumpy\nndarray\n)R."s, "cannot be called");
-  expect_refused("\x80\x02" "ctorch\nFloatStorage\n)R."s, "cannot be called");
-  expect_refused("\x80\x02" "cnumpy\ndtype\n)\x81."s, "cannot be instantiated");
+  expect_refused(
+      "\x80\x02"
+      "cnumpy\nndarray\n)R."s,
+      "cannot be called");
+  expect_refused(
+      "\x80\x02"
+      "ctorch\nFloatStorage\n)R."s,
+      "cannot be called");
+  expect_refused(
+      "\x80\x02"
+      "cnumpy\ndtype\n)\x81."s,
+      "cannot be instantiated");
 }
 
 TEST(PickleReader, RefusesEveryTruncationOfARealPickle) {
@@ -138,27 +151,66 @@ TEST(PickleReader, RefusesDeclaredSizesBeyondTheInput) {
 TEST(PickleReader, RefusesNumpyArraysWhoseShapeExceedsTheirData) {
   // _reconstruct + BUILD with shape (10^9, 10^9) over 8 bytes: refused before any allocation.
   const std::string array_head =
-      "\x80\x02" "cnumpy.core.multiarray\n_reconstruct\n" "cnumpy\nndarray\n" "K\x00\x85" "C\x01" "b" "\x87R"s;
-  const std::string dtype = "cnumpy\ndtype\nX\x02\x00\x00\x00" "f8\x89\x88\x87R"
-                            "(K\x03X\x01\x00\x00\x00<NNNJ\xff\xff\xff\xffJ\xff\xff\xff\xffK\x00tb"s;
-  const std::string huge_shape = "J\x00\xca\x9a\x3b" "J\x00\xca\x9a\x3b" "\x86"s;
-  expect_refused(array_head + "(K\x01" + huge_shape + dtype + "\x89" "C\x08"s + std::string(8, '\0') + "tb.",
+      "\x80\x02"
+      "cnumpy.core.multiarray\n_reconstruct\n"
+      "cnumpy\nndarray\n"
+      "K\x00\x85"
+      "C\x01"
+      "b"
+      "\x87R"s;
+  const std::string dtype =
+      "cnumpy\ndtype\nX\x02\x00\x00\x00"
+      "f8\x89\x88\x87R"
+      "(K\x03X\x01\x00\x00\x00<NNNJ\xff\xff\xff\xffJ\xff\xff\xff\xffK\x00tb"s;
+  const std::string huge_shape =
+      "J\x00\xca\x9a\x3b"
+      "J\x00\xca\x9a\x3b"
+      "\x86"s;
+  expect_refused(array_head + "(K\x01" + huge_shape + dtype +
+                     "\x89"
+                     "C\x08"s +
+                     std::string(8, '\0') + "tb.",
                  "needs more than");
-  const std::string object_dtype = "cnumpy\ndtype\nX\x02\x00\x00\x00" "O8\x89\x88\x87R"
-                                   "(K\x03X\x01\x00\x00\x00|NNNJ\xff\xff\xff\xffJ\xff\xff\xff\xffK\x3ftb"s;
+  const std::string object_dtype =
+      "cnumpy\ndtype\nX\x02\x00\x00\x00"
+      "O8\x89\x88\x87R"
+      "(K\x03X\x01\x00\x00\x00|NNNJ\xff\xff\xff\xffJ\xff\xff\xff\xffK\x3ftb"s;
   expect_refused(array_head + "(K\x01K\x01\x85" + object_dtype + "\x89]tb."s, "not supported");
-  const std::string half_dtype = "cnumpy\ndtype\nX\x02\x00\x00\x00" "f2\x89\x88\x87R"s;
-  expect_refused(array_head + "(K\x01K\x01\x85" + half_dtype + "\x89" "C\x02\x00\x00" "tb."s, "dtype 'f2' is not supported");
+  const std::string half_dtype =
+      "cnumpy\ndtype\nX\x02\x00\x00\x00"
+      "f2\x89\x88\x87R"s;
+  expect_refused(array_head + "(K\x01K\x01\x85" + half_dtype +
+                     "\x89"
+                     "C\x02\x00\x00"
+                     "tb."s,
+                 "dtype 'f2' is not supported");
 }
 
 TEST(PickleReader, BoundsTheArrayMemoryOfMemoReusedBuffers) {
   // One 1 MiB buffer and one dtype, memoized, then 80 arrays built from them: 80 MiB of arrays
   // from a 1 MiB file is refused (budget 8 x size + 64 MiB); 8 of them are fine.
-  const std::string dtype = "cnumpy\ndtype\nX\x02\x00\x00\x00" "f8\x89\x88\x87R"s;
-  const std::string head = "\x80\x02" "B\x00\x00\x10\x00"s + std::string(1 << 20, '\x01') + "q\x01" "0" + dtype +
-                           "q\x02" "0" "]";
-  const std::string array = "cnumpy.core.multiarray\n_reconstruct\n" "cnumpy\nndarray\n" "K\x00\x85" "C\x01" "b" "\x87R"
-                            "(K\x01J\x00\x00\x02\x00\x85h\x02\x89h\x01tb" "a"s;
+  const std::string dtype =
+      "cnumpy\ndtype\nX\x02\x00\x00\x00"
+      "f8\x89\x88\x87R"s;
+  const std::string head =
+      "\x80\x02"
+      "B\x00\x00\x10\x00"s +
+      std::string(1 << 20, '\x01') +
+      "q\x01"
+      "0" +
+      dtype +
+      "q\x02"
+      "0"
+      "]";
+  const std::string array =
+      "cnumpy.core.multiarray\n_reconstruct\n"
+      "cnumpy\nndarray\n"
+      "K\x00\x85"
+      "C\x01"
+      "b"
+      "\x87R"
+      "(K\x01J\x00\x00\x02\x00\x85h\x02\x89h\x01tb"
+      "a"s;
   std::string few = head, many = head;
   for (int i = 0; i < 8; ++i) few += array;
   for (int i = 0; i < 80; ++i) many += array;  // 80 MiB > 72 MiB
@@ -169,10 +221,24 @@ TEST(PickleReader, BoundsTheArrayMemoryOfMemoReusedBuffers) {
 TEST(PickleReader, ChecksMemoStackAndNesting) {
   expect_refused("\x80\x02h\x05."s, "memo index 5 was never stored");
   expect_refused("\x80\x02j\x00\x00\x00\x01."s, "memo index 16777216");
-  expect_refused("\x80\x02" "a."s, "stack underflow");
-  expect_refused("\x80\x02" "K\x02(K\x01" "e."s, "APPENDS on a");
-  expect_refused("\x80\x02" "]q\x00h\x00" "a."s, "recursive structures");
-  expect_refused("\x80\x02" "K\x01"s, "without a STOP");
+  expect_refused(
+      "\x80\x02"
+      "a."s,
+      "stack underflow");
+  expect_refused(
+      "\x80\x02"
+      "K\x02(K\x01"
+      "e."s,
+      "APPENDS on a");
+  expect_refused(
+      "\x80\x02"
+      "]q\x00h\x00"
+      "a."s,
+      "recursive structures");
+  expect_refused(
+      "\x80\x02"
+      "K\x01"s,
+      "without a STOP");
   expect_refused("\x80\x02\xff."s, "unknown opcode 0xff");
   std::string deep = "\x80\x02";
   for (int i = 0; i < 100; ++i) deep += "]";
@@ -185,7 +251,10 @@ TEST(PickleReader, ChecksMemoStackAndNesting) {
 }
 
 TEST(PickleReader, RefusesPersistentIdsUnlessAsked) {
-  expect_refused("\x80\x02" "K\x01Q."s, "persistent ids are not allowed");
+  expect_refused(
+      "\x80\x02"
+      "K\x01Q."s,
+      "persistent ids are not allowed");
 }
 
 }  // namespace

@@ -9,10 +9,14 @@ namespace {
 
 // Angles on both sides of the series switch (1e-2), at zero, tiny, ordinary and near pi.
 const std::vector<Eigen::Vector3d>& test_angles() {
-  static const std::vector<Eigen::Vector3d> angles{
-      Eigen::Vector3d::Zero(),           Eigen::Vector3d(1e-9, -2e-9, 0.5e-9), Eigen::Vector3d(3e-4, 1e-4, -2e-4),
-      Eigen::Vector3d(0.006, -0.007, 0.003), Eigen::Vector3d(0.008, 0.006, 0.0001), Eigen::Vector3d(0.3, -0.2, 0.9),
-      Eigen::Vector3d(-1.2, 0.4, 2.1),   Eigen::Vector3d(0.0, 3.1, 0.0)};
+  static const std::vector<Eigen::Vector3d> angles{Eigen::Vector3d::Zero(),
+                                                   Eigen::Vector3d(1e-9, -2e-9, 0.5e-9),
+                                                   Eigen::Vector3d(3e-4, 1e-4, -2e-4),
+                                                   Eigen::Vector3d(0.006, -0.007, 0.003),
+                                                   Eigen::Vector3d(0.008, 0.006, 0.0001),
+                                                   Eigen::Vector3d(0.3, -0.2, 0.9),
+                                                   Eigen::Vector3d(-1.2, 0.4, 2.1),
+                                                   Eigen::Vector3d(0.0, 3.1, 0.0)};
   return angles;
 }
 
@@ -30,9 +34,11 @@ TEST(Rotation, MatrixMatchesEigenAngleAxis) {
 
 TEST(Rotation, QuaternionIsRealPartFirstAndMatchesEigen) {
   for (const Eigen::Vector3d& theta : test_angles()) {
-    const Eigen::Quaterniond q =
-        theta.norm() == 0.0 ? Eigen::Quaterniond::Identity() : Eigen::Quaterniond(Eigen::AngleAxisd(theta.norm(), theta.normalized()));
-    EXPECT_LT((quaternion_wxyz(theta) - Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())).norm(), 1e-15) << theta.transpose();
+    const Eigen::Quaterniond q = theta.norm() == 0.0
+                                     ? Eigen::Quaterniond::Identity()
+                                     : Eigen::Quaterniond(Eigen::AngleAxisd(theta.norm(), theta.normalized()));
+    EXPECT_LT((quaternion_wxyz(theta) - Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())).norm(), 1e-15)
+        << theta.transpose();
   }
 }
 

@@ -34,6 +34,8 @@ class ScratchDir {
 };
 
 // A fixture written by tests/fixtures/npz/make_npz_fixtures.py (real numpy and zipfile).
-inline std::string fixture(const std::string& name) { return std::string(VAREN_SOURCE_DIR) + "/tests/fixtures/npz/" + name; }
+inline std::string fixture(const std::string& name) {
+  return std::string(VAREN_SOURCE_DIR) + "/tests/fixtures/npz/" + name;
+}
 
 }  // namespace varen::testing

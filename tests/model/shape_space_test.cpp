@@ -41,11 +41,13 @@ SyntheticPrototypes make_prototypes(int V, int N, const Eigen::VectorXd& sigmas,
   SyntheticPrototypes p;
   p.sigmas = sigmas;
   p.mean = gaussian(V, 3);
-  p.units = Eigen::HouseholderQR<Eigen::MatrixXd>(gaussian(3 * V, K)).householderQ() * Eigen::MatrixXd::Identity(3 * V, K);
+  p.units =
+      Eigen::HouseholderQR<Eigen::MatrixXd>(gaussian(3 * V, K)).householderQ() * Eigen::MatrixXd::Identity(3 * V, K);
   // Orthonormal columns orthogonal to the all-ones vector, scaled to unit sample variance.
   Eigen::MatrixXd basis(N, K + 1);
   basis << Eigen::VectorXd::Ones(N), gaussian(N, K);
-  const Eigen::MatrixXd q = Eigen::HouseholderQR<Eigen::MatrixXd>(basis).householderQ() * Eigen::MatrixXd::Identity(N, K + 1);
+  const Eigen::MatrixXd q =
+      Eigen::HouseholderQR<Eigen::MatrixXd>(basis).householderQ() * Eigen::MatrixXd::Identity(N, K + 1);
   p.coefficients = q.rightCols(K) * std::sqrt(N - 1.0);
   for (int n = 0; n < N; ++n) {
     p.shapes.push_back(p.mean + unstack(p.units * sigmas.asDiagonal() * p.coefficients.row(n).transpose()));

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/torch_checkpoint.h"
 #include "varen/model/io/zip_archive.h"
 
@@ -35,8 +35,8 @@ TEST(TorchCheckpoint, RebuildsTensorsWithOffsetsStridesAndDtypes) {
   const auto root = read_torch_checkpoint(kFixtures + "strided.pth");
   const auto expected = strided_expected();
   const std::pair<const char*, DType> tensors[] = {{"transposed", DType::Float32}, {"sliced", DType::Float32},
-                                                  {"offset", DType::Float32},     {"doubles", DType::Float64},
-                                                  {"longs", DType::Int64},        {"ints", DType::Int32}};
+                                                   {"offset", DType::Float32},     {"doubles", DType::Float64},
+                                                   {"longs", DType::Int64},        {"ints", DType::Int32}};
   for (const auto& [key, dtype] : tensors) {
     const PickleValue* tensor = root->find(key);
     ASSERT_NE(tensor, nullptr) << key;
@@ -64,7 +64,8 @@ TEST(TorchCheckpoint, ReadsTheVarenStateDicts) {
 std::string with_member(const std::string& path, const std::string& target, const std::string& bytes) {
   const ZipReader archive(path);
   ZipWriter writer;
-  for (const auto& member : archive.members()) writer.add(member, member == target ? bytes : archive.read(member), false);
+  for (const auto& member : archive.members())
+    writer.add(member, member == target ? bytes : archive.read(member), false);
   return writer.finish();
 }
 
@@ -98,7 +99,8 @@ TEST(TorchCheckpoint, RefusesMalformedArchives) {
   std::string pickle_member;
   for (const auto& member : archive.members())
     if (member.size() > 8 && member.substr(member.size() - 8) == "data.pkl") pickle_member = member;
-  expect_refused(with_member(kFixtures + "strided.pth", pickle_member, "cos\nsystem\n."), "global 'os.system' is not allowed");
+  expect_refused(with_member(kFixtures + "strided.pth", pickle_member, "cos\nsystem\n."),
+                 "global 'os.system' is not allowed");
 }
 
 }  // namespace

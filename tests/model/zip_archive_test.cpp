@@ -7,8 +7,8 @@
 #include <string>
 
 #include "model/scratch_dir.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 
 namespace varen {
 namespace {
@@ -28,7 +28,8 @@ void expect_error(Action action, std::initializer_list<std::string> parts) {
     action();
     ADD_FAILURE() << "no varen::Error thrown";
   } catch (const Error& error) {
-    for (const std::string& part : parts) EXPECT_NE(std::string(error.what()).find(part), std::string::npos) << error.what();
+    for (const std::string& part : parts)
+      EXPECT_NE(std::string(error.what()).find(part), std::string::npos) << error.what();
   }
 }
 
@@ -60,15 +61,19 @@ TEST(ZipReader, ReadsDeflatedArchiveWithCommentDirectoryAndUtf8Name) {
   EXPECT_EQ(zip.size("hello.txt"), 1000u);
   EXPECT_EQ(zip.read("empty.txt"), "");
   EXPECT_TRUE(zip.contains("dir/"));
-  EXPECT_EQ(zip.read("\xc3\xbc" "n" "\xc3\xaf" "code.txt"), "utf8 name");
+  EXPECT_EQ(zip.read("\xc3\xbc"
+                     "n"
+                     "\xc3\xaf"
+                     "code.txt"),
+            "utf8 name");
 }
 
 // torch.save writes its own zip flavour: stored members whose local headers carry padding extras
 // (so storages start 64-byte aligned) that the central directory does not repeat.
 TEST(ZipReader, ReadsCheckpointWrittenByTorchSave) {
   ZipReader zip(std::string(VAREN_SOURCE_DIR) + "/tests/fixtures/official/strided.pth");
-  EXPECT_EQ(zip.members(), (std::vector<std::string>{"strided/data.pkl", "strided/data/0", "strided/data/1", "strided/data/2",
-                                                     "strided/data/3", "strided/version"}));
+  EXPECT_EQ(zip.members(), (std::vector<std::string>{"strided/data.pkl", "strided/data/0", "strided/data/1",
+                                                     "strided/data/2", "strided/data/3", "strided/version"}));
   EXPECT_EQ(zip.read("strided/data/0").size(), 96u);
   EXPECT_EQ(zip.read("strided/data/3"), std::string("\xfb\xff\xff\xff\x06\x00\x00\x00", 8));  // int32 storage -5, 6
   EXPECT_EQ(zip.read("strided/version"), "3\n");
@@ -260,7 +265,8 @@ TEST(ZipReader, AbsurdDeclaredSizesAreRefusedBeforeAllocation) {
 
   std::string huge_compressed = good;
   patch(huge_compressed, central + 20, 0x7FFFFFF0u, 4);
-  expect_error([&] { ZipReader zip(huge_compressed, "absurd.zip"); }, {"absurd.zip", "a.npy", "more than the archive holds"});
+  expect_error([&] { ZipReader zip(huge_compressed, "absurd.zip"); },
+               {"absurd.zip", "a.npy", "more than the archive holds"});
 
   std::string many_members = good;
   const size_t end = good.rfind("PK\x05\x06");

@@ -13,7 +13,7 @@ TEST(ClosestSurfacePoints, PointsAboveATriangleProjectOntoIt) {
   faces << 0, 1, 2;
   Eigen::MatrixX3d scan(2, 3);
   scan << 0.25, 0.25, 0.3,  // Above the interior.
-      2.0, 0.0, -0.5;        // Beyond corner 1.
+      2.0, 0.0, -0.5;       // Beyond corner 1.
   const std::vector<SurfacePoint> closest = closest_surface_points(vertices, faces, scan);
   ASSERT_EQ(closest.size(), 2u);
   EXPECT_NEAR(closest[0].distance, 0.3, 1e-12);
@@ -54,7 +54,7 @@ TEST(ScanIndex, NearestMatchesBruteForceAndFiltersDistanceAndNormals) {
   EXPECT_EQ(index.match_vertices(ids, queries, normals.topRows(40), options).size(), 40u);
   options.max_distance = 0.003;  // Every query is 4 mm off.
   EXPECT_TRUE(index.match_vertices(ids, queries, normals.topRows(40), options).empty());
-  options.max_distance = 0.01;   // Flipped normals: the far side of a thin part.
+  options.max_distance = 0.01;  // Flipped normals: the far side of a thin part.
   EXPECT_TRUE(index.match_vertices(ids, queries, -normals.topRows(40), options).empty());
 }
 

@@ -153,7 +153,7 @@ TEST(TrackSequence, FollowsAMovingTubeWithShapeFixed) {
     model::Params p = prototype;
     p.body_pose.row(2) += Eigen::RowVector3d(0.0, 0.0, 0.06 * (f + 1));  // The neck nods.
     p.body_pose.row(0) += Eigen::RowVector3d(0.0, 0.05 * (f + 1), 0.0);  // The tail swings.
-    p.transl += Eigen::Vector3d(0.02, 0.01, 0.01) * (f + 1);            // Drifting.
+    p.transl += Eigen::Vector3d(0.02, 0.01, 0.01) * (f + 1);             // Drifting.
     truths.push_back(p);
     frames.push_back(scan_of(model, p, 2500));
   }

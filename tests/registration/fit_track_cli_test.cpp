@@ -15,8 +15,8 @@
 #include "tube_model.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/cleaning/surface_sampling.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/model_files.h"
 #include "varen/model/io/params_io.h"
@@ -168,8 +168,9 @@ TEST_F(FitTrackCli, BadInputFailsWithOneClearErrorAndNoOutput) {
   write_file_atomically(path("unknown_term.json"),
                         R"({"stages": [{"free": ["transl"], "weights": {"smoothness": 1}}]})");
   cleaning::write_point_cloud_ply(path("empty.ply"), model::PointCloud{});
-  write_file_atomically(path("nan.ply"), "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
-                                         "property float z\nend_header\n0 0 0\nnan 1 2\n");
+  write_file_atomically(path("nan.ply"),
+                        "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                        "property float z\nend_header\n0 0 0\nnan 1 2\n");
   const std::string out = path("out");
   struct Case {
     std::string args, needle;

@@ -34,7 +34,8 @@ class FrameQualityTest : public ::testing::Test {
     mesh.faces = horse_->faces;
     if (!removed.empty()) {
       std::vector<char> drop(static_cast<size_t>(mesh.faces.rows()), 0);
-      for (int f : tools::faces_touching(mesh.faces, tools::part_vertices(*horse_, removed))) drop[static_cast<size_t>(f)] = 1;
+      for (int f : tools::faces_touching(mesh.faces, tools::part_vertices(*horse_, removed)))
+        drop[static_cast<size_t>(f)] = 1;
       Eigen::MatrixX3i kept(mesh.faces.rows(), 3);
       Eigen::Index count = 0;
       for (Eigen::Index f = 0; f < mesh.faces.rows(); ++f)
@@ -100,7 +101,9 @@ TEST_F(FrameQualityTest, ConfigErrorsNameTheKey) {
     EXPECT_NE(message.find("Mouth"), std::string::npos) << message;  // The known parts are listed.
   }
   EXPECT_THROW(parse_quality_config(nlohmann::json::parse(R"({"groups": [{"name": "h", "parts": ["Head"],
-      "min_coverage": 2}]})"), "q.json", *horse_), Error);
+      "min_coverage": 2}]})"),
+                                    "q.json", *horse_),
+               Error);
   EXPECT_THROW(parse_quality_config(nlohmann::json::parse(R"({"radius": 1})"), "q.json", *horse_), Error);
   EXPECT_THROW(assess_frame_quality(*horse_, posed_->topRows(10), scan_without({}),
                                     read_quality_config(shipped_quality_config_path(), *horse_)),

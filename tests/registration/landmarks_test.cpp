@@ -88,7 +88,8 @@ TEST_F(LandmarkFileTest, UnknownDuplicateAndOverflowingKeysNameFileAndKey) {
   const auto duplicate = write("twice.json", R"({"landmarks": {"tail_tip": [0, 0, 0], "tail_tip": [1, 1, 1]}})");
   EXPECT_EQ(message_of(duplicate), duplicate + ": key 'landmarks.tail_tip': duplicate key");
   const auto overflow = write("huge.json", R"({"landmarks": {"tail_tip": [0, 1e400, 0]}})");
-  EXPECT_EQ(message_of(overflow).rfind(overflow + ": key 'landmarks.tail_tip[1]': invalid JSON: number overflow", 0), 0u)
+  EXPECT_EQ(message_of(overflow).rfind(overflow + ": key 'landmarks.tail_tip[1]': invalid JSON: number overflow", 0),
+            0u)
       << message_of(overflow);
   const auto truncated = write("cut.json", R"({"landmarks": {"tail_tip": [0, 1)");
   EXPECT_EQ(message_of(truncated).rfind(truncated + ": key 'landmarks.tail_tip[2]': invalid JSON", 0), 0u)

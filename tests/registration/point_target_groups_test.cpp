@@ -7,9 +7,9 @@
 #include <algorithm>
 #include <random>
 
+#include "model_point_cost.h"
 #include "support/test_models.h"
 #include "varen/model/joint_dependencies.h"
-#include "model_point_cost.h"
 #include "varen/registration/parameter_blocks.h"
 
 namespace varen::registration {
@@ -72,8 +72,8 @@ std::vector<PointTarget> mixed_targets(const model::BodyModel& model, int count,
   std::uniform_real_distribution<double> unit(0.05, 1.0), coordinate(-0.5, 0.5);
   std::vector<PointTarget> targets;
   for (int t = 0; t < count; ++t) {
-    PointTarget target = PointTarget::vertex(vertex(rng), Eigen::Vector3d(coordinate(rng), coordinate(rng), coordinate(rng)),
-                                             3.0 * unit(rng));
+    PointTarget target = PointTarget::vertex(
+        vertex(rng), Eigen::Vector3d(coordinate(rng), coordinate(rng), coordinate(rng)), 3.0 * unit(rng));
     if (t % 3 != 0) {  // Two in three on a face; every other target point-to-plane.
       target.corners = Eigen::Vector3i(target.corners[0], vertex(rng), vertex(rng));
       target.barycentric = Eigen::Vector3d(unit(rng), unit(rng), unit(rng));

@@ -13,8 +13,8 @@
 #include "tube_model.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/cleaning/surface_sampling.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/model_files.h"
 #include "varen/model/io/npy.h"
@@ -44,7 +44,8 @@ TEST(RefineCli, WritesMeshDisplacementAndMetricsAndRejectsParamsOfAnotherModel) 
   cleaning::write_point_cloud_ply(in("scan.ply"), scan);
   write_file_atomically(in("quality.json"), R"({"coverage_radius_mm": 10, "groups": []})");
 
-  const std::string common = " --model " + in("tube.npz") + " --quality " + in("quality.json") + " --units m --threads 2";
+  const std::string common =
+      " --model " + in("tube.npz") + " --quality " + in("quality.json") + " --units m --threads 2";
   const std::string ok = std::string(VAREN_CLI) + " refine " + in("scan.ply") + " --params " + in("fit.params.json") +
                          " --out " + in("out") + common + " > " + in("stdout.txt") + " 2>&1";
   ASSERT_EQ(std::system(ok.c_str()), 0) << read_file(in("stdout.txt"));
@@ -57,15 +58,16 @@ TEST(RefineCli, WritesMeshDisplacementAndMetricsAndRejectsParamsOfAnotherModel) 
   EXPECT_EQ(displacement.dtype, DType::Float32);
   EXPECT_EQ(displacement.shape, (std::vector<std::int64_t>{tube.num_vertices(), 3}));
   const nlohmann::json metrics = nlohmann::json::parse(read_file(in("out/scan.metrics.json")));
-  EXPECT_LT(metrics["scan_to_mesh_mm"]["mean"].get<double>(), 0.5 * metrics["model_fit"]["scan_to_mesh_mm"]["mean"].get<double>());
+  EXPECT_LT(metrics["scan_to_mesh_mm"]["mean"].get<double>(),
+            0.5 * metrics["model_fit"]["scan_to_mesh_mm"]["mean"].get<double>());
   EXPECT_EQ(metrics["flipped_faces"], 0);
   EXPECT_FALSE(metrics["quality"]["missing_part"].get<bool>());
 
   nlohmann::json other = nlohmann::json::parse(read_file(in("fit.params.json")));
   other["model"] = "not-the-tube";
   write_file_atomically(in("other.params.json"), other.dump());
-  const std::string bad = std::string(VAREN_CLI) + " refine " + in("scan.ply") + " --params " + in("other.params.json") +
-                          " --out " + in("bad") + common + " > " + in("stderr.txt") + " 2>&1";
+  const std::string bad = std::string(VAREN_CLI) + " refine " + in("scan.ply") + " --params " +
+                          in("other.params.json") + " --out " + in("bad") + common + " > " + in("stderr.txt") + " 2>&1";
   EXPECT_NE(std::system(bad.c_str()), 0);
   const std::string message = read_file(in("stderr.txt"));
   EXPECT_EQ(message.rfind("error: ", 0), 0u) << message;

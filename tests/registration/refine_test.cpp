@@ -50,7 +50,7 @@ Scene make_scene() {
 // Points on the true surface with range-like noise along their normal; none within `hole_radius`
 // of `hole_center`.
 model::PointCloud scan_of(const Scene& s, int count, const Eigen::Vector3d& hole_center = Eigen::Vector3d::Zero(),
-                             double hole_radius = 0.0) {
+                          double hole_radius = 0.0) {
   model::TriangleMesh truth;
   truth.vertices = s.truth;
   truth.faces = s.model.faces;
@@ -79,13 +79,15 @@ double mean_error(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) { return
 TEST(Arap, RigidMotionHasZeroEnergyAndItsRotationIsRecovered) {
   const model::BodyModel tube = testing::make_tube_model(12, 10);
   const Eigen::Matrix3d rotation = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, -1).normalized()).toRotationMatrix();
-  const Eigen::MatrixX3d moved = (tube.v_template * rotation.transpose()).rowwise() + Eigen::RowVector3d(0.1, -0.2, 0.3);
+  const Eigen::MatrixX3d moved =
+      (tube.v_template * rotation.transpose()).rowwise() + Eigen::RowVector3d(0.1, -0.2, 0.3);
   const Eigen::SparseMatrix<double> weights = cotangent_weights(tube.v_template, tube.faces);
   const Rotations rotations = arap_rotations(weights, tube.v_template, moved, 2);
   for (const Eigen::Matrix3d& r : rotations) EXPECT_LT((r - rotation).norm(), 1e-9);
   EXPECT_LT(arap_energy(weights, tube.v_template, moved, rotations), 1e-20);
   // Stretching is not rigid: the energy becomes positive.
-  EXPECT_GT(arap_energy(weights, tube.v_template, 1.1 * moved, arap_rotations(weights, tube.v_template, 1.1 * moved)), 1e-6);
+  EXPECT_GT(arap_energy(weights, tube.v_template, 1.1 * moved, arap_rotations(weights, tube.v_template, 1.1 * moved)),
+            1e-6);
 }
 
 TEST(Arap, CotangentWeightsOfAnEquilateralPairAreHalfCotSixtyEach) {
@@ -188,8 +190,9 @@ TEST(Refine, BadInputGivesOneClearError) {
   model::Params wrong = model::Params::zero(s.model);
   wrong.body_pose = Eigen::MatrixX3d::Zero(2, 3);
   EXPECT_THROW(refine_registration(s.model, wrong, scan_of(s, 1000)), Error);
-  EXPECT_THROW(refine_mesh(s.model_vertices, s.model.faces, {static_cast<int>(s.model_vertices.rows())}, scan_of(s, 1000)),
-               Error);
+  EXPECT_THROW(
+      refine_mesh(s.model_vertices, s.model.faces, {static_cast<int>(s.model_vertices.rows())}, scan_of(s, 1000)),
+      Error);
 }
 
 TEST(MeshChecks, FlipsAndSelfIntersectionsAreFound) {

@@ -7,11 +7,11 @@
 
 #include <random>
 
+#include "model_point_cost.h"
+#include "prior_costs.h"
 #include "support/test_models.h"
 #include "tube_model.h"
-#include "model_point_cost.h"
 #include "varen/registration/parameter_blocks.h"
-#include "prior_costs.h"
 
 namespace varen::registration {
 namespace {
@@ -80,8 +80,8 @@ TEST(PosePriorCost, SquaredResidualIsSmoothL1AndJacobianMatches) {
   const double epsilon = 0.05, weight = 4.0;
   const Eigen::Vector3d reference(0.1, -0.2, 0.0);
   const PosePriorCost cost(reference, weight, epsilon);
-  for (const Eigen::Vector3d& x : {Eigen::Vector3d(0.1, -0.2, 0.0), Eigen::Vector3d(0.5, -0.21, 1e-4),
-                                   Eigen::Vector3d(-2.0, 0.3, 0.04)}) {
+  for (const Eigen::Vector3d& x :
+       {Eigen::Vector3d(0.1, -0.2, 0.0), Eigen::Vector3d(0.5, -0.21, 1e-4), Eigen::Vector3d(-2.0, 0.3, 0.04)}) {
     Eigen::Vector3d x_copy = x;
     std::vector<double*> parameters = {x_copy.data()};
     Eigen::Vector3d residual;

@@ -36,7 +36,8 @@ TEST(ScanToMeshPointToPlane, ReadFromTheStageDefaultFalseAndCheckedToBeABoolean)
       parse_schedule(one_stage(bad), "s.json", model);
       ADD_FAILURE() << bad.dump() << " was accepted";
     } catch (const Error& error) {
-      EXPECT_NE(std::string(error.what()).find("s.json: key 'stages[0].scan_to_mesh_point_to_plane'"), std::string::npos)
+      EXPECT_NE(std::string(error.what()).find("s.json: key 'stages[0].scan_to_mesh_point_to_plane'"),
+                std::string::npos)
           << error.what();
     }
   }
@@ -69,7 +70,8 @@ TEST(ScanToMeshPointToPlane, RecoversAStartSlidAlongTheBodyInThreeUpdates) {
   // From a 42 mm start, point-to-plane is within a millimetre after three updates (the scan is
   // exact: what is left is convergence); point-to-point is still sliding after the same three.
   EXPECT_LT(point_to_plane, 1.0) << "start " << start << " mm";
-  EXPECT_GT(point_to_point, 4.0 * point_to_plane) << "start " << start << " mm, point-to-plane " << point_to_plane << " mm";
+  EXPECT_GT(point_to_point, 4.0 * point_to_plane)
+      << "start " << start << " mm, point-to-plane " << point_to_plane << " mm";
 }
 
 }  // namespace

@@ -55,7 +55,8 @@ TEST(Schedule, UnknownJointTermOrKeyFailsNamingFileAndKey) {
   const model::BodyModel model = varen_named_model();
   json doc = minimal();
   doc["joint_prior_weights"]["Trunk"] = 1;
-  EXPECT_EQ(error_of(doc, model), "s.json: key 'joint_prior_weights.Trunk': unknown joint 'Trunk' (not a body joint of model random-small)");
+  EXPECT_EQ(error_of(doc, model),
+            "s.json: key 'joint_prior_weights.Trunk': unknown joint 'Trunk' (not a body joint of model random-small)");
   doc = minimal();
   doc["stages"][1]["free"].push_back("LHorn");
   EXPECT_NE(error_of(doc, model).find("key 'stages[1].free': unknown joint 'LHorn'"), std::string::npos);
@@ -67,7 +68,8 @@ TEST(Schedule, UnknownJointTermOrKeyFailsNamingFileAndKey) {
   EXPECT_NE(error_of(doc, model).find("key 'stages[0].iterations': unknown key"), std::string::npos);
   doc = minimal();
   doc["stages"][0]["weights"]["scan_to_mesh"] = -1;
-  EXPECT_NE(error_of(doc, model).find("key 'stages[0].weights.scan_to_mesh': expected a number >= 0"), std::string::npos);
+  EXPECT_NE(error_of(doc, model).find("key 'stages[0].weights.scan_to_mesh': expected a number >= 0"),
+            std::string::npos);
   doc = minimal();
   doc["stages"][0]["resolution"] = "medium";
   EXPECT_NE(error_of(doc, model).find("key 'stages[0].resolution'"), std::string::npos);

@@ -25,9 +25,9 @@ inline model::BodyModel make_tube_model(int rings = 30, int around = 20) {
   m.shapedirs = Eigen::MatrixXd::Zero(3 * V, 3);
   auto set_vertex = [&](int v, double x, double y, double z) {
     m.v_template.row(v) << x, y, z;
-    m.shapedirs.block(3 * v, 0, 3, 1) << 0.0, 0.15 * y, 0.15 * z;              // Girth.
-    m.shapedirs.block(3 * v, 1, 3, 1) << 0.05 * x, 0.0, 0.0;                   // Length.
-    m.shapedirs(3 * v + 1, 2) = 0.03 * std::sin(3.0 * x);                     // Bulge.
+    m.shapedirs.block(3 * v, 0, 3, 1) << 0.0, 0.15 * y, 0.15 * z;  // Girth.
+    m.shapedirs.block(3 * v, 1, 3, 1) << 0.05 * x, 0.0, 0.0;       // Length.
+    m.shapedirs(3 * v + 1, 2) = 0.03 * std::sin(3.0 * x);          // Bulge.
   };
   for (int k = 0; k < rings; ++k) {
     const double x = x0 + (x1 - x0) * (k + 0.5) / rings;
@@ -63,8 +63,14 @@ inline model::BodyModel make_tube_model(int rings = 30, int around = 20) {
   std::vector<Eigen::Triplet<double>> weights;
   for (int v = 0; v < V; ++v) {
     const double x = m.v_template(v, 0);
-    if (x <= joint_x[1]) { weights.emplace_back(v, 1, 1.0); continue; }
-    if (x >= joint_x[4]) { weights.emplace_back(v, 4, 1.0); continue; }
+    if (x <= joint_x[1]) {
+      weights.emplace_back(v, 1, 1.0);
+      continue;
+    }
+    if (x >= joint_x[4]) {
+      weights.emplace_back(v, 4, 1.0);
+      continue;
+    }
     for (size_t s = 0; s + 1 < order.size(); ++s) {
       const int a = order[s], b = order[s + 1];
       if (x >= joint_x[a] && x <= joint_x[b]) {
@@ -86,8 +92,11 @@ inline model::BodyModel make_tube_model(int rings = 30, int around = 20) {
   m.J_regressor.resize(5, V);
   m.J_regressor.setFromTriplets(regressor.begin(), regressor.end());
   const int mid = rings / 2;
-  m.landmarks = {{"tail_tip", back}, {"nose", front}, {"withers", mid * around + around / 4},
-                 {"belly", mid * around + 3 * around / 4}, {"left_flank", (rings / 4) * around}};
+  m.landmarks = {{"tail_tip", back},
+                 {"nose", front},
+                 {"withers", mid * around + around / 4},
+                 {"belly", mid * around + 3 * around / 4},
+                 {"left_flank", (rings / 4) * around}};
   m.validate("tube model");
   return m;
 }

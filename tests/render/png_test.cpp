@@ -104,8 +104,8 @@ TEST(Png, RoundTripsNoiseAndGradientsThroughAnIndependentDecoder) {
   for (int y = 0; y < image.height; ++y) {
     for (int x = 0; x < image.width; ++x) {
       for (int c = 0; c < 3; ++c) {
-        image.pixel(x, y)[c] = y < 8 ? static_cast<std::uint8_t>(random() & 0xff)
-                                     : static_cast<std::uint8_t>(3 * x + 5 * y + 40 * c);
+        image.pixel(x, y)[c] =
+            y < 8 ? static_cast<std::uint8_t>(random() & 0xff) : static_cast<std::uint8_t>(3 * x + 5 * y + 40 * c);
       }
     }
   }

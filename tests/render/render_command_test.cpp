@@ -63,19 +63,23 @@ TEST_F(RenderCommand, DrawsMeshFilesInATileRowPerView) {
   mesh.faces.resize(4, 3);
   mesh.faces << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
   varen::model::write_mesh_ply(path("tetra.ply"), mesh);
-  const CliRun run = run_cli(path("tetra.ply") + " --out " + path("tetra.png") + " --view side,front --width 64 --height 48");
+  const CliRun run =
+      run_cli(path("tetra.ply") + " --out " + path("tetra.png") + " --view side,front --width 64 --height 48");
   ASSERT_EQ(run.status, 0) << run.output;
   EXPECT_EQ(png_size(path("tetra.png")), std::make_pair(64 * 2 + 4, 48));
   // Deterministic: the same command writes the same bytes.
-  ASSERT_EQ(run_cli(path("tetra.ply") + " --out " + path("again.png") + " --view side,front --width 64 --height 48").status, 0);
+  ASSERT_EQ(
+      run_cli(path("tetra.ply") + " --out " + path("again.png") + " --view side,front --width 64 --height 48").status,
+      0);
   EXPECT_EQ(varen::read_file(path("tetra.png")), varen::read_file(path("again.png")));
 }
 
 TEST_F(RenderCommand, DrawsModelInstancesColouredByParts) {
   const varen::model::BodyModel model = varen::testing::make_random_model(varen::testing::RandomModelSpec::small());
   varen::model::save_model_npz(model, path("model.npz"));
-  const CliRun run = run_cli("--model " + path("model.npz") + " --betas 1,0 --betas=-1,0.5 --pose " + model.joint_names[1] +
-                          "=0,0,30 --colors parts --out " + path("parts.png") + " --width 40 --height 30");
+  const CliRun run =
+      run_cli("--model " + path("model.npz") + " --betas 1,0 --betas=-1,0.5 --pose " + model.joint_names[1] +
+              "=0,0,30 --colors parts --out " + path("parts.png") + " --width 40 --height 30");
   ASSERT_EQ(run.status, 0) << run.output;
   EXPECT_EQ(png_size(path("parts.png")), std::make_pair(40, 30 * 2 + 4));  // one row per instance
 }
@@ -85,7 +89,8 @@ TEST_F(RenderCommand, BadInputGivesOneErrorLineAndNoImage) {
   varen::model::save_model_npz(model, path("model.npz"));
   const CliRun unknown_view = run_cli("--model " + path("model.npz") + " --view back --out " + path("x.png"));
   EXPECT_EQ(unknown_view.status, 1);
-  EXPECT_NE(unknown_view.output.find("error: unknown view 'back' (known: side, front, top, three-quarter)"), std::string::npos)
+  EXPECT_NE(unknown_view.output.find("error: unknown view 'back' (known: side, front, top, three-quarter)"),
+            std::string::npos)
       << unknown_view.output;
   const CliRun unknown_joint = run_cli("--model " + path("model.npz") + " --pose Nope=0,0,1 --out " + path("x.png"));
   EXPECT_EQ(unknown_joint.status, 1);

@@ -74,7 +74,8 @@ TEST(Render, DrawsAKnownTriangleAtTheExpectedPixels) {
 }
 
 TEST(Render, TwoTrianglesSharingAnEdgeLeaveNoGap) {
-  const RgbImage image = varen::tools::render_meshes({square(0.5, 0.0, Eigen::Vector3d(0, 1, 0))}, flat_front_options());
+  const RgbImage image =
+      varen::tools::render_meshes({square(0.5, 0.0, Eigen::Vector3d(0, 1, 0))}, flat_front_options());
   int drawn = 0;
   for (int y = 0; y < 20; ++y) {
     for (int x = 0; x < 20; ++x) drawn += image.pixel(x, y)[1] == 255;
@@ -85,11 +86,12 @@ TEST(Render, TwoTrianglesSharingAnEdgeLeaveNoGap) {
 TEST(Render, NearerSurfaceWinsWhateverTheDrawingOrder) {
   const RenderMesh near_square = square(0.3, 1.0, Eigen::Vector3d(0, 0, 1));
   const RenderMesh far_square = square(0.6, -1.0, Eigen::Vector3d(1, 0, 0));
-  for (const auto& scene : {std::vector<RenderMesh>{near_square, far_square}, std::vector<RenderMesh>{far_square, near_square}}) {
+  for (const auto& scene :
+       {std::vector<RenderMesh>{near_square, far_square}, std::vector<RenderMesh>{far_square, near_square}}) {
     const RgbImage image = varen::tools::render_meshes(scene, flat_front_options());
     EXPECT_EQ(image.pixel(10, 10)[2], 255);  // centre: the near blue square
     EXPECT_EQ(image.pixel(10, 10)[0], 0);
-    EXPECT_EQ(image.pixel(5, 10)[0], 255);   // x = -0.45: only the far red square
+    EXPECT_EQ(image.pixel(5, 10)[0], 255);  // x = -0.45: only the far red square
   }
 }
 
@@ -129,8 +131,8 @@ TEST(Render, PerspectiveCameraPutsTheTargetAtTheCentreAndShrinksDistantObjects) 
   // A square of half-size 0.5 at distance 2 spans 10 * 0.5 / 2 = 2.5 pixels each side of the centre.
   const RgbImage image = varen::tools::render_meshes({square(0.5, 0.0, Eigen::Vector3d(1, 1, 1))}, options);
   EXPECT_EQ(image.pixel(10, 10)[0], 255);
-  EXPECT_EQ(image.pixel(8, 11)[0], 255);   // centre (8.5, 11.5): 1.5 px off, inside
-  EXPECT_EQ(image.pixel(6, 10)[0], 0);     // centre 6.5: 3.5 px off, outside
+  EXPECT_EQ(image.pixel(8, 11)[0], 255);  // centre (8.5, 11.5): 1.5 px off, inside
+  EXPECT_EQ(image.pixel(6, 10)[0], 0);    // centre 6.5: 3.5 px off, outside
 }
 
 TEST(Render, NamedViewsFrameTheWholeScene) {
@@ -168,7 +170,8 @@ TEST(Render, RenderingIsDeterministic) {
   options.width = 200;
   options.height = 150;
   options.view = varen::tools::ViewName::three_quarter;
-  const std::vector<RenderMesh> scene{square(0.5, 0.0, Eigen::Vector3d(0.2, 0.5, 0.9)), triangle(0.2, Eigen::Vector3d(1, 0, 0))};
+  const std::vector<RenderMesh> scene{square(0.5, 0.0, Eigen::Vector3d(0.2, 0.5, 0.9)),
+                                      triangle(0.2, Eigen::Vector3d(1, 0, 0))};
   EXPECT_EQ(varen::tools::encode_png(varen::tools::render_meshes(scene, options)),
             varen::tools::encode_png(varen::tools::render_meshes(scene, options)));
 }
@@ -192,8 +195,8 @@ TEST(Render, TilesImagesInAGrid) {
   EXPECT_EQ(grid.width, 22);
   EXPECT_EQ(grid.height, 14);
   EXPECT_EQ(grid.pixel(0, 0)[0], 255);
-  EXPECT_EQ(grid.pixel(10, 0)[0], 0);           // spacing
-  EXPECT_EQ(grid.pixel(12 + 1, 1)[1], 255);     // b is centred in its cell
+  EXPECT_EQ(grid.pixel(10, 0)[0], 0);        // spacing
+  EXPECT_EQ(grid.pixel(12 + 1, 1)[1], 255);  // b is centred in its cell
   EXPECT_EQ(grid.pixel(12, 0)[1], 0);
   EXPECT_EQ(grid.pixel(0, 8)[2], 255);
   EXPECT_THROW(varen::tools::tile_images({}, 2), varen::Error);

@@ -8,8 +8,8 @@
 
 #include "support/batch_out_tree.h"
 #include "support/capsule_horse_model.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/model_files.h"
 #include "varen/tools/geometry/midpoint_subdivision.h"
@@ -62,7 +62,8 @@ TEST_F(EvalReportCommands, EvalWritesJsonAndCsvAndReportUsesThem) {
 
 TEST_F(EvalReportCommands, EvalWithTruthOfAnotherTopologyWritesSurfaceFieldsAndNoVertexErrors) {
   // The true mesh is the registration's surface re-triangulated: other vertices, same surface.
-  const varen::model::TriangleMesh mesh = varen::model::read_mesh(out_ + "/horse_a/sequences/walk/frame_000000/model.ply");
+  const varen::model::TriangleMesh mesh =
+      varen::model::read_mesh(out_ + "/horse_a/sequences/walk/frame_000000/model.ply");
   const varen::tools::Subdivision finer = varen::tools::subdivide_midpoints(mesh.vertices, mesh.faces);
   varen::model::TriangleMesh truth;
   truth.vertices = finer.vertices;

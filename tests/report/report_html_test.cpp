@@ -9,8 +9,8 @@
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/mesh_io.h"
-#include "varen/tools/report/base64.h"
 #include "varen/tools/render/heat_map.h"
+#include "varen/tools/report/base64.h"
 #include "varen/tools/report/report_html.h"
 #include "varen/tools/report/svg_plot.h"
 
@@ -68,7 +68,8 @@ TEST(SvgPlot, SplitsTheLineAtGapsAndMarksPositions) {
   const double gap = std::numeric_limits<double>::quiet_NaN();
   tools::PlotOptions options;
   options.marked = {2};
-  const std::string svg = tools::svg_line_plot({{"a", "#000", {1.0, 2.0, gap, 3.0, 4.0}}}, {"0", "1", "2", "3", "4"}, options);
+  const std::string svg =
+      tools::svg_line_plot({{"a", "#000", {1.0, 2.0, gap, 3.0, 4.0}}}, {"0", "1", "2", "3", "4"}, options);
   EXPECT_EQ(count(svg, "<polyline"), 2u);
   EXPECT_EQ(count(svg, "stroke=\"#d62728\""), 1u);
   EXPECT_EQ(count(svg, "<svg"), count(svg, "</svg>"));
@@ -140,7 +141,8 @@ TEST(ReportHtml, ShowsTheModelFitAndTheRefinedVertexErrorsSideBySide) {
   const std::string vertices = std::to_string(horse().num_vertices());
   // vertex error (the refined mesh) mean and max, model fit, refined, vertices with data, model fit
   // and refined with data.
-  EXPECT_NE(html.find("<td>1.00</td><td>1.00</td><td>2.00</td><td>1.00</td><td>" + vertices + "</td><td>2.00</td><td>1.00</td>"),
+  EXPECT_NE(html.find("<td>1.00</td><td>1.00</td><td>2.00</td><td>1.00</td><td>" + vertices +
+                      "</td><td>2.00</td><td>1.00</td>"),
             std::string::npos);
   EXPECT_NE(html.find("refined where the scan has data (mm)"), std::string::npos);
   EXPECT_NE(html.find("model fit vertex error mean"), std::string::npos);  // the plot's extra series

@@ -31,7 +31,8 @@ CaptureOptions small_rig_options(std::uint64_t seed) {
   options.seed = seed;
   options.threads = 2;
   // A floor tilted by 2 degrees against the rig.
-  options.floor.normal = (Eigen::AngleAxisd(2.0 * M_PI / 180.0, Eigen::Vector3d(0.6, 0.0, 0.8)) * Eigen::Vector3d::UnitY());
+  options.floor.normal =
+      (Eigen::AngleAxisd(2.0 * M_PI / 180.0, Eigen::Vector3d(0.6, 0.0, 0.8)) * Eigen::Vector3d::UnitY());
   return options;
 }
 
@@ -119,7 +120,8 @@ TEST(SynthCapture, EveryPointCarriesTheLabelOfTheSurfaceItLiesOn) {
         break;
     }
   }
-  for (int label = 0; label < kNumPointLabels; ++label) EXPECT_GT(counts[label], 0) << point_label_name(PointLabel(label));
+  for (int label = 0; label < kNumPointLabels; ++label)
+    EXPECT_GT(counts[label], 0) << point_label_name(PointLabel(label));
   // Outliers: binomial with p = 0.3%, so within 5 standard deviations of the mean.
   const double n = static_cast<double>(c.scan.size()), mean = 0.003 * n, sd = std::sqrt(n * 0.003 * 0.997);
   EXPECT_NEAR(counts[static_cast<int>(PointLabel::Outlier)], mean, 5 * sd);

@@ -2,17 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
-#include "support/capsule_horse_model.h"
 #include <nlohmann/json.hpp>
+#include "support/capsule_horse_model.h"
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/npy.h"
 #include "varen/model/io/params_io.h"
@@ -30,8 +30,7 @@ class TemporaryDirectory {
  public:
   TemporaryDirectory() {
     static int counter = 0;
-    path_ = fs::temp_directory_path() /
-            ("varen-synth-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    path_ = fs::temp_directory_path() / ("varen-synth-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -76,7 +75,8 @@ TEST(SynthMotions, LiftFrontRaisesTheFrontLeftHoofAndNothingElse) {
 TEST(SynthMotions, LiftHindRaisesTheHindLeftHoof) {
   const Motion& motion = motions().at("lift-hind");
   EXPECT_GT(landmark_at(motion, 0.5, "lback_foot_tip").y() - landmark_at(motion, 0.0, "lback_foot_tip").y(), 0.1);
-  EXPECT_NEAR((landmark_at(motion, 0.5, "rback_foot_tip") - landmark_at(motion, 0.0, "rback_foot_tip")).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((landmark_at(motion, 0.5, "rback_foot_tip") - landmark_at(motion, 0.0, "rback_foot_tip")).norm(), 0.0,
+              1e-9);
 }
 
 TEST(SynthMotions, NeckMotionsMoveTheHeadDownAndSideways) {
@@ -220,8 +220,8 @@ TEST(SynthDataset, LandmarksCarryAnnotationNoiseOfFiveMillimetres) {
   int count = 0;
   for (int h = 0; h < 3; ++h) {
     const std::string horse = "horse_00" + std::to_string(h);
-    const auto noisy = registration::read_landmarks(
-        (dir.path() / horse / "prototype" / "scan.landmarks.json").string(), &horse_model());
+    const auto noisy = registration::read_landmarks((dir.path() / horse / "prototype" / "scan.landmarks.json").string(),
+                                                    &horse_model());
     const auto exact = registration::read_landmarks(
         (dir.path() / "ground-truth" / horse / "prototype" / "scan.landmarks.json").string(), &horse_model());
     ASSERT_EQ(noisy.size(), 7u);
@@ -252,8 +252,8 @@ TEST(SynthWriter, MillimetreScansAreAThousandTimesTheMetreScans) {
   const CaptureLayout layout;
   write_capture_frame(capture_frame_paths((dir.path() / "m").string(), (dir.path() / "m").string(), "f"), scan, horse,
                       layout, model::Units::Metres, nlohmann::json());
-  write_capture_frame(capture_frame_paths((dir.path() / "mm").string(), (dir.path() / "mm").string(), "f"), scan,
-                      horse, layout, model::Units::Millimetres, nlohmann::json());
+  write_capture_frame(capture_frame_paths((dir.path() / "mm").string(), (dir.path() / "mm").string(), "f"), scan, horse,
+                      layout, model::Units::Millimetres, nlohmann::json());
   const Eigen::MatrixX3d metres = model::read_mesh((dir.path() / "m" / "f.ply").string()).vertices;
   const Eigen::MatrixX3d millimetres = model::read_mesh((dir.path() / "mm" / "f.ply").string()).vertices;
   ASSERT_EQ(metres.rows(), 500);

@@ -16,9 +16,9 @@ namespace varen::testing {
 
 struct CapsuleHorse {
   model::TriangleMesh mesh;
-  std::map<std::string, std::vector<int>> parts;  // Part name -> vertex ids.
+  std::map<std::string, std::vector<int>> parts;   // Part name -> vertex ids.
   std::map<std::string, tools::Capsule> capsules;  // The visible body parts.
-  tools::Capsule organ;  // A closed surface inside the body: no pod can see it.
+  tools::Capsule organ;                            // A closed surface inside the body: no pod can see it.
 
   // Signed distance to the union of the visible capsules (negative inside the horse).
   double signed_distance(const Eigen::Vector3d& p) const {

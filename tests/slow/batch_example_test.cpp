@@ -35,7 +35,9 @@ TEST(SlowBatchRegister, TheExampleDatasetMeetsTheTrackingTargetsAndIsExportedAnd
   const std::string model_flag = " --model " + model.string();
   std::string error;
   // The README's command (one job, every core), so the numbers are the README's.
-  ASSERT_EQ(testing::run_varen("register " + dataset.string() + " --out " + out.string() + model_flag + " --quiet", scratch, &error), 0)
+  ASSERT_EQ(testing::run_varen("register " + dataset.string() + " --out " + out.string() + model_flag + " --quiet",
+                               scratch, &error),
+            0)
       << error;
   const nlohmann::json summary = read_json(out / "summary.json");
   EXPECT_EQ(summary["counts"]["frames"], 16);
@@ -45,14 +47,20 @@ TEST(SlowBatchRegister, TheExampleDatasetMeetsTheTrackingTargetsAndIsExportedAnd
   EXPECT_EQ(summary["counts"]["frames_exported"], 16);
   const nlohmann::json& frame_phases = summary["timings"]["frame_phases"];
   EXPECT_EQ(frame_phases["items"], 16);
-  for (const char* phase : {"clean", "fit", "refine", "postclean"}) EXPECT_GT(frame_phases["seconds"][phase].get<double>(), 0.0) << phase;
+  for (const char* phase : {"clean", "fit", "refine", "postclean"})
+    EXPECT_GT(frame_phases["seconds"][phase].get<double>(), 0.0) << phase;
 
   // The registration targets, measured by `varen eval` over the vertex subset of share/configs/vertex_error.json.
-  const nlohmann::json vertex_error_config = read_json(fs::path(VAREN_SOURCE_DIR) / "share" / "configs" / "vertex_error.json");
+  const nlohmann::json vertex_error_config =
+      read_json(fs::path(VAREN_SOURCE_DIR) / "share" / "configs" / "vertex_error.json");
   const fs::path registration_subset = scratch / "registration-subset.json";
-  write_file_atomically(registration_subset.string(), nlohmann::json{{"exclude_parts", vertex_error_config["excluded_parts"]}}.dump());
+  write_file_atomically(registration_subset.string(),
+                        nlohmann::json{{"exclude_parts", vertex_error_config["excluded_parts"]}}.dump());
   const std::string truth = " --ground-truth " + (dataset / "ground-truth").string();
-  ASSERT_EQ(testing::run_varen("eval " + out.string() + truth + " --config " + registration_subset.string() + model_flag, scratch, &error), 0)
+  ASSERT_EQ(
+      testing::run_varen("eval " + out.string() + truth + " --config " + registration_subset.string() + model_flag,
+                         scratch, &error),
+      0)
       << error;
   const nlohmann::json registration_eval = read_json(out / "eval.json");
   ASSERT_EQ(registration_eval["sequences"].size(), 2u);
@@ -60,7 +68,8 @@ TEST(SlowBatchRegister, TheExampleDatasetMeetsTheTrackingTargetsAndIsExportedAnd
     EXPECT_EQ(sequence["summary"]["vertex_error_frames"], 8);
     EXPECT_LE(sequence["summary"]["model_vertex_error_mean_mm"].get<double>(), 6.0) << sequence["horse"];
     for (const nlohmann::json& frame : sequence["frames"])
-      EXPECT_LE(frame["truth_errors"]["model_fit_mm"]["mean"].get<double>(), 15.0) << sequence["horse"] << "/" << frame["frame"];
+      EXPECT_LE(frame["truth_errors"]["model_fit_mm"]["mean"].get<double>(), 15.0)
+          << sequence["horse"] << "/" << frame["frame"];
   }
   ASSERT_EQ(registration_eval["prototypes"]["frames"].size(), 2u);
   for (const nlohmann::json& prototype : registration_eval["prototypes"]["frames"])
@@ -82,10 +91,11 @@ TEST(SlowBatchRegister, TheExampleDatasetMeetsTheTrackingTargetsAndIsExportedAnd
     }
   }
   const nlohmann::json& run = evaluation["run"];
-  std::printf("run: model fit %.2f mm, refined %.2f mm; where the scan has data (%g mm): model fit %.2f mm, refined %.2f mm\n",
-              run["model_vertex_error_mean_mm"].get<double>(), run["refined_vertex_error_mean_mm"].get<double>(),
-              evaluation["coverage_radius_mm"].get<double>(), run["model_with_data_mean_mm"].get<double>(),
-              run["refined_with_data_mean_mm"].get<double>());
+  std::printf(
+      "run: model fit %.2f mm, refined %.2f mm; where the scan has data (%g mm): model fit %.2f mm, refined %.2f mm\n",
+      run["model_vertex_error_mean_mm"].get<double>(), run["refined_vertex_error_mean_mm"].get<double>(),
+      evaluation["coverage_radius_mm"].get<double>(), run["model_with_data_mean_mm"].get<double>(),
+      run["refined_with_data_mean_mm"].get<double>());
   EXPECT_EQ(run["refined_frames"], 16);
   // The refinement moves the surface onto the scan, never away from the truth where there is data.
   EXPECT_LE(run["refined_with_data_mean_mm"].get<double>(), run["model_with_data_mean_mm"].get<double>());
@@ -96,7 +106,8 @@ TEST(SlowBatchRegister, TheExampleDatasetMeetsTheTrackingTargetsAndIsExportedAnd
     EXPECT_NE(html.find(sequence["sequence"].get<std::string>()), std::string::npos);
   // A worst and a median frame picture per sequence.
   size_t pictures = 0;
-  for (size_t at = html.find("data:image/png;base64,"); at != std::string::npos; at = html.find("data:image/png;base64,", at + 1))
+  for (size_t at = html.find("data:image/png;base64,"); at != std::string::npos;
+       at = html.find("data:image/png;base64,", at + 1))
     ++pictures;
   EXPECT_EQ(pictures, 4u);
   fs::remove_all(scratch);

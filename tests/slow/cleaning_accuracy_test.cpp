@@ -35,7 +35,8 @@ TEST(SlowCleaningAccuracy, DefaultHorseOnTwentyFourFrames) {
   postclean.threads = 2;
   CleaningTally cleaned, boxed, boxed_unclean;
   double worst_distance = 0.0, worst_unclean_distance = 0.0, slowest = 0.0;
-  std::printf("| frame | raw points | clean s | handler kept | rope kept | horse kept %% | postclean max distance (m) |\n");
+  std::printf(
+      "| frame | raw points | clean s | handler kept | rope kept | horse kept %% | postclean max distance (m) |\n");
   for (const testing::SimulatedFrame& frame : frames) {
     CleanOptions options;
     options.threads = 2;
@@ -50,7 +51,8 @@ TEST(SlowCleaningAccuracy, DefaultHorseOnTwentyFourFrames) {
     // What the boxes do when the cleaning left the handler whole: every point but the floor.
     std::vector<unsigned char> unclean(kept.size());
     for (std::size_t i = 0; i < unclean.size(); ++i)
-      unclean[i] = frame.capture.labels[static_cast<Eigen::Index>(i)] != static_cast<std::uint8_t>(tools::PointLabel::Floor);
+      unclean[i] =
+          frame.capture.labels[static_cast<Eigen::Index>(i)] != static_cast<std::uint8_t>(tools::PointLabel::Floor);
     PostcleanResult unclean_boxes;
     boxed_unclean.add(testing::postclean_tally(frame, model, unclean, postclean, &unclean_boxes));
     worst_unclean_distance = std::max(worst_unclean_distance, unclean_boxes.max_distance);
@@ -76,7 +78,8 @@ TEST(SlowCleaningAccuracy, DefaultHorseOnTwentyFourFrames) {
   std::printf("| postclean after clean | handler and rope left by clean removed | %lld | %.3f%% |\n",
               boxed.handler.total + boxed.rope.total, 100.0 * testing::handler_and_rope_removed(boxed));
   std::printf("| postclean, floor-free raw | handler and rope removed | %lld | %.3f%% |\n",
-              boxed_unclean.handler.total + boxed_unclean.rope.total, 100.0 * testing::handler_and_rope_removed(boxed_unclean));
+              boxed_unclean.handler.total + boxed_unclean.rope.total,
+              100.0 * testing::handler_and_rope_removed(boxed_unclean));
   std::printf("\nslowest clean_scan: %.3f s; largest postclean max distance: %.4f m after clean, %.4f m on raw\n",
               slowest, worst_distance, worst_unclean_distance);
 

@@ -16,10 +16,11 @@ namespace varen::registration {
 namespace {
 
 using testing::perturbed_params;
-using testing::simulate_refine_frame;
 using testing::RefineFrame;
+using testing::simulate_refine_frame;
 
-double mean_distance_to(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces, const Eigen::MatrixX3d& points) {
+double mean_distance_to(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
+                        const Eigen::MatrixX3d& points) {
   double sum = 0.0;
   for (const SurfacePoint& p : closest_surface_points(vertices, faces, points)) sum += p.distance;
   return sum / static_cast<double>(points.rows());
@@ -63,10 +64,10 @@ TEST_F(RefineTargets, RefinedSurfaceIsWithinTheNoiseFloorAndVerticesImprove) {
     error /= with_data;
     model_error /= with_data;
     std::cout << "seed " << seed << ": " << frame.scan.size() << " points; noise floor " << 1e3 * floor
-              << " mm; scan-to-mesh model fit " << 1e3 * model_fit << " mm, refined " << 1e3 * refined
-              << " mm (ratio " << refined / floor << "); vertex error with data (" << with_data
-              << " vertices) model fit " << 1e3 * model_error << " mm, refined " << 1e3 * error << " mm; "
-              << result.seconds << " s, " << result.iterations << " iterations; flipped " << result.check.flipped_faces
+              << " mm; scan-to-mesh model fit " << 1e3 * model_fit << " mm, refined " << 1e3 * refined << " mm (ratio "
+              << refined / floor << "); vertex error with data (" << with_data << " vertices) model fit "
+              << 1e3 * model_error << " mm, refined " << 1e3 * error << " mm; " << result.seconds << " s, "
+              << result.iterations << " iterations; flipped " << result.check.flipped_faces
               << ", new self-intersections " << result.check.new_self_intersections << "\n";
     EXPECT_LE(refined, 1.3 * floor);
     // The sliding part of the fit's error stays; the normal part goes. The 3 mm target holds when
@@ -89,9 +90,9 @@ TEST_F(RefineTargets, FrameWithoutItsHeadIsFlagged) {
   ASSERT_EQ(quality.flags.size(), 1u);
   EXPECT_EQ(quality.flags[0].group, "head");
   const RefineFrame whole = simulate_refine_frame(model_, 22, {});
-  const FrameQuality whole_quality = assess_frame_quality(
-      model_, refine_registration(model_, perturbed_params(whole.truth, 122), whole.scan).vertices, whole.scan,
-      read_quality_config(shipped_quality_config_path(), model_));
+  const FrameQuality whole_quality =
+      assess_frame_quality(model_, refine_registration(model_, perturbed_params(whole.truth, 122), whole.scan).vertices,
+                           whole.scan, read_quality_config(shipped_quality_config_path(), model_));
   for (const auto& [group, coverage] : whole_quality.group_coverage) std::cout << group << " " << coverage << "\n";
   EXPECT_TRUE(whole_quality.flags.empty());
 }

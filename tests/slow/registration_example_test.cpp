@@ -45,9 +45,10 @@ TEST(SlowRegistrationExample, PrototypeFitsAndTrackingMeetTheIssueTargets) {
     const fs::path raw = examples / horse, truth = examples / "ground-truth" / horse, work = out / horse;
     fs::create_directories(work / "clean");
     const std::string common = " --model " + model_path + " --threads 2";
-    run("clean " + (raw / "prototype/scan.ply").string() + " --out " + (work / "prototype.ply").string() + " --units mm");
-    run("fit " + (work / "prototype.ply").string() + " --landmarks " + (raw / "prototype/scan.landmarks.json").string() +
-        " --out " + (work / "fit").string() + common);
+    run("clean " + (raw / "prototype/scan.ply").string() + " --out " + (work / "prototype.ply").string() +
+        " --units mm");
+    run("fit " + (work / "prototype.ply").string() + " --landmarks " +
+        (raw / "prototype/scan.landmarks.json").string() + " --out " + (work / "fit").string() + common);
     const double prototype_error = error_mm(model, config, (work / "fit/prototype.params.json").string(),
                                             (truth / "prototype/scan.mesh.ply").string());
     std::printf("| %s | prototype | %.2f |\n", horse.c_str(), prototype_error);

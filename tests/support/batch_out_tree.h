@@ -40,8 +40,8 @@ class BatchOutTree {
 model::TriangleMesh offset_along_normals(const model::TriangleMesh& mesh, double distance);
 
 struct CommandRun {
-  int status = -1;      // Exit status.
-  std::string output;   // stdout and stderr together.
+  int status = -1;     // Exit status.
+  std::string output;  // stdout and stderr together.
 };
 
 // Runs the built `varen` CLI (VAREN_BINARY_DIR/varen) with `arguments` (shell syntax).

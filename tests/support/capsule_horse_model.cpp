@@ -13,8 +13,8 @@ struct JointSpec {
   const char* name;
   const char* parent;  // "" for the root.
   Eigen::Vector3d position;
-  double radius;       // Of the bone from the parent to this joint.
-  bool has_tip;        // A leaf bone to `tip`, following this joint.
+  double radius;  // Of the bone from the parent to this joint.
+  bool has_tip;   // A leaf bone to `tip`, following this joint.
   Eigen::Vector3d tip;
   double tip_radius;
 };
@@ -72,7 +72,8 @@ std::vector<int> ring_at(const model::TriangleMesh& mesh, int offset, const Eige
   std::vector<int> ring;
   for (Eigen::Index v = 0; v < mesh.vertices.rows(); ++v) {
     const Eigen::Vector3d d = mesh.vertices.row(v).transpose() - center;
-    if (std::abs(d.dot(axis)) < 1e-9 && std::abs(d.norm() - radius) < 1e-9) ring.push_back(offset + static_cast<int>(v));
+    if (std::abs(d.dot(axis)) < 1e-9 && std::abs(d.norm() - radius) < 1e-9)
+      ring.push_back(offset + static_cast<int>(v));
   }
   return ring;
 }

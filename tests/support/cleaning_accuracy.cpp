@@ -13,9 +13,14 @@ const std::vector<std::string> kTailParts = {"Tail1", "Tail2", "Tail3", "Tail4",
 const std::vector<std::string> kHoofParts = {"LFToe", "RFToe", "LBToe", "RBToe"};
 
 void CleaningTally::add(const CleaningTally& other) {
-  for (auto [mine, theirs] : {std::pair{&floor, &other.floor}, {&handler, &other.handler}, {&rope, &other.rope},
-                              {&outlier, &other.outlier}, {&horse, &other.horse}, {&ears, &other.ears},
-                              {&tail, &other.tail}, {&hooves, &other.hooves}}) {
+  for (auto [mine, theirs] : {std::pair{&floor, &other.floor},
+                              {&handler, &other.handler},
+                              {&rope, &other.rope},
+                              {&outlier, &other.outlier},
+                              {&horse, &other.horse},
+                              {&ears, &other.ears},
+                              {&tail, &other.tail},
+                              {&hooves, &other.hooves}}) {
     mine->total += theirs->total;
     mine->kept += theirs->kept;
   }
@@ -38,10 +43,18 @@ CleaningTally tally_kept(const SimulatedFrame& frame, const std::vector<std::str
     if (!considered.empty() && !considered[index]) continue;
     const bool was_kept = kept[index] != 0;
     switch (static_cast<PointLabel>(frame.capture.labels[i])) {
-      case PointLabel::Floor: tally.floor.add(was_kept); break;
-      case PointLabel::Handler: tally.handler.add(was_kept); break;
-      case PointLabel::Rope: tally.rope.add(was_kept); break;
-      case PointLabel::Outlier: tally.outlier.add(was_kept); break;
+      case PointLabel::Floor:
+        tally.floor.add(was_kept);
+        break;
+      case PointLabel::Handler:
+        tally.handler.add(was_kept);
+        break;
+      case PointLabel::Rope:
+        tally.rope.add(was_kept);
+        break;
+      case PointLabel::Outlier:
+        tally.outlier.add(was_kept);
+        break;
       case PointLabel::Horse: {
         tally.horse.add(was_kept);
         const std::string& part = point_parts[index];
@@ -77,7 +90,7 @@ std::vector<unsigned char> kept_by_cleaning(const cleaning::CleanResult& result)
 }
 
 model::PointCloud raw_subset(const SimulatedFrame& frame, const std::vector<unsigned char>& mask,
-                                std::vector<int>& raw_index) {
+                             std::vector<int>& raw_index) {
   raw_index.clear();
   for (std::size_t i = 0; i < mask.size(); ++i)
     if (mask[i]) raw_index.push_back(static_cast<int>(i));
@@ -92,7 +105,8 @@ CleaningTally postclean_tally(const SimulatedFrame& frame, const model::BodyMode
                               const std::vector<unsigned char>& input, const cleaning::PostcleanOptions& options,
                               cleaning::PostcleanResult* result) {
   std::vector<int> raw_index;
-  cleaning::PostcleanResult cleaned = cleaning::postclean_scan(raw_subset(frame, input, raw_index), frame.horse, model, options);
+  cleaning::PostcleanResult cleaned =
+      cleaning::postclean_scan(raw_subset(frame, input, raw_index), frame.horse, model, options);
   std::vector<unsigned char> kept(input.size(), 0);
   for (int k : cleaned.kept) kept[static_cast<std::size_t>(raw_index[static_cast<std::size_t>(k)])] = 1;
   if (result) *result = std::move(cleaned);

@@ -52,7 +52,7 @@ std::vector<unsigned char> kept_by_cleaning(const cleaning::CleanResult& result)
 
 // The raw points with mask[i] set; raw_index receives the raw index of each.
 model::PointCloud raw_subset(const SimulatedFrame& frame, const std::vector<unsigned char>& mask,
-                                std::vector<int>& raw_index);
+                             std::vector<int>& raw_index);
 
 // Post-cleans the raw points in `input` with the frame's ground-truth mesh as the registration
 // and tallies what it kept of them. `result` (may be null) receives the post-cleaning result.

@@ -1,7 +1,7 @@
 #include "support/cleaning_scenes.h"
 
-#include <algorithm>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "varen/model/math_constants.h"
@@ -33,8 +33,8 @@ int TaggedScene::part(const std::string& name) {
   return static_cast<int>(names.size()) - 1;
 }
 
-void TaggedScene::cylinder(const std::string& name, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                           double radius, double spacing, double noise) {
+void TaggedScene::cylinder(const std::string& name, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,
+                           double spacing, double noise) {
   const int id = part(name);
   const Eigen::Vector3d axis = (b - a).normalized();
   Eigen::Vector3d u, v;
@@ -51,8 +51,8 @@ void TaggedScene::cylinder(const std::string& name, const Eigen::Vector3d& a, co
   }
 }
 
-void TaggedScene::capsule(const std::string& name, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                          double radius, double spacing, double noise) {
+void TaggedScene::capsule(const std::string& name, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,
+                          double spacing, double noise) {
   cylinder(name, a, b, radius, spacing, noise);
   const int id = part(name);
   const Eigen::Vector3d axis = (b - a).normalized();
@@ -80,8 +80,8 @@ void TaggedScene::rectangle(const std::string& name, const Eigen::Vector3d& orig
   }
 }
 
-void TaggedScene::open_box(const std::string& name, const Eigen::Vector3d& bottom_centre,
-                           const Eigen::Vector3d& size, double spacing, double noise) {
+void TaggedScene::open_box(const std::string& name, const Eigen::Vector3d& bottom_centre, const Eigen::Vector3d& size,
+                           double spacing, double noise) {
   const Eigen::Vector3d x(size.x(), 0, 0), y(0, size.y(), 0), z(0, 0, size.z());
   const Eigen::Vector3d corner = bottom_centre - 0.5 * x - 0.5 * z;
   rectangle(name, corner, x, y, spacing, noise);

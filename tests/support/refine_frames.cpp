@@ -12,7 +12,8 @@ namespace varen::testing {
 
 using registration::vertex_normals;
 
-RefineFrame simulate_refine_frame(const model::BodyModel& model, std::uint64_t seed, const std::vector<std::string>& removed) {
+RefineFrame simulate_refine_frame(const model::BodyModel& model, std::uint64_t seed,
+                                  const std::vector<std::string>& removed) {
   tools::SynthRandom random(seed);
   RefineFrame frame;
   frame.truth = model::Params::zero(model);

@@ -10,21 +10,21 @@
 #include <string>
 #include <vector>
 
-#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::testing {
 
 struct RefineFrame {
   model::Params truth;
   Eigen::MatrixX3d truth_vertices;  // V x 3: posed model + offsets, the scanned surface (metres).
-  model::PointCloud scan;        // Horse returns and outliers, estimated normals.
+  model::PointCloud scan;           // Horse returns and outliers, estimated normals.
   Eigen::MatrixX3d horse_points;    // The horse returns alone.
 };
 
 // `removed`: parts (with their descendants, tools::part_vertices) that return no points.
 RefineFrame simulate_refine_frame(const model::BodyModel& model, std::uint64_t seed,
-                                     const std::vector<std::string>& removed = {});
+                                  const std::vector<std::string>& removed = {});
 
 // `truth` perturbed like a good model fit: N(0, 0.3 degree) per body_pose component, N(0, 0.2
 // degree) per global_orient component, N(0, 2 mm) per transl component, N(0, 0.05) per beta.

@@ -69,7 +69,8 @@ std::vector<std::string> horse_point_parts(const SimulatedFrame& frame, const mo
   std::vector<std::string> parts(static_cast<std::size_t>(frame.capture.size()));
   for (Eigen::Index i = 0; i < frame.capture.size(); ++i) {
     const int face = frame.capture.horse_faces[i];
-    if (face >= 0) parts[static_cast<std::size_t>(i)] = vertex_part[static_cast<std::size_t>(frame.horse.faces(face, 0))];
+    if (face >= 0)
+      parts[static_cast<std::size_t>(i)] = vertex_part[static_cast<std::size_t>(frame.horse.faces(face, 0))];
   }
   return parts;
 }

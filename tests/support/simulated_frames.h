@@ -7,19 +7,19 @@
 #include <string>
 #include <vector>
 
-#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
 #include "varen/model/mesh.h"
+#include "varen/model/point_cloud.h"
 #include "varen/tools/simulator/motions.h"
 #include "varen/tools/simulator/scan_capture.h"
 
 namespace varen::testing {
 
 struct SimulatedFrame {
-  std::string name;             // "<motion>/<frame>".
-  model::PointCloud raw;     // The scan, metres, no normals.
-  tools::ScanCapture capture;   // Labels and horse faces of every raw point.
-  model::TriangleMesh horse;    // The ground-truth horse of this frame (model vertex order).
+  std::string name;            // "<motion>/<frame>".
+  model::PointCloud raw;       // The scan, metres, no normals.
+  tools::ScanCapture capture;  // Labels and horse faces of every raw point.
+  model::TriangleMesh horse;   // The ground-truth horse of this frame (model vertex order).
 };
 
 struct SimulatedFrameSpec {

@@ -56,8 +56,8 @@ const std::vector<std::string>& varen_joint_names() {
 }
 
 const std::vector<int>& varen_parents() {
-  static const std::vector<int> parents{-1, 0,  1,  2,  3,  3,  4,  6,  7,  8,  9,  5,  11, 12, 13, 14, 0,  16, 17,
-                                        18, 19, 0,  21, 22, 23, 24, 3,  26, 27, 28, 0,  30, 31, 32, 33, 29, 29, 29};
+  static const std::vector<int> parents{-1, 0,  1, 2,  3,  3,  4,  6, 7,  8,  9,  5, 11, 12, 13, 14, 0,  16, 17,
+                                        18, 19, 0, 21, 22, 23, 24, 3, 26, 27, 28, 0, 30, 31, 32, 33, 29, 29, 29};
   return parents;
 }
 
@@ -130,7 +130,8 @@ model::BodyModel make_random_model(const RandomModelSpec& spec) {
     return faces;
   };
   model.faces = make_faces(V, 2 * V);
-  if (spec.low_res_vertex_count < V) model.faces_low = make_faces(spec.low_res_vertex_count, 2 * spec.low_res_vertex_count);
+  if (spec.low_res_vertex_count < V)
+    model.faces_low = make_faces(spec.low_res_vertex_count, 2 * spec.low_res_vertex_count);
 
   model.shapedirs = random_normal(random, 3 * V, B, spec.shapedirs_scale);
 

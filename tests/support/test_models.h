@@ -19,7 +19,7 @@ struct RandomModelSpec {
   int num_vertices = 200;
   int low_res_vertex_count = 80;  // Size of the low-resolution prefix (== num_vertices: none).
   int num_betas = 6;
-  int weights_per_vertex = 4;     // Non-zero skinning weights per vertex (at most J).
+  int weights_per_vertex = 4;  // Non-zero skinning weights per vertex (at most J).
   int regressor_vertices_per_joint = 8;
   bool with_pose_blend_shapes = true;  // Fill posedirs (3V x 9(J-1)).
   bool with_muscles = true;

@@ -11,8 +11,8 @@
 #include "varen/cleaning/clean_report.h"
 #include "varen/cleaning/clean_scan.h"
 #include "varen/cleaning/point_cloud_io.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/units.h"
 
@@ -49,15 +49,16 @@ Eigen::Vector3d parse_up(const std::string& text) {
   }
   if (values.size() != 3) throw Error("--up: expected three numbers x,y,z, got '" + text + "'");
   const Eigen::Vector3d up(values[0], values[1], values[2]);
-  if (!up.allFinite() || !(up.norm() > 0)) throw Error("--up: expected a non-zero finite direction, got '" + text + "'");
+  if (!up.allFinite() || !(up.norm() > 0))
+    throw Error("--up: expected a non-zero finite direction, got '" + text + "'");
   return up.normalized();
 }
 
 // Where the cleaned frame of `input` goes: OUT itself for one input that is not a directory,
 // else OUT/<stem>.ply.
 std::string output_path(const CleanFlags& flags, const std::string& input) {
-  const bool into_directory = flags.inputs.size() > 1 || fs::is_directory(flags.out) ||
-                              (!flags.out.empty() && flags.out.back() == '/');
+  const bool into_directory =
+      flags.inputs.size() > 1 || fs::is_directory(flags.out) || (!flags.out.empty() && flags.out.back() == '/');
   if (!into_directory) return flags.out;
   return (fs::path(flags.out) / (fs::path(input).stem().string() + ".ply")).string();
 }
@@ -83,8 +84,8 @@ void run_clean(const CleanFlags& flags) {
     const std::string out = output_path(flags, input);
     cleaning::write_point_cloud(out, result.cloud);
     for (const auto& [key, message] : result.warnings) std::cerr << "warning: " << input << ": " << message << "\n";
-    std::cout << input << " -> " << out << ": " << result.raw_points << " raw, " << result.horse_points
-              << " horse, " << result.cloud.size() << " written (" << result.seconds << " s)\n";
+    std::cout << input << " -> " << out << ": " << result.raw_points << " raw, " << result.horse_points << " horse, "
+              << result.cloud.size() << " written (" << result.seconds << " s)\n";
     nlohmann::json frame = cleaning::clean_report(result);
     frame["input"] = input;
     frame["output"] = out;
@@ -103,8 +104,9 @@ void add_clean_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "clean", "Remove floor, handler, lead rope and outliers from raw scans and resample them to N points");
   command->add_option("inputs", flags->inputs, "Raw scans (PLY, OBJ, OFF, PCD)")->required();
-  command->add_option("--out", flags->out,
-                      "Output scan (.ply or .pcd) for one input; a directory (OUT/<stem>.ply) for several")
+  command
+      ->add_option("--out", flags->out,
+                   "Output scan (.ply or .pcd) for one input; a directory (OUT/<stem>.ply) for several")
       ->required();
   command->add_option("--points", flags->points, "Points per cleaned scan")->capture_default_str();
   add_units_flag(*command, flags->units);

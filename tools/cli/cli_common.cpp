@@ -7,14 +7,17 @@
 namespace varen::cli {
 
 void add_model_flag(CLI::App& command, std::string& path) {
-  command.add_option("--model", path,
-                     "Model file (.npz, .pkl) or the official VAREN folder; default: $VAREN_MODEL, else the default horse model");
+  command.add_option(
+      "--model", path,
+      "Model file (.npz, .pkl) or the official VAREN folder; default: $VAREN_MODEL, else the default horse model");
 }
 
 model::BodyModel load_model_flag(const std::string& path) { return model::load_model(model::resolve_model_path(path)); }
 
 void add_threads_flag(CLI::App& command, int& threads) {
-  command.add_option("--threads", threads, "Worker threads (0: every core)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  command.add_option("--threads", threads, "Worker threads (0: every core)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
 }
 
 void add_units_flag(CLI::App& command, model::Units& units) {

@@ -5,8 +5,8 @@
 #include <string>
 
 #include "varen/model/body_model.h"
-#include "varen/model/parallel_for.h"
 #include "varen/model/io/units.h"
+#include "varen/model/parallel_for.h"
 
 namespace varen::cli {
 

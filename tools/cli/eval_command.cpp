@@ -54,7 +54,8 @@ void print_group(const std::string& name, const tools::GroupSummary& g) {
   }
   if (g.drift_frames > 0) {
     std::printf("; drift median (p95): model fit %.2f (%.2f) mm", g.model_drift.median, g.model_drift.p95);
-    if (g.drift_refined_frames > 0) std::printf(", refined %.2f (%.2f) mm", g.refined_drift.median, g.refined_drift.p95);
+    if (g.drift_refined_frames > 0)
+      std::printf(", refined %.2f (%.2f) mm", g.refined_drift.median, g.refined_drift.p95);
   }
   std::printf("\n");
 }
@@ -64,8 +65,9 @@ void print_group(const std::string& name, const tools::GroupSummary& g) {
 void add_batch_eval_command(CLI::App& app) {
   auto flags = std::make_shared<EvalFlags>();
   CLI::App* eval = app.add_subcommand(
-      "eval", "Chamfer and mesh-to-scan distances (and vertex errors against ground truth) of a `varen register` "
-              "output tree over the evaluation vertex subset; writes OUT/eval.json, OUT/eval.csv and OUT/eval-summary.csv");
+      "eval",
+      "Chamfer and mesh-to-scan distances (and vertex errors against ground truth) of a `varen register` "
+      "output tree over the evaluation vertex subset; writes OUT/eval.json, OUT/eval.csv and OUT/eval-summary.csv");
   eval->add_option("out", flags->out, "Output folder of `varen register`")->required();
   eval->add_option("--ground-truth", flags->ground_truth,
                    "Ground-truth tree of the simulator (e.g. examples/horses/ground-truth): adds surface distances, "
@@ -88,7 +90,8 @@ void add_batch_eval_command(CLI::App& app) {
     tools::EvaluationOptions options;
     options.ground_truth_dir = flags->ground_truth;
     options.surface.sample_area = 1e-6 * flags->sample_area_mm2;
-    const std::string quality_path = flags->quality_config.empty() ? tools::run_quality_config_path(outputs) : flags->quality_config;
+    const std::string quality_path =
+        flags->quality_config.empty() ? tools::run_quality_config_path(outputs) : flags->quality_config;
     options.coverage_radius = registration::read_quality_config(quality_path, body).coverage_radius;
     options.threads = resolve_threads(flags->threads);
     const tools::EvaluationResult result = tools::evaluate_batch_outputs(outputs, body, config, options);

@@ -8,9 +8,9 @@
 #include "commands.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
-#include "varen/registration/prototype_fit.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/landmarks.h"
+#include "varen/registration/prototype_fit.h"
 #include "varen/registration/schedule.h"
 
 namespace varen::cli {
@@ -26,8 +26,9 @@ struct FitFlags {
 
 void add_fit_command(CLI::App& app) {
   auto flags = std::make_shared<FitFlags>();
-  CLI::App* fit = app.add_subcommand("fit", "Fit shape and pose of the model to one scan (prototype fit); writes "
-                                            "<stem>.params.json, <stem>.ply and <stem>.metrics.json into --out");
+  CLI::App* fit = app.add_subcommand("fit",
+                                     "Fit shape and pose of the model to one scan (prototype fit); writes "
+                                     "<stem>.params.json, <stem>.ply and <stem>.metrics.json into --out");
   fit->add_option("scan", flags->scan, "Scan (PLY, OBJ, OFF or PCD), ideally cleaned with `varen clean`")->required();
   fit->add_option("--landmarks", flags->landmarks,
                   "Landmarks JSON (>= 3 for the rigid initialisation; without, a principal-axes search)");

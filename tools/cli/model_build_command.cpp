@@ -19,7 +19,8 @@ struct BuildFlags {
 nlohmann::json build_summary(const tools::DefaultModelReport& report, const model::BodyModel& body) {
   const tools::HorseRigReport& rig = report.rig;
   return {{"name", body.name},
-          {"vertices", {{"low_res", rig.low_res_vertices}, {"full_res", rig.full_res_vertices}, {"mesher", rig.mesher_vertices}}},
+          {"vertices",
+           {{"low_res", rig.low_res_vertices}, {"full_res", rig.full_res_vertices}, {"mesher", rig.mesher_vertices}}},
           {"faces", {{"low_res", body.faces_low.rows()}, {"full_res", body.faces.rows()}}},
           {"joints", body.num_joints()},
           {"betas", body.num_betas()},
@@ -28,8 +29,11 @@ nlohmann::json build_summary(const tools::DefaultModelReport& report, const mode
           {"withers_height_m", rig.withers_height},
           {"body_length_m", rig.body_length},
           {"max_regressor_error_m", rig.max_regressor_error},
-          {"seconds", {{"meshing", rig.seconds_meshing}, {"skinning", rig.seconds_skinning},
-                       {"regressor", rig.seconds_regressor}, {"total", report.seconds_total}}}};
+          {"seconds",
+           {{"meshing", rig.seconds_meshing},
+            {"skinning", rig.seconds_skinning},
+            {"regressor", rig.seconds_regressor},
+            {"total", report.seconds_total}}}};
 }
 
 }  // namespace

@@ -20,28 +20,32 @@ json model_summary(const model::BodyModel& body, const std::string& path) {
   json joints = json::array();
   for (int j = 0; j < body.num_joints(); ++j) {
     const int parent = body.parents[static_cast<size_t>(j)];
-    joints.push_back({{"index", j}, {"name", body.joint_names[static_cast<size_t>(j)]}, {"parent", parent < 0 ? json(nullptr) : json(parent)}});
+    joints.push_back({{"index", j},
+                      {"name", body.joint_names[static_cast<size_t>(j)]},
+                      {"parent", parent < 0 ? json(nullptr) : json(parent)}});
   }
   json parts = json::object();
   for (const auto& [name, vertices] : body.parts) parts[name] = vertices.size();
   json landmarks = json::array();
   for (const auto& entry : body.landmarks) landmarks.push_back(entry.first);
-  return {{"name", body.name},
-          {"path", path},
-          {"vertices", body.num_vertices()},
-          {"faces", body.faces.rows()},
-          {"low_res", {{"vertices", body.low_res_vertex_count}, {"faces", body.faces_low.rows()}}},
-          {"joints", joints},
-          {"betas", body.num_betas()},
-          {"landmarks", landmarks},
-          {"parts", parts},
-          {"muscles", body.has_muscles() ? body.muscles->num_muscles() : 0},
-          {"correctives", {{"pose_blend_shapes", body.has_pose_blend_shapes()}, {"muscle_deformer", body.has_muscles()}}}};
+  return {
+      {"name", body.name},
+      {"path", path},
+      {"vertices", body.num_vertices()},
+      {"faces", body.faces.rows()},
+      {"low_res", {{"vertices", body.low_res_vertex_count}, {"faces", body.faces_low.rows()}}},
+      {"joints", joints},
+      {"betas", body.num_betas()},
+      {"landmarks", landmarks},
+      {"parts", parts},
+      {"muscles", body.has_muscles() ? body.muscles->num_muscles() : 0},
+      {"correctives", {{"pose_blend_shapes", body.has_pose_blend_shapes()}, {"muscle_deformer", body.has_muscles()}}}};
 }
 
 void add_info_command(CLI::App& group) {
   auto model_path = std::make_shared<std::string>();
-  CLI::App* info = group.add_subcommand("info", "Print a JSON summary of the model: counts, joints, betas, landmarks, parts, correctives");
+  CLI::App* info = group.add_subcommand(
+      "info", "Print a JSON summary of the model: counts, joints, betas, landmarks, parts, correctives");
   add_model_flag(*info, *model_path);
   info->callback([model_path] {
     const std::string path = model::resolve_model_path(*model_path);
@@ -56,9 +60,11 @@ struct EvalFlags {
 
 void add_eval_command(CLI::App& group) {
   auto flags = std::make_shared<EvalFlags>();
-  CLI::App* eval = group.add_subcommand("eval", "Pose and shape the model with a params.json and write the mesh as PLY");
+  CLI::App* eval =
+      group.add_subcommand("eval", "Pose and shape the model with a params.json and write the mesh as PLY");
   add_model_flag(*eval, flags->model_path);
-  eval->add_option("--params", flags->params_path, "Parameters (JSON with betas, global_orient, transl, body_pose)")->required();
+  eval->add_option("--params", flags->params_path, "Parameters (JSON with betas, global_orient, transl, body_pose)")
+      ->required();
   eval->add_option("--out", flags->out_path, "Output mesh (.ply, binary)")->required();
   eval->add_flag("--low-res", flags->low_res, "Evaluate the low-resolution vertex prefix with its faces");
   eval->add_flag("--no-muscles", flags->no_muscles,
@@ -69,7 +75,8 @@ void add_eval_command(CLI::App& group) {
     model::EvaluateOptions options;
     options.resolution = flags->low_res ? model::Resolution::Low : model::Resolution::Full;
     if (flags->no_muscles)
-      options.correctives = body.has_pose_blend_shapes() ? model::PoseCorrectives::PoseBlendShapes : model::PoseCorrectives::None;
+      options.correctives =
+          body.has_pose_blend_shapes() ? model::PoseCorrectives::PoseBlendShapes : model::PoseCorrectives::None;
     model::TriangleMesh mesh;
     mesh.faces = model::faces_of(body, options.resolution);
     mesh.vertices = model::evaluate(body, params, options).vertices;

@@ -17,7 +17,8 @@ void add_model_convert_command(CLI::App& model_group) {
       "convert", "Convert a model (VAREN download folder, .pkl or .npz) to the toolkit's .npz archive");
   auto path = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
-  command->add_option("PATH", *path, "Model to read: a folder with VAREN.pkl + varen.pth, a .pkl or a .npz")->required();
+  command->add_option("PATH", *path, "Model to read: a folder with VAREN.pkl + varen.pth, a .pkl or a .npz")
+      ->required();
   command->add_option("--out", *out, "Archive to write (.npz); written atomically")->required();
   command->callback([path, out] {
     const model::BodyModel body_model = model::load_model(*path);

@@ -61,9 +61,9 @@ void run_postclean(const PostcleanFlags& flags) {
   write_file_atomically(report_path, report.dump(2) + "\n");
   cleaning::write_point_cloud(flags.out, cleaning::select_points(scan, result.kept));
   if (result.flagged) std::cerr << "warning: " << flags.scan << ": flagged: " << result.flag_reason << "\n";
-  std::cout << flags.scan << " -> " << flags.out << ": " << result.kept.size() << " of " << scan.size()
-            << " points in " << result.boxes.size() << " boxes, max scan-to-mesh distance " << result.max_distance
-            << " m" << (result.flagged ? " (flagged)" : "") << " (" << result.seconds << " s)\n";
+  std::cout << flags.scan << " -> " << flags.out << ": " << result.kept.size() << " of " << scan.size() << " points in "
+            << result.boxes.size() << " boxes, max scan-to-mesh distance " << result.max_distance << " m"
+            << (result.flagged ? " (flagged)" : "") << " (" << result.seconds << " s)\n";
 }
 
 }  // namespace
@@ -73,19 +73,27 @@ void add_postclean_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "postclean", "Keep the scan points inside boxes around the registered body parts; flag far points");
   command->add_option("scan", flags->scan, "Scan of the frame (PLY, OBJ, OFF, PCD): raw or cleaned")->required();
-  command->add_option("--registration", flags->registration,
-                      "Registered mesh of the frame (PLY/OBJ/OFF, metres, the model's vertex order, full or low resolution)")
+  command
+      ->add_option(
+          "--registration", flags->registration,
+          "Registered mesh of the frame (PLY/OBJ/OFF, metres, the model's vertex order, full or low resolution)")
       ->required();
   command->add_option("--out", flags->out, "Output scan (.ply or .pcd) with the points kept")->required();
   command->add_option("--report", flags->report, "JSON report (default: OUT with the extension .postclean.json)");
-  command->add_option("--config", flags->config, "Box groups, margin and threshold (default: share/configs/postclean.json)");
-  command->add_option("--margin", flags->margin, "Growth of every box on each side in metres (default: the config's, 0.03)")
+  command->add_option("--config", flags->config,
+                      "Box groups, margin and threshold (default: share/configs/postclean.json)");
+  command
+      ->add_option("--margin", flags->margin,
+                   "Growth of every box on each side in metres (default: the config's, 0.03)")
       ->check(CLI::NonNegativeNumber);
-  command->add_option("--max-distance", flags->max_distance,
-                      "Flag the frame when a point inside the boxes lies farther than this from the mesh, metres (default: the config's)")
+  command
+      ->add_option("--max-distance", flags->max_distance,
+                   "Flag the frame when a point inside the boxes lies farther than this from the mesh, metres "
+                   "(default: the config's)")
       ->check(CLI::NonNegativeNumber);
-  command->add_option("--max-point-distance", flags->max_point_distance,
-                      "Drop the points inside the boxes farther than this from the mesh, metres (default: the config's)")
+  command
+      ->add_option("--max-point-distance", flags->max_point_distance,
+                   "Drop the points inside the boxes farther than this from the mesh, metres (default: the config's)")
       ->check(CLI::NonNegativeNumber);
   add_model_flag(*command, flags->model_path);
   add_units_flag(*command, flags->units);

@@ -41,7 +41,8 @@ void run_refine(const RefineFlags& flags) {
   registration::write_refine_outputs(flags.out, stem, body.faces, result, &quality);
   std::cout << stem << ": scan-to-mesh mean " << result.metrics.scan_to_mesh.mean << " mm (model fit "
             << result.model_metrics.scan_to_mesh.mean << " mm), " << result.seconds << " s";
-  for (const registration::QualityFlag& flag : quality.flags) std::cout << "; flag " << flag.code << ": " << flag.reason;
+  for (const registration::QualityFlag& flag : quality.flags)
+    std::cout << "; flag " << flag.code << ": " << flag.reason;
   std::cout << "\n";
 }
 
@@ -50,9 +51,10 @@ void run_refine(const RefineFlags& flags) {
 void add_refine_command(CLI::App& app) {
   auto flags = std::make_shared<RefineFlags>();
   CLI::App* refine = app.add_subcommand(
-      "refine", "Refine a model fit at full resolution (ARAP + coupling to the model) and flag missing parts; writes "
-                "<stem>.ply (with displacement_mm), <stem>.displacement.npy (V x 3 float32, metres) and "
-                "<stem>.metrics.json into --out");
+      "refine",
+      "Refine a model fit at full resolution (ARAP + coupling to the model) and flag missing parts; writes "
+      "<stem>.ply (with displacement_mm), <stem>.displacement.npy (V x 3 float32, metres) and "
+      "<stem>.metrics.json into --out");
   refine->add_option("scan", flags->scan, "Scan (PLY, OBJ, OFF or PCD), cleaned with `varen clean`")->required();
   refine->add_option("--params", flags->params, "Model fit of the scan (params JSON of `varen fit` or `varen track`)")
       ->required();

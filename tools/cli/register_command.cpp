@@ -10,10 +10,10 @@
 #include "commands.h"
 #include "varen/model/error.h"
 #include "varen/model/io/model_files.h"
-#include "varen/tools/batch/register_dataset.h"
 #include "varen/tools/batch/dataset_layout.h"
 #include "varen/tools/batch/progress.h"
 #include "varen/tools/batch/register_config.h"
+#include "varen/tools/batch/register_dataset.h"
 
 namespace varen::cli {
 namespace {
@@ -48,13 +48,14 @@ void run_register(const RegisterFlags& flags) {
   const tools::BatchSummary summary = tools::register_dataset(body, layout, flags.out, config, options, progress);
   const std::string line = std::to_string(summary.frames_ok) + " of " + std::to_string(summary.frames) +
                            " frames registered (" + std::to_string(summary.frames_resumed) + " from an earlier run), " +
-                           std::to_string(summary.frames_failed) + " failed, " + std::to_string(summary.prototypes_failed) +
-                           " prototypes failed; " + summary.summary_path;
+                           std::to_string(summary.frames_failed) + " failed, " +
+                           std::to_string(summary.prototypes_failed) + " prototypes failed; " + summary.summary_path;
   progress.finish(line);
   const bool nothing_succeeded = summary.frames_ok == 0 && (summary.frames > 0 || summary.prototypes_ok == 0);
   if (nothing_succeeded) throw Error("nothing was registered (see " + summary.summary_path + ")");
   if (flags.strict && summary.any_failure())
-    throw Error("--strict: " + std::to_string(summary.failures.size()) + " failures (see " + summary.summary_path + ")");
+    throw Error("--strict: " + std::to_string(summary.failures.size()) + " failures (see " + summary.summary_path +
+                ")");
 }
 
 // The process's own argument list, for summary.json (Linux: /proc/self/cmdline; empty elsewhere).
@@ -71,15 +72,21 @@ std::vector<std::string> own_command_line() {
 void add_register_command(CLI::App& app) {
   auto flags = std::make_shared<RegisterFlags>();
   CLI::App* command = app.add_subcommand(
-      "register", "Register a whole dataset: fit each horse's prototype, track every sequence; per-frame params, "
-                  "meshes and metrics, per-sequence summary.csv and alignments.npz, summary.json");
-  command->add_option("dataset", flags->dataset, "Dataset folder: <horse>/prototype/<scan>, <horse>/sequences/<seq>/<frame>")
+      "register",
+      "Register a whole dataset: fit each horse's prototype, track every sequence; per-frame params, "
+      "meshes and metrics, per-sequence summary.csv and alignments.npz, summary.json");
+  command
+      ->add_option("dataset", flags->dataset,
+                   "Dataset folder: <horse>/prototype/<scan>, <horse>/sequences/<seq>/<frame>")
       ->required();
   command->add_option("--out", flags->out, "Output folder")->required();
-  command->add_option("--config", flags->config, "Run config JSON naming the schedules (default: share/configs/register.json)");
+  command->add_option("--config", flags->config,
+                      "Run config JSON naming the schedules (default: share/configs/register.json)");
   command->add_option("--jobs", flags->jobs, "Sequences registered in parallel (threads per job: --threads / --jobs)")
       ->capture_default_str();
-  command->add_option("--shard", flags->shard, "Do shard i of N (0 <= i < N) of the sequences, e.g. $SLURM_ARRAY_TASK_ID/8")
+  command
+      ->add_option("--shard", flags->shard,
+                   "Do shard i of N (0 <= i < N) of the sequences, e.g. $SLURM_ARRAY_TASK_ID/8")
       ->capture_default_str();
   command->add_flag("--resume", flags->resume, "Keep complete, valid outputs of an earlier run; recompute the rest");
   command->add_flag("--strict", flags->strict, "Exit non-zero when any prototype or frame failed");

@@ -84,7 +84,8 @@ Eigen::VectorXi color_labels(const model::BodyModel& model, const std::string& c
       for (int v : ids) labels(v) = label;
     }
   } else {
-    if (model.muscle_labels.size() != model.num_vertices()) throw Error("--colors muscles: the model has no muscle labels");
+    if (model.muscle_labels.size() != model.num_vertices())
+      throw Error("--colors muscles: the model has no muscle labels");
     labels = model.muscle_labels;
   }
   return labels.head(vertex_count);
@@ -93,7 +94,8 @@ Eigen::VectorXi color_labels(const model::BodyModel& model, const std::string& c
 model::Params params_with_betas(const model::BodyModel& model, const std::vector<double>& betas) {
   model::Params params = model::Params::zero(model);
   if (static_cast<int>(betas.size()) > model.num_betas()) {
-    throw Error("--betas: " + std::to_string(betas.size()) + " values, the model has " + std::to_string(model.num_betas()) + " betas");
+    throw Error("--betas: " + std::to_string(betas.size()) + " values, the model has " +
+                std::to_string(model.num_betas()) + " betas");
   }
   for (size_t b = 0; b < betas.size(); ++b) params.betas(b) = betas[b];
   return params;
@@ -106,10 +108,13 @@ void apply_poses(const model::BodyModel& model, const std::vector<std::string>& 
     if (equals == std::string::npos) throw Error("--pose: expected JOINT=rx,ry,rz (degrees), got '" + pose + "'");
     const int joint = model.joint_index(pose.substr(0, equals));
     const std::vector<double> angles = parse_numbers(pose.substr(equals + 1), "--pose");
-    if (angles.size() != 3) throw Error("--pose: expected three angles (degrees) for joint '" + pose.substr(0, equals) + "'");
+    if (angles.size() != 3)
+      throw Error("--pose: expected three angles (degrees) for joint '" + pose.substr(0, equals) + "'");
     const Eigen::Vector3d axis_angle = Eigen::Vector3d(angles[0], angles[1], angles[2]) * M_PI / 180.0;
-    if (joint == 0) params.global_orient = axis_angle;
-    else params.body_pose.row(joint - 1) = axis_angle.transpose();
+    if (joint == 0)
+      params.global_orient = axis_angle;
+    else
+      params.body_pose.row(joint - 1) = axis_angle.transpose();
   }
 }
 
@@ -138,7 +143,8 @@ void run_render(const RenderFlags& flags) {
         if (V != model.num_vertices() && V != model.low_res_vertex_count) {
           throw file_error(flags.meshes[i], "--colors " + flags.colors + ": the mesh has " + std::to_string(V) +
                                                 " vertices, the model " + std::to_string(model.num_vertices()) +
-                                                " (or " + std::to_string(model.low_res_vertex_count) + " at low resolution)");
+                                                " (or " + std::to_string(model.low_res_vertex_count) +
+                                                " at low resolution)");
         }
         drawn.vertex_colors = tools::category_colors(color_labels(model, flags.colors, V));
       } else if (mesh.has_colors()) {
@@ -152,7 +158,8 @@ void run_render(const RenderFlags& flags) {
   } else {
     std::vector<model::Params> instances;
     for (const std::string& path : flags.params) instances.push_back(model::read_params(path, model));
-    for (const std::string& betas : flags.betas) instances.push_back(params_with_betas(model, parse_numbers(betas, "--betas")));
+    for (const std::string& betas : flags.betas)
+      instances.push_back(params_with_betas(model, parse_numbers(betas, "--betas")));
     if (flags.random_shapes > 0) {
       std::mt19937 random(flags.seed);
       std::normal_distribution<double> normal;
@@ -173,7 +180,8 @@ void run_render(const RenderFlags& flags) {
       drawn.vertices = model::evaluate(model, params, options).vertices;
       drawn.faces = model::faces_of(model, options.resolution);
       if (flags.colors != "none") {
-        drawn.vertex_colors = tools::category_colors(color_labels(model, flags.colors, static_cast<int>(drawn.vertices.rows())));
+        drawn.vertex_colors =
+            tools::category_colors(color_labels(model, flags.colors, static_cast<int>(drawn.vertices.rows())));
       }
       scenes.push_back({std::move(drawn)});
     }
@@ -197,7 +205,8 @@ void run_render(const RenderFlags& flags) {
 
 void add_render_command(CLI::App& app) {
   auto flags = std::make_shared<RenderFlags>();
-  CLI::App* command = app.add_subcommand("render", "Draw meshes or model instances into a PNG image (software rasteriser)");
+  CLI::App* command =
+      app.add_subcommand("render", "Draw meshes or model instances into a PNG image (software rasteriser)");
   command->add_option("meshes", flags->meshes, "Meshes (PLY, OBJ, OFF) drawn together; none: draw the model");
   command->add_option("--out", flags->out, "Output PNG path")->required();
   command->add_option("--view", flags->views, "Comma-separated views: side, front, top, three-quarter (default side)");
@@ -209,9 +218,11 @@ void add_render_command(CLI::App& app) {
   add_units_flag(*command, flags->units);
   command->add_option("--params", flags->params, "Parameter JSON files (smplx names), one instance each; repeatable");
   command->add_option("--betas", flags->betas, "Comma-separated betas of one instance; repeat for several instances");
-  command->add_option("--pose", flags->poses, "JOINT=rx,ry,rz axis-angle in degrees (repeatable; the root joint sets global_orient)");
+  command->add_option("--pose", flags->poses,
+                      "JOINT=rx,ry,rz axis-angle in degrees (repeatable; the root joint sets global_orient)");
   command->add_option("--random-shapes", flags->random_shapes, "Add this many instances with betas drawn from N(0, 1)");
-  command->add_option("--random-betas", flags->random_betas, "How many leading betas --random-shapes draws (default all)");
+  command->add_option("--random-betas", flags->random_betas,
+                      "How many leading betas --random-shapes draws (default all)");
   command->add_option("--seed", flags->seed, "Seed of --random-shapes (default 1)");
   command->add_flag("--low-res", flags->low_res, "Draw model instances at the low resolution");
   command->add_flag("--no-muscles", flags->no_muscles, "Draw model instances without pose correctives");

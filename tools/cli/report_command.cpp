@@ -31,14 +31,16 @@ struct ReportFlags {
 void add_report_command(CLI::App& app) {
   auto flags = std::make_shared<ReportFlags>();
   CLI::App* report = app.add_subcommand(
-      "report", "One self-contained report.html of a `varen register` output tree: summaries, per-sequence tables and "
-                "error plots, failures and flags, pictures of the worst and median frame of each sequence");
+      "report",
+      "One self-contained report.html of a `varen register` output tree: summaries, per-sequence tables and "
+      "error plots, failures and flags, pictures of the worst and median frame of each sequence");
   report->add_option("out", flags->out, "Output folder of `varen register`")->required();
   report->add_option("--out", flags->html, "The HTML file to write (default: OUT/report.html)");
   report->add_option("--clip-mm", flags->clip_mm, "Top of the heat map's colour scale (mm)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  report->add_option("--view", flags->view, "View of the pictures: side, front, top, three-quarter")->capture_default_str();
+  report->add_option("--view", flags->view, "View of the pictures: side, front, top, three-quarter")
+      ->capture_default_str();
   report->add_option("--ground-truth", flags->ground_truth, "Ground-truth tree, when OUT/eval.json is absent");
   report->add_option("--config", flags->config, "Evaluation subset JSON, when OUT/eval.json is absent");
   add_model_flag(*report, flags->model_path);
@@ -54,8 +56,8 @@ void add_report_command(CLI::App& app) {
       evaluation = tools::read_evaluation_json(eval_json.string());
     } else {
       const model::BodyModel body = load_model_flag(flags->model_path);
-      const tools::EvaluationConfig config =
-          tools::read_evaluation_config(flags->config.empty() ? tools::default_evaluation_config_path() : flags->config);
+      const tools::EvaluationConfig config = tools::read_evaluation_config(
+          flags->config.empty() ? tools::default_evaluation_config_path() : flags->config);
       tools::EvaluationOptions evaluation_options;
       evaluation_options.ground_truth_dir = flags->ground_truth;
       evaluation_options.threads = resolve_threads(flags->threads);
@@ -63,7 +65,8 @@ void add_report_command(CLI::App& app) {
           registration::read_quality_config(tools::run_quality_config_path(outputs), body).coverage_radius;
       evaluation = tools::evaluate_batch_outputs(outputs, body, config, evaluation_options);
     }
-    const std::string path = flags->html.empty() ? (std::filesystem::path(flags->out) / "report.html").string() : flags->html;
+    const std::string path =
+        flags->html.empty() ? (std::filesystem::path(flags->out) / "report.html").string() : flags->html;
     write_file_atomically(path, tools::report_html(outputs, evaluation, options));
     std::cout << "wrote " << path << "\n";
   });

@@ -34,22 +34,31 @@ struct CaptureFlags {
 
 void add_rig_flags(CLI::App& command, tools::CaptureOptions& options) {
   command.add_option("--pods", options.rig.ring_pods, "camera pods on the ring around the volume")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   command.add_option("--overhead-pods", options.rig.overhead_pods, "camera pods above the volume")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  command.add_option("--image-width", options.rig.image_width, "rays per pod across")->check(CLI::PositiveNumber)
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  command.add_option("--image-height", options.rig.image_height, "rays per pod down")->check(CLI::PositiveNumber)
+  command.add_option("--image-width", options.rig.image_width, "rays per pod across")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  command.add_option("--points-per-frame", options.points_per_frame,
-                     "scale every pod's ray grid so that a frame has about this many points (0: keep the grid)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  command.add_option("--image-height", options.rig.image_height, "rays per pod down")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  command
+      .add_option("--points-per-frame", options.points_per_frame,
+                  "scale every pod's ray grid so that a frame has about this many points (0: keep the grid)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   command.add_option("--holes", options.holes.count, "random holes on the horse surface")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   command.add_option("--range-sigma", options.noise.range_sigma, "range noise along the ray (metres)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   command.add_option("--outlier-fraction", options.noise.outlier_fraction, "fraction of returns that are outliers")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   command.add_option("--threads", options.threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
 }
 
@@ -65,8 +74,9 @@ void run_capture(const CaptureFlags& flags) {
   for (const std::string& path : flags.meshes) frames.push_back(model::read_mesh(path, mesh_units));
   for (std::size_t i = 1; i < frames.size(); ++i) {
     if (frames[i].vertices.rows() != frames[0].vertices.rows() || frames[i].faces != frames[0].faces) {
-      throw file_error(flags.meshes[i], "a sequence needs one mesh topology: this mesh's vertices or faces differ from " +
-                                            flags.meshes[0] + "'s");
+      throw file_error(
+          flags.meshes[i],
+          "a sequence needs one mesh topology: this mesh's vertices or faces differ from " + flags.meshes[0] + "'s");
     }
   }
   // The model gives part names (for --remove-part and the handler's anchors) when the mesh is one of its instances.
@@ -95,8 +105,8 @@ void run_capture(const CaptureFlags& flags) {
     for (model::TriangleMesh& frame : frames) tools::rotate_mesh(frame, tilt, pivot);
     options.floor.normal = tilt * Eigen::Vector3d::UnitY();
   }
-  const tools::HorseAnchors anchors = tools::find_horse_anchors(
-      frames[0], Eigen::Vector3d::UnitY(), body_model ? &body_model->parts : nullptr);
+  const tools::HorseAnchors anchors =
+      tools::find_horse_anchors(frames[0], Eigen::Vector3d::UnitY(), body_model ? &body_model->parts : nullptr);
   const tools::CaptureLayout layout = tools::plan_capture(frames[0], anchors, options);
   const std::string truth_dir = (std::filesystem::path(flags.out) / "ground-truth").string();
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -116,7 +126,8 @@ void add_capture_command(CLI::App& synth) {
       "capture",
       "scan meshes (one frame each; several meshes of one topology form a sequence) with the simulated scanner; "
       "writes OUT/<stem>.ply and the ground truth under OUT/ground-truth/");
-  command->add_option("--mesh", flags->meshes, "input meshes (PLY/OBJ/OFF), in sequence order")->required()
+  command->add_option("--mesh", flags->meshes, "input meshes (PLY/OBJ/OFF), in sequence order")
+      ->required()
       ->check(CLI::ExistingFile);
   command->add_option("--out", flags->out, "output directory")->required();
   command->add_option("--units", flags->units, "units of the written scans: m or mm")->capture_default_str();
@@ -130,9 +141,11 @@ void add_capture_command(CLI::App& synth) {
                       "model parts (and their descendants) that return no points, e.g. Head or LFLeg1");
   command->add_flag("--no-handler", flags->no_handler, "no handler and no lead rope");
   command->add_flag("--no-floor", flags->no_floor, "no floor");
-  command->add_option("--max-tilt", flags->options.floor.max_tilt_degrees,
-                      "largest tilt of the floor (and the horse on it) against the rig, degrees")
-      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  command
+      ->add_option("--max-tilt", flags->options.floor.max_tilt_degrees,
+                   "largest tilt of the floor (and the horse on it) against the rig, degrees")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   add_rig_flags(*command, flags->options);
   command->callback([flags] { run_capture(*flags); });
 }
@@ -157,7 +170,8 @@ void run_dataset(DatasetFlags flags) {
                         !options.motions.empty() || !flags.motions_file.empty());
     return;
   }
-  if (!flags.foreign.gaits.empty() || !flags.foreign.gaits_file.empty()) throw Error("--gait, --gaits-file: need --foreign");
+  if (!flags.foreign.gaits.empty() || !flags.foreign.gaits_file.empty())
+    throw Error("--gait, --gaits-file: need --foreign");
   const std::string model_path = model::resolve_model_path(flags.model);
   const model::BodyModel body_model = model::load_model(model_path);
   const std::string motions_path = flags.motions_file.empty() ? tools::default_motions_path() : flags.motions_file;
@@ -177,21 +191,26 @@ void add_dataset_command(CLI::App& synth) {
       "each, in the batch layout OUT/<horse>/{prototype,sequences/<motion>}/; ground truth under OUT/ground-truth/");
   command->add_option("--out", flags->out, "output directory")->required();
   command->add_option("--model", flags->model, "body model (default: the default horse model)");
-  command->add_option("--horses", flags->options.horses, "number of horses")->check(CLI::PositiveNumber)
+  command->add_option("--horses", flags->options.horses, "number of horses")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  command->add_option("--frames", flags->options.frames, "frames per sequence")->check(CLI::PositiveNumber)
+  command->add_option("--frames", flags->options.frames, "frames per sequence")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   command->add_option("--sequences-per-horse", flags->options.sequences_per_horse, "motion sequences per horse")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   command->add_option("--motions", flags->options.motions,
                       "motions to play, in turn over horses and sequences (default: all of the motions file)");
   command->add_option("--motions-file", flags->motions_file, "motion definitions (default: share/configs/motions.json)")
       ->check(CLI::ExistingFile);
   command->add_option("--seed", flags->options.seed, "random seed (same seed, same bytes)")->capture_default_str();
   command->add_option("--units", flags->units, "units of the written scans: m or mm")->capture_default_str();
-  command->add_option("--landmark-fraction", flags->options.landmark_frame_fraction,
-                      "share of sequence frames with landmarks (at least one per sequence)")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  command
+      ->add_option("--landmark-fraction", flags->options.landmark_frame_fraction,
+                   "share of sequence frames with landmarks (at least one per sequence)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   command->add_flag("--no-handler", flags->no_handler, "no handler and no lead rope");
   add_rig_flags(*command, flags->options.capture);
   add_foreign_flags(*command, flags->foreign);

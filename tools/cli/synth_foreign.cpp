@@ -10,18 +10,22 @@ namespace varen::cli {
 void add_foreign_flags(CLI::App& command, ForeignFlags& flags) {
   command.add_flag("--foreign", flags.enabled,
                    "horses from the foreign generator (own anatomy, skeleton and topology) instead of the model");
-  command.add_option("--gait", flags.gaits,
-                     "with --foreign: gaits to play, in turn over horses and sequences (default: all of the gaits file)");
-  command.add_option("--gaits-file", flags.gaits_file,
-                     "with --foreign: gait definitions (default: share/configs/foreign_gaits.json)")
+  command.add_option(
+      "--gait", flags.gaits,
+      "with --foreign: gaits to play, in turn over horses and sequences (default: all of the gaits file)");
+  command
+      .add_option("--gaits-file", flags.gaits_file,
+                  "with --foreign: gait definitions (default: share/configs/foreign_gaits.json)")
       ->check(CLI::ExistingFile);
   command.add_option("--vertices", flags.vertices, "with --foreign: vertex count of each horse's skin")
-      ->check(CLI::Range(500, 100000))->capture_default_str();
+      ->check(CLI::Range(500, 100000))
+      ->capture_default_str();
 }
 
 void run_foreign_dataset(const ForeignFlags& flags, const tools::SynthDatasetOptions& base,
                          const std::string& model_path, const std::string& out, bool motions_given) {
-  if (motions_given) throw Error("--motions, --motions-file: the foreign horses play gaits, use --gait and --gaits-file");
+  if (motions_given)
+    throw Error("--motions, --motions-file: the foreign horses play gaits, use --gait and --gaits-file");
   const model::BodyModel model = model::load_model(model::resolve_model_path(model_path));
   tools::ForeignDatasetOptions options;
   options.horses = base.horses;

@@ -10,10 +10,10 @@
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
 #include "varen/model/io/params_io.h"
-#include "varen/registration/tracking.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/landmarks.h"
 #include "varen/registration/schedule.h"
+#include "varen/registration/tracking.h"
 
 namespace varen::cli {
 namespace {
@@ -30,7 +30,8 @@ std::vector<std::filesystem::path> frame_files(const std::string& dir) {
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     std::string ext = entry.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (entry.is_regular_file() && (ext == ".ply" || ext == ".pcd" || ext == ".obj" || ext == ".off"))
       files.push_back(entry.path());
   }
@@ -43,8 +44,9 @@ std::vector<std::filesystem::path> frame_files(const std::string& dir) {
 
 void add_track_command(CLI::App& app) {
   auto flags = std::make_shared<TrackFlags>();
-  CLI::App* track = app.add_subcommand("track", "Track the model through a sequence of scans with the prototype's shape; "
-                                                "writes <frame>.params.json, <frame>.ply, <frame>.metrics.json per frame");
+  CLI::App* track = app.add_subcommand("track",
+                                       "Track the model through a sequence of scans with the prototype's shape; "
+                                       "writes <frame>.params.json, <frame>.ply, <frame>.metrics.json per frame");
   track->add_option("sequence", flags->sequence, "Folder of scans, one per frame, in name order")->required();
   track->add_option("--prototype", flags->prototype, "Prototype params JSON (from `varen fit`): shape and first pose")
       ->required();
@@ -70,18 +72,19 @@ void add_track_command(CLI::App& app) {
     for (const std::filesystem::path& file : files)
       if (cleaning::read_point_cloud(file.string(), flags->units).empty())
         throw file_error(file.string(), "the scan has no points");
-    registration::track_sequence(body, files.size(), prototype, schedule, options, [&](const registration::SequenceFrame& frame) {
-      const std::filesystem::path& file = files[frame.index()];
-      const std::string stem = file.stem().string();
-      const model::PointCloud scan = cleaning::read_point_cloud(file.string(), flags->units);
-      const auto marks = landmarks.find(stem);
-      const registration::FitResult result =
-          frame.fit(scan, marks == landmarks.end() ? registration::Landmarks{} : marks->second);
-      registration::write_fit_outputs(flags->out, stem, body, result);
-      std::cout << stem << ": scan-to-mesh median " << result.metrics.scan_to_mesh.median << " mm, mean "
-                << result.metrics.scan_to_mesh.mean << " mm, " << result.seconds << " s\n";
-      return std::optional<model::Params>(result.params);
-    });
+    registration::track_sequence(
+        body, files.size(), prototype, schedule, options, [&](const registration::SequenceFrame& frame) {
+          const std::filesystem::path& file = files[frame.index()];
+          const std::string stem = file.stem().string();
+          const model::PointCloud scan = cleaning::read_point_cloud(file.string(), flags->units);
+          const auto marks = landmarks.find(stem);
+          const registration::FitResult result =
+              frame.fit(scan, marks == landmarks.end() ? registration::Landmarks{} : marks->second);
+          registration::write_fit_outputs(flags->out, stem, body, result);
+          std::cout << stem << ": scan-to-mesh median " << result.metrics.scan_to_mesh.median << " mm, mean "
+                    << result.metrics.scan_to_mesh.mean << " mm, " << result.seconds << " s\n";
+          return std::optional<model::Params>(result.params);
+        });
   });
 }
 

@@ -31,7 +31,8 @@ void write_stream_atomically(const std::string& path, const std::function<void(s
 }
 
 void write_file_atomically(const std::string& path, const std::string& bytes) {
-  write_stream_atomically(path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
+  write_stream_atomically(
+      path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
 }
 
 std::string read_file(const std::string& path) {
@@ -51,7 +52,8 @@ std::string read_file(const std::string& path) {
   if (error) throw file_error(path, "cannot determine the file size: " + error.message());
   std::string content(static_cast<size_t>(size), '\0');
   in.read(content.data(), static_cast<std::streamsize>(size));
-  if (in.gcount() != static_cast<std::streamsize>(size)) throw file_error(path, "read failed (the file changed while being read?)");
+  if (in.gcount() != static_cast<std::streamsize>(size))
+    throw file_error(path, "read failed (the file changed while being read?)");
   return content;
 }
 

@@ -7,9 +7,9 @@
 namespace varen::model {
 namespace {
 
-constexpr std::size_t kMinSize = 8;        // PySet_MINSIZE
-constexpr std::size_t kLinearProbes = 9;   // LINEAR_PROBES
-constexpr int kPerturbShift = 5;           // PERTURB_SHIFT
+constexpr std::size_t kMinSize = 8;       // PySet_MINSIZE
+constexpr std::size_t kLinearProbes = 9;  // LINEAR_PROBES
+constexpr int kPerturbShift = 5;          // PERTURB_SHIFT
 constexpr std::int64_t kEmpty = -1;
 constexpr std::int64_t kHashModulus = (std::int64_t{1} << 61) - 1;  // _PyHASH_MODULUS on 64-bit builds.
 
@@ -83,9 +83,7 @@ IntSet make_set(const std::vector<std::int64_t>& values) {
 
 }  // namespace
 
-std::vector<std::int64_t> cpython_set_order(const std::vector<std::int64_t>& values) {
-  return make_set(values).keys();
-}
+std::vector<std::int64_t> cpython_set_order(const std::vector<std::int64_t>& values) { return make_set(values).keys(); }
 
 std::vector<std::int64_t> cpython_set_intersection_order(const std::vector<std::int64_t>& a,
                                                          const std::vector<std::int64_t>& b) {

@@ -65,8 +65,8 @@ class KeyPathTracker {
  private:
   struct Frame {
     bool array = false;
-    size_t index = 0;       // Arrays: the element being parsed.
-    std::string key;        // Objects: the key whose value is being parsed, when in_value.
+    size_t index = 0;  // Arrays: the element being parsed.
+    std::string key;   // Objects: the key whose value is being parsed, when in_value.
     bool in_value = false;
     std::set<std::string> keys;
   };
@@ -74,8 +74,10 @@ class KeyPathTracker {
   void element_done() {
     if (frames_.empty()) return;
     Frame& frame = frames_.back();
-    if (frame.array) ++frame.index;
-    else frame.in_value = false;
+    if (frame.array)
+      ++frame.index;
+    else
+      frame.in_value = false;
   }
 
   const std::string& source_;
@@ -140,8 +142,7 @@ void JsonField::expect_keys(const std::vector<std::string>& known) const {
   for (const auto& item : value_->items()) {
     bool found = false;
     for (const std::string& name : known) found = found || name == item.key();
-    if (!found)
-      throw key_error(source_, child_path(item.key()), "unknown key (known: " + known_names(known) + ")");
+    if (!found) throw key_error(source_, child_path(item.key()), "unknown key (known: " + known_names(known) + ")");
   }
 }
 
@@ -158,7 +159,8 @@ JsonField JsonField::operator[](const std::string& key) const {
 std::vector<std::pair<std::string, JsonField>> JsonField::members() const {
   if (!value_->is_object()) throw error("expected an object, got " + shown(*value_));
   std::vector<std::pair<std::string, JsonField>> out;
-  for (const auto& item : value_->items()) out.emplace_back(item.key(), JsonField(item.value(), source_, child_path(item.key())));
+  for (const auto& item : value_->items())
+    out.emplace_back(item.key(), JsonField(item.value(), source_, child_path(item.key())));
   return out;
 }
 
@@ -186,10 +188,10 @@ double JsonField::number() const {
 
 int JsonField::integer() const {
   if (!value_->is_number_integer()) throw error("expected an integer, got " + shown(*value_));
-  const bool fits = value_->is_number_unsigned()
-                        ? value_->get<unsigned long long>() <= static_cast<unsigned long long>(std::numeric_limits<int>::max())
-                        : value_->get<long long>() >= std::numeric_limits<int>::min() &&
-                              value_->get<long long>() <= std::numeric_limits<int>::max();
+  const bool fits = value_->is_number_unsigned() ? value_->get<unsigned long long>() <=
+                                                       static_cast<unsigned long long>(std::numeric_limits<int>::max())
+                                                 : value_->get<long long>() >= std::numeric_limits<int>::min() &&
+                                                       value_->get<long long>() <= std::numeric_limits<int>::max();
   if (!fits) throw error("expected an integer that fits 32 bits, got " + shown(*value_));
   return value_->get<int>();
 }

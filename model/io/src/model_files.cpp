@@ -7,9 +7,9 @@
 #include <functional>
 
 #include "varen/model/error.h"
-#include "varen/model/option_error.h"
 #include "varen/model/io/model_npz.h"
 #include "varen/model/io/official_model.h"
+#include "varen/model/option_error.h"
 
 namespace varen::model {
 namespace {
@@ -20,7 +20,8 @@ const char kDefaultModelRelative[] = "share/models/horse-default/model.npz";
 
 std::string lower_extension(const std::string& path) {
   std::string extension = fs::path(path).extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return extension;
 }
 
@@ -44,7 +45,8 @@ const std::vector<ModelReader>& model_readers() {
 BodyModel load_model(const std::string& path) {
   for (const ModelReader& reader : model_readers())
     if (reader.accepts(path)) return reader.read(path);
-  throw Error("unsupported model path " + path + ", expected a .npz archive, an SMPL-family .pkl or a VAREN download folder");
+  throw Error("unsupported model path " + path +
+              ", expected a .npz archive, an SMPL-family .pkl or a VAREN download folder");
 }
 
 std::string find_in_parents(const std::string& start, const std::string& relative) {
@@ -61,7 +63,8 @@ std::string find_in_parents(const std::string& start, const std::string& relativ
 }
 
 std::string default_model_path() {
-  if (const char* configured = std::getenv("VAREN_MODEL"); configured != nullptr && *configured != '\0') return configured;
+  if (const char* configured = std::getenv("VAREN_MODEL"); configured != nullptr && *configured != '\0')
+    return configured;
 
   std::error_code error;
   const fs::path executable = fs::read_symlink("/proc/self/exe", error);
@@ -71,10 +74,11 @@ std::string default_model_path() {
   const fs::path built = fs::path(VAREN_BINARY_DIR) / kDefaultModelRelative;
   if (fs::exists(built, error)) return built.string();
 
-  throw OptionError(Error("no default model: " + std::string(kDefaultModelRelative) + " was found neither above " +
-                          (executable_directory.empty() ? std::string("the executable") : executable_directory) + " nor in " +
-                          VAREN_BINARY_DIR + "; run tools/setup.sh to build it, or set VAREN_MODEL to a model file"),
-                    "model", "PATH");
+  throw OptionError(
+      Error("no default model: " + std::string(kDefaultModelRelative) + " was found neither above " +
+            (executable_directory.empty() ? std::string("the executable") : executable_directory) + " nor in " +
+            VAREN_BINARY_DIR + "; run tools/setup.sh to build it, or set VAREN_MODEL to a model file"),
+      "model", "PATH");
 }
 
 std::string resolve_model_path(const std::string& path) { return path.empty() ? default_model_path() : path; }

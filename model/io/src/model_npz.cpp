@@ -19,12 +19,14 @@ using Shape = std::vector<std::int64_t>;
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 constexpr std::int64_t kAny = -1;  // a dimension any size matches
 
-const char* const kMuscleKeys[] = {"muscle_vertex_lists", "muscle_vertex_offsets", "Bm_weights", "Bm_offsets", "A", "W_m"};
+const char* const kMuscleKeys[] = {
+    "muscle_vertex_lists", "muscle_vertex_offsets", "Bm_weights", "Bm_offsets", "A", "W_m"};
 
 // ---- writing ----
 
 NdArray int_array(const std::vector<int>& values, DType dtype = DType::Int32) {
-  return NdArray::from_ints(std::vector<std::int64_t>(values.begin(), values.end()), {static_cast<std::int64_t>(values.size())}, dtype);
+  return NdArray::from_ints(std::vector<std::int64_t>(values.begin(), values.end()),
+                            {static_cast<std::int64_t>(values.size())}, dtype);
 }
 
 NdArray offsets_array(const std::vector<std::int64_t>& offsets) {
@@ -49,7 +51,8 @@ NdArray vertex_major_array(const Eigen::MatrixXd& matrix) {
 
 std::string shape_text(const Shape& shape) {
   std::string text = "(";
-  for (size_t k = 0; k < shape.size(); ++k) text += (k ? ", " : "") + (shape[k] == kAny ? std::string("*") : std::to_string(shape[k]));
+  for (size_t k = 0; k < shape.size(); ++k)
+    text += (k ? ", " : "") + (shape[k] == kAny ? std::string("*") : std::to_string(shape[k]));
   return text + (shape.size() == 1 ? ",)" : ")");
 }
 
@@ -120,8 +123,9 @@ class ArchiveReader {
   std::vector<int> offsets(const std::string& key, std::int64_t count, std::int64_t total) const {
     const std::vector<int> offsets = ints(key, {count + 1});
     if (offsets.front() != 0 || offsets.back() != total)
-      throw key_error(source_, key, "expected offsets from 0 to " + std::to_string(total) + ", got " + std::to_string(offsets.front()) +
-                                        " to " + std::to_string(offsets.back()));
+      throw key_error(source_, key,
+                      "expected offsets from 0 to " + std::to_string(total) + ", got " +
+                          std::to_string(offsets.front()) + " to " + std::to_string(offsets.back()));
     for (size_t k = 1; k < offsets.size(); ++k)
       if (offsets[k] < offsets[k - 1]) throw key_error(source_, key, "offsets decrease at entry " + std::to_string(k));
     return offsets;
@@ -163,9 +167,11 @@ Meta read_meta(const ArchiveReader& archive) {
       throw archive.error(std::string("meta.") + name, std::string("expected ") + what);
     return meta[name];
   };
-  const auto version = field("format_version", nlohmann::json::value_t::number_unsigned, "a format version number").get<int>();
+  const auto version =
+      field("format_version", nlohmann::json::value_t::number_unsigned, "a format version number").get<int>();
   if (version > kModelArchiveVersion)
-    throw archive.error("meta.format_version", "archive format " + std::to_string(version) + " is newer than this toolkit reads (" +
+    throw archive.error("meta.format_version", "archive format " + std::to_string(version) +
+                                                   " is newer than this toolkit reads (" +
                                                    std::to_string(kModelArchiveVersion) + ")");
   const std::string units = field("units", nlohmann::json::value_t::string, "a string").get<std::string>();
   if (units != "m") throw archive.error("meta.units", "expected \"m\" (metres), got \"" + units + "\"");
@@ -218,11 +224,13 @@ std::map<std::string, NdArray> model_to_npz_arrays(const BodyModel& model) {
   arrays["part_offsets"] = offsets_array(part_offsets);
 
   if (model.muscle_labels.size() > 0)
-    arrays["muscle_labels"] = int_array(std::vector<int>(model.muscle_labels.data(), model.muscle_labels.data() + model.muscle_labels.size()));
+    arrays["muscle_labels"] = int_array(
+        std::vector<int>(model.muscle_labels.data(), model.muscle_labels.data() + model.muscle_labels.size()));
 
   std::vector<std::string> landmark_names;
   std::vector<int> landmark_vertices;
-  for (const auto& [landmark, id] : model.landmarks) landmark_names.push_back(landmark), landmark_vertices.push_back(id);
+  for (const auto& [landmark, id] : model.landmarks)
+    landmark_names.push_back(landmark), landmark_vertices.push_back(id);
   arrays["landmark_names"] = NdArray::from_strings(landmark_names);
   arrays["landmark_vertices"] = int_array(landmark_vertices);
   arrays["fixed_vertices"] = int_array(model.fixed_vertices);
@@ -286,10 +294,11 @@ BodyModel model_from_npz_arrays(const std::map<std::string, NdArray>& arrays, co
   const std::vector<std::string> part_names = archive.strings("part_names", {kAny});
   require_unique(part_names, archive, "part_names");
   const std::vector<int> part_vertices = archive.ints("part_vertices", {kAny});
-  const std::vector<int> part_offsets =
-      archive.offsets("part_offsets", static_cast<std::int64_t>(part_names.size()), static_cast<std::int64_t>(part_vertices.size()));
+  const std::vector<int> part_offsets = archive.offsets("part_offsets", static_cast<std::int64_t>(part_names.size()),
+                                                        static_cast<std::int64_t>(part_vertices.size()));
   for (size_t p = 0; p < part_names.size(); ++p)
-    model.parts[part_names[p]] = std::vector<int>(part_vertices.begin() + part_offsets[p], part_vertices.begin() + part_offsets[p + 1]);
+    model.parts[part_names[p]] =
+        std::vector<int>(part_vertices.begin() + part_offsets[p], part_vertices.begin() + part_offsets[p + 1]);
 
   if (archive.has("muscle_labels")) {
     const std::vector<int> labels = archive.ints("muscle_labels", {V});
@@ -300,7 +309,8 @@ BodyModel model_from_npz_arrays(const std::map<std::string, NdArray>& arrays, co
 
   const std::vector<std::string> landmark_names = archive.strings("landmark_names", {kAny});
   require_unique(landmark_names, archive, "landmark_names");
-  const std::vector<int> landmark_vertices = archive.ints("landmark_vertices", {static_cast<std::int64_t>(landmark_names.size())});
+  const std::vector<int> landmark_vertices =
+      archive.ints("landmark_vertices", {static_cast<std::int64_t>(landmark_names.size())});
   for (size_t l = 0; l < landmark_names.size(); ++l) model.landmarks[landmark_names[l]] = landmark_vertices[l];
   model.fixed_vertices = archive.ints("fixed_vertices", {kAny});
 
@@ -313,15 +323,18 @@ BodyModel model_from_npz_arrays(const std::map<std::string, NdArray>& arrays, co
     const std::int64_t M = muscles.A.rows();
     muscles.W_m = archive.matrix("W_m", {M, P});
     const std::vector<int> lists = archive.ints("muscle_vertex_lists", {kAny});
-    const std::vector<int> list_offsets = archive.offsets("muscle_vertex_offsets", M, static_cast<std::int64_t>(lists.size()));
-    const RowMajorMatrix decoders = archive.c_order_matrix("Bm_weights", {3 * static_cast<std::int64_t>(lists.size()), P});
+    const std::vector<int> list_offsets =
+        archive.offsets("muscle_vertex_offsets", M, static_cast<std::int64_t>(lists.size()));
+    const RowMajorMatrix decoders =
+        archive.c_order_matrix("Bm_weights", {3 * static_cast<std::int64_t>(lists.size()), P});
     const std::vector<int> decoder_offsets = archive.offsets("Bm_offsets", M, decoders.rows());
     for (std::int64_t i = 0; i < M; ++i) {
       const int n = list_offsets[i + 1] - list_offsets[i];
       if (decoder_offsets[i + 1] - decoder_offsets[i] != 3 * n)
         throw archive.error("Bm_offsets", "muscle " + std::to_string(i) + " has " + std::to_string(n) +
                                               " vertices in muscle_vertex_offsets but " +
-                                              std::to_string(decoder_offsets[i + 1] - decoder_offsets[i]) + " decoder rows (expected 3 per vertex)");
+                                              std::to_string(decoder_offsets[i + 1] - decoder_offsets[i]) +
+                                              " decoder rows (expected 3 per vertex)");
       muscles.vertex_lists.emplace_back(lists.begin() + list_offsets[i], lists.begin() + list_offsets[i + 1]);
       muscles.decoders.push_back(decoders.middleRows(decoder_offsets[i], 3 * n));
     }

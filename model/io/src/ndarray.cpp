@@ -77,13 +77,20 @@ std::vector<std::uint32_t> decode_utf8(const std::string& text) {
 
 std::string dtype_descr(DType dtype, int unicode_length) {
   switch (dtype) {
-    case DType::Bool: return "|b1";
-    case DType::UInt8: return "|u1";
-    case DType::Int32: return "<i4";
-    case DType::Int64: return "<i8";
-    case DType::Float32: return "<f4";
-    case DType::Float64: return "<f8";
-    case DType::Unicode: return "<U" + std::to_string(unicode_length);
+    case DType::Bool:
+      return "|b1";
+    case DType::UInt8:
+      return "|u1";
+    case DType::Int32:
+      return "<i4";
+    case DType::Int64:
+      return "<i8";
+    case DType::Float32:
+      return "<f4";
+    case DType::Float64:
+      return "<f8";
+    case DType::Unicode:
+      return "<U" + std::to_string(unicode_length);
   }
   return "?";
 }
@@ -97,12 +104,16 @@ std::int64_t NdArray::size() const {
 int NdArray::item_size() const {
   switch (dtype) {
     case DType::Bool:
-    case DType::UInt8: return 1;
+    case DType::UInt8:
+      return 1;
     case DType::Int32:
-    case DType::Float32: return 4;
+    case DType::Float32:
+      return 4;
     case DType::Int64:
-    case DType::Float64: return 8;
-    case DType::Unicode: return 4 * unicode_length;
+    case DType::Float64:
+      return 8;
+    case DType::Unicode:
+      return 4 * unicode_length;
   }
   return 0;
 }
@@ -115,13 +126,18 @@ std::string NdArray::shape_text() const {
 }
 
 double NdArray::value(std::int64_t i) const {
-  if (i < 0 || i >= size()) throw Error("array element " + std::to_string(i) + " outside an array of shape " + shape_text());
+  if (i < 0 || i >= size())
+    throw Error("array element " + std::to_string(i) + " outside an array of shape " + shape_text());
   const unsigned char* p = data.data() + i * item_size();
   switch (dtype) {
-    case DType::Bool: return p[0] != 0 ? 1.0 : 0.0;
-    case DType::UInt8: return p[0];
-    case DType::Int32: return static_cast<std::int32_t>(static_cast<std::uint32_t>(load_le(p, 4)));
-    case DType::Int64: return static_cast<double>(static_cast<std::int64_t>(load_le(p, 8)));
+    case DType::Bool:
+      return p[0] != 0 ? 1.0 : 0.0;
+    case DType::UInt8:
+      return p[0];
+    case DType::Int32:
+      return static_cast<std::int32_t>(static_cast<std::uint32_t>(load_le(p, 4)));
+    case DType::Int64:
+      return static_cast<double>(static_cast<std::int64_t>(load_le(p, 8)));
     case DType::Float32: {
       const auto bits = static_cast<std::uint32_t>(load_le(p, 4));
       float f;
@@ -134,13 +150,15 @@ double NdArray::value(std::int64_t i) const {
       std::memcpy(&d, &bits, 8);
       return d;
     }
-    case DType::Unicode: break;
+    case DType::Unicode:
+      break;
   }
   throw Error("a unicode array of shape " + shape_text() + " has no numeric value");
 }
 
 std::vector<double> NdArray::to_doubles(const std::string& file, const std::string& key) const {
-  if (dtype == DType::Unicode) throw array_error(file, key, "expected a numeric array, got dtype " + dtype_descr(dtype, unicode_length));
+  if (dtype == DType::Unicode)
+    throw array_error(file, key, "expected a numeric array, got dtype " + dtype_descr(dtype, unicode_length));
   const std::int64_t n = size();
   std::vector<double> values(static_cast<size_t>(n));
 #if __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
@@ -155,7 +173,8 @@ std::vector<double> NdArray::to_doubles(const std::string& file, const std::stri
 }
 
 std::vector<std::int64_t> NdArray::to_ints(const std::string& file, const std::string& key) const {
-  if (dtype == DType::Unicode) throw array_error(file, key, "expected an integer array, got dtype " + dtype_descr(dtype, unicode_length));
+  if (dtype == DType::Unicode)
+    throw array_error(file, key, "expected an integer array, got dtype " + dtype_descr(dtype, unicode_length));
   const std::int64_t n = size();
   std::vector<std::int64_t> values(static_cast<size_t>(n));
   for (std::int64_t i = 0; i < n; ++i) {
@@ -174,7 +193,8 @@ std::vector<std::int64_t> NdArray::to_ints(const std::string& file, const std::s
 
 std::string NdArray::string_at(std::int64_t i) const {
   if (dtype != DType::Unicode) throw Error("expected a unicode array, got dtype " + dtype_descr(dtype));
-  if (i < 0 || i >= size()) throw Error("array element " + std::to_string(i) + " outside an array of shape " + shape_text());
+  if (i < 0 || i >= size())
+    throw Error("array element " + std::to_string(i) + " outside an array of shape " + shape_text());
   const unsigned char* p = data.data() + i * item_size();
   int length = unicode_length;
   while (length > 0 && load_le(p + 4 * (length - 1), 4) == 0) --length;
@@ -189,7 +209,8 @@ std::string NdArray::string_at(std::int64_t i) const {
 }
 
 std::vector<std::string> NdArray::to_strings(const std::string& file, const std::string& key) const {
-  if (dtype != DType::Unicode) throw array_error(file, key, "expected a unicode string array, got dtype " + dtype_descr(dtype));
+  if (dtype != DType::Unicode)
+    throw array_error(file, key, "expected a unicode string array, got dtype " + dtype_descr(dtype));
   std::vector<std::string> values;
   values.reserve(static_cast<size_t>(size()));
   try {
@@ -232,10 +253,18 @@ NdArray NdArray::from_matrix(const Eigen::MatrixXd& matrix, DType dtype) {
       if (integral && !(std::isfinite(v) && std::fabs(v) < 9.2e18))
         throw Error("NdArray::from_matrix: value " + std::to_string(v) + " does not fit dtype " + dtype_descr(dtype));
       switch (dtype) {
-        case DType::Bool: p[0] = v != 0.0 ? 1 : 0; break;
-        case DType::UInt8: p[0] = static_cast<unsigned char>(v); break;
-        case DType::Int32: store_le(p, static_cast<std::uint32_t>(static_cast<std::int32_t>(v)), 4); break;
-        case DType::Int64: store_le(p, static_cast<std::uint64_t>(static_cast<std::int64_t>(v)), 8); break;
+        case DType::Bool:
+          p[0] = v != 0.0 ? 1 : 0;
+          break;
+        case DType::UInt8:
+          p[0] = static_cast<unsigned char>(v);
+          break;
+        case DType::Int32:
+          store_le(p, static_cast<std::uint32_t>(static_cast<std::int32_t>(v)), 4);
+          break;
+        case DType::Int64:
+          store_le(p, static_cast<std::uint64_t>(static_cast<std::int64_t>(v)), 8);
+          break;
         case DType::Float32: {
           const float f = static_cast<float>(v);
           std::uint32_t bits;
@@ -249,7 +278,8 @@ NdArray NdArray::from_matrix(const Eigen::MatrixXd& matrix, DType dtype) {
           store_le(p, bits, 8);
           break;
         }
-        case DType::Unicode: break;
+        case DType::Unicode:
+          break;
       }
     }
   return array;
@@ -262,7 +292,8 @@ NdArray NdArray::from_ints(const std::vector<std::int64_t>& values, std::vector<
   if (dtype == DType::Unicode || dtype == DType::Float32 || dtype == DType::Float64)
     throw Error("NdArray::from_ints: dtype " + dtype_descr(dtype) + " is not an integer dtype");
   if (array.size() != static_cast<std::int64_t>(values.size()))
-    throw Error("NdArray::from_ints: " + std::to_string(values.size()) + " values do not fill shape " + array.shape_text());
+    throw Error("NdArray::from_ints: " + std::to_string(values.size()) + " values do not fill shape " +
+                array.shape_text());
   const int item = array.item_size();
   array.data.resize(values.size() * item);
   for (size_t i = 0; i < values.size(); ++i) {
@@ -271,7 +302,8 @@ NdArray NdArray::from_ints(const std::vector<std::int64_t>& values, std::vector<
                       (dtype == DType::Int32 && v >= std::numeric_limits<std::int32_t>::min() &&
                        v <= std::numeric_limits<std::int32_t>::max()) ||
                       (dtype == DType::UInt8 && v >= 0 && v <= 255) || (dtype == DType::Bool && (v == 0 || v == 1));
-    if (!fits) throw Error("NdArray::from_ints: value " + std::to_string(v) + " does not fit dtype " + dtype_descr(dtype));
+    if (!fits)
+      throw Error("NdArray::from_ints: value " + std::to_string(v) + " does not fit dtype " + dtype_descr(dtype));
     store_le(array.data.data() + i * item, static_cast<std::uint64_t>(v), item);
   }
   return array;
@@ -296,7 +328,8 @@ NdArray NdArray::from_strings(const std::vector<std::string>& utf8, std::vector<
   array.unicode_length = static_cast<int>(longest);
   array.shape = shape.empty() ? std::vector<std::int64_t>{static_cast<std::int64_t>(utf8.size())} : std::move(shape);
   if (array.size() != static_cast<std::int64_t>(utf8.size()))
-    throw Error("NdArray::from_strings: " + std::to_string(utf8.size()) + " strings do not fill shape " + array.shape_text());
+    throw Error("NdArray::from_strings: " + std::to_string(utf8.size()) + " strings do not fill shape " +
+                array.shape_text());
   const int item = array.item_size();
   array.data.assign(utf8.size() * item, 0);
   for (size_t i = 0; i < codes.size(); ++i)

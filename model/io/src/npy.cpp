@@ -19,7 +19,7 @@ constexpr size_t kMagicSize = 6;
 constexpr size_t kAlignment = 64;
 
 struct Header {
-  std::string descr;            // the literal text when it is not a plain string (structured dtypes)
+  std::string descr;  // the literal text when it is not a plain string (structured dtypes)
   bool descr_is_string = false;
   bool fortran_order = false;
   std::vector<std::int64_t> shape;
@@ -30,7 +30,8 @@ struct Header {
 // and tuples of ints. Anything else is reported with its position.
 class HeaderParser {
  public:
-  HeaderParser(const std::string& text, const std::string& file, const std::string& key) : text_(text), file_(file), key_(key) {}
+  HeaderParser(const std::string& text, const std::string& file, const std::string& key)
+      : text_(text), file_(file), key_(key) {}
 
   Header parse() {
     Header header;
@@ -70,7 +71,8 @@ class HeaderParser {
 
  private:
   [[noreturn]] void fail(const std::string& what) const {
-    const std::string message = "bad .npy header at character " + std::to_string(at_) + ": " + what + " in \"" + text_ + "\"";
+    const std::string message =
+        "bad .npy header at character " + std::to_string(at_) + ": " + what + " in \"" + text_ + "\"";
     throw key_.empty() ? file_error(file_, message) : key_error(file_, key_, message);
   }
   char peek() const {
@@ -195,7 +197,8 @@ ParsedDescr parse_descr(const Header& header, const std::string& file, const std
   } else if (body == "u1") {
     parsed.dtype = DType::UInt8;
   } else if (body.size() >= 2 && body[0] == 'U' && body.size() <= 8 &&
-             std::all_of(body.begin() + 1, body.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); })) {
+             std::all_of(body.begin() + 1, body.end(),
+                         [](char c) { return std::isdigit(static_cast<unsigned char>(c)); })) {
     parsed.dtype = DType::Unicode, parsed.swap_width = 4;
     parsed.unicode_length = std::stoi(body.substr(1));
   } else {
@@ -206,7 +209,8 @@ ParsedDescr parse_descr(const Header& header, const std::string& file, const std
 
 // Fortran order stores the first index fastest; walk the C-order output and the matching
 // Fortran offset together.
-std::vector<unsigned char> fortran_to_c(const std::vector<unsigned char>& in, const std::vector<std::int64_t>& shape, int item) {
+std::vector<unsigned char> fortran_to_c(const std::vector<unsigned char>& in, const std::vector<std::int64_t>& shape,
+                                        int item) {
   const size_t rank = shape.size();
   std::vector<std::int64_t> stride(rank, 1);
   for (size_t k = 1; k < rank; ++k) stride[k] = stride[k - 1] * shape[k - 1];
@@ -236,7 +240,9 @@ NdArray parse_npy(const std::string& bytes, const std::string& file, const std::
   const int major = static_cast<unsigned char>(bytes[6]);
   const int minor = static_cast<unsigned char>(bytes[7]);
   if (major < 1 || major > 3 || minor != 0)
-    throw npy_error(file, key, ".npy format version " + std::to_string(major) + "." + std::to_string(minor) + " is not supported (1.0, 2.0, 3.0)");
+    throw npy_error(file, key,
+                    ".npy format version " + std::to_string(major) + "." + std::to_string(minor) +
+                        " is not supported (1.0, 2.0, 3.0)");
   size_t header_start = 10;
   std::uint64_t header_length = static_cast<unsigned char>(bytes[8]) | static_cast<unsigned char>(bytes[9]) << 8;
   if (major >= 2) {
@@ -246,8 +252,9 @@ NdArray parse_npy(const std::string& bytes, const std::string& file, const std::
     for (int b = 3; b >= 0; --b) header_length = (header_length << 8) | static_cast<unsigned char>(bytes[8 + b]);
   }
   if (header_length > bytes.size() - header_start)
-    throw npy_error(file, key, "truncated .npy header (" + std::to_string(header_length) + " bytes declared, " +
-                                   std::to_string(bytes.size() - header_start) + " present)");
+    throw npy_error(file, key,
+                    "truncated .npy header (" + std::to_string(header_length) + " bytes declared, " +
+                        std::to_string(bytes.size() - header_start) + " present)");
   const std::string text = bytes.substr(header_start, header_length);
   const Header header = HeaderParser(text, file, key).parse();
   const ParsedDescr descr = parse_descr(header, file, key);
@@ -267,21 +274,23 @@ NdArray parse_npy(const std::string& bytes, const std::string& file, const std::
     count *= e;
   }
   if (count * item != available)
-    throw npy_error(file, key, "shape " + array.shape_text() + " of dtype '" + header.descr + "' needs " +
-                                   std::to_string(count * item) + " bytes of data, the array holds " + std::to_string(available) +
-                                   (count * item > available ? " (truncated)" : ""));
+    throw npy_error(file, key,
+                    "shape " + array.shape_text() + " of dtype '" + header.descr + "' needs " +
+                        std::to_string(count * item) + " bytes of data, the array holds " + std::to_string(available) +
+                        (count * item > available ? " (truncated)" : ""));
   array.data.assign(bytes.begin() + static_cast<std::ptrdiff_t>(data_start), bytes.end());
   if (descr.big_endian && descr.swap_width > 1)
     for (size_t at = 0; at < array.data.size(); at += descr.swap_width)
       std::reverse(array.data.begin() + at, array.data.begin() + at + descr.swap_width);
-  if (header.fortran_order && array.shape.size() > 1) array.data = fortran_to_c(array.data, array.shape, static_cast<int>(item));
+  if (header.fortran_order && array.shape.size() > 1)
+    array.data = fortran_to_c(array.data, array.shape, static_cast<int>(item));
   return array;
 }
 
 std::string serialize_npy(const NdArray& array) {
   if (array.data.size() != static_cast<std::uint64_t>(array.size()) * array.item_size())
-    throw Error("serialize_npy: " + std::to_string(array.data.size()) + " data bytes do not match shape " + array.shape_text() +
-                " of dtype " + dtype_descr(array.dtype, array.unicode_length));
+    throw Error("serialize_npy: " + std::to_string(array.data.size()) + " data bytes do not match shape " +
+                array.shape_text() + " of dtype " + dtype_descr(array.dtype, array.unicode_length));
   for (std::int64_t extent : array.shape)
     if (extent < 0) throw Error("serialize_npy: negative dimension in shape " + array.shape_text());
   std::string header = "{'descr': '" + dtype_descr(array.dtype, array.unicode_length) +

@@ -1,7 +1,7 @@
 #include "varen/model/io/npz.h"
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/npy.h"
 #include "varen/model/io/zip_archive.h"
 
@@ -35,7 +35,8 @@ std::string serialize_npz(const std::map<std::string, NdArray>& arrays, bool com
   return writer.finish();
 }
 
-void write_npz(const std::string& path, const std::map<std::string, NdArray>& arrays, bool compress, double min_saving) {
+void write_npz(const std::string& path, const std::map<std::string, NdArray>& arrays, bool compress,
+               double min_saving) {
   std::string bytes;
   try {
     bytes = serialize_npz(arrays, compress, min_saving);

@@ -8,8 +8,8 @@
 #include <mutex>
 #include <set>
 
-#include "varen/model/io/cpython_set_order.h"
 #include "varen/model/error.h"
+#include "varen/model/io/cpython_set_order.h"
 #include "varen/model/io/pickle_reader.h"
 #include "varen/model/io/torch_checkpoint.h"
 
@@ -36,8 +36,8 @@ class KeyReader {
   KeyReader(const PickleValue& dict, std::string file, std::string prefix = "")
       : dict_(dict), file_(std::move(file)), prefix_(std::move(prefix)) {
     if (dict.kind != PickleKind::Dict)
-      throw file_error(file_, (prefix_.empty() ? std::string("the pickle") : "key '" + prefix_ + "'") +
-                                  " holds a " + dict.type_name() + ", expected a dict");
+      throw file_error(file_, (prefix_.empty() ? std::string("the pickle") : "key '" + prefix_ + "'") + " holds a " +
+                                  dict.type_name() + ", expected a dict");
   }
 
   const PickleValue* optional(const std::string& key) {
@@ -119,7 +119,8 @@ Eigen::MatrixXd stacked_basis(const PickleValue& value, int num_vertices, const 
   const bool three_d = shape.size() == 3 && shape[0] == num_vertices && shape[1] == 3;
   const bool two_d = shape.size() == 2 && shape[0] == 3 * static_cast<std::int64_t>(num_vertices);
   if (!three_d && !two_d)
-    throw key_error(file, key, "expected shape (" + std::to_string(num_vertices) + ", 3, K), got " + array.shape_text());
+    throw key_error(file, key,
+                    "expected shape (" + std::to_string(num_vertices) + ", 3, K), got " + array.shape_text());
   const std::int64_t cols = shape.back();
   const std::vector<double> values = array.to_doubles(file, key);
   Eigen::MatrixXd matrix(3 * num_vertices, cols);
@@ -133,8 +134,9 @@ Eigen::MatrixXd dense_matrix(const PickleValue& value, Eigen::Index rows, Eigen:
                              const std::string& key) {
   const NdArray& array = array_of(value, file, key);
   if (array.shape.size() != 2 || array.shape[0] != rows || array.shape[1] != cols)
-    throw key_error(file, key, "expected shape (" + std::to_string(rows) + ", " + std::to_string(cols) + "), got " +
-                                   array.shape_text());
+    throw key_error(
+        file, key,
+        "expected shape (" + std::to_string(rows) + ", " + std::to_string(cols) + "), got " + array.shape_text());
   return array.to_matrix(file, key);
 }
 
@@ -145,8 +147,9 @@ SparseRowMatrix sparse_matrix(const PickleValue& value, Eigen::Index rows, Eigen
   if (value.kind == PickleKind::Sparse) {
     const SparseMatrixData& sparse = *value.sparse;
     if (sparse.rows != rows || sparse.cols != cols)
-      throw key_error(file, key, "expected shape (" + std::to_string(rows) + ", " + std::to_string(cols) + "), got (" +
-                                     std::to_string(sparse.rows) + ", " + std::to_string(sparse.cols) + ")");
+      throw key_error(file, key,
+                      "expected shape (" + std::to_string(rows) + ", " + std::to_string(cols) + "), got (" +
+                          std::to_string(sparse.rows) + ", " + std::to_string(sparse.cols) + ")");
     const auto indptr = sparse.indptr.to_ints(file, key + ".indptr");
     const auto indices = sparse.indices.to_ints(file, key + ".indices");
     const auto data = sparse.data.to_doubles(file, key + ".data");
@@ -159,7 +162,8 @@ SparseRowMatrix sparse_matrix(const PickleValue& value, Eigen::Index rows, Eigen
       if (indptr[outer + 1] < indptr[outer]) throw key_error(file, key, "sparse indptr is not ascending");
       for (std::int64_t k = indptr[outer]; k < indptr[outer + 1]; ++k) {
         const std::int64_t inner = indices[static_cast<std::size_t>(k)];
-        if (inner < 0 || inner >= minor) throw key_error(file, key, "sparse index " + std::to_string(inner) + " out of range");
+        if (inner < 0 || inner >= minor)
+          throw key_error(file, key, "sparse index " + std::to_string(inner) + " out of range");
         const auto r = static_cast<int>(sparse.column_major ? inner : outer);
         const auto c = static_cast<int>(sparse.column_major ? outer : inner);
         triplets.emplace_back(r, c, data[static_cast<std::size_t>(k)]);
@@ -187,16 +191,19 @@ std::vector<std::string> joint_names_from_parts(const PickleValue* parts, int nu
       }
       const std::int64_t j = index->as_int("parts." + key->text);
       if (j < 0 || j >= num_joints || !names[static_cast<std::size_t>(j)].empty())
-        throw key_error(file, "parts." + key->text, "joint index " + std::to_string(j) + " is out of range or repeated");
+        throw key_error(file, "parts." + key->text,
+                        "joint index " + std::to_string(j) + " is out of range or repeated");
       names[static_cast<std::size_t>(j)] = key->text;
     }
   }
   for (int j = 0; j < num_joints; ++j)
-    if (!complete || names[static_cast<std::size_t>(j)].empty()) names[static_cast<std::size_t>(j)] = "joint_" + std::to_string(j);
+    if (!complete || names[static_cast<std::size_t>(j)].empty())
+      names[static_cast<std::size_t>(j)] = "joint_" + std::to_string(j);
   return names;
 }
 
-std::map<std::string, std::vector<int>> part_vertices(const PickleValue& value, const std::vector<std::string>& joint_names,
+std::map<std::string, std::vector<int>> part_vertices(const PickleValue& value,
+                                                      const std::vector<std::string>& joint_names,
                                                       const std::string& file, const std::string& key) {
   std::map<std::string, std::vector<int>> parts;
   if (value.kind == PickleKind::Dict) {
@@ -206,8 +213,9 @@ std::map<std::string, std::vector<int>> part_vertices(const PickleValue& value, 
     }
   } else if (value.kind == PickleKind::List || value.kind == PickleKind::Tuple) {
     if (value.items.size() > joint_names.size())
-      throw key_error(file, key, "lists " + std::to_string(value.items.size()) + " parts for " +
-                                     std::to_string(joint_names.size()) + " joints");
+      throw key_error(file, key,
+                      "lists " + std::to_string(value.items.size()) + " parts for " +
+                          std::to_string(joint_names.size()) + " joints");
     for (std::size_t k = 0; k < value.items.size(); ++k)
       parts[joint_names[k]] = int_list(*value.items[k], file, key + "[" + std::to_string(k) + "]");
   } else {
@@ -217,7 +225,8 @@ std::map<std::string, std::vector<int>> part_vertices(const PickleValue& value, 
 }
 
 std::string lower(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(text.begin(), text.end(), text.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return text;
 }
 
@@ -235,11 +244,14 @@ BodyModel read_smpl_pickle(const std::string& path, bool with_posedirs) {
   model.name = fs::path(path).stem().string();
   model.v_template = array_of(keys.required("v_template"), path, "v_template").to_matrix(path, "v_template");
   if (model.v_template.cols() != 3)
-    throw key_error(path, "v_template", "expected shape (V, 3), got " + array_of(keys.required("v_template"), path, "v_template").shape_text());
+    throw key_error(
+        path, "v_template",
+        "expected shape (V, 3), got " + array_of(keys.required("v_template"), path, "v_template").shape_text());
   const int V = model.num_vertices();
 
   const NdArray& faces = array_of(keys.required("f"), path, "f");
-  if (faces.shape.size() != 2 || faces.shape[1] != 3) throw key_error(path, "f", "expected shape (F, 3), got " + faces.shape_text());
+  if (faces.shape.size() != 2 || faces.shape[1] != 3)
+    throw key_error(path, "f", "expected shape (F, 3), got " + faces.shape_text());
   const auto face_ids = faces.to_ints(path, "f");
   model.faces.resize(faces.shape[0], 3);
   for (Eigen::Index i = 0; i < model.faces.size(); ++i)
@@ -253,7 +265,9 @@ BodyModel read_smpl_pickle(const std::string& path, bool with_posedirs) {
   const auto table = kintree.to_ints(path, "kintree_table");
   const int J = checked_int(kintree.shape[1], path, "kintree_table");
   model.parents.resize(static_cast<std::size_t>(J));
-  for (int j = 0; j < J; ++j) model.parents[static_cast<std::size_t>(j)] = j == 0 ? -1 : checked_int(table[static_cast<std::size_t>(j)], path, "kintree_table");
+  for (int j = 0; j < J; ++j)
+    model.parents[static_cast<std::size_t>(j)] =
+        j == 0 ? -1 : checked_int(table[static_cast<std::size_t>(j)], path, "kintree_table");
 
   model.J_regressor = sparse_matrix(keys.required("J_regressor"), J, V, path, "J_regressor");
   model.lbs_weights = sparse_matrix(keys.required("weights"), V, J, path, "weights");
@@ -273,7 +287,8 @@ BodyModel read_smpl_pickle(const std::string& path, bool with_posedirs) {
   if (const PickleValue* labels = keys.optional("muscle_labels")) {
     const auto values = ints_of(*labels, path, "muscle_labels");
     model.muscle_labels.resize(static_cast<Eigen::Index>(values.size()));
-    for (std::size_t v = 0; v < values.size(); ++v) model.muscle_labels(static_cast<Eigen::Index>(v)) = checked_int(values[v], path, "muscle_labels");
+    for (std::size_t v = 0; v < values.size(); ++v)
+      model.muscle_labels(static_cast<Eigen::Index>(v)) = checked_int(values[v], path, "muscle_labels");
   }
   keys.skip("J");  // Template joints: recomputed from the regressor, as the reference does.
   keys.warn_unused();
@@ -286,8 +301,9 @@ Eigen::MatrixXd tensor_matrix(KeyReader& keys, const std::string& key, Eigen::In
   const NdArray& array = array_of(value, keys.file(), keys.name(key));
   if (array.shape.size() != 2 || (cols >= 0 && array.shape[1] != cols))
     throw key_error(keys.file(), keys.name(key),
-                    "expected a 2-D tensor" + (cols >= 0 ? " with " + std::to_string(cols) + " columns" : std::string()) +
-                        ", got " + array.shape_text());
+                    "expected a 2-D tensor" +
+                        (cols >= 0 ? " with " + std::to_string(cols) + " columns" : std::string()) + ", got " +
+                        array.shape_text());
   return array.to_matrix(keys.file(), keys.name(key));
 }
 
@@ -295,24 +311,26 @@ Eigen::MatrixXd tensor_matrix(KeyReader& keys, const std::string& key, Eigen::In
 
 const std::vector<std::string>& varen_muscle_parts() {
   static const std::vector<std::string> parts = {
-      "LScapula", "RScapula", "Spine1", "Spine2", "LBLeg1", "LBLeg2", "LBLeg3", "Neck1",
-      "Neck2",    "Neck",     "Spine",  "LFLeg1", "LFLeg2", "LFLeg3", "RFLeg2", "RFLeg3",
-      "RFLeg1",   "Pelvis",   "RBLeg2", "RBLeg3", "RBLeg1", "Head"};
+      "LScapula", "RScapula", "Spine1", "Spine2", "LBLeg1", "LBLeg2", "LBLeg3", "Neck1",  "Neck2",  "Neck",   "Spine",
+      "LFLeg1",   "LFLeg2",   "LFLeg3", "RFLeg2", "RFLeg3", "RFLeg1", "Pelvis", "RBLeg2", "RBLeg3", "RBLeg1", "Head"};
   return parts;
 }
 
 std::vector<std::vector<int>> varen_muscle_vertex_lists(const std::map<std::string, std::vector<int>>& parts,
-                                                        const Eigen::VectorXi& muscle_labels, const std::string& source) {
+                                                        const Eigen::VectorXi& muscle_labels,
+                                                        const std::string& source) {
   if (muscle_labels.size() == 0) throw key_error(source, "muscle_labels", "missing: the muscle deformer needs them");
   std::vector<std::int64_t> all_muscle_vertices;
   for (const auto& part : varen_muscle_parts()) {
     const auto found = parts.find(part);
-    if (found == parts.end()) throw key_error(source, "part2vertices." + part, "missing: the muscle deformer needs this part");
+    if (found == parts.end())
+      throw key_error(source, "part2vertices." + part, "missing: the muscle deformer needs this part");
     all_muscle_vertices.insert(all_muscle_vertices.end(), found->second.begin(), found->second.end());
   }
   for (const std::int64_t v : all_muscle_vertices)
     if (v < 0 || v >= muscle_labels.size())
-      throw key_error(source, "part2vertices", "vertex id " + std::to_string(v) + " outside [0, " + std::to_string(muscle_labels.size()) + ")");
+      throw key_error(source, "part2vertices",
+                      "vertex id " + std::to_string(v) + " outside [0, " + std::to_string(muscle_labels.size()) + ")");
   const int num_muscles = muscle_labels.maxCoeff() + 1;
   std::vector<std::vector<std::int64_t>> labelled(static_cast<std::size_t>(std::max(num_muscles, 0)));
   for (Eigen::Index v = 0; v < muscle_labels.size(); ++v)
@@ -336,8 +354,9 @@ MuscleDeformer read_varen_muscle_deformer(const std::string& pth_path, const Bod
   muscles.W_m = tensor_matrix(predictor, "muscledef.weight", P);
   muscles.A = tensor_matrix(predictor, "A", P);
   if (muscles.A.rows() != muscles.W_m.rows())
-    throw key_error(pth_path, "betas_muscle_predictor.A", "has " + std::to_string(muscles.A.rows()) + " rows, muscledef.weight has " +
-                                                              std::to_string(muscles.W_m.rows()));
+    throw key_error(pth_path, "betas_muscle_predictor.A",
+                    "has " + std::to_string(muscles.A.rows()) + " rows, muscledef.weight has " +
+                        std::to_string(muscles.W_m.rows()));
   muscles.vertex_lists = varen_muscle_vertex_lists(model.parts, model.muscle_labels, pth_path);
   if (static_cast<Eigen::Index>(muscles.vertex_lists.size()) != muscles.W_m.rows())
     throw key_error(pth_path, "betas_muscle_predictor.muscledef.weight",
@@ -352,8 +371,9 @@ MuscleDeformer read_varen_muscle_deformer(const std::string& pth_path, const Bod
     }
     Eigen::MatrixXd decoder = tensor_matrix(bm, key, P);
     if (decoder.rows() != rows)
-      throw key_error(pth_path, bm.name(key), "expected " + std::to_string(rows) + " rows (3 x " +
-                                                  std::to_string(rows / 3) + " muscle vertices), got " + std::to_string(decoder.rows()));
+      throw key_error(pth_path, bm.name(key),
+                      "expected " + std::to_string(rows) + " rows (3 x " + std::to_string(rows / 3) +
+                          " muscle vertices), got " + std::to_string(decoder.rows()));
     muscles.decoders.push_back(std::move(decoder));
   }
   top.warn_unused();
@@ -370,9 +390,11 @@ BodyModel load_smpl_pickle(const std::string& path) {
 
 BodyModel load_varen_download(const std::string& directory) {
   const std::string pkl = find_member_file(directory, "varen.pkl");
-  if (pkl.empty()) throw file_error(directory, "no VAREN.pkl in this folder (expected the official download: VAREN.pkl + varen.pth)");
+  if (pkl.empty())
+    throw file_error(directory, "no VAREN.pkl in this folder (expected the official download: VAREN.pkl + varen.pth)");
   const std::string pth = find_member_file(directory, "varen.pth");
-  if (pth.empty()) throw file_error(directory, "no varen.pth in this folder (expected the official download: VAREN.pkl + varen.pth)");
+  if (pth.empty())
+    throw file_error(directory, "no varen.pth in this folder (expected the official download: VAREN.pkl + varen.pth)");
   BodyModel model = read_smpl_pickle(pkl, false);
   model.name = "VAREN";
   model.muscles = read_varen_muscle_deformer(pth, model);

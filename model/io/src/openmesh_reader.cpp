@@ -56,11 +56,15 @@ class ArrayImporter : public OpenMesh::IO::BaseImporter {
     colors[v.idx()] << color[0], color[1], color[2];
     any_color = true;
   }
-  void set_color(VertexHandle v, const OpenMesh::Vec4uc& color) override { set_color(v, OpenMesh::Vec3uc(color[0], color[1], color[2])); }
+  void set_color(VertexHandle v, const OpenMesh::Vec4uc& color) override {
+    set_color(v, OpenMesh::Vec3uc(color[0], color[1], color[2]));
+  }
   void set_color(VertexHandle v, const OpenMesh::Vec3f& color) override {
     set_color(v, OpenMesh::Vec3uc(to_byte(color[0]), to_byte(color[1]), to_byte(color[2])));
   }
-  void set_color(VertexHandle v, const OpenMesh::Vec4f& color) override { set_color(v, OpenMesh::Vec3f(color[0], color[1], color[2])); }
+  void set_color(VertexHandle v, const OpenMesh::Vec4f& color) override {
+    set_color(v, OpenMesh::Vec3f(color[0], color[1], color[2]));
+  }
 
   // Edges, half-edges, face attributes, texture coordinates and status flags are not part of a
   // TriangleMesh: accept and drop them.
@@ -154,12 +158,14 @@ TriangleMesh read_mesh_openmesh(const std::string& path) {
     if (!ok) throw file_error(path, "OpenMesh could not parse the file as " + path.substr(path.find_last_of('.') + 1));
   }
   long long declared_vertices = 0, declared_faces = 0;
-  const bool is_off = path.size() >= 4 && (path.compare(path.size() - 4, 4, ".off") == 0 || path.compare(path.size() - 4, 4, ".OFF") == 0);
+  const bool is_off = path.size() >= 4 &&
+                      (path.compare(path.size() - 4, 4, ".off") == 0 || path.compare(path.size() - 4, 4, ".OFF") == 0);
   if (is_off && declared_off_counts(path, declared_vertices, declared_faces) &&
-      (declared_vertices != static_cast<long long>(importer.n_vertices()) || declared_faces != static_cast<long long>(importer.n_faces())))
-    throw file_error(path, "truncated OFF: the header declares " + std::to_string(declared_vertices) + " vertices and " +
-                               std::to_string(declared_faces) + " faces, the file holds " + std::to_string(importer.n_vertices()) +
-                               " and " + std::to_string(importer.n_faces()));
+      (declared_vertices != static_cast<long long>(importer.n_vertices()) ||
+       declared_faces != static_cast<long long>(importer.n_faces())))
+    throw file_error(path, "truncated OFF: the header declares " + std::to_string(declared_vertices) +
+                               " vertices and " + std::to_string(declared_faces) + " faces, the file holds " +
+                               std::to_string(importer.n_vertices()) + " and " + std::to_string(importer.n_faces()));
   TriangleMesh mesh;
   const auto V = static_cast<Eigen::Index>(importer.points.size());
   mesh.vertices.resize(V, 3);
@@ -174,7 +180,8 @@ TriangleMesh read_mesh_openmesh(const std::string& path) {
     for (Eigen::Index v = 0; v < V; ++v) mesh.colors.row(v) = importer.colors[v].transpose();
   }
   mesh.faces.resize(static_cast<Eigen::Index>(importer.triangles.size()), 3);
-  for (size_t t = 0; t < importer.triangles.size(); ++t) mesh.faces.row(static_cast<Eigen::Index>(t)) = importer.triangles[t].transpose();
+  for (size_t t = 0; t < importer.triangles.size(); ++t)
+    mesh.faces.row(static_cast<Eigen::Index>(t)) = importer.triangles[t].transpose();
   return mesh;
 }
 

@@ -77,13 +77,9 @@ const AllowedGlobal kAllowList[] = {
 
 Allowed id_of(const PickleValue& value) { return static_cast<Allowed>(value.integer); }
 
-bool is_global(const PickleValue& value, Allowed id) {
-  return value.kind == PickleKind::Global && id_of(value) == id;
-}
+bool is_global(const PickleValue& value, Allowed id) { return value.kind == PickleKind::Global && id_of(value) == id; }
 
-bool is_object(const PickleValue& value, Allowed id) {
-  return value.kind == PickleKind::Object && id_of(value) == id;
-}
+bool is_object(const PickleValue& value, Allowed id) { return value.kind == PickleKind::Object && id_of(value) == id; }
 
 std::string argument_name(const PickleValue& callable, std::size_t index) {
   return callable.text + " argument " + std::to_string(index + 1);
@@ -114,7 +110,8 @@ std::vector<std::int64_t> int_tuple(const PickleValue& value, const std::string&
 }
 
 // The bytes of a buffer argument: bytes, or a latin-1 decoded Python 2 string (as numpy does).
-std::string raw_bytes(const PickleValue& value, const std::string& what, PickleBudget& budget, const std::string& file) {
+std::string raw_bytes(const PickleValue& value, const std::string& what, PickleBudget& budget,
+                      const std::string& file) {
   budget.charge(static_cast<std::int64_t>(value.text.size()), what, file);
   if (value.kind == PickleKind::Bytes) return value.text;
   if (value.kind != PickleKind::String) throw file_error(file, what + ": expected bytes, got " + value.type_name());
@@ -172,7 +169,9 @@ NumpyType parse_descr(const std::string& descr, const std::string& file) {
 DType target_dtype(const NumpyType& type, const std::string& file) {
   const int size = type.item_size;
   switch (type.kind) {
-    case 'b': if (size == 1) return DType::Bool; break;
+    case 'b':
+      if (size == 1) return DType::Bool;
+      break;
     case 'u':
       if (size == 1) return DType::UInt8;
       if (size == 2) return DType::Int32;
@@ -186,18 +185,28 @@ DType target_dtype(const NumpyType& type, const std::string& file) {
       if (size == 4) return DType::Float32;
       if (size == 8) return DType::Float64;
       break;
-    case 'U': return DType::Unicode;
-    default: break;
+    case 'U':
+      return DType::Unicode;
+    default:
+      break;
   }
-  throw file_error(file, "numpy dtype '" + type.descr + "' is not supported (expected bool, integer, float32/64 or unicode)");
+  throw file_error(file,
+                   "numpy dtype '" + type.descr + "' is not supported (expected bool, integer, float32/64 or unicode)");
 }
 
 int dtype_size(DType dtype, int unicode_length) {
   switch (dtype) {
-    case DType::Bool: case DType::UInt8: return 1;
-    case DType::Int32: case DType::Float32: return 4;
-    case DType::Int64: case DType::Float64: return 8;
-    case DType::Unicode: return 4 * unicode_length;
+    case DType::Bool:
+    case DType::UInt8:
+      return 1;
+    case DType::Int32:
+    case DType::Float32:
+      return 4;
+    case DType::Int64:
+    case DType::Float64:
+      return 8;
+    case DType::Unicode:
+      return 4 * unicode_length;
   }
   return 1;
 }
@@ -268,7 +277,8 @@ std::vector<unsigned char> fortran_to_c(const std::vector<unsigned char>& data, 
   for (std::size_t f = 0; f < count; ++f) {
     std::int64_t c = 0;
     for (std::size_t k = 0; k < rank; ++k) c += index[k] * c_strides[k];
-    std::memcpy(&out[static_cast<std::size_t>(c) * item_size], &data[f * item_size], static_cast<std::size_t>(item_size));
+    std::memcpy(&out[static_cast<std::size_t>(c) * item_size], &data[f * item_size],
+                static_cast<std::size_t>(item_size));
     for (std::size_t k = 0; k < rank; ++k) {  // Fortran order: the first axis varies fastest.
       if (++index[k] < shape[k]) break;
       index[k] = 0;
@@ -283,12 +293,12 @@ NdArray make_numpy_array(const NumpyType& type, const std::vector<std::int64_t>&
   const std::int64_t count = element_count(shape, "numpy array " + shape_text(shape), file);
   if (type.item_size <= 0 || count > static_cast<std::int64_t>(raw.size()) / type.item_size ||
       count * type.item_size != static_cast<std::int64_t>(raw.size()))
-    throw file_error(file, "numpy array " + shape_text(shape) + " of dtype '" + type.descr + "' needs " +
-                               (count > static_cast<std::int64_t>(raw.size()) ? std::string("more than ")
-                                                                              : std::string()) +
-                               std::to_string(std::min<std::int64_t>(count, static_cast<std::int64_t>(raw.size())) *
-                                              std::max(type.item_size, 1)) +
-                               " bytes of data, the pickle holds " + std::to_string(raw.size()));
+    throw file_error(file,
+                     "numpy array " + shape_text(shape) + " of dtype '" + type.descr + "' needs " +
+                         (count > static_cast<std::int64_t>(raw.size()) ? std::string("more than ") : std::string()) +
+                         std::to_string(std::min<std::int64_t>(count, static_cast<std::int64_t>(raw.size())) *
+                                        std::max(type.item_size, 1)) +
+                         " bytes of data, the pickle holds " + std::to_string(raw.size()));
   NdArray array;
   array.dtype = target;
   array.unicode_length = type.unicode_length;
@@ -298,7 +308,8 @@ NdArray make_numpy_array(const NumpyType& type, const std::vector<std::int64_t>&
   array.data.resize(static_cast<std::size_t>(count) * static_cast<std::size_t>(target_size));
   const auto* in = reinterpret_cast<const unsigned char*>(raw.data());
   for (std::int64_t i = 0; i < count; ++i)
-    convert_element(in + i * type.item_size, type, target, &array.data[static_cast<std::size_t>(i * target_size)], file);
+    convert_element(in + i * type.item_size, type, target, &array.data[static_cast<std::size_t>(i * target_size)],
+                    file);
   if (fortran && shape.size() > 1 && count > 0) array.data = fortran_to_c(array.data, shape, target_size);
   return array;
 }
@@ -370,7 +381,8 @@ void build_sparse(PickleValue& object, const PickleValue& state, const std::stri
 
 // A chumpy Ch pickles its __dict__; the value lives under `x`.
 void build_chumpy(PickleValue& object, const PickleValue& state, const std::string& file) {
-  if (state.kind != PickleKind::Dict) throw file_error(file, "chumpy.ch.Ch state must be a dict, got " + state.type_name());
+  if (state.kind != PickleKind::Dict)
+    throw file_error(file, "chumpy.ch.Ch state must be a dict, got " + state.type_name());
   const PickleValue* x = state.find("x");
   if (x == nullptr) throw key_error(file, "x", "chumpy.ch.Ch state has no array 'x'");
   if (x->kind == PickleKind::Array) {
@@ -386,12 +398,18 @@ void build_chumpy(PickleValue& object, const PickleValue& state, const std::stri
 
 DType storage_dtype(Allowed id) {
   switch (id) {
-    case Allowed::TorchFloatStorage: return DType::Float32;
-    case Allowed::TorchDoubleStorage: return DType::Float64;
-    case Allowed::TorchLongStorage: return DType::Int64;
-    case Allowed::TorchIntStorage: return DType::Int32;
-    case Allowed::TorchBoolStorage: return DType::Bool;
-    default: return DType::UInt8;
+    case Allowed::TorchFloatStorage:
+      return DType::Float32;
+    case Allowed::TorchDoubleStorage:
+      return DType::Float64;
+    case Allowed::TorchLongStorage:
+      return DType::Int64;
+    case Allowed::TorchIntStorage:
+      return DType::Int32;
+    case Allowed::TorchBoolStorage:
+      return DType::Bool;
+    default:
+      return DType::UInt8;
   }
 }
 
@@ -417,8 +435,8 @@ PickleValuePtr rebuild_tensor(const PickleValue& callable, const PickleValue& ar
     if (size[k] > 0) last += (size[k] - 1) * stride[k];
   }
   if (count > 0 && last >= storage.numel)
-    throw file_error(file, what + ": reaches element " + std::to_string(last) + " of a storage of " +
-                               std::to_string(storage.numel));
+    throw file_error(
+        file, what + ": reaches element " + std::to_string(last) + " of a storage of " + std::to_string(storage.numel));
   if (count > storage.numel)
     throw file_error(file, what + ": has more elements than its storage (expanded views are not supported)");
   NdArray array;
@@ -462,8 +480,10 @@ PickleValuePtr resolve_pickle_global(const std::string& module, const std::strin
 
 void PickleBudget::charge(std::int64_t bytes, const std::string& what, const std::string& file) {
   if (bytes > remaining_bytes)
-    throw file_error(file, what + ": " + std::to_string(bytes) + " more bytes of array data exceed the memory budget of this file (" +
-                               std::to_string(remaining_bytes) + " bytes remain); the pickle reuses its buffers implausibly often");
+    throw file_error(file, what + ": " + std::to_string(bytes) +
+                               " more bytes of array data exceed the memory budget of this file (" +
+                               std::to_string(remaining_bytes) +
+                               " bytes remain); the pickle reuses its buffers implausibly often");
   remaining_bytes -= bytes;
 }
 
@@ -547,7 +567,8 @@ PickleValuePtr reduce_pickle_global(const PickleValue& callable, const PickleVal
       if (!args.items.empty()) throw file_error(file, "builtins.bytes is only allowed without arguments");
       return make_pickle_value(PickleKind::Bytes);
     }
-    case Allowed::TorchRebuildTensorV2: return rebuild_tensor(callable, args, budget, file);
+    case Allowed::TorchRebuildTensorV2:
+      return rebuild_tensor(callable, args, budget, file);
     case Allowed::TorchRebuildParameter: {
       const PickleValue& tensor = argument(callable, args, 0, file);
       if (tensor.kind != PickleKind::Array)
@@ -562,14 +583,17 @@ PickleValuePtr reduce_pickle_global(const PickleValue& callable, const PickleVal
 }
 
 PickleValuePtr new_pickle_object(const PickleValue& cls, const PickleValue& args, const std::string& file) {
-  if (cls.kind != PickleKind::Global) throw file_error(file, "NEWOBJ on a " + cls.type_name() + ", which is not a class");
+  if (cls.kind != PickleKind::Global)
+    throw file_error(file, "NEWOBJ on a " + cls.type_name() + ", which is not a class");
   switch (id_of(cls)) {
     case Allowed::ChumpyCh:
     case Allowed::ScipyCsc:
     case Allowed::ScipyCsr:
       return make_object(cls);
-    case Allowed::OrderedDict: return make_pickle_value(PickleKind::Dict);
-    case Allowed::BuiltinsSet: return make_pickle_value(PickleKind::Set);
+    case Allowed::OrderedDict:
+      return make_pickle_value(PickleKind::Dict);
+    case Allowed::BuiltinsSet:
+      return make_pickle_value(PickleKind::Set);
     default:
       (void)args;
       throw file_error(file, "global '" + cls.text + "' cannot be instantiated");
@@ -582,7 +606,9 @@ void build_pickle_object(PickleValue& object, const PickleValue& state, PickleBu
   if (object.kind != PickleKind::Object)
     throw file_error(file, "BUILD on a " + object.type_name() + ", which takes no state");
   switch (id_of(object)) {
-    case Allowed::NumpyNdarray: build_ndarray(object, state, budget, file); break;
+    case Allowed::NumpyNdarray:
+      build_ndarray(object, state, budget, file);
+      break;
     case Allowed::NumpyDtype: {
       if (state.kind != PickleKind::Tuple || state.items.size() < 4)
         throw file_error(file, "numpy.dtype state must be a tuple, got " + state.type_name());
@@ -596,9 +622,13 @@ void build_pickle_object(PickleValue& object, const PickleValue& state, PickleBu
       object.pending->text = order.text + descr.substr(letter);
       break;
     }
-    case Allowed::ChumpyCh: build_chumpy(object, state, file); break;
+    case Allowed::ChumpyCh:
+      build_chumpy(object, state, file);
+      break;
     case Allowed::ScipyCsc:
-    case Allowed::ScipyCsr: build_sparse(object, state, file); break;
+    case Allowed::ScipyCsr:
+      build_sparse(object, state, file);
+      break;
     default:
       throw file_error(file, "BUILD on a " + object.type_name() + ", which takes no state");
   }

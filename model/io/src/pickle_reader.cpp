@@ -6,8 +6,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/pickle_globals.h"
 
 namespace varen::model {
@@ -61,8 +61,7 @@ class PickleMachine {
 
   const char* take(std::size_t count) {
     if (count > bytes_.size() - pos_)
-      fail("truncated: needs " + std::to_string(count) + " bytes, " + std::to_string(bytes_.size() - pos_) +
-           " remain");
+      fail("truncated: needs " + std::to_string(count) + " bytes, " + std::to_string(bytes_.size() - pos_) + " remain");
     const char* data = bytes_.data() + pos_;
     pos_ += count;
     return data;
@@ -127,7 +126,8 @@ class PickleMachine {
   // never changed again, so the result has no cycles and its recorded depths are exact.
   void nest(PickleValue& container, const PickleValuePtr& child) {
     if (container.nested || &container == child.get())
-      fail("the pickle changes a " + container.type_name() + " after nesting it (recursive structures are not supported)");
+      fail("the pickle changes a " + container.type_name() +
+           " after nesting it (recursive structures are not supported)");
     child->nested = true;
     if (child->depth + 1 > container.depth) container.depth = child->depth + 1;
     if (container.depth > options_.max_depth)
@@ -225,12 +225,24 @@ class PickleMachine {
         if (protocol > 5) fail("unsupported pickle protocol " + std::to_string(protocol));
         break;
       }
-      case 0x95: read_length(8); break;  // FRAME: only a hint for buffered readers.
-      case '(': marks_.push_back(stack_.size()); break;  // MARK
-      case '0': pop(); break;                             // POP
-      case '1': pop_mark(); break;                        // POP_MARK
-      case '2': push(top()); break;                       // DUP
-      case 'N': push(make_pickle_value(PickleKind::None)); break;
+      case 0x95:
+        read_length(8);
+        break;  // FRAME: only a hint for buffered readers.
+      case '(':
+        marks_.push_back(stack_.size());
+        break;  // MARK
+      case '0':
+        pop();
+        break;  // POP
+      case '1':
+        pop_mark();
+        break;  // POP_MARK
+      case '2':
+        push(top());
+        break;  // DUP
+      case 'N':
+        push(make_pickle_value(PickleKind::None));
+        break;
       case 0x88:
       case 0x89: {  // NEWTRUE, NEWFALSE
         auto value = make_pickle_value(PickleKind::Bool);
@@ -238,13 +250,27 @@ class PickleMachine {
         push(value);
         break;
       }
-      case 'J': push(make_int(static_cast<std::int32_t>(read_uint(4)))); break;  // BININT
-      case 'K': push(make_int(static_cast<std::int64_t>(read_uint(1)))); break;  // BININT1
-      case 'M': push(make_int(static_cast<std::int64_t>(read_uint(2)))); break;  // BININT2
-      case 0x8a: push(read_long(read_length(1))); break;                        // LONG1
-      case 0x8b: push(read_long(read_length(4))); break;                        // LONG4
-      case 'I': push(parse_decimal(read_line(), true)); break;                  // INT
-      case 'L': push(parse_decimal(read_line(), false)); break;                 // LONG
+      case 'J':
+        push(make_int(static_cast<std::int32_t>(read_uint(4))));
+        break;  // BININT
+      case 'K':
+        push(make_int(static_cast<std::int64_t>(read_uint(1))));
+        break;  // BININT1
+      case 'M':
+        push(make_int(static_cast<std::int64_t>(read_uint(2))));
+        break;  // BININT2
+      case 0x8a:
+        push(read_long(read_length(1)));
+        break;  // LONG1
+      case 0x8b:
+        push(read_long(read_length(4)));
+        break;  // LONG4
+      case 'I':
+        push(parse_decimal(read_line(), true));
+        break;  // INT
+      case 'L':
+        push(parse_decimal(read_line(), false));
+        break;     // LONG
       case 'G': {  // BINFLOAT: big-endian IEEE 754 double
         const auto* data = reinterpret_cast<const unsigned char*>(take(8));
         std::uint64_t bits = 0;
@@ -277,26 +303,47 @@ class PickleMachine {
         push(make_text(PickleKind::String, latin1_to_utf8(take(size), size)));
         break;
       }
-      case 'C': case 'B': case 0x8e: case 0x96: {  // SHORT_BINBYTES, BINBYTES, BINBYTES8, BYTEARRAY8
+      case 'C':
+      case 'B':
+      case 0x8e:
+      case 0x96: {  // SHORT_BINBYTES, BINBYTES, BINBYTES8, BYTEARRAY8
         const int width = opcode == 'C' ? 1 : opcode == 'B' ? 4 : 8;
         const std::size_t size = read_length(width);
         push(make_text(PickleKind::Bytes, std::string(take(size), size)));
         break;
       }
-      case 0x8c: case 'X': case 0x8d: {  // SHORT_BINUNICODE, BINUNICODE, BINUNICODE8 (UTF-8)
+      case 0x8c:
+      case 'X':
+      case 0x8d: {  // SHORT_BINUNICODE, BINUNICODE, BINUNICODE8 (UTF-8)
         const int width = opcode == 0x8c ? 1 : opcode == 'X' ? 4 : 8;
         const std::size_t size = read_length(width);
         push(make_text(PickleKind::String, std::string(take(size), size)));
         break;
       }
-      case ']': push(make_pickle_value(PickleKind::List)); break;   // EMPTY_LIST
-      case ')': push(make_pickle_value(PickleKind::Tuple)); break;  // EMPTY_TUPLE
-      case '}': push(make_pickle_value(PickleKind::Dict)); break;   // EMPTY_DICT
-      case 0x8f: push(make_pickle_value(PickleKind::Set)); break;   // EMPTY_SET
-      case 'l': push(make_sequence(PickleKind::List, pop_mark())); break;   // LIST
-      case 't': push(make_sequence(PickleKind::Tuple, pop_mark())); break;  // TUPLE
-      case 0x91: push(make_sequence(PickleKind::Set, pop_mark())); break;   // FROZENSET
-      case 0x85: case 0x86: case 0x87: {  // TUPLE1, TUPLE2, TUPLE3
+      case ']':
+        push(make_pickle_value(PickleKind::List));
+        break;  // EMPTY_LIST
+      case ')':
+        push(make_pickle_value(PickleKind::Tuple));
+        break;  // EMPTY_TUPLE
+      case '}':
+        push(make_pickle_value(PickleKind::Dict));
+        break;  // EMPTY_DICT
+      case 0x8f:
+        push(make_pickle_value(PickleKind::Set));
+        break;  // EMPTY_SET
+      case 'l':
+        push(make_sequence(PickleKind::List, pop_mark()));
+        break;  // LIST
+      case 't':
+        push(make_sequence(PickleKind::Tuple, pop_mark()));
+        break;  // TUPLE
+      case 0x91:
+        push(make_sequence(PickleKind::Set, pop_mark()));
+        break;  // FROZENSET
+      case 0x85:
+      case 0x86:
+      case 0x87: {  // TUPLE1, TUPLE2, TUPLE3
         const std::size_t count = opcode - 0x84u;
         std::vector<PickleValuePtr> items(count);
         for (std::size_t i = count; i-- > 0;) items[i] = pop();
@@ -314,15 +361,21 @@ class PickleMachine {
         append_items({item}, PickleKind::List, "APPEND");
         break;
       }
-      case 'e': append_items(pop_mark(), PickleKind::List, "APPENDS"); break;
-      case 0x90: append_items(pop_mark(), PickleKind::Set, "ADDITEMS"); break;
+      case 'e':
+        append_items(pop_mark(), PickleKind::List, "APPENDS");
+        break;
+      case 0x90:
+        append_items(pop_mark(), PickleKind::Set, "ADDITEMS");
+        break;
       case 's': {  // SETITEM
         auto value = pop();
         auto key = pop();
         set_items({key, value});
         break;
       }
-      case 'u': set_items(pop_mark()); break;  // SETITEMS
+      case 'u':
+        set_items(pop_mark());
+        break;     // SETITEMS
       case 'c': {  // GLOBAL
         const std::string module = read_line();
         const std::string name = read_line();
@@ -370,13 +423,27 @@ class PickleMachine {
           fail("nesting deeper than " + std::to_string(options_.max_depth) + " levels");
         break;
       }
-      case 'q': memo_put(read_uint(1)); break;  // BINPUT
-      case 'r': memo_put(read_uint(4)); break;  // LONG_BINPUT
-      case 0x94: memo_put(memo_.size()); break;  // MEMOIZE
-      case 'p': memo_put(static_cast<std::uint64_t>(parse_decimal(read_line(), false)->integer)); break;  // PUT
-      case 'h': memo_get(read_uint(1)); break;  // BINGET
-      case 'j': memo_get(read_uint(4)); break;  // LONG_BINGET
-      case 'g': memo_get(static_cast<std::uint64_t>(parse_decimal(read_line(), false)->integer)); break;  // GET
+      case 'q':
+        memo_put(read_uint(1));
+        break;  // BINPUT
+      case 'r':
+        memo_put(read_uint(4));
+        break;  // LONG_BINPUT
+      case 0x94:
+        memo_put(memo_.size());
+        break;  // MEMOIZE
+      case 'p':
+        memo_put(static_cast<std::uint64_t>(parse_decimal(read_line(), false)->integer));
+        break;  // PUT
+      case 'h':
+        memo_get(read_uint(1));
+        break;  // BINGET
+      case 'j':
+        memo_get(read_uint(4));
+        break;  // LONG_BINGET
+      case 'g':
+        memo_get(static_cast<std::uint64_t>(parse_decimal(read_line(), false)->integer));
+        break;     // GET
       case 'Q': {  // BINPERSID
         auto persistent_id = pop();
         if (!options_.persistent_load) fail("persistent ids are not allowed in this file");
@@ -387,11 +454,21 @@ class PickleMachine {
         push(std::move(resolved));
         break;
       }
-      case 'P': fail("text persistent ids (PERSID) are not supported");
-      case 0x82: case 0x83: case 0x84: fail("extension registry codes (EXT1/2/4) are not supported");
-      case 0x97: case 0x98: fail("out-of-band buffers are not supported");
-      case 'i': case 'o': fail("protocol 0/1 instance opcodes (INST/OBJ) are not supported");
-      case 'S': case 'V': fail("protocol 0 text strings are not supported");
+      case 'P':
+        fail("text persistent ids (PERSID) are not supported");
+      case 0x82:
+      case 0x83:
+      case 0x84:
+        fail("extension registry codes (EXT1/2/4) are not supported");
+      case 0x97:
+      case 0x98:
+        fail("out-of-band buffers are not supported");
+      case 'i':
+      case 'o':
+        fail("protocol 0/1 instance opcodes (INST/OBJ) are not supported");
+      case 'S':
+      case 'V':
+        fail("protocol 0 text strings are not supported");
       default: {
         char hex[8];
         std::snprintf(hex, sizeof hex, "0x%02x", opcode);

@@ -9,13 +9,20 @@ namespace {
 
 const char* dtype_name(DType dtype) {
   switch (dtype) {
-    case DType::Bool: return "bool";
-    case DType::UInt8: return "uint8";
-    case DType::Int32: return "int32";
-    case DType::Int64: return "int64";
-    case DType::Float32: return "float32";
-    case DType::Float64: return "float64";
-    case DType::Unicode: return "unicode";
+    case DType::Bool:
+      return "bool";
+    case DType::UInt8:
+      return "uint8";
+    case DType::Int32:
+      return "int32";
+    case DType::Int64:
+      return "int64";
+    case DType::Float32:
+      return "float32";
+    case DType::Float64:
+      return "float64";
+    case DType::Unicode:
+      return "unicode";
   }
   return "?";
 }
@@ -30,24 +37,37 @@ PickleValuePtr make_pickle_value(PickleKind kind) {
 
 std::string PickleValue::type_name() const {
   switch (kind) {
-    case PickleKind::None: return "None";
-    case PickleKind::Bool: return "bool";
-    case PickleKind::Int: return "int";
-    case PickleKind::Float: return "float";
-    case PickleKind::String: return "str";
-    case PickleKind::Bytes: return "bytes";
-    case PickleKind::List: return "list";
-    case PickleKind::Tuple: return "tuple";
-    case PickleKind::Set: return "set";
-    case PickleKind::Dict: return "dict";
+    case PickleKind::None:
+      return "None";
+    case PickleKind::Bool:
+      return "bool";
+    case PickleKind::Int:
+      return "int";
+    case PickleKind::Float:
+      return "float";
+    case PickleKind::String:
+      return "str";
+    case PickleKind::Bytes:
+      return "bytes";
+    case PickleKind::List:
+      return "list";
+    case PickleKind::Tuple:
+      return "tuple";
+    case PickleKind::Set:
+      return "set";
+    case PickleKind::Dict:
+      return "dict";
     case PickleKind::Array:
       return "array " + array->shape_text() + " " + dtype_name(array->dtype);
     case PickleKind::Sparse:
-      return std::string(sparse->column_major ? "csc" : "csr") + " sparse matrix (" +
-             std::to_string(sparse->rows) + ", " + std::to_string(sparse->cols) + ")";
-    case PickleKind::Global: return "global " + text;
-    case PickleKind::Object: return "unfinished " + text + " object";
-    case PickleKind::Storage: return "torch storage";
+      return std::string(sparse->column_major ? "csc" : "csr") + " sparse matrix (" + std::to_string(sparse->rows) +
+             ", " + std::to_string(sparse->cols) + ")";
+    case PickleKind::Global:
+      return "global " + text;
+    case PickleKind::Object:
+      return "unfinished " + text + " object";
+    case PickleKind::Storage:
+      return "torch storage";
   }
   return "?";
 }
@@ -59,9 +79,12 @@ bool PickleValue::is_number() const {
 
 double PickleValue::as_double(const std::string& what) const {
   switch (kind) {
-    case PickleKind::Bool: return boolean ? 1.0 : 0.0;
-    case PickleKind::Int: return static_cast<double>(integer);
-    case PickleKind::Float: return real;
+    case PickleKind::Bool:
+      return boolean ? 1.0 : 0.0;
+    case PickleKind::Int:
+      return static_cast<double>(integer);
+    case PickleKind::Float:
+      return real;
     default:
       if (is_number()) return array->value(0);
       throw Error(what + ": expected a number, got " + type_name());

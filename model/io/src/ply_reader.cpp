@@ -25,13 +25,17 @@ enum class PlyFormat { Ascii, BinaryLittleEndian, BinaryBigEndian };
 int type_size(PlyType type) {
   switch (type) {
     case PlyType::Int8:
-    case PlyType::UInt8: return 1;
+    case PlyType::UInt8:
+      return 1;
     case PlyType::Int16:
-    case PlyType::UInt16: return 2;
+    case PlyType::UInt16:
+      return 2;
     case PlyType::Int32:
     case PlyType::UInt32:
-    case PlyType::Float32: return 4;
-    case PlyType::Float64: break;
+    case PlyType::Float32:
+      return 4;
+    case PlyType::Float64:
+      break;
   }
   return 8;
 }
@@ -40,10 +44,12 @@ bool is_integer(PlyType type) { return type != PlyType::Float32 && type != PlyTy
 
 bool parse_type(const std::string& name, PlyType& type) {
   static const std::pair<const char*, PlyType> names[] = {
-      {"char", PlyType::Int8},     {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},    {"uint8", PlyType::UInt8},
-      {"short", PlyType::Int16},   {"int16", PlyType::Int16},     {"ushort", PlyType::UInt16},  {"uint16", PlyType::UInt16},
-      {"int", PlyType::Int32},     {"int32", PlyType::Int32},     {"uint", PlyType::UInt32},    {"uint32", PlyType::UInt32},
-      {"float", PlyType::Float32}, {"float32", PlyType::Float32}, {"double", PlyType::Float64}, {"float64", PlyType::Float64}};
+      {"char", PlyType::Int8},      {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
+      {"uint8", PlyType::UInt8},    {"short", PlyType::Int16},     {"int16", PlyType::Int16},
+      {"ushort", PlyType::UInt16},  {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
+      {"int32", PlyType::Int32},    {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
+      {"float", PlyType::Float32},  {"float32", PlyType::Float32}, {"double", PlyType::Float64},
+      {"float64", PlyType::Float64}};
   for (const auto& [text, value] : names)
     if (name == text) {
       type = value;
@@ -95,10 +101,14 @@ PlyHeader parse_header(const std::string& bytes, const std::string& path) {
     if (keyword == "format") {
       std::string format, version;
       words >> format >> version;
-      if (format == "ascii") header.format = PlyFormat::Ascii;
-      else if (format == "binary_little_endian") header.format = PlyFormat::BinaryLittleEndian;
-      else if (format == "binary_big_endian") header.format = PlyFormat::BinaryBigEndian;
-      else throw file_error(path, where + ": unknown format (expected ascii, binary_little_endian or binary_big_endian)");
+      if (format == "ascii")
+        header.format = PlyFormat::Ascii;
+      else if (format == "binary_little_endian")
+        header.format = PlyFormat::BinaryLittleEndian;
+      else if (format == "binary_big_endian")
+        header.format = PlyFormat::BinaryBigEndian;
+      else
+        throw file_error(path, where + ": unknown format (expected ascii, binary_little_endian or binary_big_endian)");
       have_format = true;
     } else if (keyword == "element") {
       PlyElement element;
@@ -120,7 +130,8 @@ PlyHeader parse_header(const std::string& bytes, const std::string& path) {
       } else {
         words >> property.name;
         if (!parse_type(type, property.type) || property.name.empty())
-          throw file_error(path, where + ": expected 'property <type> <name>' with a PLY type (uchar, int, float, ...)");
+          throw file_error(path,
+                           where + ": expected 'property <type> <name>' with a PLY type (uchar, int, float, ...)");
       }
       header.elements.back().properties.push_back(property);
     } else {
@@ -158,8 +169,8 @@ class BodyReader {
 
  private:
   [[noreturn]] void truncated() const {
-    throw file_error(path_, "truncated PLY body: element '" + element_->name + "' ends after " + std::to_string(item_) + " of " +
-                                std::to_string(element_->count) + " items");
+    throw file_error(path_, "truncated PLY body: element '" + element_->name + "' ends after " + std::to_string(item_) +
+                                " of " + std::to_string(element_->count) + " items");
   }
 
   double read_ascii() {
@@ -174,7 +185,8 @@ class BodyReader {
       while (word_end < end && !std::isspace(static_cast<unsigned char>(*word_end))) ++word_end;
       const std::string word(at, std::min<size_t>(word_end - at, 40));
       throw file_error(path_, "PLY element '" + element_->name + "' item " + std::to_string(item_) + ": '" + word +
-                                  (error == std::errc::result_out_of_range ? "' is out of the range of double" : "' is not a number"));
+                                  (error == std::errc::result_out_of_range ? "' is out of the range of double"
+                                                                           : "' is not a number"));
     }
     position_ = static_cast<size_t>(next - bytes_.data());
     return value;
@@ -189,14 +201,22 @@ class BodyReader {
     const bool host_little = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
     if ((format_ == PlyFormat::BinaryLittleEndian) != host_little) std::reverse(raw, raw + size);
     switch (type) {
-      case PlyType::Int8: return static_cast<double>(static_cast<std::int8_t>(raw[0]));
-      case PlyType::UInt8: return static_cast<double>(raw[0]);
-      case PlyType::Int16: return as<std::int16_t>(raw);
-      case PlyType::UInt16: return as<std::uint16_t>(raw);
-      case PlyType::Int32: return as<std::int32_t>(raw);
-      case PlyType::UInt32: return as<std::uint32_t>(raw);
-      case PlyType::Float32: return as<float>(raw);
-      case PlyType::Float64: break;
+      case PlyType::Int8:
+        return static_cast<double>(static_cast<std::int8_t>(raw[0]));
+      case PlyType::UInt8:
+        return static_cast<double>(raw[0]);
+      case PlyType::Int16:
+        return as<std::int16_t>(raw);
+      case PlyType::UInt16:
+        return as<std::uint16_t>(raw);
+      case PlyType::Int32:
+        return as<std::int32_t>(raw);
+      case PlyType::UInt32:
+        return as<std::uint32_t>(raw);
+      case PlyType::Float32:
+        return as<float>(raw);
+      case PlyType::Float64:
+        break;
     }
     return as<double>(raw);
   }
@@ -221,12 +241,23 @@ enum class Role { X, Y, Z, NX, NY, NZ, Red, Green, Blue, Property, Skip };
 
 Role vertex_role(const PlyProperty& property) {
   if (property.is_list) return Role::Skip;
-  static const std::pair<const char*, Role> roles[] = {
-      {"x", Role::X},         {"y", Role::Y},          {"z", Role::Z},          {"nx", Role::NX},
-      {"ny", Role::NY},       {"nz", Role::NZ},        {"red", Role::Red},      {"green", Role::Green},
-      {"blue", Role::Blue},   {"r", Role::Red},        {"g", Role::Green},      {"b", Role::Blue},
-      {"diffuse_red", Role::Red}, {"diffuse_green", Role::Green}, {"diffuse_blue", Role::Blue},
-      {"alpha", Role::Skip},  {"a", Role::Skip}};
+  static const std::pair<const char*, Role> roles[] = {{"x", Role::X},
+                                                       {"y", Role::Y},
+                                                       {"z", Role::Z},
+                                                       {"nx", Role::NX},
+                                                       {"ny", Role::NY},
+                                                       {"nz", Role::NZ},
+                                                       {"red", Role::Red},
+                                                       {"green", Role::Green},
+                                                       {"blue", Role::Blue},
+                                                       {"r", Role::Red},
+                                                       {"g", Role::Green},
+                                                       {"b", Role::Blue},
+                                                       {"diffuse_red", Role::Red},
+                                                       {"diffuse_green", Role::Green},
+                                                       {"diffuse_blue", Role::Blue},
+                                                       {"alpha", Role::Skip},
+                                                       {"a", Role::Skip}};
   for (const auto& [name, role] : roles)
     if (property.name == name) return role;
   return Role::Property;
@@ -272,17 +303,38 @@ void read_vertices(const PlyElement& element, BodyReader& body, TriangleMesh& me
       }
       const double value = body.read(property.type);
       switch (roles[p]) {
-        case Role::X: mesh.vertices(v, 0) = value; break;
-        case Role::Y: mesh.vertices(v, 1) = value; break;
-        case Role::Z: mesh.vertices(v, 2) = value; break;
-        case Role::NX: if (normals == 3) mesh.normals(v, 0) = value; break;
-        case Role::NY: if (normals == 3) mesh.normals(v, 1) = value; break;
-        case Role::NZ: if (normals == 3) mesh.normals(v, 2) = value; break;
-        case Role::Red: if (colors == 3) mesh.colors(v, 0) = color_value(value, property.type); break;
-        case Role::Green: if (colors == 3) mesh.colors(v, 1) = color_value(value, property.type); break;
-        case Role::Blue: if (colors == 3) mesh.colors(v, 2) = color_value(value, property.type); break;
-        case Role::Property: (*targets[p])[v] = value; break;
-        case Role::Skip: break;
+        case Role::X:
+          mesh.vertices(v, 0) = value;
+          break;
+        case Role::Y:
+          mesh.vertices(v, 1) = value;
+          break;
+        case Role::Z:
+          mesh.vertices(v, 2) = value;
+          break;
+        case Role::NX:
+          if (normals == 3) mesh.normals(v, 0) = value;
+          break;
+        case Role::NY:
+          if (normals == 3) mesh.normals(v, 1) = value;
+          break;
+        case Role::NZ:
+          if (normals == 3) mesh.normals(v, 2) = value;
+          break;
+        case Role::Red:
+          if (colors == 3) mesh.colors(v, 0) = color_value(value, property.type);
+          break;
+        case Role::Green:
+          if (colors == 3) mesh.colors(v, 1) = color_value(value, property.type);
+          break;
+        case Role::Blue:
+          if (colors == 3) mesh.colors(v, 2) = color_value(value, property.type);
+          break;
+        case Role::Property:
+          (*targets[p])[v] = value;
+          break;
+        case Role::Skip:
+          break;
       }
     }
   }
@@ -291,7 +343,8 @@ void read_vertices(const PlyElement& element, BodyReader& body, TriangleMesh& me
 void read_faces(const PlyElement& element, BodyReader& body, TriangleMesh& mesh, const std::string& path) {
   int list = -1;
   for (size_t p = 0; p < element.properties.size(); ++p)
-    if (element.properties[p].is_list && (element.properties[p].name == "vertex_indices" || element.properties[p].name == "vertex_index"))
+    if (element.properties[p].is_list &&
+        (element.properties[p].name == "vertex_indices" || element.properties[p].name == "vertex_index"))
       list = static_cast<int>(p);
   if (list < 0) throw file_error(path, "PLY element 'face' has no 'vertex_indices' list property");
 
@@ -308,14 +361,16 @@ void read_faces(const PlyElement& element, BodyReader& body, TriangleMesh& mesh,
       }
       const std::int64_t count = body.read_count(property.count_type);
       if (static_cast<int>(p) == list && count < 3)
-        throw file_error(path, "PLY face " + std::to_string(f) + " has " + std::to_string(count) + " corners (expected at least 3)");
+        throw file_error(
+            path, "PLY face " + std::to_string(f) + " has " + std::to_string(count) + " corners (expected at least 3)");
       corners.clear();
       for (std::int64_t i = 0; i < count; ++i) {
         const double index = body.read(property.type);
         // Converting a double outside int's range is undefined behaviour: reject it here (an
         // in-range but wrong index is reported by validate_mesh).
         if (!(index >= 0.0 && index <= std::numeric_limits<int>::max()))
-          throw file_error(path, "PLY face " + std::to_string(f) + " has vertex index " + std::to_string(index) + " (expected 0..V-1)");
+          throw file_error(path, "PLY face " + std::to_string(f) + " has vertex index " + std::to_string(index) +
+                                     " (expected 0..V-1)");
         corners.push_back(static_cast<int>(index));
       }
       if (static_cast<int>(p) == list)
@@ -336,11 +391,13 @@ TriangleMesh parse_ply(const std::string& bytes, const std::string& path) {
   for (const PlyElement& element : header.elements) {
     // Every item takes at least one byte (binary) or two characters (ascii), so a count beyond
     // that is a corrupt header; checking it first avoids allocating for an absurd count.
-    const size_t min_item_bytes = std::max<size_t>(1, element.properties.size()) * (header.format == PlyFormat::Ascii ? 2 : 1);
+    const size_t min_item_bytes =
+        std::max<size_t>(1, element.properties.size()) * (header.format == PlyFormat::Ascii ? 2 : 1);
     if (element.count > 0 && static_cast<size_t>(element.count) > body.remaining() / min_item_bytes + 1) {
       body.start(element, 0);
-      throw file_error(path, "truncated PLY body: header declares " + std::to_string(element.count) + " '" + element.name +
-                                 "' items but only " + std::to_string(body.remaining()) + " bytes follow");
+      throw file_error(path, "truncated PLY body: header declares " + std::to_string(element.count) + " '" +
+                                 element.name + "' items but only " + std::to_string(body.remaining()) +
+                                 " bytes follow");
     }
     if (element.name == "vertex") {
       read_vertices(element, body, mesh, path);

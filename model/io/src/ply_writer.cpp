@@ -7,8 +7,8 @@
 #include <cstring>
 #include <set>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 
 namespace varen::model {
@@ -63,8 +63,9 @@ void check_property_names(const TriangleMesh& mesh, const std::string& path) {
     const std::string& name = entry.first;
     const bool bad_characters = name.empty() || name.find_first_of(" \t\r\n") != std::string::npos;
     if (bad_characters || reserved.count(name))
-      throw file_error(path, "vertex property name '" + name + "' cannot be written to PLY (empty, contains whitespace, or is "
-                             "one of x, y, z, nx, ny, nz, red, green, blue, alpha)");
+      throw file_error(path, "vertex property name '" + name +
+                                 "' cannot be written to PLY (empty, contains whitespace, or is "
+                                 "one of x, y, z, nx, ny, nz, red, green, blue, alpha)");
   }
 }
 
@@ -90,7 +91,8 @@ void write_mesh_ply(const std::string& path, const TriangleMesh& mesh, bool bina
   PlyBodyWriter body(binary);
   // Binary sizes; ascii needs about twice as much and grows the buffer itself.
   const size_t vertex_bytes = 12 + (mesh.has_normals() ? 12 : 0) + (mesh.has_colors() ? 3 : 0) + 4 * properties.size();
-  body.text().reserve(header.size() + vertex_bytes * static_cast<size_t>(mesh.num_vertices()) + 13 * static_cast<size_t>(mesh.num_faces()));
+  body.text().reserve(header.size() + vertex_bytes * static_cast<size_t>(mesh.num_vertices()) +
+                      13 * static_cast<size_t>(mesh.num_faces()));
   body.text() += header;
   for (int v = 0; v < mesh.num_vertices(); ++v) {
     for (int c = 0; c < 3; ++c) body.add_float(mesh.vertices(v, c));

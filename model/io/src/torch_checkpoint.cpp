@@ -11,9 +11,14 @@ namespace {
 
 int storage_item_size(DType dtype) {
   switch (dtype) {
-    case DType::Float64: case DType::Int64: return 8;
-    case DType::Float32: case DType::Int32: return 4;
-    default: return 1;
+    case DType::Float64:
+    case DType::Int64:
+      return 8;
+    case DType::Float32:
+    case DType::Int32:
+      return 4;
+    default:
+      return 1;
   }
 }
 
@@ -29,8 +34,9 @@ std::string checkpoint_prefix(const ZipReader& archive) {
     }
   }
   if (found == 0)
-    throw file_error(archive.name(), "not a PyTorch checkpoint: no '<folder>/data.pkl' member "
-                                     "(checkpoints from torch < 1.6 must be re-saved with a newer torch)");
+    throw file_error(archive.name(),
+                     "not a PyTorch checkpoint: no '<folder>/data.pkl' member "
+                     "(checkpoints from torch < 1.6 must be re-saved with a newer torch)");
   if (found > 1) throw file_error(archive.name(), "more than one '<folder>/data.pkl' member");
   return prefix;
 }
@@ -44,7 +50,8 @@ PickleValuePtr read_torch_checkpoint(const ZipReader& archive) {
   const std::string prefix = checkpoint_prefix(archive);
   if (archive.contains(prefix + "byteorder")) {
     const std::string order = archive.read(prefix + "byteorder");
-    if (order != "little") throw file_error(file, "checkpoint byte order is '" + order + "'; only little-endian is supported");
+    if (order != "little")
+      throw file_error(file, "checkpoint byte order is '" + order + "'; only little-endian is supported");
   }
   std::map<std::string, PickleValuePtr> storages;
   PickleReadOptions options;

@@ -124,8 +124,9 @@ void ZipReader::parse() {
     throw file_error(name_, "corrupt or truncated zip archive (central directory of " + std::to_string(directory_size) +
                                 " bytes at offset " + std::to_string(directory_offset) + " lies outside the file)");
   if (count > directory_size / kCentralHeaderSize)
-    throw file_error(name_, "corrupt zip archive (" + std::to_string(count) + " members declared in a central directory of " +
-                                std::to_string(directory_size) + " bytes)");
+    throw file_error(name_, "corrupt zip archive (" + std::to_string(count) +
+                                " members declared in a central directory of " + std::to_string(directory_size) +
+                                " bytes)");
   central_directory_offset_ = directory_offset;
 
   std::uint64_t at = directory_offset;
@@ -146,7 +147,8 @@ void ZipReader::parse() {
     entry.local_header_offset = load(bytes_, at + 42, 4);
     const std::uint64_t record_size = kCentralHeaderSize + name_length + extra_length + comment_length;
     if (!fits(at, record_size, directory_end))
-      throw file_error(name_, "corrupt zip archive (central directory entry " + std::to_string(k) + " overruns the directory)");
+      throw file_error(
+          name_, "corrupt zip archive (central directory entry " + std::to_string(k) + " overruns the directory)");
     const std::string member = bytes_.substr(at + kCentralHeaderSize, name_length);
 
     // Zip64 extra: 64-bit values follow, in this order, for each field whose 32-bit slot is all ones.
@@ -155,7 +157,8 @@ void ZipReader::parse() {
     while (extra + 4 <= extra_end) {
       const std::uint64_t id = load(bytes_, extra, 2);
       const std::uint64_t size = load(bytes_, extra + 2, 2);
-      if (!fits(extra + 4, size, extra_end)) throw file_error(name_, quoted(member) + ": corrupt extra field in the central directory");
+      if (!fits(extra + 4, size, extra_end))
+        throw file_error(name_, quoted(member) + ": corrupt extra field in the central directory");
       if (id == kZip64ExtraId) {
         std::uint64_t field = extra + 4;
         for (std::uint64_t* slot : {&entry.uncompressed_size, &entry.compressed_size, &entry.local_header_offset}) {
@@ -178,16 +181,19 @@ void ZipReader::parse() {
       throw file_error(name_, quoted(member) + ": stored member declares " + std::to_string(entry.uncompressed_size) +
                                   " bytes but holds " + std::to_string(entry.compressed_size));
     if (entry.method == kMethodDeflated && entry.uncompressed_size > kMaxDeflateRatio * entry.compressed_size + 1024)
-      throw file_error(name_, quoted(member) + ": declares an uncompressed size of " + std::to_string(entry.uncompressed_size) +
-                                  " bytes, impossible for " + std::to_string(entry.compressed_size) + " deflated bytes");
+      throw file_error(name_, quoted(member) + ": declares an uncompressed size of " +
+                                  std::to_string(entry.uncompressed_size) + " bytes, impossible for " +
+                                  std::to_string(entry.compressed_size) + " deflated bytes");
     // The local header must repeat the name: this catches damage to either copy of the name,
     // also for members that are never read.
     if (load(bytes_, entry.local_header_offset, 4) != kLocalHeaderSignature ||
         load(bytes_, entry.local_header_offset + 26, 2) != name_length ||
         !fits(entry.local_header_offset + kLocalHeaderSize, name_length, directory_offset) ||
         bytes_.compare(entry.local_header_offset + kLocalHeaderSize, name_length, member) != 0)
-      throw file_error(name_, quoted(member) + ": the local header does not match the central directory (corrupt archive)");
-    if (!entries_.emplace(member, entry).second) throw file_error(name_, quoted(member) + " appears twice in the archive");
+      throw file_error(name_,
+                       quoted(member) + ": the local header does not match the central directory (corrupt archive)");
+    if (!entries_.emplace(member, entry).second)
+      throw file_error(name_, quoted(member) + " appears twice in the archive");
     order_.push_back(member);
     at += record_size;
   }
@@ -214,7 +220,8 @@ std::string ZipReader::read(const std::string& member) const {
   const Entry& e = entry(member);
   const std::uint64_t header = e.local_header_offset;
   if (load(bytes_, header, 4) != kLocalHeaderSignature)
-    throw file_error(name_, quoted(member) + ": corrupt archive (no local header at offset " + std::to_string(header) + ")");
+    throw file_error(name_,
+                     quoted(member) + ": corrupt archive (no local header at offset " + std::to_string(header) + ")");
   const std::uint64_t name_length = load(bytes_, header + 26, 2);
   const std::uint64_t extra_length = load(bytes_, header + 28, 2);
   const std::uint64_t data = header + kLocalHeaderSize + name_length + extra_length;
@@ -232,7 +239,8 @@ std::string ZipReader::read(const std::string& member) const {
     // Grow the output as data really arrives instead of trusting the declared size up front;
     // one byte beyond the declared size is room to notice a stream that runs longer.
     const std::uint64_t capacity = e.uncompressed_size + 1;
-    out.resize(static_cast<size_t>(std::min<std::uint64_t>(capacity, std::max<std::uint64_t>(8 * e.compressed_size, 16 << 20))));
+    out.resize(static_cast<size_t>(
+        std::min<std::uint64_t>(capacity, std::max<std::uint64_t>(8 * e.compressed_size, 16 << 20))));
     const char* next_in = bytes_.data() + data;
     std::uint64_t remaining_in = e.compressed_size;
     std::uint64_t produced = 0;
@@ -262,10 +270,11 @@ std::string ZipReader::read(const std::string& member) const {
     inflateEnd(&stream);
     if (!complete)
       throw file_error(name_, quoted(member) + ": corrupt deflate data" + (reason.empty() ? "" : " (" + reason + ")") +
-                                  " after " + std::to_string(produced) + " of " + std::to_string(e.uncompressed_size) + " bytes");
+                                  " after " + std::to_string(produced) + " of " + std::to_string(e.uncompressed_size) +
+                                  " bytes");
     if (produced != e.uncompressed_size)
-      throw file_error(name_, quoted(member) + ": inflates to " + std::to_string(produced) + " bytes, the directory declares " +
-                                  std::to_string(e.uncompressed_size));
+      throw file_error(name_, quoted(member) + ": inflates to " + std::to_string(produced) +
+                                  " bytes, the directory declares " + std::to_string(e.uncompressed_size));
     out.resize(static_cast<size_t>(produced));
   } else {
     throw file_error(name_, quoted(member) + ": compression method " + std::to_string(e.method) +
@@ -296,14 +305,16 @@ void ZipWriter::add(const std::string& member, const std::string& bytes, bool de
     payload.resize(stream.total_out);
     deflateEnd(&stream);
     if (status != Z_STREAM_END) throw Error("zlib failed to deflate member '" + member + "'");
-    if (min_saving > 0.0 && static_cast<double>(payload.size()) > (1.0 - min_saving) * static_cast<double>(bytes.size()))
+    if (min_saving > 0.0 &&
+        static_cast<double>(payload.size()) > (1.0 - min_saving) * static_cast<double>(bytes.size()))
       deflate = false;
   }
   if (!deflate) payload = bytes;
   if (payload.size() >= 0xFFFFFFFFu || out_.size() + kLocalHeaderSize + member.size() + payload.size() >= 0xFFFFFFFFu)
     throw Error("zip archive too large for the writer (needs Zip64): member '" + member + "'");
 
-  const bool ascii = std::all_of(member.begin(), member.end(), [](char c) { return static_cast<unsigned char>(c) < 0x80; });
+  const bool ascii =
+      std::all_of(member.begin(), member.end(), [](char c) { return static_cast<unsigned char>(c) < 0x80; });
   const std::uint16_t flags = ascii ? 0 : kFlagUtf8;
   const std::uint16_t method = deflate ? kMethodDeflated : kMethodStored;
   const std::uint32_t crc = crc_of(bytes.data(), bytes.size());
@@ -334,10 +345,10 @@ void ZipWriter::add(const std::string& member, const std::string& bytes, bool de
   put(central_, payload.size(), 4);
   put(central_, bytes.size(), 4);
   put(central_, member.size(), 2);
-  put(central_, 0, 2);  // extra length
-  put(central_, 0, 2);  // comment length
-  put(central_, 0, 2);  // disk
-  put(central_, 0, 2);  // internal attributes
+  put(central_, 0, 2);                             // extra length
+  put(central_, 0, 2);                             // comment length
+  put(central_, 0, 2);                             // disk
+  put(central_, 0, 2);                             // internal attributes
   put(central_, std::uint64_t{0100644} << 16, 4);  // regular file, rw-r--r--
   put(central_, offset, 4);
   central_ += member;

@@ -43,7 +43,8 @@ TriangleTree::TriangleTree(const Eigen::MatrixX3d& vertices, const Eigen::Matrix
     throw Error("triangle tree: a face has a vertex index outside [0, " + std::to_string(v) + ")");
   tree_->triangles.reserve(static_cast<std::size_t>(faces.rows()));
   auto corner = [&](Eigen::Index f, int k) { return to_point(vertices.row(faces(f, k)).transpose()); };
-  for (Eigen::Index f = 0; f < faces.rows(); ++f) tree_->triangles.emplace_back(corner(f, 0), corner(f, 1), corner(f, 2));
+  for (Eigen::Index f = 0; f < faces.rows(); ++f)
+    tree_->triangles.emplace_back(corner(f, 0), corner(f, 1), corner(f, 2));
   tree_->tree.insert(tree_->triangles.cbegin(), tree_->triangles.cend());
   // Both indices are built here, not lazily by the first query, so that concurrent queries only
   // read. The k-d tree that starts every distance query goes first: building the hierarchy

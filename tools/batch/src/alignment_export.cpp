@@ -7,8 +7,8 @@
 #include <set>
 #include <sstream>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/npz.h"
 
 namespace varen::tools {

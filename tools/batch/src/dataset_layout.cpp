@@ -26,11 +26,14 @@ void read_prototype(const fs::path& dir, DatasetHorse& horse, std::vector<std::s
   std::vector<fs::path> scans;
   std::vector<fs::path> others;
   for (const fs::path& entry : sorted_entries(dir)) {
-    if (fs::is_regular_file(entry) && is_scan_file(entry.string())) scans.push_back(entry);
-    else others.push_back(entry);
+    if (fs::is_regular_file(entry) && is_scan_file(entry.string()))
+      scans.push_back(entry);
+    else
+      others.push_back(entry);
   }
   if (scans.empty()) {
-    notes.push_back(dir.string() + ": no prototype scan (.ply, .pcd, .obj, .off); the horse's sequences cannot be tracked");
+    notes.push_back(dir.string() +
+                    ": no prototype scan (.ply, .pcd, .obj, .off); the horse's sequences cannot be tracked");
     return;
   }
   horse.prototype_scan = scans.front().string();
@@ -38,14 +41,17 @@ void read_prototype(const fs::path& dir, DatasetHorse& horse, std::vector<std::s
     notes.push_back(scans[i].string() + ": ignored, the prototype is " + scans.front().filename().string() +
                     " (the first scan in name order)");
   const fs::path landmarks = dir / (scans.front().stem().string() + ".landmarks.json");
-  if (fs::is_regular_file(landmarks)) horse.prototype_landmarks = landmarks.string();
-  else notes.push_back(horse.prototype_scan + ": no " + landmarks.filename().string() +
-                       "; the prototype fit starts from a principal-axes alignment");
+  if (fs::is_regular_file(landmarks))
+    horse.prototype_landmarks = landmarks.string();
+  else
+    notes.push_back(horse.prototype_scan + ": no " + landmarks.filename().string() +
+                    "; the prototype fit starts from a principal-axes alignment");
   for (const fs::path& other : others) {
     if (other == landmarks) continue;
     if (ends_with(other.filename().string(), ".landmarks.json") && fs::is_regular_file(other))
       notes.push_back(other.string() + ": ignored, landmarks of a scan that is not the prototype");
-    else notes.push_back(other.string() + ": ignored, not a scan");
+    else
+      notes.push_back(other.string() + ": ignored, not a scan");
   }
 }
 
@@ -109,7 +115,8 @@ bool is_scan_file(const std::string& path) {
 
 DatasetLayout read_dataset_layout(const std::string& root) {
   std::error_code error;
-  if (!fs::is_directory(root, error)) throw file_error(root, "not a dataset folder (expected <horse>/prototype/ and <horse>/sequences/)");
+  if (!fs::is_directory(root, error))
+    throw file_error(root, "not a dataset folder (expected <horse>/prototype/ and <horse>/sequences/)");
   DatasetLayout layout;
   layout.root = root;
   for (const fs::path& entry : sorted_entries(root)) {
@@ -121,8 +128,10 @@ DatasetLayout read_dataset_layout(const std::string& root) {
     }
     DatasetHorse horse;
     horse.name = entry.filename().string();
-    if (has_prototype) read_prototype(entry / "prototype", horse, layout.notes);
-    else layout.notes.push_back(entry.string() + ": no prototype/ folder; the horse's sequences cannot be tracked");
+    if (has_prototype)
+      read_prototype(entry / "prototype", horse, layout.notes);
+    else
+      layout.notes.push_back(entry.string() + ": no prototype/ folder; the horse's sequences cannot be tracked");
     if (has_sequences) read_sequences(entry / "sequences", horse, layout.notes);
     for (const fs::path& other : sorted_entries(entry))
       if (other.filename() != "prototype" && other.filename() != "sequences")
@@ -130,7 +139,8 @@ DatasetLayout read_dataset_layout(const std::string& root) {
     layout.horses.push_back(std::move(horse));
   }
   if (layout.horses.empty())
-    throw file_error(root, "no horse folders (expected <horse>/prototype/<scan>.ply and <horse>/sequences/<seq>/<frame>.ply)");
+    throw file_error(
+        root, "no horse folders (expected <horse>/prototype/<scan>.ply and <horse>/sequences/<seq>/<frame>.ply)");
   return layout;
 }
 

@@ -3,9 +3,9 @@
 #include <filesystem>
 
 #include "varen/cleaning/point_cloud_io.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/params_io.h"
 
@@ -78,7 +78,8 @@ std::optional<nlohmann::json> read_item_metrics(const std::string& dir) {
 std::optional<ItemOutputs> read_valid_item_outputs(const std::string& dir, const model::BodyModel& model,
                                                    const RunFingerprint& fingerprint, int scan_points) {
   std::optional<nlohmann::json> metrics = read_item_metrics(dir);
-  if (!metrics || metrics->value("status", "") != "ok" || metrics->value("run", nlohmann::json()) != fingerprint_json(fingerprint))
+  if (!metrics || metrics->value("status", "") != "ok" ||
+      metrics->value("run", nlohmann::json()) != fingerprint_json(fingerprint))
     return std::nullopt;
   try {
     const fs::path base(dir);

@@ -26,9 +26,12 @@ std::string format_duration(double seconds) {
   const long total = std::lround(std::max(0.0, seconds));
   const long hours = total / 3600, minutes = (total % 3600) / 60, rest = total % 60;
   char text[64];
-  if (hours > 0) std::snprintf(text, sizeof text, "%ldh%02ldm", hours, minutes);
-  else if (minutes > 0) std::snprintf(text, sizeof text, "%ldm%02lds", minutes, rest);
-  else std::snprintf(text, sizeof text, "%lds", rest);
+  if (hours > 0)
+    std::snprintf(text, sizeof text, "%ldh%02ldm", hours, minutes);
+  else if (minutes > 0)
+    std::snprintf(text, sizeof text, "%ldm%02lds", minutes, rest);
+  else
+    std::snprintf(text, sizeof text, "%lds", rest);
   return text;
 }
 
@@ -38,10 +41,18 @@ ProgressReporter::ProgressReporter(std::ostream& out, ProgressStyle style, int t
 void ProgressReporter::note(const std::string& message) {
   std::lock_guard<std::mutex> lock(mutex_);
   switch (style_) {
-    case ProgressStyle::Quiet: return;
-    case ProgressStyle::Json: out_ << nlohmann::json{{"event", "note"}, {"message", message}}.dump() << "\n"; break;
-    case ProgressStyle::Live: out_ << "\r\033[K" << "note: " << message << "\n"; break;
-    case ProgressStyle::Plain: out_ << "note: " << message << "\n"; break;
+    case ProgressStyle::Quiet:
+      return;
+    case ProgressStyle::Json:
+      out_ << nlohmann::json{{"event", "note"}, {"message", message}}.dump() << "\n";
+      break;
+    case ProgressStyle::Live:
+      out_ << "\r\033[K"
+           << "note: " << message << "\n";
+      break;
+    case ProgressStyle::Plain:
+      out_ << "note: " << message << "\n";
+      break;
   }
   out_.flush();
 }
@@ -52,10 +63,11 @@ void ProgressReporter::report(const ProgressEvent& event) {
   if (event.status != "skipped") ++computed_;
   if (event.status == "failed") ++failed_;
   switch (style_) {
-    case ProgressStyle::Quiet: return;
+    case ProgressStyle::Quiet:
+      return;
     case ProgressStyle::Json: {
       nlohmann::json line = {{"event", "frame"}, {"item", event.item}, {"status", event.status},
-                             {"done", done_}, {"total", total_}, {"seconds", event.seconds}};
+                             {"done", done_},    {"total", total_},    {"seconds", event.seconds}};
       if (!event.reason.empty()) line["reason"] = event.reason;
       if (event.scan_to_mesh_mm >= 0.0) line["scan_to_mesh_mm"] = event.scan_to_mesh_mm;
       out_ << line.dump() << "\n";
@@ -70,7 +82,9 @@ void ProgressReporter::report(const ProgressEvent& event) {
       break;
     }
     case ProgressStyle::Live:
-      if (event.status == "failed") out_ << "\r\033[K" << "failed: " << event.item << ": " << event.reason << "\n";
+      if (event.status == "failed")
+        out_ << "\r\033[K"
+             << "failed: " << event.item << ": " << event.reason << "\n";
       draw_live_line(event);
       break;
   }

@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/io/json_config.h"
 #include "varen/model/error.h"
+#include "varen/model/io/json_config.h"
 #include "varen/registration/refine_config.h"
 #include "varen/tools/batch/content_hash.h"
 
@@ -60,14 +60,14 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
   const std::string configs_dir = (fs::path(VAREN_SOURCE_DIR) / "share" / "configs").string();
   const nlohmann::json default_prototype = configs_dir + "/prototype.json";
   const nlohmann::json default_tracking = configs_dir + "/tracking.json";
-  config.prototype = read_named_schedule(
-      root.has("prototype_schedule") ? root["prototype_schedule"]
-                                     : model::JsonField(default_prototype, config.source, "prototype_schedule"),
-      model, config.prototype_source, config.prototype_hash);
-  config.tracking = read_named_schedule(
-      root.has("tracking_schedule") ? root["tracking_schedule"]
-                                    : model::JsonField(default_tracking, config.source, "tracking_schedule"),
-      model, config.tracking_source, config.tracking_hash);
+  config.prototype = read_named_schedule(root.has("prototype_schedule")
+                                             ? root["prototype_schedule"]
+                                             : model::JsonField(default_prototype, config.source, "prototype_schedule"),
+                                         model, config.prototype_source, config.prototype_hash);
+  config.tracking = read_named_schedule(root.has("tracking_schedule")
+                                            ? root["tracking_schedule"]
+                                            : model::JsonField(default_tracking, config.source, "tracking_schedule"),
+                                        model, config.tracking_source, config.tracking_hash);
   if (root.has("scan_points")) {
     config.scan_points = root["scan_points"].integer();
     if (config.scan_points < 100) throw root["scan_points"].error("expected at least 100 points");

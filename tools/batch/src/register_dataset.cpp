@@ -6,11 +6,11 @@
 #include <set>
 
 #include "register_items.h"
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
+#include "varen/model/io/units.h"
 #include "varen/model/parallel_for.h"
 #include "varen/model/stopwatch.h"
-#include "varen/model/io/units.h"
 #include "varen/model/version.h"
 #include "varen/tools/batch/content_hash.h"
 
@@ -29,49 +29,51 @@ std::string utc_now() {
 nlohmann::json summary_json(const BatchSummary& summary, const BatchOptions& options, const RegisterConfig& config,
                             const RunFingerprint& fingerprint, const DatasetLayout& layout, const std::string& out_dir,
                             int threads, int threads_per_job, const std::string& started, double prototype_seconds,
-                            double sequence_seconds, const PhaseTimes& prototype_phases, const PhaseTimes& frame_phases) {
+                            double sequence_seconds, const PhaseTimes& prototype_phases,
+                            const PhaseTimes& frame_phases) {
   nlohmann::json failures = nlohmann::json::array();
-  for (const BatchFailure& failure : summary.failures) failures.push_back({{"item", failure.item}, {"reason", failure.reason}});
-  return {
-      {"varen_version", version()},
-      {"command_line", options.command_line},
-      {"dataset", layout.root},
-      {"out", out_dir},
-      {"started", started},
-      {"finished", utc_now()},
-      {"shard", {{"index", options.shard.index}, {"count", options.shard.count}}},
-      {"resume", options.resume},
-      {"units", model::units_name(options.units)},
-      {"threads", threads},
-      {"jobs", options.jobs},
-      {"threads_per_job", threads_per_job},
-      {"model", {{"path", options.model_path}, {"crc32", fingerprint.model_crc32}}},
-      {"configs",
-       {{"run", {{"path", config.source}, {"crc32", config.hash}}},
-        {"prototype_schedule", {{"path", config.prototype_source}, {"crc32", config.prototype_hash}}},
-        {"tracking_schedule", {{"path", config.tracking_source}, {"crc32", config.tracking_hash}}},
-        {"postclean_config", {{"path", config.postclean_source}, {"crc32", config.postclean_hash}}},
-        {"refine_config", {{"path", config.refine_source}, {"crc32", config.refine_hash}}},
-        {"quality_config", {{"path", config.quality_source}, {"crc32", config.quality_hash}}}}},
-      {"counts",
-       {{"horses", summary.horses},
-        {"sequences", summary.sequences},
-        {"frames", summary.frames},
-        {"frames_ok", summary.frames_ok},
-        {"frames_failed", summary.frames_failed},
-        {"frames_resumed", summary.frames_resumed},
-        {"frames_exported", summary.frames_exported},
-        {"prototypes_ok", summary.prototypes_ok},
-        {"prototypes_failed", summary.prototypes_failed}}},
-      {"failures", failures},
-      {"notes", summary.notes},
-      {"timings",
-       {{"total_seconds", summary.seconds},
-        {"prototypes_seconds", prototype_seconds},
-        {"sequences_seconds", sequence_seconds},
-        {"frames_per_minute", sequence_seconds > 0.0 ? 60.0 * (summary.frames - summary.frames_resumed) / sequence_seconds : 0.0},
-        {"prototype_phases", prototype_phases.to_json()},
-        {"frame_phases", frame_phases.to_json()}}}};
+  for (const BatchFailure& failure : summary.failures)
+    failures.push_back({{"item", failure.item}, {"reason", failure.reason}});
+  return {{"varen_version", version()},
+          {"command_line", options.command_line},
+          {"dataset", layout.root},
+          {"out", out_dir},
+          {"started", started},
+          {"finished", utc_now()},
+          {"shard", {{"index", options.shard.index}, {"count", options.shard.count}}},
+          {"resume", options.resume},
+          {"units", model::units_name(options.units)},
+          {"threads", threads},
+          {"jobs", options.jobs},
+          {"threads_per_job", threads_per_job},
+          {"model", {{"path", options.model_path}, {"crc32", fingerprint.model_crc32}}},
+          {"configs",
+           {{"run", {{"path", config.source}, {"crc32", config.hash}}},
+            {"prototype_schedule", {{"path", config.prototype_source}, {"crc32", config.prototype_hash}}},
+            {"tracking_schedule", {{"path", config.tracking_source}, {"crc32", config.tracking_hash}}},
+            {"postclean_config", {{"path", config.postclean_source}, {"crc32", config.postclean_hash}}},
+            {"refine_config", {{"path", config.refine_source}, {"crc32", config.refine_hash}}},
+            {"quality_config", {{"path", config.quality_source}, {"crc32", config.quality_hash}}}}},
+          {"counts",
+           {{"horses", summary.horses},
+            {"sequences", summary.sequences},
+            {"frames", summary.frames},
+            {"frames_ok", summary.frames_ok},
+            {"frames_failed", summary.frames_failed},
+            {"frames_resumed", summary.frames_resumed},
+            {"frames_exported", summary.frames_exported},
+            {"prototypes_ok", summary.prototypes_ok},
+            {"prototypes_failed", summary.prototypes_failed}}},
+          {"failures", failures},
+          {"notes", summary.notes},
+          {"timings",
+           {{"total_seconds", summary.seconds},
+            {"prototypes_seconds", prototype_seconds},
+            {"sequences_seconds", sequence_seconds},
+            {"frames_per_minute",
+             sequence_seconds > 0.0 ? 60.0 * (summary.frames - summary.frames_resumed) / sequence_seconds : 0.0},
+            {"prototype_phases", prototype_phases.to_json()},
+            {"frame_phases", frame_phases.to_json()}}}};
 }
 
 }  // namespace
@@ -99,7 +101,8 @@ std::string summary_file_name(const Shard& shard) {
 
 BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout& layout, const std::string& out_dir,
                               const RegisterConfig& config, const BatchOptions& options, ProgressReporter& progress) {
-  if (options.model_path.empty()) throw Error("register_dataset: BatchOptions::model_path is empty (the model file fingerprints the outputs)");
+  if (options.model_path.empty())
+    throw Error("register_dataset: BatchOptions::model_path is empty (the model file fingerprints the outputs)");
   const model::Stopwatch started;
   const std::string started_utc = utc_now();
   std::error_code error;
@@ -110,7 +113,8 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
   const int jobs = std::max(1, options.jobs);
   const int threads_per_job = std::max(1, threads / jobs);
   const RunFingerprint fingerprint{path_crc32_hex(options.model_path), config.hash, threads_per_job};
-  const BatchContext context{model, config, options, out_dir, fingerprint, step_options(config, threads_per_job), progress};
+  const BatchContext context{model,   config, options, out_dir, fingerprint, step_options(config, threads_per_job),
+                             progress};
 
   const BatchPlan plan = plan_batch(layout, options.shard);
   const std::vector<const DatasetHorse*>& horses = plan.horses;
@@ -124,7 +128,9 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
   for (const DatasetSequence* sequence : sequences) summary.frames += static_cast<int>(sequence->frames.size());
 
   std::vector<PrototypeOutcome> prototypes(horses.size());
-  model::parallel_for_each_index(static_cast<int>(horses.size()), jobs, [&](int h) { prototypes[static_cast<size_t>(h)] = run_prototype(context, *horses[static_cast<size_t>(h)]); });
+  model::parallel_for_each_index(static_cast<int>(horses.size()), jobs, [&](int h) {
+    prototypes[static_cast<size_t>(h)] = run_prototype(context, *horses[static_cast<size_t>(h)]);
+  });
   const double prototype_seconds = started.seconds();
   std::map<std::string, const PrototypeOutcome*> prototype_of;
   PhaseTimes prototype_phases, frame_phases;
@@ -156,9 +162,9 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
   }
   summary.seconds = started.seconds();
   summary.summary_path = (fs::path(out_dir) / summary_file_name(options.shard)).string();
-  const nlohmann::json document = summary_json(summary, options, config, fingerprint, layout, out_dir, threads,
-                                               threads_per_job, started_utc, prototype_seconds, sequence_seconds,
-                                               prototype_phases, frame_phases);
+  const nlohmann::json document =
+      summary_json(summary, options, config, fingerprint, layout, out_dir, threads, threads_per_job, started_utc,
+                   prototype_seconds, sequence_seconds, prototype_phases, frame_phases);
   write_file_atomically(summary.summary_path, document.dump(2) + "\n");
   return summary;
 }

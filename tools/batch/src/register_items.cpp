@@ -10,21 +10,21 @@
 #include "varen/cleaning/box_postclean.h"
 #include "varen/cleaning/clean_report.h"
 #include "varen/cleaning/clean_scan.h"
-#include "varen/cleaning/point_selection.h"
-#include "varen/cleaning/resampling.h"
 #include "varen/cleaning/point_cloud_io.h"
+#include "varen/cleaning/point_selection.h"
 #include "varen/cleaning/postclean_report.h"
+#include "varen/cleaning/resampling.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/params_io.h"
 #include "varen/model/stopwatch.h"
-#include "varen/registration/prototype_fit.h"
-#include "varen/registration/tracking.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/frame_quality.h"
 #include "varen/registration/landmarks.h"
+#include "varen/registration/prototype_fit.h"
 #include "varen/registration/refine.h"
 #include "varen/registration/refine_io.h"
+#include "varen/registration/tracking.h"
 
 namespace varen::tools {
 namespace {
@@ -88,7 +88,7 @@ bool params_finite(const model::Params& params) {
 struct PostcleanedScan {
   model::PointCloud cloud;  // config.scan_points points.
   nlohmann::json report;
-  std::string flag_reason;     // Non-empty: a kept point lies far from the registered mesh.
+  std::string flag_reason;  // Non-empty: a kept point lies far from the registered mesh.
 };
 
 // The boxes around the registered parts (cleaning/box_postclean.h; `registered` V x 3 in the
@@ -109,8 +109,8 @@ PostcleanedScan postclean(const BatchContext& context, const std::string& scan_p
   options.registration_source = scan_path + " (registration)";
   const cleaning::PostcleanResult result = cleaning::postclean_scan(horse, registration, context.model, options);
   if (static_cast<int>(result.kept.size()) < context.config.scan_points)
-    throw file_error(scan_path, "post-cleaning kept " + std::to_string(result.kept.size()) + " points, fewer than scan_points " +
-                                    std::to_string(context.config.scan_points));
+    throw file_error(scan_path, "post-cleaning kept " + std::to_string(result.kept.size()) +
+                                    " points, fewer than scan_points " + std::to_string(context.config.scan_points));
   const model::PointCloud kept = cleaning::select_points(horse, result.kept);
   cleaning::ResampleOptions resample;
   resample.points = context.config.scan_points;
@@ -127,8 +127,12 @@ PostcleanedScan postclean(const BatchContext& context, const std::string& scan_p
 ItemResult register_scan(const BatchContext& context, const std::string& scan_path, const std::string& item,
                          const std::string& dir, int landmark_count, bool refine, const FitStep& fit) {
   ItemResult out;
-  out.metrics = {{"item", item}, {"scan", scan_path}, {"status", "failed"}, {"reason", ""},
-                 {"flags", nlohmann::json::array()}, {"run", fingerprint_json(context.fingerprint)},
+  out.metrics = {{"item", item},
+                 {"scan", scan_path},
+                 {"status", "failed"},
+                 {"reason", ""},
+                 {"flags", nlohmann::json::array()},
+                 {"run", fingerprint_json(context.fingerprint)},
                  {"landmarks", landmark_count}};
   PhaseClock clock;
   try {
@@ -150,8 +154,9 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     if (!params_finite(attempt.result.params) || !std::isfinite(scan_to_mesh))
       throw Error("diverged: the fit produced non-finite parameters or distances");
     if (scan_to_mesh > context.config.max_scan_to_mesh_mm)
-      throw Error("diverged: mean scan-to-mesh distance " + std::to_string(scan_to_mesh) + " mm exceeds max_scan_to_mesh_mm " +
-                  std::to_string(context.config.max_scan_to_mesh_mm) + " (" + context.config.source + ")");
+      throw Error("diverged: mean scan-to-mesh distance " + std::to_string(scan_to_mesh) +
+                  " mm exceeds max_scan_to_mesh_mm " + std::to_string(context.config.max_scan_to_mesh_mm) + " (" +
+                  context.config.source + ")");
     Eigen::MatrixX3d registered = model::evaluate(context.model, attempt.result.params).vertices;
     std::optional<Eigen::MatrixX3d> refined;
     if (refine) {
@@ -214,7 +219,8 @@ SummaryRow summary_row(const std::string& frame, const nlohmann::json& metrics) 
   row.frame = frame;
   row.status = metrics.value("status", "failed");
   row.reason = metrics.value("reason", "");
-  for (const nlohmann::json& flag : metrics.value("flags", nlohmann::json::array())) row.flags.push_back(flag.value("name", ""));
+  for (const nlohmann::json& flag : metrics.value("flags", nlohmann::json::array()))
+    row.flags.push_back(flag.value("name", ""));
   row.scan_to_mesh_mean = metric(metrics, "scan_to_mesh_mm", "mean");
   row.scan_to_mesh_p95 = metric(metrics, "scan_to_mesh_mm", "p95");
   row.mesh_to_scan_mean = metric(metrics, "mesh_to_scan_mm", "mean");
@@ -233,7 +239,8 @@ bool excluded_from_export(const std::vector<std::string>& flags) {
 
 // summary.csv and alignments.npz from the frames' files, so a resumed run writes the same.
 void write_sequence_outputs(const BatchContext& context, const std::string& seq_dir,
-                            const std::vector<std::pair<std::string, nlohmann::json>>& frames, SequenceOutcome& outcome) {
+                            const std::vector<std::pair<std::string, nlohmann::json>>& frames,
+                            SequenceOutcome& outcome) {
   std::error_code error;
   fs::create_directories(seq_dir, error);
   if (error) throw file_error(seq_dir, "cannot create the output folder: " + error.message());
@@ -246,7 +253,8 @@ void write_sequence_outputs(const BatchContext& context, const std::string& seq_
       ExportFrame frame;
       frame.name = name;
       frame.params = model::read_params((dir / "params.json").string(), context.model);
-      frame.scan_points = cleaning::read_point_cloud((dir / "scan.ply").string(), model::Units::Metres).points.cast<float>();
+      frame.scan_points =
+          cleaning::read_point_cloud((dir / "scan.ply").string(), model::Units::Metres).points.cast<float>();
       frame.flags = row.flags;
       exported.push_back(std::move(frame));
       row.exported = true;
@@ -273,8 +281,8 @@ StepOptions step_options(const RegisterConfig& config, int threads_per_job) {
 
 void PhaseTimes::add(const nlohmann::json& metrics) {
   ++items;
-  for (const auto& [key, sums] : {std::pair<const char*, std::map<std::string, double>*>{"timings", &seconds},
-                                  {"cpu_timings", &cpu_seconds}}) {
+  for (const auto& [key, sums] :
+       {std::pair<const char*, std::map<std::string, double>*>{"timings", &seconds}, {"cpu_timings", &cpu_seconds}}) {
     if (!metrics.contains(key)) continue;
     for (const auto& [phase, value] : metrics[key].items())
       if (value.is_number()) (*sums)[phase] += value.get<double>();
@@ -322,8 +330,11 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
   ItemResult result;
   if (horse.prototype_scan.empty()) {
     result.reason = "no prototype scan in " + horse.name + "/prototype/";
-    nlohmann::json metrics = {{"item", item}, {"status", "failed"}, {"reason", result.reason},
-                              {"flags", nlohmann::json::array()}, {"run", fingerprint_json(context.fingerprint)}};
+    nlohmann::json metrics = {{"item", item},
+                              {"status", "failed"},
+                              {"reason", result.reason},
+                              {"flags", nlohmann::json::array()},
+                              {"run", fingerprint_json(context.fingerprint)}};
     write_item_failure(dir, metrics);
   } else {
     registration::Landmarks landmarks;
@@ -374,8 +385,8 @@ SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence&
         const std::string item = sequence.key() + "/" + frame.name;
         const std::string dir = (fs::path(seq_dir) / frame.name).string();
         if (!sequence_error.empty()) {
-          const nlohmann::json metrics = {{"item", item}, {"status", "failed"}, {"reason", sequence_error},
-                                          {"flags", nlohmann::json::array()}};
+          const nlohmann::json metrics = {
+              {"item", item}, {"status", "failed"}, {"reason", sequence_error}, {"flags", nlohmann::json::array()}};
           frames.emplace_back(frame.name, metrics);
           ++outcome.frames_failed;
           context.progress.report({item, "failed", sequence_error, -1.0, 0.0});
@@ -395,12 +406,12 @@ SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence&
         const auto marks = landmarks.find(frame.name);
         const registration::Landmarks frame_landmarks =
             marks == landmarks.end() ? registration::Landmarks{} : marks->second;
-        const ItemResult result = register_scan(
-            context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()), true,
-            [&](const model::PointCloud& scan) {
-              return FitAttempt{tracked.fit(scan, frame_landmarks),
-                                tracked.placed_rigidly() ? "placed_rigidly" : "previous_frame"};
-            });
+        const ItemResult result =
+            register_scan(context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()), true,
+                          [&](const model::PointCloud& scan) {
+                            return FitAttempt{tracked.fit(scan, frame_landmarks),
+                                              tracked.placed_rigidly() ? "placed_rigidly" : "previous_frame"};
+                          });
         frames.emplace_back(frame.name, result.metrics);
         outcome.times.add(result.metrics);
         context.progress.report(event_of(item, result, started.seconds()));

@@ -13,8 +13,8 @@
 #include "varen/registration/model_fit.h"
 #include "varen/registration/refine.h"
 #include "varen/tools/batch/alignment_export.h"
-#include "varen/tools/batch/register_dataset.h"
 #include "varen/tools/batch/item_files.h"
+#include "varen/tools/batch/register_dataset.h"
 
 namespace varen::tools {
 

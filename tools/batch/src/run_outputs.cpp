@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/registration/frame_quality.h"
 
 namespace varen::tools {
@@ -33,7 +33,8 @@ std::vector<std::string> flag_names(const nlohmann::json& flags) {
     // Names, or objects {"name", "reason"} as `varen register` writes them.
     for (const auto& flag : flags) {
       if (flag.is_string()) names.push_back(flag.get<std::string>());
-      if (flag.is_object() && flag.contains("name") && flag["name"].is_string()) names.push_back(flag["name"].get<std::string>());
+      if (flag.is_object() && flag.contains("name") && flag["name"].is_string())
+        names.push_back(flag["name"].get<std::string>());
     }
   } else if (flags.is_object()) {
     // {"name": true, ...}: a flag is raised when its value is true (or any non-false, non-null value).
@@ -98,7 +99,8 @@ FrameOutputs read_frame(const fs::path& dir, const std::string& horse, const std
 BatchOutputs read_batch_outputs(const std::string& out_dir) {
   std::error_code error;
   if (!fs::exists(out_dir, error)) throw file_error(out_dir, "no such folder (expected the output of varen register)");
-  if (!fs::is_directory(out_dir, error)) throw file_error(out_dir, "not a folder (expected the output of varen register)");
+  if (!fs::is_directory(out_dir, error))
+    throw file_error(out_dir, "not a folder (expected the output of varen register)");
   BatchOutputs outputs;
   outputs.root = out_dir;
   const fs::path root(out_dir);

@@ -78,9 +78,11 @@ std::vector<Eigen::Matrix3d> bone_frames(const model::BodyModel& rig, const Eige
 ScaledBones scale_bones(const model::BodyModel& rig, const Eigen::MatrixX3d& scales) {
   const int J = rig.num_joints();
   if (scales.rows() != J) {
-    throw Error("bone scaling: expected " + std::to_string(J) + " x 3 scale factors, got " + std::to_string(scales.rows()));
+    throw Error("bone scaling: expected " + std::to_string(J) + " x 3 scale factors, got " +
+                std::to_string(scales.rows()));
   }
-  if (!scales.allFinite() || scales.minCoeff() <= 0.0) throw Error("bone scaling: scale factors must be finite and positive");
+  if (!scales.allFinite() || scales.minCoeff() <= 0.0)
+    throw Error("bone scaling: scale factors must be finite and positive");
   const Eigen::MatrixX3d joints = rig.J_regressor * rig.v_template;
   const std::vector<Eigen::Matrix3d> frames = bone_frames(rig, joints);
 
@@ -93,7 +95,8 @@ ScaledBones scale_bones(const model::BodyModel& rig, const Eigen::MatrixX3d& sca
     if (p < 0) {
       result.joints.row(j) = joints.row(j);
     } else {
-      result.joints.row(j) = result.joints.row(p) + (linear[p] * (joints.row(j) - joints.row(p)).transpose()).transpose();
+      result.joints.row(j) =
+          result.joints.row(p) + (linear[p] * (joints.row(j) - joints.row(p)).transpose()).transpose();
     }
   }
   result.vertices.resize(rig.num_vertices(), 3);

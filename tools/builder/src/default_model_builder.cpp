@@ -15,11 +15,13 @@ void complete_default_model(model::BodyModel& rig, const nlohmann::json& recipe,
   DefaultModelReport& out = report ? *report : local_report;
   if (recipe.contains("shape_variation")) add_horse_shape_space(rig, recipe, &out.shape, source);
   if (recipe.contains("muscles")) add_horse_muscles(rig, recipe, &out.muscles, source);
-  if (recipe.contains("fixed_vertices")) rig.fixed_vertices = select_fixed_vertices(rig, recipe["fixed_vertices"], source);
+  if (recipe.contains("fixed_vertices"))
+    rig.fixed_vertices = select_fixed_vertices(rig, recipe["fixed_vertices"], source);
   rig.validate(source);
 }
 
-model::BodyModel build_default_model(const nlohmann::json& recipe, DefaultModelReport* report, const std::string& source) {
+model::BodyModel build_default_model(const nlohmann::json& recipe, DefaultModelReport* report,
+                                     const std::string& source) {
   const model::Stopwatch start;
   DefaultModelReport local_report;
   DefaultModelReport& out = report ? *report : local_report;

@@ -81,7 +81,8 @@ std::vector<Region> resolve_regions(const model::BodyModel& rig, const std::vect
         const MuscleSeedRecipe& seed_recipe = recipe.seeds[s];
         const std::string joint_key = at + ".seeds[" + std::to_string(s) + "][0]";
         Seed seed;
-        seed.joint = joint_at(rig, right ? mirrored_name(rig, seed_recipe.joint) : seed_recipe.joint, joint_key, source);
+        seed.joint =
+            joint_at(rig, right ? mirrored_name(rig, seed_recipe.joint) : seed_recipe.joint, joint_key, source);
         seed.along = seed_recipe.along;
         const Eigen::Vector3d& d = seed_recipe.direction;
         const double lateral = (right ? -1.0 : 1.0) * left_sign * d(2);
@@ -166,8 +167,9 @@ double smoothstep(double t) {
 // rounds the ridges a distance field has; rescaled so its peak is the unsmoothed one. A region
 // narrower than twice the width never reaches 1: stretching its ramp to full strength would make
 // it rise from 0 to the peak across an edge or two, a step where it meets its neighbours.
-Eigen::VectorXd region_falloff(const Adjacency& adjacency, const Eigen::VectorXi& labels, const Eigen::VectorXd& border_distance,
-                               int label, const std::vector<int>& list, double falloff_width, int iterations) {
+Eigen::VectorXd region_falloff(const Adjacency& adjacency, const Eigen::VectorXi& labels,
+                               const Eigen::VectorXd& border_distance, int label, const std::vector<int>& list,
+                               double falloff_width, int iterations) {
   const double width = falloff_width;
   std::map<int, int> row;
   for (size_t r = 0; r < list.size(); ++r) row[list[r]] = static_cast<int>(r);
@@ -287,14 +289,16 @@ void add_horse_muscles(model::BodyModel& rig, const HorseMuscleRecipe& recipe, H
   const Adjacency adjacency = mesh_adjacency(rig.v_template, rig.faces);
   Eigen::VectorXi labels;
   Eigen::VectorXd distance;
-  grow_labels(adjacency, sources,
-              [&](int m, int v) { return in_muscle_part(v) && regions[m].allowed_parts.count(part_of(v)) > 0; }, labels,
-              distance);
+  grow_labels(
+      adjacency, sources,
+      [&](int m, int v) { return in_muscle_part(v) && regions[m].allowed_parts.count(part_of(v)) > 0; }, labels,
+      distance);
   std::vector<std::pair<int, int>> claimed;
   for (int v = 0; v < V; ++v) {
     if (labels(v) >= 0) claimed.push_back({v, labels(v)});
   }
-  grow_labels(adjacency, claimed, [&](int, int v) { return in_muscle_part(v); }, labels, distance);
+  grow_labels(
+      adjacency, claimed, [&](int, int v) { return in_muscle_part(v); }, labels, distance);
 
   // Falloff from each region's border (vertices with a neighbour of another label).
   std::vector<std::pair<int, int>> border;
@@ -309,7 +313,8 @@ void add_horse_muscles(model::BodyModel& rig, const HorseMuscleRecipe& recipe, H
   }
   Eigen::VectorXi same_labels;
   Eigen::VectorXd border_distance;
-  grow_labels(adjacency, border, [&](int m, int v) { return labels(v) == m; }, same_labels, border_distance);
+  grow_labels(
+      adjacency, border, [&](int m, int v) { return labels(v) == m; }, same_labels, border_distance);
 
   std::vector<std::vector<int>> lists(M);
   for (int v = 0; v < V; ++v) {
@@ -326,8 +331,8 @@ void add_horse_muscles(model::BodyModel& rig, const HorseMuscleRecipe& recipe, H
   for (int m = 0; m < M; ++m) {
     const std::vector<int>& list = lists[m];
     if (list.empty()) throw key_error(source, kKey + ".regions", "muscle '" + regions[m].name + "' has no vertices");
-    const Eigen::VectorXd falloff = region_falloff(adjacency, labels, border_distance, m, list, falloff_width,
-                                                   smoothing_iterations);
+    const Eigen::VectorXd falloff =
+        region_falloff(adjacency, labels, border_distance, m, list, falloff_width, smoothing_iterations);
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), mean_normal = Eigen::Vector3d::Zero();
     std::set<int> parts;
     for (size_t r = 0; r < list.size(); ++r) {

@@ -9,8 +9,8 @@
 namespace varen::tools {
 namespace {
 
-using nlohmann::json;
 using model::JsonField;
+using nlohmann::json;
 
 double number_or(const JsonField& object, const std::string& key, double fallback) {
   return object.has(key) ? object[key].number() : fallback;
@@ -163,7 +163,8 @@ void parse_surface(const JsonField& surface, HorseRecipe& recipe) {
   surface.expect_keys({"ground_blend", "primitives"});
   recipe.ground_blend = number_or(surface, "ground_blend", recipe.ground_blend);
   const JsonField primitives = surface["primitives"];
-  if (!primitives.value().is_array() || primitives.value().empty()) throw primitives.error("expected a non-empty array");
+  if (!primitives.value().is_array() || primitives.value().empty())
+    throw primitives.error("expected a non-empty array");
   for (const JsonField& primitive : primitives.elements()) {
     recipe.primitives.push_back(parse_primitive(primitive, recipe, false));
     if (primitive.has("mirror") && primitive["mirror"].boolean())
@@ -183,8 +184,8 @@ void parse_settings(const JsonField& root, HorseRecipe& recipe) {
     m.low_res_vertices = static_cast<int>(number_or(mesh, "low_res_vertices", m.low_res_vertices));
     m.remesh_iterations = static_cast<int>(number_or(mesh, "remesh_iterations", m.remesh_iterations));
     m.projection_iterations = static_cast<int>(number_or(mesh, "projection_iterations", m.projection_iterations));
-    if (m.mesher_radius <= 0 || m.mesher_distance <= 0 || m.low_res_vertices < 100 ||
-        m.remesh_iterations < 0 || m.projection_iterations < 0 || m.mesher_angle_deg <= 0 || m.mesher_angle_deg > 35)
+    if (m.mesher_radius <= 0 || m.mesher_distance <= 0 || m.low_res_vertices < 100 || m.remesh_iterations < 0 ||
+        m.projection_iterations < 0 || m.mesher_angle_deg <= 0 || m.mesher_angle_deg > 35)
       throw mesh.error("expected positive sizes, low_res_vertices >= 100 and mesher_angle_deg in (0, 35]");
   }
   if (root.has("skinning")) {
@@ -203,7 +204,8 @@ void parse_settings(const JsonField& root, HorseRecipe& recipe) {
     r.slab_half_width = number_or(regressor, "slab_half_width", r.slab_half_width);
     r.max_radius = number_or(regressor, "max_radius", r.max_radius);
     r.max_error = number_or(regressor, "max_error", r.max_error);
-    if (r.slab_half_width <= 0 || r.max_radius <= 0 || r.max_error <= 0) throw regressor.error("expected positive values");
+    if (r.slab_half_width <= 0 || r.max_radius <= 0 || r.max_error <= 0)
+      throw regressor.error("expected positive values");
   }
   if (root.has("targets")) {
     const JsonField targets = root["targets"];

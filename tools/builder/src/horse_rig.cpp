@@ -43,7 +43,8 @@ int pick_landmark(const RecipeLandmark& rule, const model::BodyModel& model, con
       best = v;
     }
   }
-  if (best < 0) throw key_error(source, "landmarks." + rule.name, "part '" + rule.part + "' has no low-resolution vertex");
+  if (best < 0)
+    throw key_error(source, "landmarks." + rule.name, "part '" + rule.part + "' has no low-resolution vertex");
   return best;
 }
 
@@ -98,7 +99,8 @@ model::BodyModel build_horse_rig(const nlohmann::json& recipe_json, HorseRigRepo
   Subdivision full = subdivide_midpoints(low.vertices, low.faces);
   const Eigen::Index V_low = low.vertices.rows();
   for (Eigen::Index v = V_low; v < full.vertices.rows(); ++v)
-    full.vertices.row(v) = body.project(full.vertices.row(v).transpose(), recipe.mesh.projection_iterations).transpose();
+    full.vertices.row(v) =
+        body.project(full.vertices.row(v).transpose(), recipe.mesh.projection_iterations).transpose();
   out.seconds_meshing = step.seconds();
 
   model::BodyModel model;
@@ -137,12 +139,14 @@ model::BodyModel build_horse_rig(const nlohmann::json& recipe_json, HorseRigRepo
   regressor.slab_half_width = recipe.regressor.slab_half_width;
   regressor.max_radius = recipe.regressor.max_radius;
   regressor.max_error = recipe.regressor.max_error;
-  model.J_regressor = fit_joint_regressor(low.vertices, static_cast<int>(V), joints, axes, model.joint_names, regressor);
+  model.J_regressor =
+      fit_joint_regressor(low.vertices, static_cast<int>(V), joints, axes, model.joint_names, regressor);
   const Eigen::MatrixX3d regressed = model.J_regressor * model.v_template;
   out.max_regressor_error = (regressed - joints).rowwise().norm().maxCoeff();
   out.seconds_regressor = step.seconds();
 
-  for (const auto& rule : recipe.landmarks) model.landmarks[rule.name] = pick_landmark(rule, model, dominant, recipe, source);
+  for (const auto& rule : recipe.landmarks)
+    model.landmarks[rule.name] = pick_landmark(rule, model, dominant, recipe, source);
 
   out.mesher_vertices = low.mesher_vertices;
   out.edge_length = low.edge_length;

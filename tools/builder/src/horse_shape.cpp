@@ -49,8 +49,8 @@ void add_horse_shape_space(model::BodyModel& rig, const nlohmann::json& recipe, 
   options.num_components = components;
   model::ShapeSpace space = model::build_shape_space(prototypes.vertices, options);
   if (space.num_components() < components) {
-    throw variation["pca_components"].error("the prototypes span only " + std::to_string(space.num_components()) + " components, " +
-                        std::to_string(components) + " requested");
+    throw variation["pca_components"].error("the prototypes span only " + std::to_string(space.num_components()) +
+                                            " components, " + std::to_string(components) + " requested");
   }
   // Betas 0 and 1 read as size and build: flip each so +1 is larger / heavier.
   for (int k = 0; k < 2; ++k) {

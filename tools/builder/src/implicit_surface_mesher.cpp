@@ -1,17 +1,17 @@
 #include "varen/tools/builder/implicit_surface_mesher.h"
 
 #include <CGAL/Complex_2_in_triangulation_3.h>
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Delaunay_triangulation_cell_base_with_circumcenter_3.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/IO/facets_in_complex_2_to_triangle_mesh.h>
 #include <CGAL/Implicit_surface_3.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
-#include <CGAL/Random.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
-#include <CGAL/Surface_mesh.h>
-#include <CGAL/Delaunay_triangulation_3.h>
-#include <CGAL/Delaunay_triangulation_cell_base_with_circumcenter_3.h>
+#include <CGAL/Random.h>
 #include <CGAL/Robust_circumcenter_traits_3.h>
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
 #include <CGAL/Surface_mesh_cell_base_3.h>
 #include <CGAL/Surface_mesh_vertex_base_3.h>
 #include <CGAL/make_surface_mesh.h>
@@ -50,7 +50,8 @@ using Kernel = CGAL::Robust_circumcenter_traits_3<CGAL::Exact_predicates_inexact
 using VertexBase = TimeStamped<CGAL::Surface_mesh_vertex_base_3<Kernel>>;
 using CellBase = TimeStamped<
     CGAL::Delaunay_triangulation_cell_base_with_circumcenter_3<Kernel, CGAL::Surface_mesh_cell_base_3<Kernel>>>;
-using Triangulation = CGAL::Delaunay_triangulation_3<Kernel, CGAL::Triangulation_data_structure_3<VertexBase, CellBase>>;
+using Triangulation =
+    CGAL::Delaunay_triangulation_3<Kernel, CGAL::Triangulation_data_structure_3<VertexBase, CellBase>>;
 using Complex = CGAL::Complex_2_in_triangulation_3<Triangulation>;
 using Traits = Triangulation::Geom_traits;
 using Point = Traits::Point_3;
@@ -125,7 +126,7 @@ CgalMesh run_surface_mesher(const ImplicitBody& body, const SurfaceMeshingOption
   // vertices are projected onto the surface exactly afterwards.
   const Surface surface(BodyFunction{&body}, sphere, 1e-5);
   const CGAL::Surface_mesh_default_criteria_3<Triangulation> criteria(options.angle_deg, options.radius,
-                                                                     options.distance);
+                                                                      options.distance);
   CGAL::make_surface_mesh(complex, surface, criteria, CGAL::Manifold_tag(), 0);
   CgalMesh mesh;
   CGAL::facets_in_complex_2_to_triangle_mesh(complex, mesh);
@@ -150,7 +151,8 @@ MeshedSurface mesh_implicit_surface(const ImplicitBody& body, const SurfaceMeshi
     mesh = initial;
     CGAL::get_default_random() = CGAL::Random(0);
     std::srand(0);
-    PMP::isotropic_remeshing(faces(mesh), edge, mesh, CGAL::parameters::number_of_iterations(options.remesh_iterations));
+    PMP::isotropic_remeshing(faces(mesh), edge, mesh,
+                             CGAL::parameters::number_of_iterations(options.remesh_iterations));
     mesh.collect_garbage();
     const double ratio = static_cast<double>(mesh.number_of_vertices()) / options.target_vertices;
     if (std::abs(ratio - 1.0) < 0.03) break;
@@ -166,7 +168,8 @@ MeshedSurface mesh_implicit_surface(const ImplicitBody& body, const SurfaceMeshi
   result.faces.resize(mesh.number_of_faces(), 3);
   for (auto f : mesh.faces()) {
     int corner = 0;
-    for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) result.faces(f.idx(), corner++) = static_cast<int>(v.idx());
+    for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+      result.faces(f.idx(), corner++) = static_cast<int>(v.idx());
   }
   return result;
 }

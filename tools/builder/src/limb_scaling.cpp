@@ -18,9 +18,9 @@ Eigen::VectorXd limb_scaling_direction(const model::BodyModel& model, const Limb
   const Eigen::MatrixX3d J0 = model.J_regressor * model.v_template;
   const Eigen::Matrix3d stretch = limb.scale * limb.axes.asDiagonal().toDenseMatrix();  // S_k - I
 
-  Eigen::MatrixX3d shift = Eigen::MatrixX3d::Zero(J, 3);  // d(k)
+  Eigen::MatrixX3d shift = Eigen::MatrixX3d::Zero(J, 3);       // d(k)
   Eigen::MatrixX3d cumulative = Eigen::MatrixX3d::Zero(J, 3);  // J_s(k)
-  for (int k = 0; k < J; ++k) {  // parents come before their children
+  for (int k = 0; k < J; ++k) {                                // parents come before their children
     const Eigen::Matrix3d part_stretch = scaled[k] ? stretch : Eigen::Matrix3d::Zero();
     const Eigen::RowVector3d scaled_joint = J0.row(k) + (part_stretch * J0.row(k).transpose()).transpose();
     shift.row(k) = cumulative.row(k) + J0.row(k) - scaled_joint;
@@ -36,8 +36,10 @@ Eigen::VectorXd limb_scaling_direction(const model::BodyModel& model, const Limb
     Eigen::Vector3d moved = Eigen::Vector3d::Zero();
     for (model::SparseRowMatrix::InnerIterator it(model.lbs_weights, v); it; ++it) {
       const int k = static_cast<int>(it.col());
-      if (scaled[k]) moved += it.value() * (stretch * x + shift.row(k).transpose());
-      else moved += it.value() * shift.row(k).transpose();
+      if (scaled[k])
+        moved += it.value() * (stretch * x + shift.row(k).transpose());
+      else
+        moved += it.value() * shift.row(k).transpose();
     }
     direction.segment<3>(3 * v) = moved;
   }

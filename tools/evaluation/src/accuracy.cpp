@@ -7,8 +7,8 @@
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/mesh_io.h"
-#include "varen/model/parallel_for.h"
 #include "varen/model/io/params_io.h"
+#include "varen/model/parallel_for.h"
 #include "varen/registration/correspondences.h"
 #include "varen/registration/vertex_error.h"
 #include "varen/tools/evaluation/correspondence_drift.h"
@@ -36,8 +36,8 @@ double mean_of(const std::vector<double>& values) {
 // The ground-truth file of a frame: the mesh when the simulator wrote one (it carries the
 // offsets that params alone do not), else the params.
 std::string find_ground_truth(const fs::path& root, const FrameOutputs& frame) {
-  const fs::path dir = frame.sequence.empty() ? root / frame.horse / "prototype"
-                                              : root / frame.horse / "sequences" / frame.sequence;
+  const fs::path dir =
+      frame.sequence.empty() ? root / frame.horse / "prototype" : root / frame.horse / "sequences" / frame.sequence;
   const std::string stem = frame.sequence.empty() ? "scan" : frame.frame;
   for (const char* suffix : {".mesh.ply", ".params.json"}) {
     if (fs::is_regular_file(dir / (stem + suffix))) return (dir / (stem + suffix)).string();
@@ -112,7 +112,8 @@ TruthErrors truth_errors(const FrameOutputs& frame, const model::TriangleMesh& m
     throw Error(frame.dir + ": model.ply missing (the model fit the refined mesh is compared with)");
   const Eigen::MatrixX3d model_fit = refined ? model::read_mesh(frame.model_mesh_path).vertices : mesh.vertices;
   if (model_fit.rows() != truth.rows())
-    throw file_error(frame.model_mesh_path, "expected " + std::to_string(truth.rows()) + " vertices (the ground truth's), got " +
+    throw file_error(frame.model_mesh_path, "expected " + std::to_string(truth.rows()) +
+                                                " vertices (the ground truth's), got " +
                                                 std::to_string(model_fit.rows()));
   const std::vector<int> with_data = vertices_with_data(mesh, scan, subset, coverage_radius);
   TruthErrors errors;
@@ -122,7 +123,8 @@ TruthErrors truth_errors(const FrameOutputs& frame, const model::TriangleMesh& m
   if (!with_data.empty()) errors.model_fit_with_data = registration::vertex_error(model_fit, truth, with_data);
   if (refined) {
     errors.refined = registration::vertex_error(mesh.vertices, truth, subset);
-    errors.refined_with_data = with_data.empty() ? DistanceStats{} : registration::vertex_error(mesh.vertices, truth, with_data);
+    errors.refined_with_data =
+        with_data.empty() ? DistanceStats{} : registration::vertex_error(mesh.vertices, truth, with_data);
   }
   return errors;
 }
@@ -165,7 +167,8 @@ FrameEvaluation evaluate_frame(const FrameOutputs& frame, const model::BodyModel
         // The model's vertex count means the model's topology: vertex errors are meaningful.
         if (truth.num_vertices() == model.num_vertices()) {
           result.truth_errors = truth_errors(frame, mesh, scan, truth.vertices, subset, options.coverage_radius);
-          result.vertex_error = result.truth_errors->refined ? *result.truth_errors->refined : result.truth_errors->model_fit;
+          result.vertex_error =
+              result.truth_errors->refined ? *result.truth_errors->refined : result.truth_errors->model_fit;
         }
         result.surface_truth = surface_truth_errors(frame, mesh, truth, subset, options.surface);
       } catch (const Error& error) {
@@ -205,17 +208,21 @@ void add_sequence_drift(const SequenceOutputs& sequence, std::vector<FrameEvalua
       const model::TriangleMesh model_fit = model_fit_mesh(frame, mesh);
       const bool refined = frame.mesh_source == "refined";
       if (!reference) {
-        reference = DriftReference{result.frame, result.ground_truth, truth.faces,
-                                   locate_on_surface(model_fit.vertices, subset, truth.vertices, truth.faces), {}};
+        reference = DriftReference{result.frame,
+                                   result.ground_truth,
+                                   truth.faces,
+                                   locate_on_surface(model_fit.vertices, subset, truth.vertices, truth.faces),
+                                   {}};
         if (refined) reference->refined = locate_on_surface(mesh.vertices, subset, truth.vertices, truth.faces);
       } else if (truth.faces.rows() != reference->true_faces.rows() || truth.faces != reference->true_faces ||
                  truth.num_vertices() != reference->model_fit.true_vertex_count) {
-        throw file_error(result.ground_truth,
-                         "the true mesh has " + std::to_string(truth.num_vertices()) + " vertices and " +
-                             std::to_string(truth.num_faces()) + " faces, not the topology of the sequence's reference " +
-                             reference->true_mesh + " (" + std::to_string(reference->model_fit.true_vertex_count) +
-                             " vertices, " + std::to_string(reference->true_faces.rows()) +
-                             " faces): the true topology must stay fixed along a sequence");
+        throw file_error(result.ground_truth, "the true mesh has " + std::to_string(truth.num_vertices()) +
+                                                  " vertices and " + std::to_string(truth.num_faces()) +
+                                                  " faces, not the topology of the sequence's reference " +
+                                                  reference->true_mesh + " (" +
+                                                  std::to_string(reference->model_fit.true_vertex_count) +
+                                                  " vertices, " + std::to_string(reference->true_faces.rows()) +
+                                                  " faces): the true topology must stay fixed along a sequence");
       }
       DriftErrors drift;
       drift.reference_frame = reference->frame;
@@ -281,18 +288,21 @@ SurfaceErrors surface_errors(const model::TriangleMesh& mesh, const model::Point
   for (int v : subset) in_subset[static_cast<size_t>(v)] = true;
 
   Eigen::MatrixX3d subset_vertices(static_cast<Eigen::Index>(subset.size()), 3);
-  for (size_t r = 0; r < subset.size(); ++r) subset_vertices.row(static_cast<Eigen::Index>(r)) = mesh.vertices.row(subset[r]);
+  for (size_t r = 0; r < subset.size(); ++r)
+    subset_vertices.row(static_cast<Eigen::Index>(r)) = mesh.vertices.row(subset[r]);
   const Eigen::VectorXd to_scan = nearest_scan_distances(subset_vertices, scan.points);
 
   std::vector<double> to_mesh;
-  for (const registration::SurfacePoint& p : registration::closest_surface_points(mesh.vertices, mesh.faces, scan.points)) {
+  for (const registration::SurfacePoint& p :
+       registration::closest_surface_points(mesh.vertices, mesh.faces, scan.points)) {
     if (in_subset[static_cast<size_t>(p.corners(0))] && in_subset[static_cast<size_t>(p.corners(1))] &&
         in_subset[static_cast<size_t>(p.corners(2))]) {
       to_mesh.push_back(p.distance);
     }
   }
   SurfaceErrors errors;
-  errors.mesh_to_scan = registration::distance_stats_mm(std::vector<double>(to_scan.data(), to_scan.data() + to_scan.size()));
+  errors.mesh_to_scan =
+      registration::distance_stats_mm(std::vector<double>(to_scan.data(), to_scan.data() + to_scan.size()));
   errors.scan_to_mesh = registration::distance_stats_mm(std::move(to_mesh));
   errors.chamfer_mm = 0.5 * (errors.mesh_to_scan.mean + errors.scan_to_mesh.mean);
   return errors;
@@ -405,15 +415,16 @@ EvaluationResult evaluate_batch_outputs(const BatchOutputs& outputs, const model
       SequenceEvaluation sequence_result;
       sequence_result.horse = horse.name;
       sequence_result.sequence = sequence.name;
-      for (size_t f = 0; f < sequence.frames.size(); ++f) sequence_result.frames.push_back(std::move(evaluated[next++]));
+      for (size_t f = 0; f < sequence.frames.size(); ++f)
+        sequence_result.frames.push_back(std::move(evaluated[next++]));
       result.sequences.push_back(std::move(sequence_result));
       sequence_outputs.push_back(&sequence);
     }
   }
   // Drift needs a sequence's frames in order, so it follows the per-frame pass, a sequence a thread.
   model::parallel_for_each_index(static_cast<int>(result.sequences.size()), threads, [&](int s) {
-    add_sequence_drift(*sequence_outputs[static_cast<size_t>(s)], result.sequences[static_cast<size_t>(s)].frames, model,
-                       subset);
+    add_sequence_drift(*sequence_outputs[static_cast<size_t>(s)], result.sequences[static_cast<size_t>(s)].frames,
+                       model, subset);
   });
   for (SequenceEvaluation& sequence : result.sequences) sequence.summary = summarize_frames(sequence.frames);
   std::vector<FrameEvaluation> all_frames;

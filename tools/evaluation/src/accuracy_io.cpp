@@ -4,15 +4,15 @@
 #include <filesystem>
 #include <sstream>
 
+#include "varen/model/error.h"
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/io/json_config.h"
-#include "varen/model/error.h"
 
 namespace varen::tools {
 namespace {
 
-using nlohmann::json;
 using model::JsonField;
+using nlohmann::json;
 
 json summary_json(const DistanceStats& s) {
   return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}, {"count", s.count}};
@@ -50,9 +50,9 @@ json drift_json(const DriftErrors& d) {
 }
 
 json frame_json(const FrameEvaluation& frame) {
-  json out = {{"horse", frame.horse},   {"sequence", frame.sequence},
-              {"frame", frame.frame},   {"status", frame.ok ? "ok" : "failed"},
-              {"reason", frame.reason}, {"flags", frame.flags},
+  json out = {{"horse", frame.horse},     {"sequence", frame.sequence},
+              {"frame", frame.frame},     {"status", frame.ok ? "ok" : "failed"},
+              {"reason", frame.reason},   {"flags", frame.flags},
               {"mesh", frame.mesh_source}};
   if (frame.ok) {
     out["mesh_to_scan_mm"] = summary_json(frame.surface.mesh_to_scan);
@@ -256,8 +256,9 @@ void csv_row(std::ostringstream& out, const FrameEvaluation& f) {
   out << csv_cell(f.horse) << ',' << csv_cell(f.sequence) << ',' << csv_cell(f.frame) << ',' << (f.ok ? "ok" : "failed")
       << ',' << f.mesh_source << ',';
   if (f.ok) {
-    out << mm(f.surface.chamfer_mm) << ',' << mm(f.surface.mesh_to_scan.mean) << ',' << mm(f.surface.mesh_to_scan.median)
-        << ',' << mm(f.surface.mesh_to_scan.max) << ',' << mm(f.surface.scan_to_mesh.mean) << ',';
+    out << mm(f.surface.chamfer_mm) << ',' << mm(f.surface.mesh_to_scan.mean) << ','
+        << mm(f.surface.mesh_to_scan.median) << ',' << mm(f.surface.mesh_to_scan.max) << ','
+        << mm(f.surface.scan_to_mesh.mean) << ',';
   } else {
     out << ",,,,,";
   }
@@ -267,8 +268,8 @@ void csv_row(std::ostringstream& out, const FrameEvaluation& f) {
     out << ',';
   }
   if (const std::optional<TruthErrors>& t = f.truth_errors) {
-    out << ',' << mm(t->model_fit.mean) << ',' << (t->refined ? mm(t->refined->mean) : "") << ',' << t->with_data_vertices
-        << ',' << (t->with_data_vertices > 0 ? mm(t->model_fit_with_data.mean) : "") << ','
+    out << ',' << mm(t->model_fit.mean) << ',' << (t->refined ? mm(t->refined->mean) : "") << ','
+        << t->with_data_vertices << ',' << (t->with_data_vertices > 0 ? mm(t->model_fit_with_data.mean) : "") << ','
         << (t->refined_with_data && t->with_data_vertices > 0 ? mm(t->refined_with_data->mean) : "");
   } else {
     out << ",,,,,";
@@ -333,7 +334,8 @@ std::string evaluation_summary_csv(const EvaluationResult& result) {
          "drift_frames,model_drift_median_mm,model_drift_p95_mm,drift_refined_frames,"
          "refined_drift_median_mm,refined_drift_p95_mm\n";
   const auto row = [&](const std::string& horse, const std::string& name, const GroupSummary& g) {
-    out << csv_cell(horse) << ',' << csv_cell(name) << ',' << g.frames << ',' << g.ok_frames << ',' << g.failed_frames << ',';
+    out << csv_cell(horse) << ',' << csv_cell(name) << ',' << g.frames << ',' << g.ok_frames << ',' << g.failed_frames
+        << ',';
     if (g.ok_frames > 0) {
       out << mm(g.chamfer_mm) << ',' << mm(g.mesh_to_scan_mean_mm) << ',' << mm(g.mesh_to_scan_max_mm) << ','
           << mm(g.scan_to_mesh_mean_mm) << ',';

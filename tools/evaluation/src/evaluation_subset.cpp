@@ -29,8 +29,9 @@ std::vector<int> evaluation_vertices(const model::BodyModel& model, const Evalua
     if (model.parts.count(name) == 0) {
       std::vector<std::string> known;
       for (const auto& [other, ids] : model.parts) known.push_back(other);
-      throw key_error(config.source, "exclude_parts[" + std::to_string(i) + "]",
-                      "'" + name + "' is not a part of model '" + model.name + "' (known: " + model::known_names(known) + ")");
+      throw key_error(
+          config.source, "exclude_parts[" + std::to_string(i) + "]",
+          "'" + name + "' is not a part of model '" + model.name + "' (known: " + model::known_names(known) + ")");
     }
   }
   std::vector<int> kept = registration::vertices_outside_parts(model, config.exclude_parts);

@@ -43,9 +43,12 @@ ForeignAnatomy random_foreign_anatomy(SynthRandom& random, const ForeignAnatomyR
 
 std::string tail_carriage_name(TailCarriage carriage) {
   switch (carriage) {
-    case TailCarriage::kHanging: return "hanging";
-    case TailCarriage::kRaised: return "raised";
-    case TailCarriage::kStreaming: return "streaming";
+    case TailCarriage::kHanging:
+      return "hanging";
+    case TailCarriage::kRaised:
+      return "raised";
+    case TailCarriage::kStreaming:
+      return "streaming";
   }
   return "hanging";
 }

@@ -53,16 +53,18 @@ class SkinBuilder {
     const double h = t_.half_length, w = t_.half_width, depth = t_.back - t_.belly;
     const double centre = 0.5 * (t_.back + t_.belly);
     primitives_.push_back(segment("barrel", v(-0.72 * h, centre, 0.0), v(0.66 * h, centre, 0.0),
-                                  {{0.0, 0.42 * depth, 0.85 * w}, {0.35, 0.5 * depth, w}, {0.7, 0.5 * depth, 0.93 * w},
+                                  {{0.0, 0.42 * depth, 0.85 * w},
+                                   {0.35, 0.5 * depth, w},
+                                   {0.7, 0.5 * depth, 0.93 * w},
                                    {1.0, 0.43 * depth, 0.72 * w}},
                                   0.0));
     // The chest and the shoulders in front of the barrel.
-    primitives_.push_back(ellipsoid("chest", v(0.72 * h, centre + 0.03 * s_, 0.0),
-                                    v(0.28 * h, 0.47 * depth, 0.74 * w), 0.06 * s_));
+    primitives_.push_back(
+        ellipsoid("chest", v(0.72 * h, centre + 0.03 * s_, 0.0), v(0.28 * h, 0.47 * depth, 0.74 * w), 0.06 * s_));
     // The rump rises from the barrel to the croup's height, the buttocks round it off behind.
     const double rump_centre = centre + 0.04 * s_;
-    primitives_.push_back(ellipsoid("rump", v(-0.62 * h, rump_centre, 0.0),
-                                    v(0.42 * h, t_.croup - rump_centre, 0.93 * w), 0.07 * s_));
+    primitives_.push_back(
+        ellipsoid("rump", v(-0.62 * h, rump_centre, 0.0), v(0.42 * h, t_.croup - rump_centre, 0.93 * w), 0.07 * s_));
     for (int side : {-1, 1}) {
       primitives_.push_back(ellipsoid(side < 0 ? "buttock_left" : "buttock_right",
                                       v(-0.84 * h, centre - 0.02 * s_, side * 0.48 * w),
@@ -81,21 +83,21 @@ class SkinBuilder {
   void neck_and_head() {
     const Eigen::Vector3d n = (t_.poll - t_.neck_base).normalized();
     const Eigen::Vector3d up(-n.y(), n.x(), 0.0);  // Towards the crest, perpendicular to the neck.
-    primitives_.push_back(segment("neck", t_.neck_base, t_.poll,
-                                  {{0.0, 0.18 * s_, 0.12 * s_}, {0.5, 0.12 * s_, 0.08 * s_}, {1.0, 0.085 * s_, 0.06 * s_}},
-                                  0.06 * s_));
+    primitives_.push_back(
+        segment("neck", t_.neck_base, t_.poll,
+                {{0.0, 0.18 * s_, 0.12 * s_}, {0.5, 0.12 * s_, 0.08 * s_}, {1.0, 0.085 * s_, 0.06 * s_}}, 0.06 * s_));
     const double length = (t_.poll - t_.neck_base).norm();
     const double crest = (0.025 + 0.05 * a_.crest) * s_;
-    primitives_.push_back(segment("crest", t_.neck_base + 0.12 * s_ * up + 0.15 * length * n,
-                                  t_.poll + 0.05 * s_ * up - 0.1 * length * n,
-                                  {{0.0, 0.03 * s_, 0.05 * s_}, {0.45, crest, 0.05 * s_}, {1.0, 0.025 * s_, 0.035 * s_}},
-                                  0.05 * s_));
+    primitives_.push_back(
+        segment("crest", t_.neck_base + 0.12 * s_ * up + 0.15 * length * n, t_.poll + 0.05 * s_ * up - 0.1 * length * n,
+                {{0.0, 0.03 * s_, 0.05 * s_}, {0.45, crest, 0.05 * s_}, {1.0, 0.025 * s_, 0.035 * s_}}, 0.05 * s_));
     if (a_.mane > 0.008) {
       // The mane falls to the horse's right.
       const Eigen::Vector3d right(0.0, 0.0, 0.02 * s_);
       primitives_.push_back(segment("mane", t_.neck_base + (0.14 * s_ + crest) * up + 0.1 * length * n + right,
                                     t_.poll + 0.08 * s_ * up + right,
-                                    {{0.0, 0.4 * a_.mane * s_, 0.02 * s_}, {0.4, a_.mane * s_, 0.025 * s_},
+                                    {{0.0, 0.4 * a_.mane * s_, 0.02 * s_},
+                                     {0.4, a_.mane * s_, 0.025 * s_},
                                      {1.0, 0.5 * a_.mane * s_, 0.018 * s_}},
                                     0.03 * s_));
     }
@@ -104,8 +106,10 @@ class SkinBuilder {
     const Eigen::Vector3d axis = (t_.muzzle - t_.poll).normalized();
     const Eigen::Vector3d below(axis.y(), -axis.x(), 0.0);  // Towards the jaw.
     primitives_.push_back(segment("head", t_.poll, t_.muzzle,
-                                  {{0.0, 0.75 * jowl, 0.68 * jowl}, {0.3, 0.8 * jowl, 0.62 * jowl},
-                                   {0.7, 0.62 * jowl, 0.5 * jowl}, {1.0, a_.muzzle * jowl, 0.7 * a_.muzzle * jowl}},
+                                  {{0.0, 0.75 * jowl, 0.68 * jowl},
+                                   {0.3, 0.8 * jowl, 0.62 * jowl},
+                                   {0.7, 0.62 * jowl, 0.5 * jowl},
+                                   {1.0, a_.muzzle * jowl, 0.7 * a_.muzzle * jowl}},
                                   0.04 * s_));
     const double cheek = a_.jaw * jowl;
     primitives_.push_back(ellipsoid("jowl", t_.poll + 0.22 * head_length * axis + 0.35 * jowl * below,
@@ -114,10 +118,9 @@ class SkinBuilder {
                                     a_.muzzle * jowl * v(0.8, 0.85, 0.72), 0.03 * s_));
     for (const char* name : {"ear_left", "ear_right"}) {
       const ForeignBone& ear = bone(name);
-      primitives_.push_back(segment(name, ear.head, ear.tail,
-                                    {{0.0, 0.034 * s_, 0.018 * s_}, {0.45, 0.036 * s_, 0.016 * s_},
-                                     {1.0, 0.008 * s_, 0.007 * s_}},
-                                    0.015 * s_));
+      primitives_.push_back(segment(
+          name, ear.head, ear.tail,
+          {{0.0, 0.034 * s_, 0.018 * s_}, {0.45, 0.036 * s_, 0.016 * s_}, {1.0, 0.008 * s_, 0.007 * s_}}, 0.015 * s_));
     }
   }
 
@@ -137,17 +140,18 @@ class SkinBuilder {
     primitives_.push_back(ellipsoid(pre + "fetlock", cannon.tail, c * v(1.45, 1.3, 1.2), 0.02 * s_));
     // The hoof wall reaches below the ground; the ground clip cuts the sole flat.
     const Eigen::Vector3d sole = Eigen::Vector3d(0.5 * (hoof.head.x() + hoof.tail.x()), -0.01 * s_, hoof.head.z());
-    primitives_.push_back(segment(pre + "hoof", hoof.head, sole, {{0.0, 0.75 * f, 0.7 * f}, {1.0, f, 0.92 * f}},
-                                  0.015 * s_));
+    primitives_.push_back(
+        segment(pre + "hoof", hoof.head, sole, {{0.0, 0.75 * f, 0.7 * f}, {1.0, f, 0.92 * f}}, 0.015 * s_));
   }
 
   void foreleg(const std::string& side) {
     const std::string pre = "fore_" + side + "_";
     const double c = a_.leg_thickness * s_;
-    limb(pre, {{"arm", {{0.0, 0.11 * s_, 0.08 * s_}, {1.0, 0.08 * s_, 0.065 * s_}}},
-               {"forearm", {{0.0, 0.075 * s_, 0.06 * s_}, {0.5, 0.06 * s_, 0.05 * s_}, {1.0, 1.25 * c, 1.15 * c}}},
-               {"cannon", {{0.0, 1.15 * c, c}, {1.0, 1.05 * c, 0.92 * c}}},
-               {"pastern", {{0.0, c, 0.95 * c}, {1.0, 0.95 * c, 0.9 * c}}}},
+    limb(pre,
+         {{"arm", {{0.0, 0.11 * s_, 0.08 * s_}, {1.0, 0.08 * s_, 0.065 * s_}}},
+          {"forearm", {{0.0, 0.075 * s_, 0.06 * s_}, {0.5, 0.06 * s_, 0.05 * s_}, {1.0, 1.25 * c, 1.15 * c}}},
+          {"cannon", {{0.0, 1.15 * c, c}, {1.0, 1.05 * c, 0.92 * c}}},
+          {"pastern", {{0.0, c, 0.95 * c}, {1.0, 0.95 * c, 0.9 * c}}}},
          0.07 * s_);
     hoof_and_joints(pre, 1.0);
   }
@@ -155,24 +159,26 @@ class SkinBuilder {
   void hind_leg(const std::string& side) {
     const std::string pre = "hind_" + side + "_";
     const double c = a_.leg_thickness * s_;
-    limb(pre, {{"thigh", {{0.0, 0.2 * s_, 0.12 * s_}, {1.0, 0.14 * s_, 0.095 * s_}}},
-               {"gaskin", {{0.0, 0.11 * s_, 0.075 * s_}, {0.6, 0.065 * s_, 0.05 * s_}, {1.0, 1.5 * c, 1.2 * c}}},
-               {"cannon", {{0.0, 1.25 * c, c}, {1.0, 1.05 * c, 0.92 * c}}},
-               {"pastern", {{0.0, c, 0.95 * c}, {1.0, 0.95 * c, 0.9 * c}}}},
+    limb(pre,
+         {{"thigh", {{0.0, 0.2 * s_, 0.12 * s_}, {1.0, 0.14 * s_, 0.095 * s_}}},
+          {"gaskin", {{0.0, 0.11 * s_, 0.075 * s_}, {0.6, 0.065 * s_, 0.05 * s_}, {1.0, 1.5 * c, 1.2 * c}}},
+          {"cannon", {{0.0, 1.25 * c, c}, {1.0, 1.05 * c, 0.92 * c}}},
+          {"pastern", {{0.0, c, 0.95 * c}, {1.0, 0.95 * c, 0.9 * c}}}},
          0.07 * s_);
     hoof_and_joints(pre, 1.2);
     // The point of the hock sticks out behind the joint.
     const ForeignBone& cannon = bone(pre + "cannon");
-    primitives_.push_back(ellipsoid(pre + "hock_point", cannon.head + v(-1.3 * c, 0.5 * c, 0.0), c * v(0.9, 1.3, 0.8),
-                                    0.025 * s_));
+    primitives_.push_back(
+        ellipsoid(pre + "hock_point", cannon.head + v(-1.3 * c, 0.5 * c, 0.0), c * v(0.9, 1.3, 0.8), 0.025 * s_));
   }
 
   void tail() {
     // The dock is narrow; the hair fans out fore and aft and is flat from side to side.
-    limb("", {{"tail_root", {{0.0, 0.05 * s_, 0.045 * s_}, {1.0, 0.055 * s_, 0.04 * s_}}},
-              {"tail_upper", {{0.0, 0.055 * s_, 0.04 * s_}, {1.0, 0.075 * s_, 0.035 * s_}}},
-              {"tail_lower", {{0.0, 0.075 * s_, 0.035 * s_}, {1.0, 0.07 * s_, 0.03 * s_}}},
-              {"tail_end", {{0.0, 0.07 * s_, 0.03 * s_}, {1.0, 0.03 * s_, 0.018 * s_}}}},
+    limb("",
+         {{"tail_root", {{0.0, 0.05 * s_, 0.045 * s_}, {1.0, 0.055 * s_, 0.04 * s_}}},
+          {"tail_upper", {{0.0, 0.055 * s_, 0.04 * s_}, {1.0, 0.075 * s_, 0.035 * s_}}},
+          {"tail_lower", {{0.0, 0.075 * s_, 0.035 * s_}, {1.0, 0.07 * s_, 0.03 * s_}}},
+          {"tail_end", {{0.0, 0.07 * s_, 0.03 * s_}, {1.0, 0.03 * s_, 0.018 * s_}}}},
          0.04 * s_);
   }
 

@@ -8,12 +8,12 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/registration/landmarks.h"
-#include "varen/tools/simulator/capture_writer.h"
 #include "varen/tools/foreign/landmarks.h"
+#include "varen/tools/simulator/capture_writer.h"
 
 namespace varen::tools {
 namespace {
@@ -85,10 +85,11 @@ registration::Landmarks annotate(const registration::Landmarks& exact, double rm
 nlohmann::json horse_json(const ForeignHorse& horse) {
   nlohmann::json bones = nlohmann::json::array();
   for (const ForeignBone& bone : horse.skeleton.bones) {
-    bones.push_back({{"name", bone.name},
-                     {"parent", bone.parent < 0 ? std::string() : horse.skeleton.bones[static_cast<size_t>(bone.parent)].name},
-                     {"head", {bone.head.x(), bone.head.y(), bone.head.z()}},
-                     {"tail", {bone.tail.x(), bone.tail.y(), bone.tail.z()}}});
+    bones.push_back(
+        {{"name", bone.name},
+         {"parent", bone.parent < 0 ? std::string() : horse.skeleton.bones[static_cast<size_t>(bone.parent)].name},
+         {"head", {bone.head.x(), bone.head.y(), bone.head.z()}},
+         {"tail", {bone.tail.x(), bone.tail.y(), bone.tail.z()}}});
   }
   return {{"generator", "foreign"},
           {"anatomy", anatomy_to_json(horse.anatomy)},
@@ -162,34 +163,41 @@ ForeignDatasetSummary generate_foreign_dataset(const ForeignGaitLibrary& gaits, 
     model::write_mesh_ply((truth_root / horse_name / "rest.mesh.ply").string(), horse.rest);
     const nlohmann::json description = horse_json(horse);
     write_file_atomically((truth_root / horse_name / "horse.json").string(), description.dump(2) + "\n");
-    horses_json[horse_name] = {{"anatomy", description["anatomy"]},
-                               {"vertices", description["vertices"]},
-                               {"faces", description["faces"]}};
+    horses_json[horse_name] = {
+        {"anatomy", description["anatomy"]}, {"vertices", description["vertices"]}, {"faces", description["faces"]}};
 
     // Capture k of the horse: k = 0 is the prototype, k = 1.. the sequences.
     for (int k = 0; k <= options.sequences_per_horse; ++k) {
-      SynthRandom capture_random(options.seed, {kCaptureStream, static_cast<std::uint64_t>(h), static_cast<std::uint64_t>(k)});
+      SynthRandom capture_random(options.seed,
+                                 {kCaptureStream, static_cast<std::uint64_t>(h), static_cast<std::uint64_t>(k)});
       CaptureOptions capture = options.capture;
       capture.seed = capture_random.next_u64();
       const Placement placement = random_placement(options, capture.seed, capture_random);
       capture.floor.normal = placement.floor_normal;
       const bool prototype = k == 0;
       const ForeignGait* gait =
-          prototype ? nullptr
-                    : &gaits.at(gait_names[static_cast<size_t>((h * options.sequences_per_horse + k - 1) % gait_names.size())]);
-      const double jitter = (prototype ? options.prototype_pose_degrees : options.sequence_pose_jitter_degrees) * kDegree;
+          prototype
+              ? nullptr
+              : &gaits.at(
+                    gait_names[static_cast<size_t>((h * options.sequences_per_horse + k - 1) % gait_names.size())]);
+      const double jitter =
+          (prototype ? options.prototype_pose_degrees : options.sequence_pose_jitter_degrees) * kDegree;
       Eigen::MatrixX3d pose_offset(horse.skeleton.size(), 3);
-      for (Eigen::Index i = 0; i < pose_offset.size(); ++i) pose_offset.data()[i] = capture_random.uniform(-jitter, jitter);
+      for (Eigen::Index i = 0; i < pose_offset.size(); ++i)
+        pose_offset.data()[i] = capture_random.uniform(-jitter, jitter);
 
       const std::string sequence = prototype ? "prototype" : gait->name;
       const fs::path scan_dir = prototype ? out / horse_name / "prototype" : out / horse_name / "sequences" / sequence;
-      const fs::path truth_dir = prototype ? truth_root / horse_name / "prototype" : truth_root / horse_name / "sequences" / sequence;
+      const fs::path truth_dir =
+          prototype ? truth_root / horse_name / "prototype" : truth_root / horse_name / "sequences" / sequence;
       const int frames = prototype ? 1 : options.frames;
 
-      SynthRandom landmark_random(options.seed, {kLandmarkStream, static_cast<std::uint64_t>(h), static_cast<std::uint64_t>(k)});
+      SynthRandom landmark_random(options.seed,
+                                  {kLandmarkStream, static_cast<std::uint64_t>(h), static_cast<std::uint64_t>(k)});
       std::vector<bool> annotated(static_cast<size_t>(frames), false);
       bool any = false;
-      for (int f = 0; f < frames; ++f) any |= (annotated[static_cast<size_t>(f)] = landmark_random.uniform() < options.landmark_frame_fraction);
+      for (int f = 0; f < frames; ++f)
+        any |= (annotated[static_cast<size_t>(f)] = landmark_random.uniform() < options.landmark_frame_fraction);
       if (!any) annotated[static_cast<size_t>(landmark_random.below(static_cast<std::uint64_t>(frames)))] = true;
 
       Eigen::Vector3d anchor = Eigen::Vector3d::Constant(std::nan(""));
@@ -199,7 +207,9 @@ ForeignDatasetSummary generate_foreign_dataset(const ForeignGaitLibrary& gaits, 
         Eigen::MatrixX3d rotations = pose_offset;
         if (gait != nullptr) rotations += foreign_gait_frame(*gait, horse.skeleton, f, frames);
         const model::TriangleMesh mesh = placed(pose_foreign_horse(horse, rotations), placement, &anchor);
-        if (!layout) layout = plan_capture(mesh, find_horse_anchors(mesh, Eigen::Vector3d::UnitY(), &parts, anchor_parts), capture);
+        if (!layout)
+          layout =
+              plan_capture(mesh, find_horse_anchors(mesh, Eigen::Vector3d::UnitY(), &parts, anchor_parts), capture);
         const std::string stem = prototype ? "scan" : numbered("frame_", f, 6);
         const registration::Landmarks exact = landmarks_of(horse, mesh, landmark_names);
         // Ground truth first, the scan last: a scan never exists without its truth.
@@ -208,8 +218,11 @@ ForeignDatasetSummary generate_foreign_dataset(const ForeignGaitLibrary& gaits, 
         write_file_atomically((truth_dir / (stem + ".pose.json")).string(),
                               pose_json(horse, rotations, sequence, f).dump(2) + "\n");
         const ScanCapture scan = capture_frame(mesh, *layout, f);
-        const nlohmann::json extra = {{"horse", horse_name}, {"sequence", sequence}, {"frame_index", f},
-                                      {"generator", "foreign"}, {"gait", gait ? gait->name : "prototype"}};
+        const nlohmann::json extra = {{"horse", horse_name},
+                                      {"sequence", sequence},
+                                      {"frame_index", f},
+                                      {"generator", "foreign"},
+                                      {"gait", gait ? gait->name : "prototype"}};
         write_capture_frame(capture_frame_paths(scan_dir.string(), truth_dir.string(), stem), scan, mesh, *layout,
                             options.units, extra);
         summary.points += scan.size();
@@ -246,8 +259,11 @@ ForeignDatasetSummary generate_foreign_dataset(const ForeignGaitLibrary& gaits, 
       {"points_per_frame", options.capture.points_per_frame},
       {"landmark_noise_rms", options.landmark_noise},
       {"landmark_frame_fraction", options.landmark_frame_fraction},
-      {"summary", {{"sequences", summary.sequences}, {"frames", summary.frames}, {"points", summary.points},
-                   {"landmark_frames", summary.landmark_frames}}}};
+      {"summary",
+       {{"sequences", summary.sequences},
+        {"frames", summary.frames},
+        {"points", summary.points},
+        {"landmark_frames", summary.landmark_frames}}}};
   write_file_atomically((truth_root / "dataset.json").string(), dataset.dump(2) + "\n");
   return summary;
 }

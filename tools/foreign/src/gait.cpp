@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/io/json_config.h"
 #include "varen/model/error.h"
+#include "varen/model/io/json_config.h"
 
 namespace varen::tools {
 namespace {
@@ -47,8 +47,8 @@ double wave_value(const GaitChannel& channel, double phase) {
   return (channel.mean_deg + channel.amplitude_deg * wave) * kDegree;
 }
 
-void play(const ForeignGait& gait, const ForeignSkeleton& skeleton, const GaitChannel& channel,
-          const std::string& bone, double phase, Eigen::MatrixX3d& rotations) {
+void play(const ForeignGait& gait, const ForeignSkeleton& skeleton, const GaitChannel& channel, const std::string& bone,
+          double phase, Eigen::MatrixX3d& rotations) {
   int index = -1;
   try {
     index = skeleton.index(bone);
@@ -113,14 +113,15 @@ Eigen::MatrixX3d foreign_gait_frame(const ForeignGait& gait, const ForeignSkelet
   return foreign_gait_pose(gait, skeleton, phase);
 }
 
-double limb_swing_angle(const ForeignSkeleton& skeleton, const Eigen::MatrixX3d& rotations,
-                        const std::string& top_bone, const std::string& hoof_bone) {
+double limb_swing_angle(const ForeignSkeleton& skeleton, const Eigen::MatrixX3d& rotations, const std::string& top_bone,
+                        const std::string& hoof_bone) {
   const int top = skeleton.index(top_bone), hoof = skeleton.index(hoof_bone);
   const std::vector<Eigen::Isometry3d> transforms = foreign_bone_transforms(skeleton, rotations);
   const ForeignBone& t = skeleton.bones[static_cast<size_t>(top)];
   const ForeignBone& h = skeleton.bones[static_cast<size_t>(hoof)];
   const Eigen::Vector3d rest = h.tail - t.head;
-  const Eigen::Vector3d posed = transforms[static_cast<size_t>(hoof)] * h.tail - transforms[static_cast<size_t>(top)] * t.head;
+  const Eigen::Vector3d posed =
+      transforms[static_cast<size_t>(hoof)] * h.tail - transforms[static_cast<size_t>(top)] * t.head;
   const double rest_angle = std::atan2(rest.x(), -rest.y());
   const double posed_angle = std::atan2(posed.x(), -posed.y());
   return (posed_angle - rest_angle) / kDegree;

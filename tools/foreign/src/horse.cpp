@@ -1,8 +1,8 @@
 #include "varen/tools/foreign/horse.h"
 
+#include "varen/tools/builder/implicit_surface_mesher.h"
 #include "varen/tools/foreign/body.h"
 #include "varen/tools/foreign/landmarks.h"
-#include "varen/tools/builder/implicit_surface_mesher.h"
 
 namespace varen::tools {
 
@@ -17,7 +17,8 @@ ForeignHorse build_foreign_horse(const ForeignAnatomy& anatomy, const ForeignHor
   meshing.bounding_center = Eigen::Vector3d(0.0, 0.5 * (trunk.back + trunk.belly), 0.0);
   double reach = 0.0;
   for (const ForeignBone& bone : horse.skeleton.bones) {
-    reach = std::max({reach, (bone.head - meshing.bounding_center).norm(), (bone.tail - meshing.bounding_center).norm()});
+    reach =
+        std::max({reach, (bone.head - meshing.bounding_center).norm(), (bone.tail - meshing.bounding_center).norm()});
   }
   meshing.bounding_radius = reach + 0.3;
   meshing.radius = options.mesher_radius;
@@ -47,7 +48,8 @@ ForeignHorse build_foreign_horse(const ForeignAnatomy& anatomy, const ForeignHor
 
 model::TriangleMesh pose_foreign_horse(const ForeignHorse& horse, const Eigen::MatrixX3d& rotations) {
   model::TriangleMesh posed;
-  posed.vertices = skin_vertices(horse.rest.vertices, horse.weights, foreign_bone_transforms(horse.skeleton, rotations));
+  posed.vertices =
+      skin_vertices(horse.rest.vertices, horse.weights, foreign_bone_transforms(horse.skeleton, rotations));
   posed.faces = horse.rest.faces;
   return posed;
 }

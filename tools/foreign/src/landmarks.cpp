@@ -44,8 +44,19 @@ int nearest_vertex(const model::TriangleMesh& rest, const Eigen::Vector3d& point
 }  // namespace
 
 std::vector<std::string> foreign_landmark_names() {
-  return {"lfront_foot_tip", "rfront_foot_tip", "lback_foot_tip", "rback_foot_tip", "lear_tip", "rear_tip",
-          "tail_tip", "nose", "withers", "leye", "reye", "lshoulder_point", "lbuttock_point"};
+  return {"lfront_foot_tip",
+          "rfront_foot_tip",
+          "lback_foot_tip",
+          "rback_foot_tip",
+          "lear_tip",
+          "rear_tip",
+          "tail_tip",
+          "nose",
+          "withers",
+          "leye",
+          "reye",
+          "lshoulder_point",
+          "lbuttock_point"};
 }
 
 std::map<std::string, int> foreign_landmark_vertices(const ForeignSkeleton& skeleton, const ForeignTrunk& trunk,
@@ -61,7 +72,8 @@ std::map<std::string, int> foreign_landmark_vertices(const ForeignSkeleton& skel
   extreme("rfront_foot_tip", "fore_right_hoof", toe);
   extreme("lback_foot_tip", "hind_left_hoof", toe);
   extreme("rback_foot_tip", "hind_right_hoof", toe);
-  for (const auto& [name, bone] : {std::pair<std::string, std::string>{"lear_tip", "ear_left"}, {"rear_tip", "ear_right"}}) {
+  for (const auto& [name, bone] :
+       {std::pair<std::string, std::string>{"lear_tip", "ear_left"}, {"rear_tip", "ear_right"}}) {
     const ForeignBone& ear = skeleton.bones[static_cast<size_t>(skeleton.index(bone))];
     extreme(name, bone, ear.tail - ear.head);
   }
@@ -73,7 +85,8 @@ std::map<std::string, int> foreign_landmark_vertices(const ForeignSkeleton& skel
   landmarks["withers"] = nearest_vertex(rest, Eigen::Vector3d(0.35 * trunk.half_length, trunk.withers + 0.05, 0.0));
   // The eyes sit on the sides of the head a third of the way from the poll to the muzzle.
   const Eigen::Vector3d axis = head.tail - head.head;
-  const Eigen::Vector3d eye = head.head + 0.3 * axis + 0.1 * axis.norm() * Eigen::Vector3d(-axis.y(), axis.x(), 0.0).normalized();
+  const Eigen::Vector3d eye =
+      head.head + 0.3 * axis + 0.1 * axis.norm() * Eigen::Vector3d(-axis.y(), axis.x(), 0.0).normalized();
   const int head_bone = skeleton.index("poll");
   landmarks["leye"] = nearest_vertex(rest, eye - Eigen::Vector3d(0.0, 0.0, 0.15), dominant_bone, head_bone);
   landmarks["reye"] = nearest_vertex(rest, eye + Eigen::Vector3d(0.0, 0.0, 0.15), dominant_bone, head_bone);

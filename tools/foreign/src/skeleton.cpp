@@ -13,9 +13,12 @@ constexpr double kDegree = 3.14159265358979323846 / 180.0;
 // is a quarter of the tail's length.
 std::vector<Eigen::Vector2d> tail_directions(TailCarriage carriage) {
   switch (carriage) {
-    case TailCarriage::kRaised: return {{-0.7, 0.7}, {-0.98, 0.2}, {-0.55, -0.83}, {-0.25, -0.97}};
-    case TailCarriage::kStreaming: return {{-0.85, -0.2}, {-0.95, -0.3}, {-0.94, -0.34}, {-0.9, -0.44}};
-    case TailCarriage::kHanging: break;
+    case TailCarriage::kRaised:
+      return {{-0.7, 0.7}, {-0.98, 0.2}, {-0.55, -0.83}, {-0.25, -0.97}};
+    case TailCarriage::kStreaming:
+      return {{-0.85, -0.2}, {-0.95, -0.3}, {-0.94, -0.34}, {-0.9, -0.44}};
+    case TailCarriage::kHanging:
+      break;
   }
   return {{-0.6, -0.8}, {-0.25, -0.97}, {-0.1, -0.99}, {-0.05, -1.0}};
 }
@@ -145,7 +148,8 @@ std::vector<Eigen::Isometry3d> foreign_bone_transforms(const ForeignSkeleton& sk
     Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
     if (angle > 0.0) local.linear() = Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
     const Eigen::Vector3d offset =
-        bone.parent < 0 ? bone.head : Eigen::Vector3d(bone.head - skeleton.bones[static_cast<size_t>(bone.parent)].head);
+        bone.parent < 0 ? bone.head
+                        : Eigen::Vector3d(bone.head - skeleton.bones[static_cast<size_t>(bone.parent)].head);
     local.translation() = offset;
     global[static_cast<size_t>(b)] = bone.parent < 0 ? local : global[static_cast<size_t>(bone.parent)] * local;
     skinning[static_cast<size_t>(b)] = global[static_cast<size_t>(b)] * Eigen::Translation3d(-bone.head);

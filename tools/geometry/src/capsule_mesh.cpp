@@ -65,8 +65,7 @@ model::TriangleMesh capsule_mesh(const Capsule& capsule, int segments, int cap_r
   // vertices. The cylinder gets rings about as far apart as the vertices around it, so its
   // triangles stay compact (long slivers make every ray near them visit many AABB nodes).
   const double length = axis_vector.norm();
-  const int cylinder_steps =
-      std::max(1, static_cast<int>(std::ceil(length / (2.0 * kPi * capsule.radius / segments))));
+  const int cylinder_steps = std::max(1, static_cast<int>(std::ceil(length / (2.0 * kPi * capsule.radius / segments))));
   vertices.push_back(capsule.a - capsule.radius * axis);
   auto add_ring = [&](const Eigen::Vector3d& center, double polar) {
     for (int s = 0; s < segments; ++s) {
@@ -76,7 +75,8 @@ model::TriangleMesh capsule_mesh(const Capsule& capsule, int segments, int cap_r
     }
   };
   for (int k = 1; k <= cap_rings; ++k) add_ring(capsule.a, -0.5 * kPi + 0.5 * kPi * k / cap_rings);
-  for (int k = 1; k < cylinder_steps; ++k) add_ring(capsule.a + (static_cast<double>(k) / cylinder_steps) * axis_vector, 0.0);
+  for (int k = 1; k < cylinder_steps; ++k)
+    add_ring(capsule.a + (static_cast<double>(k) / cylinder_steps) * axis_vector, 0.0);
   for (int k = 0; k < cap_rings; ++k) add_ring(capsule.b, 0.5 * kPi * k / cap_rings);
   const int rings = 2 * cap_rings + cylinder_steps - 1;
   vertices.push_back(capsule.b + capsule.radius * axis);

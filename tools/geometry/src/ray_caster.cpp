@@ -27,7 +27,8 @@ RayCaster::RayCaster(const SceneMesh& scene) : scene_(scene) {
     return;
   }
   Eigen::MatrixX3i faces(static_cast<Eigen::Index>(tree_faces_.size()), 3);
-  for (std::size_t k = 0; k < tree_faces_.size(); ++k) faces.row(static_cast<Eigen::Index>(k)) = scene.faces.row(tree_faces_[k]);
+  for (std::size_t k = 0; k < tree_faces_.size(); ++k)
+    faces.row(static_cast<Eigen::Index>(k)) = scene.faces.row(tree_faces_[k]);
   tree_ = std::make_unique<model::TriangleTree>(scene.vertices, faces);
 }
 

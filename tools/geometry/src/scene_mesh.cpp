@@ -6,11 +6,16 @@ namespace varen::tools {
 
 const char* point_label_name(PointLabel label) {
   switch (label) {
-    case PointLabel::Horse: return "horse";
-    case PointLabel::Floor: return "floor";
-    case PointLabel::Handler: return "handler";
-    case PointLabel::Rope: return "rope";
-    case PointLabel::Outlier: return "outlier";
+    case PointLabel::Horse:
+      return "horse";
+    case PointLabel::Floor:
+      return "floor";
+    case PointLabel::Handler:
+      return "handler";
+    case PointLabel::Rope:
+      return "rope";
+    case PointLabel::Outlier:
+      return "outlier";
   }
   return "unknown";
 }

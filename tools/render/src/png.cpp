@@ -5,8 +5,8 @@
 #include <array>
 #include <cstdlib>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 
 namespace varen::tools {
 
@@ -96,8 +96,8 @@ std::string encode_png(const RgbImage& image) {
   const std::string raw = filter_rows(image);
   uLongf compressed_size = compressBound(static_cast<uLong>(raw.size()));
   std::string compressed(compressed_size, '\0');
-  if (compress2(reinterpret_cast<Bytef*>(&compressed[0]), &compressed_size,
-                reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()), 9) != Z_OK) {
+  if (compress2(reinterpret_cast<Bytef*>(&compressed[0]), &compressed_size, reinterpret_cast<const Bytef*>(raw.data()),
+                static_cast<uLong>(raw.size()), 9) != Z_OK) {
     throw Error("zlib failed to compress the PNG image data");
   }
   compressed.resize(compressed_size);
@@ -118,8 +118,6 @@ std::string encode_png(const RgbImage& image) {
   return png;
 }
 
-void write_png(const std::string& path, const RgbImage& image) {
-  write_file_atomically(path, encode_png(image));
-}
+void write_png(const std::string& path, const RgbImage& image) { write_file_atomically(path, encode_png(image)); }
 
 }  // namespace varen::tools

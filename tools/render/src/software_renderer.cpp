@@ -91,9 +91,12 @@ struct Projected {
 class Rasteriser {
  public:
   Rasteriser(int width, int height, const Camera& camera, const RenderOptions& options)
-      : width_(width), height_(height), camera_(camera), frame_(camera_frame(camera)),
-        color_(3 * static_cast<size_t>(width) * height), depth_(static_cast<size_t>(width) * height,
-                                                               std::numeric_limits<double>::infinity()) {
+      : width_(width),
+        height_(height),
+        camera_(camera),
+        frame_(camera_frame(camera)),
+        color_(3 * static_cast<size_t>(width) * height),
+        depth_(static_cast<size_t>(width) * height, std::numeric_limits<double>::infinity()) {
     for (size_t i = 0; i < depth_.size(); ++i) {
       for (int c = 0; c < 3; ++c) color_[3 * i + c] = static_cast<float>(options.background(c));
     }
@@ -136,9 +139,8 @@ class Rasteriser {
       const Eigen::Vector3d ca = per_vertex ? Eigen::Vector3d(mesh.vertex_colors.row(a)) : mesh.color;
       const Eigen::Vector3d cb = per_vertex ? Eigen::Vector3d(mesh.vertex_colors.row(b)) : mesh.color;
       const Eigen::Vector3d cc = per_vertex ? Eigen::Vector3d(mesh.vertex_colors.row(c)) : mesh.color;
-      Eigen::Vector3d face_normal = (mesh.vertices.row(b) - mesh.vertices.row(a))
-                                        .cross(mesh.vertices.row(c) - mesh.vertices.row(a))
-                                        .transpose();
+      Eigen::Vector3d face_normal =
+          (mesh.vertices.row(b) - mesh.vertices.row(a)).cross(mesh.vertices.row(c) - mesh.vertices.row(a)).transpose();
       for (int y = y0; y <= y1; ++y) {
         for (int x = x0; x <= x1; ++x) {
           const double px = x + 0.5, py = y + 0.5;
@@ -163,8 +165,8 @@ class Rasteriser {
           Eigen::Vector3d normal = wa * normals.row(a) + wb * normals.row(b) + wc * normals.row(c);
           if (!(normal.norm() > 1e-12)) normal = face_normal;
           normal.normalize();
-          const Eigen::Vector3d position = wa * mesh.vertices.row(a) + wb * mesh.vertices.row(b) +
-                                           wc * mesh.vertices.row(c);
+          const Eigen::Vector3d position =
+              wa * mesh.vertices.row(a) + wb * mesh.vertices.row(b) + wc * mesh.vertices.row(c);
           const Eigen::Vector3d to_viewer =
               camera_.perspective ? Eigen::Vector3d(camera_.eye - position) : Eigen::Vector3d(-frame_.forward);
           if (normal.dot(to_viewer) < 0.0) normal = -normal;
@@ -223,8 +225,9 @@ class Rasteriser {
   static Eigen::MatrixX3d vertex_normals(const RenderMesh& mesh) {
     Eigen::MatrixX3d normals = Eigen::MatrixX3d::Zero(mesh.vertices.rows(), 3);
     for (int f = 0; f < mesh.faces.rows(); ++f) {
-      const Eigen::RowVector3d n = (mesh.vertices.row(mesh.faces(f, 1)) - mesh.vertices.row(mesh.faces(f, 0)))
-                                       .cross(mesh.vertices.row(mesh.faces(f, 2)) - mesh.vertices.row(mesh.faces(f, 0)));
+      const Eigen::RowVector3d n =
+          (mesh.vertices.row(mesh.faces(f, 1)) - mesh.vertices.row(mesh.faces(f, 0)))
+              .cross(mesh.vertices.row(mesh.faces(f, 2)) - mesh.vertices.row(mesh.faces(f, 0)));
       for (int k = 0; k < 3; ++k) normals.row(mesh.faces(f, k)) += n;
     }
     return normals;
@@ -263,10 +266,10 @@ RgbImage render_meshes(const std::vector<RenderMesh>& meshes, const RenderOption
     for (int v = 0; v < meshes[i].vertices.rows(); ++v) bounds.extend(Eigen::Vector3d(meshes[i].vertices.row(v)));
   }
   if (bounds.isEmpty()) throw Error("nothing to render: the scene has no vertices");
-  const Camera camera = options.camera
-                            ? *options.camera
-                            : camera_for_view(options.view, bounds,
-                                              static_cast<double>(options.width) / options.height, options.margin);
+  const Camera camera =
+      options.camera
+          ? *options.camera
+          : camera_for_view(options.view, bounds, static_cast<double>(options.width) / options.height, options.margin);
   const int factor = options.supersampling;
   Rasteriser rasteriser(options.width * factor, options.height * factor, camera, options);
   for (const RenderMesh& mesh : meshes) rasteriser.draw(mesh);
@@ -285,7 +288,9 @@ RgbImage tile_images(const std::vector<RgbImage>& images, int columns, int spaci
   const int count = static_cast<int>(images.size());
   columns = std::min(columns, count);
   const int rows = (count + columns - 1) / columns;
-  auto to_byte = [](double value) { return static_cast<std::uint8_t>(std::lround(255.0 * std::clamp(value, 0.0, 1.0))); };
+  auto to_byte = [](double value) {
+    return static_cast<std::uint8_t>(std::lround(255.0 * std::clamp(value, 0.0, 1.0)));
+  };
   RgbImage grid(columns * cell_width + (columns - 1) * spacing, rows * cell_height + (rows - 1) * spacing,
                 to_byte(background(0)), to_byte(background(1)), to_byte(background(2)));
   for (int i = 0; i < count; ++i) {
@@ -311,12 +316,18 @@ Eigen::Vector3d category_color(int index) {
   const double p = value * (1 - saturation), q = value * (1 - saturation * fraction),
                t = value * (1 - saturation * (1 - fraction));
   switch (sector) {
-    case 0: return {value, t, p};
-    case 1: return {q, value, p};
-    case 2: return {p, value, t};
-    case 3: return {p, q, value};
-    case 4: return {t, p, value};
-    default: return {value, p, q};
+    case 0:
+      return {value, t, p};
+    case 1:
+      return {q, value, p};
+    case 2:
+      return {p, value, t};
+    case 3:
+      return {p, q, value};
+    case 4:
+      return {t, p, value};
+    default:
+      return {value, p, q};
   }
 }
 

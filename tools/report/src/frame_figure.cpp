@@ -41,7 +41,8 @@ RgbImage frame_figure(const model::TriangleMesh& mesh, const model::PointCloud& 
                                   static_cast<double>(options.panel_width) / static_cast<double>(options.panel_height));
 
   const double spacing = std::sqrt(surface_area(mesh) / static_cast<double>(scan.size()));
-  const RenderMesh splats = point_splats(scan.points, std::max(1e-4, options.splat_scale * spacing), options.scan_color);
+  const RenderMesh splats =
+      point_splats(scan.points, std::max(1e-4, options.splat_scale * spacing), options.scan_color);
 
   RenderMesh registration;
   registration.vertices = mesh.vertices;
@@ -50,7 +51,8 @@ RgbImage frame_figure(const model::TriangleMesh& mesh, const model::PointCloud& 
   RenderMesh heat = registration;
   heat.vertex_colors = heat_map_colors(mesh_to_scan_mm, options.clip_mm);
 
-  return tile_images({render_meshes({splats}, render), render_meshes({registration}, render), render_meshes({heat}, render)}, 3);
+  return tile_images(
+      {render_meshes({splats}, render), render_meshes({registration}, render), render_meshes({heat}, render)}, 3);
 }
 
 }  // namespace varen::tools

@@ -8,9 +8,9 @@
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
 #include "varen/model/io/mesh_io.h"
-#include "varen/tools/report/base64.h"
 #include "varen/tools/render/heat_map.h"
 #include "varen/tools/render/png.h"
+#include "varen/tools/report/base64.h"
 #include "varen/tools/report/svg_plot.h"
 
 namespace varen::tools {
@@ -71,11 +71,11 @@ std::string group_cells(const GroupSummary& g) {
     row << empty_cells(6);
   }
   const bool surface = g.surface_frames > 0, refined = g.surface_refined_frames > 0;
-  row << cell_if(surface, g.model_surface.to_truth_subset.mean) << cell_if(refined, g.refined_surface.to_truth_subset.mean)
+  row << cell_if(surface, g.model_surface.to_truth_subset.mean)
+      << cell_if(refined, g.refined_surface.to_truth_subset.mean)
       << cell_if(surface, g.model_surface.from_truth_subset.mean)
-      << cell_if(refined, g.refined_surface.from_truth_subset.mean)
-      << cell_if(g.drift_frames > 0, g.model_drift.median) << cell_if(g.drift_frames > 0, g.model_drift.p95)
-      << cell_if(g.drift_refined_frames > 0, g.refined_drift.median)
+      << cell_if(refined, g.refined_surface.from_truth_subset.mean) << cell_if(g.drift_frames > 0, g.model_drift.median)
+      << cell_if(g.drift_frames > 0, g.model_drift.p95) << cell_if(g.drift_refined_frames > 0, g.refined_drift.median)
       << cell_if(g.drift_refined_frames > 0, g.refined_drift.p95);
   return row.str();
 }
@@ -116,22 +116,25 @@ std::string frame_table(const std::vector<FrameEvaluation>& frames) {
     }
     if (const std::optional<TruthErrors>& t = f.truth_errors) {
       const bool data = t->with_data_vertices > 0;
-      out << "<td>" << mm(t->model_fit.mean) << "</td>" << cell_if(t->refined.has_value(), t->refined ? t->refined->mean : 0.0)
-          << "<td>" << t->with_data_vertices << "</td>" << cell_if(data, t->model_fit_with_data.mean)
+      out << "<td>" << mm(t->model_fit.mean) << "</td>"
+          << cell_if(t->refined.has_value(), t->refined ? t->refined->mean : 0.0) << "<td>" << t->with_data_vertices
+          << "</td>" << cell_if(data, t->model_fit_with_data.mean)
           << cell_if(data && t->refined_with_data, t->refined_with_data ? t->refined_with_data->mean : 0.0);
     } else {
       out << empty_cells(5);
     }
     if (const std::optional<SurfaceTruthErrors>& t = f.surface_truth) {
       const std::optional<SurfaceDistance>& r = t->refined;
-      out << "<td>" << mm(t->model_fit.to_truth_subset.mean) << "</td>" << cell_if(r.has_value(), r ? r->to_truth_subset.mean : 0.0)
-          << "<td>" << mm(t->model_fit.from_truth_subset.mean) << "</td>"
+      out << "<td>" << mm(t->model_fit.to_truth_subset.mean) << "</td>"
+          << cell_if(r.has_value(), r ? r->to_truth_subset.mean : 0.0) << "<td>"
+          << mm(t->model_fit.from_truth_subset.mean) << "</td>"
           << cell_if(r.has_value(), r ? r->from_truth_subset.mean : 0.0);
     } else {
       out << empty_cells(4);
     }
     if (const std::optional<DriftErrors>& d = f.drift) {
-      out << "<td>" << mm(d->model_fit.median) << "</td>" << cell_if(d->refined.has_value(), d->refined ? d->refined->median : 0.0);
+      out << "<td>" << mm(d->model_fit.median) << "</td>"
+          << cell_if(d->refined.has_value(), d->refined ? d->refined->median : 0.0);
     } else {
       out << empty_cells(2);
     }
@@ -160,8 +163,9 @@ std::string error_plot(const SequenceEvaluation& sequence) {
     any_model_fit = any_model_fit || (f.truth_errors && f.truth_errors->refined);
     any_vertex = any_vertex || f.vertex_error.has_value();
     // The measured mesh's, as the vertex error: refined.ply when present, else model.ply.
-    const SurfaceDistance* measured =
-        !f.surface_truth ? nullptr : f.surface_truth->refined ? &*f.surface_truth->refined : &f.surface_truth->model_fit;
+    const SurfaceDistance* measured = !f.surface_truth           ? nullptr
+                                      : f.surface_truth->refined ? &*f.surface_truth->refined
+                                                                 : &f.surface_truth->model_fit;
     to_truth.values.push_back(measured ? measured->to_truth_subset.mean : gap);
     const DistanceStats* drifted = !f.drift ? nullptr : f.drift->refined ? &*f.drift->refined : &f.drift->model_fit;
     drift.values.push_back(drifted ? drifted->median : gap);
@@ -226,14 +230,14 @@ std::string figure_html(const BatchOutputs& outputs, const FrameEvaluation& fram
     const Eigen::VectorXd distances_mm = 1e3 * nearest_scan_distances(mesh.vertices, scan.points);
     const RgbImage image = frame_figure(mesh, scan, distances_mm, options.figure);
     out << "<figure>\n<img alt=\"" << escape_html(key) << "\" width=\"" << image.width << "\" height=\"" << image.height
-        << "\" src=\"data:image/png;base64," << base64_encode(encode_png(image)) << "\"/>\n<figcaption>" << escape_html(role)
-        << " frame <b>" << escape_html(frame.frame) << "</b> (mesh-to-scan mean " << mm(frame.surface.mesh_to_scan.mean)
-        << " mm): scan | registration (" << escape_html(files->mesh_source)
+        << "\" src=\"data:image/png;base64," << base64_encode(encode_png(image)) << "\"/>\n<figcaption>"
+        << escape_html(role) << " frame <b>" << escape_html(frame.frame) << "</b> (mesh-to-scan mean "
+        << mm(frame.surface.mesh_to_scan.mean) << " mm): scan | registration (" << escape_html(files->mesh_source)
         << ") | mesh-to-scan distance over the whole mesh, clipped at " << mm(options.figure.clip_mm) << " mm<br/>\n"
         << color_bar(options.figure.clip_mm, index) << "</figcaption>\n</figure>\n";
   } catch (const Error& error) {
-    out << "<p class=\"note\">" << escape_html(role) << " frame " << escape_html(key)
-        << ": no picture (" << escape_html(error.what()) << ")</p>\n";
+    out << "<p class=\"note\">" << escape_html(role) << " frame " << escape_html(key) << ": no picture ("
+        << escape_html(error.what()) << ")</p>\n";
   }
   return out.str();
 }
@@ -264,11 +268,13 @@ std::string summary_json_table(const nlohmann::json& summary) {
 
 std::string report_html(const BatchOutputs& outputs, const EvaluationResult& evaluation, const ReportOptions& options) {
   std::ostringstream html;
-  html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n<title>" << escape_html(options.title)
-       << "</title>\n<style>\n" << kStyle << "\n</style>\n</head>\n<body>\n<h1>" << escape_html(options.title) << "</h1>\n"
+  html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n<title>"
+       << escape_html(options.title) << "</title>\n<style>\n"
+       << kStyle << "\n</style>\n</head>\n<body>\n<h1>" << escape_html(options.title) << "</h1>\n"
        << "<p>Outputs: <code>" << escape_html(outputs.root) << "</code>"
-       << (evaluation.ground_truth_dir.empty() ? std::string()
-                                               : "; ground truth: <code>" + escape_html(evaluation.ground_truth_dir) + "</code>")
+       << (evaluation.ground_truth_dir.empty()
+               ? std::string()
+               : "; ground truth: <code>" + escape_html(evaluation.ground_truth_dir) + "</code>")
        << "</p>\n";
 
   html << "<h2>Run summary</h2>\n<table>\n<tr><th class=\"text\">group</th>" << kGroupHeader << "</tr>\n"
@@ -280,7 +286,8 @@ std::string report_html(const BatchOutputs& outputs, const EvaluationResult& eva
        << "). Mesh-to-scan: subset vertex to nearest scan point. Scan-to-mesh: scan point to the registration's "
           "surface, for points closest to subset triangles. Chamfer: (mean scan-to-mesh + mean mesh-to-scan) / 2. "
           "Vertex error: distance to the ground-truth vertex. The measured mesh is refined.ply when present, else "
-          "model.ply (column \"mesh\"); the model fit (model.ply) and the refined mesh are also shown side by side, over "
+          "model.ply (column \"mesh\"); the model fit (model.ply) and the refined mesh are also shown side by side, "
+          "over "
           "the subset and over its vertices where the scan has data (a scan point within "
        << mm(evaluation.coverage_radius_mm)
        << " mm of the measured mesh's vertex). Surface distances need no vertex correspondence (a true mesh of any "
@@ -290,13 +297,14 @@ std::string report_html(const BatchOutputs& outputs, const EvaluationResult& eva
           "registration put it. Group values are means of per-frame means (medians, p95s) and maxima of per-frame "
           "maxima.</p>\n";
 
-  html << "<h2>Sequences</h2>\n<table>\n<tr><th class=\"text\">horse</th><th class=\"text\">sequence</th>" << kGroupHeader
-       << "<th class=\"text\">worst frame</th><th class=\"text\">median frame</th></tr>\n";
+  html << "<h2>Sequences</h2>\n<table>\n<tr><th class=\"text\">horse</th><th class=\"text\">sequence</th>"
+       << kGroupHeader << "<th class=\"text\">worst frame</th><th class=\"text\">median frame</th></tr>\n";
   for (const SequenceEvaluation& sequence : evaluation.sequences) {
     html << "<tr><td class=\"text\">" << escape_html(sequence.horse) << "</td><td class=\"text\"><a href=\"#"
-         << escape_html(sequence.horse + "-" + sequence.sequence) << "\">" << escape_html(sequence.sequence) << "</a></td>"
-         << group_cells(sequence.summary) << "<td class=\"text\">" << escape_html(sequence.summary.worst_frame)
-         << "</td><td class=\"text\">" << escape_html(sequence.summary.median_frame) << "</td></tr>\n";
+         << escape_html(sequence.horse + "-" + sequence.sequence) << "\">" << escape_html(sequence.sequence)
+         << "</a></td>" << group_cells(sequence.summary) << "<td class=\"text\">"
+         << escape_html(sequence.summary.worst_frame) << "</td><td class=\"text\">"
+         << escape_html(sequence.summary.median_frame) << "</td></tr>\n";
   }
   html << "</table>\n";
 
@@ -310,7 +318,8 @@ std::string report_html(const BatchOutputs& outputs, const EvaluationResult& eva
     const GroupSummary& s = sequence.summary;
     for (const FrameEvaluation& frame : sequence.frames) {
       if (frame.frame == s.worst_frame) {
-        html << figure_html(outputs, frame, s.worst_frame == s.median_frame ? "Worst and median" : "Worst", options, figure_index++);
+        html << figure_html(outputs, frame, s.worst_frame == s.median_frame ? "Worst and median" : "Worst", options,
+                            figure_index++);
       }
     }
     for (const FrameEvaluation& frame : sequence.frames) {

@@ -30,12 +30,23 @@ std::string escape_html(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -54,12 +65,14 @@ std::string svg_line_plot(const std::vector<PlotSeries>& series, const std::vect
     }
   }
   top_value = nice_ceiling(top_value > 0.0 ? top_value : 1.0);
-  const auto x_of = [&](size_t i) { return left + (count > 1 ? plot_w * static_cast<double>(i) / static_cast<double>(count - 1) : plot_w / 2); };
+  const auto x_of = [&](size_t i) {
+    return left + (count > 1 ? plot_w * static_cast<double>(i) / static_cast<double>(count - 1) : plot_w / 2);
+  };
   const auto y_of = [&](double v) { return top + plot_h * (1.0 - std::clamp(v / top_value, 0.0, 1.0)); };
 
   std::ostringstream svg;
-  svg << "<svg width=\"" << options.width << "\" height=\"" << options.height
-      << "\" viewBox=\"0 0 " << options.width << ' ' << options.height << "\" font-size=\"11\">\n";
+  svg << "<svg width=\"" << options.width << "\" height=\"" << options.height << "\" viewBox=\"0 0 " << options.width
+      << ' ' << options.height << "\" font-size=\"11\">\n";
   svg << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << plot_w << "\" height=\"" << plot_h
       << "\" fill=\"none\" stroke=\"#999\"/>\n";
   for (int t = 0; t <= 4; ++t) {

@@ -75,8 +75,8 @@ CaptureLayout plan_capture(const model::TriangleMesh& first_frame, const HorseAn
   const Eigen::Vector3d footprint_center(0.5 * (v.col(0).maxCoeff() + v.col(0).minCoeff()), 0.0,
                                          0.5 * (v.col(2).maxCoeff() + v.col(2).minCoeff()));
   // The point of the plane straight below the footprint centre.
-  const Eigen::Vector3d floor_point =
-      footprint_center + (floor_offset - footprint_center.dot(floor_normal)) / floor_normal.y() * Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d floor_point = footprint_center + (floor_offset - footprint_center.dot(floor_normal)) /
+                                                             floor_normal.y() * Eigen::Vector3d::UnitY();
   layout.up = options.floor.enabled ? floor_normal : Eigen::Vector3d::UnitY();
 
   if (options.handler_enabled) {
@@ -122,7 +122,8 @@ CaptureLayout plan_capture(const model::TriangleMesh& first_frame, const HorseAn
     CaptureLayout pilot = layout;
     pilot.pods = scale_ray_grid(layout.pods, kPilotScale);
     const ScanCapture pilot_scan = capture_frame(first_frame, pilot, 0);
-    const double full_count = std::max<double>(1.0, static_cast<double>(pilot_scan.size())) / (kPilotScale * kPilotScale);
+    const double full_count =
+        std::max<double>(1.0, static_cast<double>(pilot_scan.size())) / (kPilotScale * kPilotScale);
     layout.grid_scale = std::sqrt(static_cast<double>(options.points_per_frame) / full_count);
     layout.pods = scale_ray_grid(layout.pods, layout.grid_scale);
   }
@@ -181,10 +182,14 @@ nlohmann::json layout_to_json(const CaptureLayout& layout) {
     for (const Capsule& c : handler.body) {
       capsules.push_back({{"a", vector_json(c.a)}, {"b", vector_json(c.b)}, {"radius", c.radius}});
     }
-    json["handler"] = {{"height", handler.height},       {"stands_at", handler.stands_at},
-                       {"side", handler.side},           {"feet", vector_json(handler.feet)},
-                       {"hand", vector_json(handler.hand)}, {"rope_vertex", handler.rope_vertex},
-                       {"rope_diameter", 2 * handler.rope_radius}, {"capsules", capsules}};
+    json["handler"] = {{"height", handler.height},
+                       {"stands_at", handler.stands_at},
+                       {"side", handler.side},
+                       {"feet", vector_json(handler.feet)},
+                       {"hand", vector_json(handler.hand)},
+                       {"rope_vertex", handler.rope_vertex},
+                       {"rope_diameter", 2 * handler.rope_radius},
+                       {"capsules", capsules}};
   } else {
     json["handler"] = nullptr;
   }

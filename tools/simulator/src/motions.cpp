@@ -99,9 +99,11 @@ Eigen::MatrixX3d motion_body_pose_at(const Motion& motion, const model::BodyMode
   const double eased = s * s * (3.0 - 2.0 * s);  // Smoothstep: zero velocity at every keyframe.
   for (const std::string& joint : joints) {
     const int j = model.joint_index(joint);
-    if (j == 0) throw Error("motion '" + motion.name + "': joint '" + joint + "' is the root; motions pose body joints only");
+    if (j == 0)
+      throw Error("motion '" + motion.name + "': joint '" + joint + "' is the root; motions pose body joints only");
     body_pose.row(j - 1) =
-        model::axis_angle(quaternion(rotation_at(a, joint)).slerp(eased, quaternion(rotation_at(b, joint))).normalized())
+        model::axis_angle(
+            quaternion(rotation_at(a, joint)).slerp(eased, quaternion(rotation_at(b, joint))).normalized())
             .transpose();
   }
   return body_pose;

@@ -57,8 +57,7 @@ std::vector<CameraPod> make_scanner_rig(const ScannerRigOptions& options, const 
     // Half a step off the axes, so no pod looks straight along the horse's spine.
     const double angle = 2.0 * kPi * (i + 0.5) / options.ring_pods;
     const double height = i % 2 == 0 ? options.min_height : options.max_height;
-    const Eigen::Vector3d position =
-        volume_center + Eigen::Vector3d(a * std::cos(angle), height, b * std::sin(angle));
+    const Eigen::Vector3d position = volume_center + Eigen::Vector3d(a * std::cos(angle), height, b * std::sin(angle));
     pods.push_back(aimed_pod("ring-" + std::to_string(i), position, target, up, options));
   }
   for (int i = 0; i < options.overhead_pods; ++i) {

@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "varen/model/io/atomic_file.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/npy.h"
 #include "varen/model/io/params_io.h"
 #include "varen/model/math_constants.h"
@@ -96,8 +96,8 @@ struct FrameTarget {
 
 // Ground truth first, the scan last: a scan never exists without its truth.
 long long write_frame(const FrameTarget& target, const model::BodyModel& model, const model::Params& params,
-                      const model::TriangleMesh& mesh, const CaptureLayout& layout, int frame_index,
-                      model::Units units, const nlohmann::json& extra) {
+                      const model::TriangleMesh& mesh, const CaptureLayout& layout, int frame_index, model::Units units,
+                      const nlohmann::json& extra) {
   fs::create_directories(target.truth_dir);
   model::write_params((fs::path(target.truth_dir) / (target.stem + ".params.json")).string(), params, model);
   registration::write_landmarks((fs::path(target.truth_dir) / (target.stem + ".landmarks.json")).string(),
@@ -128,7 +128,8 @@ SynthDatasetSummary generate_synth_dataset(const model::BodyModel& model, const 
     }
     motion_body_pose_at(motions.at(name), model, 0.5);  // Checks the joint names up front.
   }
-  if (options.sequences_per_horse > 0 && motion_names.empty()) throw Error("synth dataset: the motion library is empty");
+  if (options.sequences_per_horse > 0 && motion_names.empty())
+    throw Error("synth dataset: the motion library is empty");
 
   const fs::path out(out_dir);
   const fs::path truth_root = out / "ground-truth";
@@ -143,15 +144,14 @@ SynthDatasetSummary generate_synth_dataset(const model::BodyModel& model, const 
     for (Eigen::Index b = 0; b < shape.betas.size(); ++b) shape.betas[b] = horse_random.normal();
     const Eigen::VectorXd offsets = smooth_offset_field(model.v_template, options.offsets, horse_random);
     fs::create_directories(truth_root / horse);
-    write_file_atomically((truth_root / horse / "offsets.npy").string(),
-                          serialize_npy(NdArray::from_matrix(offsets)));
+    write_file_atomically((truth_root / horse / "offsets.npy").string(), serialize_npy(NdArray::from_matrix(offsets)));
     horses_json[horse] = {{"betas", std::vector<double>(shape.betas.data(), shape.betas.data() + shape.betas.size())},
                           {"offset_amplitude", options.offsets.amplitude}};
 
     // Capture k of horse h: k = 0 is the prototype, k = 1.. the sequences.
     for (int k = 0; k <= options.sequences_per_horse; ++k) {
-      SynthRandom sequence_random(options.seed, {kSequenceStream, static_cast<std::uint64_t>(h),
-                                                 static_cast<std::uint64_t>(k)});
+      SynthRandom sequence_random(options.seed,
+                                  {kSequenceStream, static_cast<std::uint64_t>(h), static_cast<std::uint64_t>(k)});
       CaptureOptions capture = options.capture;
       capture.seed = sequence_random.next_u64();
       const Placement placement = random_placement(options, capture.seed, sequence_random);
@@ -160,13 +160,16 @@ SynthDatasetSummary generate_synth_dataset(const model::BodyModel& model, const 
       const Motion* motion = prototype ? nullptr
                                        : &motions.at(motion_names[static_cast<std::size_t>(
                                              (h * options.sequences_per_horse + k - 1) % motion_names.size())]);
-      const double jitter = (prototype ? options.prototype_pose_degrees : options.sequence_pose_jitter_degrees) * kDegree;
+      const double jitter =
+          (prototype ? options.prototype_pose_degrees : options.sequence_pose_jitter_degrees) * kDegree;
       Eigen::MatrixX3d pose_offset(model.num_joints() - 1, 3);
-      for (Eigen::Index i = 0; i < pose_offset.size(); ++i) pose_offset.data()[i] = sequence_random.uniform(-jitter, jitter);
+      for (Eigen::Index i = 0; i < pose_offset.size(); ++i)
+        pose_offset.data()[i] = sequence_random.uniform(-jitter, jitter);
 
       const std::string sequence = prototype ? "prototype" : motion->name;
       const fs::path scan_dir = prototype ? out / horse / "prototype" : out / horse / "sequences" / sequence;
-      const fs::path truth_dir = prototype ? truth_root / horse / "prototype" : truth_root / horse / "sequences" / sequence;
+      const fs::path truth_dir =
+          prototype ? truth_root / horse / "prototype" : truth_root / horse / "sequences" / sequence;
       const int frames = prototype ? 1 : options.frames;
 
       auto frame_params = [&](int frame) {
@@ -178,15 +181,15 @@ SynthDatasetSummary generate_synth_dataset(const model::BodyModel& model, const 
       model::Params first = frame_params(0);
       place(first, model, placement);
       const model::TriangleMesh first_mesh = ground_truth_mesh(model, first, offsets);
-      const CaptureLayout layout =
-          plan_capture(first_mesh, find_horse_anchors(first_mesh, Eigen::Vector3d::UnitY(), &model.parts, anchor_parts),
-                       capture);
+      const CaptureLayout layout = plan_capture(
+          first_mesh, find_horse_anchors(first_mesh, Eigen::Vector3d::UnitY(), &model.parts, anchor_parts), capture);
 
-      SynthRandom landmark_random(options.seed, {kLandmarkStream, static_cast<std::uint64_t>(h),
-                                                 static_cast<std::uint64_t>(k)});
+      SynthRandom landmark_random(options.seed,
+                                  {kLandmarkStream, static_cast<std::uint64_t>(h), static_cast<std::uint64_t>(k)});
       std::vector<bool> annotated(static_cast<std::size_t>(frames), false);
       bool any = false;
-      for (int f = 0; f < frames; ++f) any |= (annotated[f] = landmark_random.uniform() < options.landmark_frame_fraction);
+      for (int f = 0; f < frames; ++f)
+        any |= (annotated[f] = landmark_random.uniform() < options.landmark_frame_fraction);
       if (!any) annotated[landmark_random.below(static_cast<std::uint64_t>(frames))] = true;
 
       std::map<std::string, registration::Landmarks> sequence_landmarks;
@@ -196,12 +199,15 @@ SynthDatasetSummary generate_synth_dataset(const model::BodyModel& model, const 
         params.transl = first.transl;
         const model::TriangleMesh mesh = f == 0 ? first_mesh : ground_truth_mesh(model, params, offsets);
         const std::string stem = prototype ? "scan" : numbered("frame_", f, 6);
-        nlohmann::json extra = {{"horse", horse}, {"sequence", sequence}, {"frame_index", f},
+        nlohmann::json extra = {{"horse", horse},
+                                {"sequence", sequence},
+                                {"frame_index", f},
                                 {"motion", motion ? motion->name : "prototype"}};
         summary.points += write_frame({scan_dir.string(), truth_dir.string(), stem}, model, params, mesh, layout, f,
                                       options.units, extra);
         if (annotated[f]) {
-          const registration::Landmarks noisy = annotate(landmarks_of(model, mesh), options.landmark_noise, landmark_random);
+          const registration::Landmarks noisy =
+              annotate(landmarks_of(model, mesh), options.landmark_noise, landmark_random);
           if (prototype) {
             registration::write_landmarks((scan_dir / (stem + ".landmarks.json")).string(), noisy);
           } else {
@@ -229,8 +235,11 @@ SynthDatasetSummary generate_synth_dataset(const model::BodyModel& model, const 
                             {"points_per_frame", options.capture.points_per_frame},
                             {"landmark_noise_rms", options.landmark_noise},
                             {"landmark_frame_fraction", options.landmark_frame_fraction},
-                            {"summary", {{"sequences", summary.sequences}, {"frames", summary.frames},
-                                         {"points", summary.points}, {"landmark_frames", summary.landmark_frames}}}};
+                            {"summary",
+                             {{"sequences", summary.sequences},
+                              {"frames", summary.frames},
+                              {"points", summary.points},
+                              {"landmark_frames", summary.landmark_frames}}}};
   write_file_atomically((truth_root / "dataset.json").string(), dataset.dump(2) + "\n");
   return summary;
 }

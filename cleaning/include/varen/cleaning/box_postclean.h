@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
-#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
 #include "varen/model/mesh.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::cleaning {
 
@@ -61,30 +61,30 @@ struct PostcleanOptions {
 
 // A box around part of the registered mesh: the points x with |axes^T (x - center)| <= half_extents.
 struct OrientedBox {
-  std::string name;                                      // The group's name.
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();      // Scan frame, metres.
-  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();    // Columns: unit axes, longest extent first.
+  std::string name;                                        // The group's name.
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();        // Scan frame, metres.
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();      // Columns: unit axes, longest extent first.
   Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  // Metres along each axis, margin included.
 
   bool contains(const Eigen::Vector3d& point) const;
 };
 
 struct PostcleanResult {
-  std::vector<OrientedBox> boxes;    // One per group, in options.groups order.
-  std::vector<int> box_points;       // Scan points inside each box (a point may be in several).
+  std::vector<OrientedBox> boxes;  // One per group, in options.groups order.
+  std::vector<int> box_points;     // Scan points inside each box (a point may be in several).
   // Per scan point: 1 inside at least one box and within max_point_distance of the surface.
   std::vector<unsigned char> kept_mask;
-  std::vector<int> kept;             // Ascending indices of the points kept.
+  std::vector<int> kept;  // Ascending indices of the points kept.
   // Distance (metres) from each kept point to the registered surface, in `kept` order.
   std::vector<double> distances;
-  int inside_boxes = 0;              // Points inside at least one box.
-  int removed_by_distance = 0;       // Of those, the points farther than max_point_distance.
+  int inside_boxes = 0;         // Points inside at least one box.
+  int removed_by_distance = 0;  // Of those, the points farther than max_point_distance.
   // Largest distance to the surface over the points inside the boxes, before the distance cut
   // (0 when no point is inside), and the scan index of that point (-1: none).
   double max_distance = 0.0;
   int farthest_point = -1;
-  bool flagged = false;              // max_distance > options.max_distance_threshold, or nothing kept.
-  std::string flag_reason;           // A sentence when flagged, else empty.
+  bool flagged = false;     // max_distance > options.max_distance_threshold, or nothing kept.
+  std::string flag_reason;  // A sentence when flagged, else empty.
   double seconds = 0.0;
 };
 

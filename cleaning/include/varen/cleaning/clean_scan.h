@@ -15,8 +15,8 @@
 #include "varen/cleaning/handler_removal.h"
 #include "varen/cleaning/normal_estimation.h"
 #include "varen/cleaning/outlier_removal.h"
-#include "varen/model/point_cloud.h"
 #include "varen/cleaning/resampling.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::cleaning {
 
@@ -58,7 +58,7 @@ enum class PointFate : std::uint8_t {
 const char* point_fate_name(PointFate fate);
 
 struct CleanResult {
-  model::PointCloud cloud;                 // Exactly options.resample.points points, with normals.
+  model::PointCloud cloud;          // Exactly options.resample.points points, with normals.
   std::vector<int> source_indices;  // Raw index of each point of `cloud`.
   std::vector<PointFate> fate;      // Per raw point.
   FloorResult floor;
@@ -66,14 +66,14 @@ struct CleanResult {
   HandlerResult handler;
   OutlierResult outliers;
   ResampleResult resample;
-  bool normals_estimated = false;   // false: the raw scan's normals were kept.
+  bool normals_estimated = false;  // false: the raw scan's normals were kept.
   double normals_seconds = 0.0;
   // Conditions a user should know about that did not stop the cleaning, as short keys with a
   // sentence each, e.g. {"no_floor", "largest plane holds 2% ..."}.
   std::vector<std::pair<std::string, std::string>> warnings;
   double seconds = 0.0;
   int raw_points = 0;
-  int horse_points = 0;             // Raw points kept before resampling.
+  int horse_points = 0;  // Raw points kept before resampling.
 };
 
 // Cleans one raw frame. Throws varen::Error naming options.source when: the scan is empty; a

@@ -27,19 +27,19 @@ struct ClusterOptions {
 };
 
 struct ClusterSummary {
-  int points = 0;                                       // Input points in the cluster.
-  Eigen::Vector3d min = Eigen::Vector3d::Zero();        // Bounding box (metres).
+  int points = 0;                                 // Input points in the cluster.
+  Eigen::Vector3d min = Eigen::Vector3d::Zero();  // Bounding box (metres).
   Eigen::Vector3d max = Eigen::Vector3d::Zero();
-  bool horse_like = false;                              // Extent within the horse range.
+  bool horse_like = false;  // Extent within the horse range.
 };
 
 struct ClusterResult {
   // Cluster of each input point; clusters are numbered by decreasing size.
   std::vector<int> labels;
   std::vector<ClusterSummary> clusters;
-  int horse_cluster = -1;   // Index in `clusters`; -1 when no cluster is horse-like.
-  std::vector<int> kept;    // Ascending indices of the horse cluster's points.
-  int removed = 0;          // Points in other clusters.
+  int horse_cluster = -1;  // Index in `clusters`; -1 when no cluster is horse-like.
+  std::vector<int> kept;   // Ascending indices of the horse cluster's points.
+  int removed = 0;         // Points in other clusters.
   double seconds = 0.0;
 };
 

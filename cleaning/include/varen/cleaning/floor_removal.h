@@ -65,16 +65,16 @@ struct FloorPlane {
 };
 
 struct FloorResult {
-  bool found = false;        // false: no floor-like plane; every point is kept.
-  std::string reason;        // Why no floor was found (empty when found).
+  bool found = false;  // false: no floor-like plane; every point is kept.
+  std::string reason;  // Why no floor was found (empty when found).
   FloorPlane plane;
-  double noise_sigma = 0.0;  // Robust standard deviation of inlier heights (metres).
-  double band_height = 0.0;  // Top of the removed band (metres above the plane).
+  double noise_sigma = 0.0;      // Robust standard deviation of inlier heights (metres).
+  double band_height = 0.0;      // Top of the removed band (metres above the plane).
   double inlier_fraction = 0.0;  // Fraction of all points in the band.
-  std::vector<int> kept;     // Ascending indices of the input points that remain.
-  int removed_band = 0;      // Points removed on or just above the plane.
-  int removed_below = 0;     // Points removed below the band.
-  int feet_kept = 0;         // Band points kept at the foot of a raised body.
+  std::vector<int> kept;         // Ascending indices of the input points that remain.
+  int removed_band = 0;          // Points removed on or just above the plane.
+  int removed_below = 0;         // Points removed below the band.
+  int feet_kept = 0;             // Band points kept at the foot of a raised body.
   double seconds = 0.0;
 };
 

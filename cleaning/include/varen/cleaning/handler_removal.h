@@ -94,17 +94,17 @@ struct HandlerOptions {
 enum class HandlerRemoval : unsigned char { None, Body, Bridge, Stub, Detached, Prior };
 
 struct HandlerResult {
-  std::vector<int> kept;      // Ascending indices of the input points that remain.
+  std::vector<int> kept;                // Ascending indices of the input points that remain.
   std::vector<HandlerRemoval> removal;  // Per input point.
-  int bodies = 0;             // Bodies found besides the horse (a handler).
-  int bridges = 0;            // Groups joining the horse to a body (lead ropes).
-  int thin_voxels = 0;        // Voxels classified thin.
-  int voxels = 0;             // Analysis voxels.
-  int removed_bodies = 0;     // Points of bodies and of groups touching only bodies.
-  int removed_bridges = 0;    // Points of bridges.
-  int removed_stubs = 0;      // Points removed where a bridge enters the horse.
-  int removed_detached = 0;   // Points of pieces linked to neither horse nor body, far from the horse.
-  int removed_by_prior = 0;   // Points farther than prior_margin from the prior.
+  int bodies = 0;                       // Bodies found besides the horse (a handler).
+  int bridges = 0;                      // Groups joining the horse to a body (lead ropes).
+  int thin_voxels = 0;                  // Voxels classified thin.
+  int voxels = 0;                       // Analysis voxels.
+  int removed_bodies = 0;               // Points of bodies and of groups touching only bodies.
+  int removed_bridges = 0;              // Points of bridges.
+  int removed_stubs = 0;                // Points removed where a bridge enters the horse.
+  int removed_detached = 0;             // Points of pieces linked to neither horse nor body, far from the horse.
+  int removed_by_prior = 0;             // Points farther than prior_margin from the prior.
   bool used_prior = false;
   double seconds = 0.0;
 };

@@ -9,8 +9,8 @@
 
 #include <string>
 
-#include "varen/model/point_cloud.h"
 #include "varen/model/io/units.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::cleaning {
 

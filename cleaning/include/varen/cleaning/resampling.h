@@ -24,9 +24,9 @@ struct ResampleOptions {
 };
 
 struct ResampleResult {
-  std::vector<int> kept;     // Indices of the input points chosen, ascending; exactly `points`.
-  double voxel_size = 0.0;   // Voxel edge used (metres).
-  int occupied_voxels = 0;   // Voxels occupied at that edge (>= points).
+  std::vector<int> kept;    // Indices of the input points chosen, ascending; exactly `points`.
+  double voxel_size = 0.0;  // Voxel edge used (metres).
+  int occupied_voxels = 0;  // Voxels occupied at that edge (>= points).
   double seconds = 0.0;
 };
 

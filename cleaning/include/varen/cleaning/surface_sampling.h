@@ -1,8 +1,8 @@
 #pragma once
 // Uniform random points on a triangle mesh's surface.
 
-#include "varen/model/point_cloud.h"
 #include "varen/model/mesh.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::cleaning {
 

@@ -40,15 +40,15 @@ using SparseRowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 struct BodyModel {
   std::string name;  // e.g. "VAREN", "horse-default".
 
-  Eigen::MatrixX3d v_template;  // V x 3 rest-pose template.
-  Eigen::MatrixX3i faces;       // F x 3 full-resolution triangles (indices into V).
-  Eigen::MatrixX3i faces_low;   // F_low x 3 triangles over the low-res prefix; 0 rows when absent.
-  int low_res_vertex_count = 0; // Size of the low-resolution vertex prefix (== V when there is none).
+  Eigen::MatrixX3d v_template;   // V x 3 rest-pose template.
+  Eigen::MatrixX3i faces;        // F x 3 full-resolution triangles (indices into V).
+  Eigen::MatrixX3i faces_low;    // F_low x 3 triangles over the low-res prefix; 0 rows when absent.
+  int low_res_vertex_count = 0;  // Size of the low-resolution vertex prefix (== V when there is none).
 
-  Eigen::MatrixXd shapedirs;     // (3V) x B linear shape space.
-  SparseRowMatrix J_regressor;   // J x V; joints = J_regressor * (v_template + shapedirs * betas).
-  SparseRowMatrix lbs_weights;   // V x J skinning weights; rows sum to one.
-  std::vector<int> parents;      // J entries; parents[0] == -1 and 0 <= parents[j] < j (checked by validate).
+  Eigen::MatrixXd shapedirs;             // (3V) x B linear shape space.
+  SparseRowMatrix J_regressor;           // J x V; joints = J_regressor * (v_template + shapedirs * betas).
+  SparseRowMatrix lbs_weights;           // V x J skinning weights; rows sum to one.
+  std::vector<int> parents;              // J entries; parents[0] == -1 and 0 <= parents[j] < j (checked by validate).
   std::vector<std::string> joint_names;  // J names (VAREN: Pelvis, Spine, ..., REar).
 
   std::map<std::string, std::vector<int>> parts;  // Part name -> vertex ids.

@@ -27,7 +27,8 @@ inline int resolve_threads(int threads) {
 /// must write disjoint data. Throws: the first exception a body threw, after every chunk finished.
 template <class Body>
 void parallel_for_chunks(long long count, int threads, const Body& body, long long min_chunk = 256) {
-  const long long chunks = std::max(1LL, std::min<long long>(resolve_threads(threads), count / std::max(1LL, min_chunk)));
+  const long long chunks =
+      std::max(1LL, std::min<long long>(resolve_threads(threads), count / std::max(1LL, min_chunk)));
   if (chunks == 1) {
     if (count > 0) body(0LL, count);
     return;
@@ -43,8 +44,7 @@ void parallel_for_chunks(long long count, int threads, const Body& body, long lo
     }
   };
   std::vector<std::thread> workers;
-  for (long long c = 1; c < chunks; ++c)
-    workers.emplace_back(run, count * c / chunks, count * (c + 1) / chunks);
+  for (long long c = 1; c < chunks; ++c) workers.emplace_back(run, count * c / chunks, count * (c + 1) / chunks);
   run(0LL, count / chunks);
   for (std::thread& worker : workers) worker.join();
   if (failure) std::rethrow_exception(failure);

@@ -9,8 +9,8 @@ namespace varen::model {
 // N points in metres, in the scanner's (or model's) frame. Optional per-point arrays are either
 // empty or have exactly N rows.
 struct PointCloud {
-  Eigen::MatrixX3d points;             // N x 3 positions (metres).
-  Eigen::MatrixX3d normals;            // N x 3 unit normals, or 0 rows.
+  Eigen::MatrixX3d points;                                 // N x 3 positions (metres).
+  Eigen::MatrixX3d normals;                                // N x 3 unit normals, or 0 rows.
   Eigen::Matrix<unsigned char, Eigen::Dynamic, 3> colors;  // N x 3 RGB, or 0 rows.
 
   Eigen::Index size() const { return points.rows(); }

@@ -17,10 +17,10 @@ namespace varen::registration {
 
 // A scan point attached to a point of the posed surface.
 struct SurfacePoint {
-  int scan_point = 0;                       // Row of the scan point.
-  Eigen::Vector3i corners;                  // The face's three vertex ids (into the mesh's numbering).
-  Eigen::Vector3d barycentric;              // Weights of `corners`, summing to one.
-  double distance = 0.0;                    // |scan point - closest surface point| (metres).
+  int scan_point = 0;           // Row of the scan point.
+  Eigen::Vector3i corners;      // The face's three vertex ids (into the mesh's numbering).
+  Eigen::Vector3d barycentric;  // Weights of `corners`, summing to one.
+  double distance = 0.0;        // |scan point - closest surface point| (metres).
 };
 
 // Closest points on the triangle mesh (vertices V x 3, faces F x 3) for the scan rows listed in

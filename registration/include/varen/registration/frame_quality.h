@@ -17,8 +17,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::registration {
 
@@ -35,8 +35,8 @@ struct QualityConfig {
 };
 
 // Reads and checks a config for `model`. Throws varen::Error naming `path` and the key (e.g.
-// "groups[2].parts[0]") on invalid JSON or a repeated key (json_config.h), an unknown key, a part the model lacks (listing the known
-// ones), a group without vertices, a wrong type, or a value out of range.
+// "groups[2].parts[0]") on invalid JSON or a repeated key (json_config.h), an unknown key, a part the model lacks
+// (listing the known ones), a group without vertices, a wrong type, or a value out of range.
 QualityConfig read_quality_config(const std::string& path, const model::BodyModel& model);
 QualityConfig parse_quality_config(const nlohmann::json& document, const std::string& source,
                                    const model::BodyModel& model);

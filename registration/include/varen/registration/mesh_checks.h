@@ -20,7 +20,7 @@ std::vector<std::pair<int, int>> self_intersecting_face_pairs(const Eigen::Matri
                                                               const Eigen::MatrixX3i& faces);
 
 struct DeformationCheck {
-  int flipped_faces = 0;                // count_flipped_faces(reference, deformed).
+  int flipped_faces = 0;  // count_flipped_faces(reference, deformed).
   // Intersecting face pairs of the reference, and pairs intersecting in the deformed mesh but not
   // in the reference; both -1 when the faces are not a polygon mesh CGAL can check (non-manifold).
   int reference_self_intersections = 0;

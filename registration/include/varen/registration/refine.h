@@ -25,9 +25,9 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/point_cloud.h"
 #include "varen/registration/fit_metrics.h"
 #include "varen/registration/mesh_checks.h"
 

@@ -11,7 +11,8 @@ namespace varen::registration {
 
 // The rigid motion taking the model's landmark vertices (posed by `params`) onto `landmarks`
 // (Umeyama, no scale), applied to global_orient and transl. Throws varen::Error with fewer than 3.
-model::Params align_to_landmarks(const model::BodyModel& model, const model::Params& params, const Landmarks& landmarks);
+model::Params align_to_landmarks(const model::BodyModel& model, const model::Params& params,
+                                 const Landmarks& landmarks);
 
 // Coarse rigid alignment without landmarks: the model's principal axes onto the scan's, trying
 // the four proper rotations that flip the body axis and the second axis (so both rolls of the

@@ -47,11 +47,11 @@ struct Stage {
   bool free_betas = false;
   std::vector<int> free_joints;  // Body joints (1..J-1) whose rotation is optimised.
   model::Resolution resolution = model::Resolution::Low;
-  int outer_iterations = 3;      // Correspondence updates; each re-poses the model and re-matches.
-  int max_iterations = 10;       // Ceres iterations per update.
-  double max_distance = 0.05;    // Metres: mesh-to-scan cut-off.
+  int outer_iterations = 3;    // Correspondence updates; each re-poses the model and re-matches.
+  int max_iterations = 10;     // Ceres iterations per update.
+  double max_distance = 0.05;  // Metres: mesh-to-scan cut-off.
   double max_normal_angle_deg = 60.0;
-  int scan_samples = 4000;       // Scan points used by scan-to-mesh (evenly strided; 0 = all).
+  int scan_samples = 4000;  // Scan points used by scan-to-mesh (evenly strided; 0 = all).
   // Model vertices used by mesh-to-scan (evenly strided over the stage's resolution; 0 = all).
   // Full-resolution stages need not match all 14k vertices: the Ceres cost grows with the
   // residual count, and a few thousand spread vertices pin the pose as well.
@@ -80,17 +80,17 @@ enum class RobustLoss { None, Huber, Cauchy, SoftL1 };
 double robust_weight(RobustLoss loss, double distance, double scale);
 
 struct Schedule {
-  std::string source;                 // File it came from (for messages).
+  std::string source;  // File it came from (for messages).
   std::vector<Stage> stages;
-  std::vector<double> joint_prior_weights;  // J entries (index 0 unused), default 1.
-  double pose_prior_epsilon = 0.05;   // Radians.
+  std::vector<double> joint_prior_weights;      // J entries (index 0 unused), default 1.
+  double pose_prior_epsilon = 0.05;             // Radians.
   RobustLoss robust_loss = RobustLoss::Cauchy;  // Of the data terms.
-  double robust_scale = 0.01;         // Metres.
+  double robust_scale = 0.01;                   // Metres.
 };
 
 // Reads and checks a schedule for `model`. Throws varen::Error naming `path` and the key
-// (e.g. "stages[1].free") for invalid JSON or a repeated key (json_config.h), an unknown key, term or joint name, a wrong type, or
-// a value out of range.
+// (e.g. "stages[1].free") for invalid JSON or a repeated key (json_config.h), an unknown key, term or joint name, a
+// wrong type, or a value out of range.
 Schedule read_schedule(const std::string& path, const model::BodyModel& model);
 Schedule parse_schedule(const nlohmann::json& document, const std::string& source, const model::BodyModel& model);
 

@@ -52,7 +52,11 @@ class SequenceFrame {
                              const FitOptions&, const SequenceVisitor&);
   SequenceFrame(const model::BodyModel& model, const model::Params& start, bool placed_rigidly, std::size_t index,
                 const Schedule& schedule, const FitOptions& options)
-      : model_(model), start_(start), placed_rigidly_(placed_rigidly), index_(index), schedule_(schedule),
+      : model_(model),
+        start_(start),
+        placed_rigidly_(placed_rigidly),
+        index_(index),
+        schedule_(schedule),
         options_(options) {}
 
   const model::BodyModel& model_;

@@ -48,8 +48,8 @@ class JsonField {
 
   // Objects. `expect_keys` checks this is an object whose keys are all in `known`.
   void expect_keys(const std::vector<std::string>& known) const;
-  bool has(const std::string& key) const;  // Throws unless this is an object.
-  JsonField operator[](const std::string& key) const;  // Throws "missing" when absent.
+  bool has(const std::string& key) const;                          // Throws unless this is an object.
+  JsonField operator[](const std::string& key) const;              // Throws "missing" when absent.
   std::vector<std::pair<std::string, JsonField>> members() const;  // In the document's key order.
 
   // Arrays.

@@ -10,8 +10,8 @@
 
 #include <string>
 
-#include "varen/model/mesh.h"
 #include "varen/model/io/units.h"
+#include "varen/model/mesh.h"
 
 namespace varen::model {
 

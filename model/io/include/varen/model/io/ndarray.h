@@ -22,13 +22,13 @@ enum class DType {
 
 struct NdArray {
   DType dtype = DType::Float64;
-  int unicode_length = 0;            // Characters per element, Unicode only.
-  std::vector<std::int64_t> shape;   // Empty for a scalar.
-  std::vector<unsigned char> data;   // Elements in C (row-major) order, little-endian.
+  int unicode_length = 0;           // Characters per element, Unicode only.
+  std::vector<std::int64_t> shape;  // Empty for a scalar.
+  std::vector<unsigned char> data;  // Elements in C (row-major) order, little-endian.
 
-  std::int64_t size() const;         // Number of elements (1 for a scalar).
-  int item_size() const;             // Bytes per element.
-  std::string shape_text() const;    // "(13873, 3)".
+  std::int64_t size() const;       // Number of elements (1 for a scalar).
+  int item_size() const;           // Bytes per element.
+  std::string shape_text() const;  // "(13873, 3)".
 
   // Element i (C order) converted to double; Unicode throws varen::Error.
   double value(std::int64_t i) const;

@@ -15,9 +15,9 @@ namespace varen::model {
 
 // Reads parameters for `model`. Absent keys among betas, global_orient, transl and body_pose are
 // zero. Each value may also be wrapped in a batch of one ([[...]]), as smplx tensors dump.
-// Throws varen::Error naming the file and the key: invalid JSON or a repeated key (json_config.h), an unknown key, a "model" other
-// than model.name, a wrong count, a non-number or non-finite number, more betas than the model
-// has, or joint_names that differ from the model's (the first mismatch is named).
+// Throws varen::Error naming the file and the key: invalid JSON or a repeated key (json_config.h), an unknown key, a
+// "model" other than model.name, a wrong count, a non-number or non-finite number, more betas than the model has, or
+// joint_names that differ from the model's (the first mismatch is named).
 Params read_params(const std::string& path, const BodyModel& model);
 
 // Writes `params` for `model` atomically, with every key above (betas as given, body_pose one

@@ -34,21 +34,18 @@ struct PickleBudget {
 
 // The Global value for `module`.`name` (Python 2 module names are mapped to their Python 3
 // spelling first). Throws "global 'os.system' is not allowed ..." for anything else.
-PickleValuePtr resolve_pickle_global(const std::string& module, const std::string& name,
-                                     const std::string& file);
+PickleValuePtr resolve_pickle_global(const std::string& module, const std::string& name, const std::string& file);
 
 // REDUCE: `callable(*args)` for an allow-listed callable.
-PickleValuePtr reduce_pickle_global(const PickleValue& callable, const PickleValue& args,
-                                    PickleBudget& budget, const std::string& file);
+PickleValuePtr reduce_pickle_global(const PickleValue& callable, const PickleValue& args, PickleBudget& budget,
+                                    const std::string& file);
 
 // NEWOBJ: `cls.__new__(cls, *args)` for an allow-listed class.
-PickleValuePtr new_pickle_object(const PickleValue& cls, const PickleValue& args,
-                                 const std::string& file);
+PickleValuePtr new_pickle_object(const PickleValue& cls, const PickleValue& args, const std::string& file);
 
 // BUILD: gives `object` its pickled `state` (ndarray.__setstate__, Ch and sparse __dict__).
 // `object` is rebuilt in place, e.g. an ndarray under construction becomes an Array.
-void build_pickle_object(PickleValue& object, const PickleValue& state, PickleBudget& budget,
-                         const std::string& file);
+void build_pickle_object(PickleValue& object, const PickleValue& state, PickleBudget& budget, const std::string& file);
 
 // The element type of a torch storage class Global (torch.FloatStorage -> Float32).
 DType torch_storage_dtype(const PickleValue& storage_class, const std::string& file);

@@ -27,8 +27,7 @@ struct PickleReadOptions {
 };
 
 // Reads the pickle in `bytes`; `source` (a file name) prefixes every error message.
-PickleValuePtr read_pickle(const std::string& bytes, const std::string& source,
-                           const PickleReadOptions& options = {});
+PickleValuePtr read_pickle(const std::string& bytes, const std::string& source, const PickleReadOptions& options = {});
 
 // Reads the pickle file at `path`.
 PickleValuePtr read_pickle_file(const std::string& path, const PickleReadOptions& options = {});

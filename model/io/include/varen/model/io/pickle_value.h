@@ -20,10 +20,10 @@ using PickleValuePtr = std::shared_ptr<PickleValue>;
 enum class PickleKind {
   None,
   Bool,
-  Int,      // Python int that fits in 64 bits (larger ones are refused by the reader).
+  Int,  // Python int that fits in 64 bits (larger ones are refused by the reader).
   Float,
-  String,   // Python str, as UTF-8 (Python 2 8-bit strings are decoded as latin-1, like
-            // pickle.load(..., encoding="latin1")).
+  String,  // Python str, as UTF-8 (Python 2 8-bit strings are decoded as latin-1, like
+           // pickle.load(..., encoding="latin1")).
   Bytes,
   List,
   Tuple,
@@ -60,13 +60,13 @@ struct PickleValue {
   bool boolean = false;
   std::int64_t integer = 0;  // Int; for Global and Object the allow-list entry (pickle_globals.h).
   double real = 0.0;
-  std::string text;          // String (UTF-8), Bytes, or the qualified name of a Global/Object.
-  std::vector<PickleValuePtr> items;                               // List, Tuple, Set.
+  std::string text;                   // String (UTF-8), Bytes, or the qualified name of a Global/Object.
+  std::vector<PickleValuePtr> items;  // List, Tuple, Set.
   std::vector<std::pair<PickleValuePtr, PickleValuePtr>> entries;  // Dict.
   std::shared_ptr<NdArray> array;                                  // Array.
   std::shared_ptr<SparseMatrixData> sparse;                        // Sparse.
   std::shared_ptr<TorchStorage> storage;                           // Storage.
-  PickleValuePtr pending;    // Object: what its constructor was given (e.g. a numpy dtype's descr).
+  PickleValuePtr pending;  // Object: what its constructor was given (e.g. a numpy dtype's descr).
 
   // Nesting depth of the value (1 for a leaf). The reader bounds it, so walking a tree
   // recursively is safe.

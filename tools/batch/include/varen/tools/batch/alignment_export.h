@@ -28,8 +28,8 @@ namespace varen::tools {
 struct ExportFrame {
   std::string name;
   model::Params params;
-  Eigen::MatrixX3f scan_points;          // N x 3, metres.
-  std::vector<std::string> flags;        // Quality flag names the frame carries.
+  Eigen::MatrixX3f scan_points;    // N x 3, metres.
+  std::vector<std::string> flags;  // Quality flag names the frame carries.
 };
 
 // Writes alignments.npz atomically. Throws varen::Error naming `path` when the frames' scans
@@ -39,10 +39,10 @@ void write_alignments_npz(const std::string& path, const std::vector<ExportFrame
 
 struct SummaryRow {
   std::string frame;
-  std::string status;                    // "ok" or "failed".
+  std::string status;  // "ok" or "failed".
   std::string reason;
   std::vector<std::string> flags;
-  bool exported = false;                 // In alignments.npz.
+  bool exported = false;  // In alignments.npz.
   // Millimetres; NaN when there is no fit.
   double scan_to_mesh_mean = 0.0, scan_to_mesh_p95 = 0.0, mesh_to_scan_mean = 0.0, mesh_to_scan_p95 = 0.0;
   double seconds = 0.0;

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
+#include "varen/model/point_cloud.h"
 
 namespace varen::tools {
 

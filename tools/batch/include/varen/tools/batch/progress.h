@@ -21,11 +21,11 @@ ProgressStyle choose_progress_style(bool stream_is_terminal, bool quiet, bool js
 
 // One finished unit of work: a prototype fit or a tracked frame.
 struct ProgressEvent {
-  std::string item;              // e.g. "horse_000/walk/frame_000012" or "horse_000/prototype".
-  std::string status;            // "ok", "failed" or "skipped" (valid outputs of an earlier run).
-  std::string reason;            // Why it failed; empty otherwise.
-  double scan_to_mesh_mm = -1.0; // Mean scan-to-mesh distance; < 0 when there is none.
-  double seconds = 0.0;          // Wall time of the item.
+  std::string item;               // e.g. "horse_000/walk/frame_000012" or "horse_000/prototype".
+  std::string status;             // "ok", "failed" or "skipped" (valid outputs of an earlier run).
+  std::string reason;             // Why it failed; empty otherwise.
+  double scan_to_mesh_mm = -1.0;  // Mean scan-to-mesh distance; < 0 when there is none.
+  double seconds = 0.0;           // Wall time of the item.
 };
 
 class ProgressReporter {

@@ -50,24 +50,24 @@ struct BatchOptions {
 };
 
 struct BatchFailure {
-  std::string item;    // "horse/prototype", "horse/seq/frame" or "horse/seq".
+  std::string item;  // "horse/prototype", "horse/seq/frame" or "horse/seq".
   std::string reason;
 };
 
 struct BatchSummary {
-  int horses = 0;                 // Horses whose prototype the run needed.
-  int sequences = 0;              // Sequences of the shard.
-  int frames = 0;                 // Frames of the shard's sequences.
-  int frames_ok = 0;              // Registered now or read back.
+  int horses = 0;     // Horses whose prototype the run needed.
+  int sequences = 0;  // Sequences of the shard.
+  int frames = 0;     // Frames of the shard's sequences.
+  int frames_ok = 0;  // Registered now or read back.
   int frames_failed = 0;
-  int frames_resumed = 0;         // Of frames_ok: read back from an earlier run.
-  int frames_exported = 0;        // In an alignments.npz.
+  int frames_resumed = 0;   // Of frames_ok: read back from an earlier run.
+  int frames_exported = 0;  // In an alignments.npz.
   int prototypes_ok = 0;
   int prototypes_failed = 0;
   std::vector<BatchFailure> failures;
   std::vector<std::string> notes;  // Ignored dataset entries.
   double seconds = 0.0;
-  std::string summary_path;       // The summary JSON written.
+  std::string summary_path;  // The summary JSON written.
   bool any_failure() const { return frames_failed > 0 || prototypes_failed > 0; }
 };
 

@@ -26,9 +26,9 @@ struct FrameOutputs {
   // The registration the evaluation measures: refined.ply when present, else model.ply; empty
   // when neither exists.
   std::string mesh_path;
-  std::string mesh_source;  // "refined", "model" or "" (none).
+  std::string mesh_source;      // "refined", "model" or "" (none).
   std::string model_mesh_path;  // model.ply (the model fit), or empty when missing.
-  std::string scan_path;    // scan.ply, or empty when missing.
+  std::string scan_path;        // scan.ply, or empty when missing.
 };
 
 struct SequenceOutputs {
@@ -41,7 +41,7 @@ struct SequenceOutputs {
 struct HorseOutputs {
   std::string name;
   bool has_prototype = false;
-  FrameOutputs prototype;                // Valid when has_prototype.
+  FrameOutputs prototype;                  // Valid when has_prototype.
   std::vector<SequenceOutputs> sequences;  // Sorted by name.
 };
 

@@ -19,7 +19,7 @@ struct MuscleSeedRecipe {
 
 struct MuscleRegionRecipe {
   std::string name;
-  bool paired = false;  // Defined for the left side and mirrored: "<name>_left" and "<name>_right".
+  bool paired = false;                  // Defined for the left side and mirrored: "<name>_left" and "<name>_right".
   std::vector<MuscleSeedRecipe> seeds;  // At least one.
   std::vector<std::string> parts;       // Extra joint parts the region may claim besides its seeds'.
 };

@@ -16,9 +16,9 @@ namespace varen::tools {
 // (its bone) and everything below it.
 struct RecipeJoint {
   std::string name;
-  int parent = -1;              // Index of the parent joint; -1 for the root.
-  Eigen::Vector3d position;     // Rest position (metres).
-  Eigen::Vector3d bone_end;     // Distal end of the bone (a child joint or an explicit point).
+  int parent = -1;           // Index of the parent joint; -1 for the root.
+  Eigen::Vector3d position;  // Rest position (metres).
+  Eigen::Vector3d bone_end;  // Distal end of the bone (a child joint or an explicit point).
 };
 
 enum class PrimitiveOperation { kUnion, kSubtract };
@@ -28,9 +28,9 @@ enum class PrimitiveOperation { kUnion, kSubtract };
 struct SkinPrimitive {
   std::string name;
   bool is_ellipsoid = false;
-  Eigen::Vector3d from = Eigen::Vector3d::Zero();  // Segment start, or the ellipsoid centre.
-  Eigen::Vector3d to = Eigen::Vector3d::Zero();    // Segment end (unused for ellipsoids).
-  Eigen::Vector3d radii = Eigen::Vector3d::Ones(); // Ellipsoid radii along x, y, z.
+  Eigen::Vector3d from = Eigen::Vector3d::Zero();   // Segment start, or the ellipsoid centre.
+  Eigen::Vector3d to = Eigen::Vector3d::Zero();     // Segment end (unused for ellipsoids).
+  Eigen::Vector3d radii = Eigen::Vector3d::Ones();  // Ellipsoid radii along x, y, z.
   // Cross-sections (t in [0, 1] along the segment, radius in the sagittal direction perpendicular
   // to the segment, radius along the lateral direction), sorted by t.
   std::vector<Eigen::Vector3d> sections;
@@ -58,8 +58,8 @@ struct RecipeMeshSettings {
 
 // Skinning settings (recipe "skinning").
 struct RecipeSkinningSettings {
-  int max_influences = 4;       // Non-zero weights kept per vertex.
-  double heat_constant = 1.0;   // c of bone heat (Baran & Popovic 2007): H_ii = c / d_i^2.
+  int max_influences = 4;      // Non-zero weights kept per vertex.
+  double heat_constant = 1.0;  // c of bone heat (Baran & Popovic 2007): H_ii = c / d_i^2.
 };
 
 // Joint regressor settings (recipe "regressor").
@@ -83,9 +83,9 @@ struct HorseRecipe {
   double target_withers_height = 1.60;  // Metres.
   double target_body_length = 1.65;     // Point of shoulder to point of buttock (metres).
   double target_tolerance = 0.03;
-  std::vector<RecipeJoint> joints;      // In model joint order.
+  std::vector<RecipeJoint> joints;  // In model joint order.
   std::vector<SkinPrimitive> primitives;
-  double ground_blend = 0.01;           // Blend of the y >= 0 ground clip that flattens the soles.
+  double ground_blend = 0.01;  // Blend of the y >= 0 ground clip that flattens the soles.
   RecipeMeshSettings mesh;
   RecipeSkinningSettings skinning;
   RecipeRegressorSettings regressor;

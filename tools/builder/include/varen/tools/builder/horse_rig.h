@@ -20,14 +20,14 @@ namespace varen::tools {
 
 // What a rig build produced and measured (for the CLI report and the tests).
 struct HorseRigReport {
-  int mesher_vertices = 0;          // Vertices of the CGAL Surface_mesher output.
-  double edge_length = 0.0;         // Isotropic-remeshing target edge length (metres).
+  int mesher_vertices = 0;   // Vertices of the CGAL Surface_mesher output.
+  double edge_length = 0.0;  // Isotropic-remeshing target edge length (metres).
   int low_res_vertices = 0;
   int full_res_vertices = 0;
-  double max_regressor_error = 0.0; // Largest |J_regressor v_template - recipe joint| (metres).
-  double withers_height = 0.0;      // y of landmark "withers" (metres).
-  double body_length = 0.0;         // x of "lshoulder_point" minus x of "lbuttock_point" (metres), 0 when absent.
-  double lowest_vertex = 0.0;       // Minimum y over the vertices (metres; the soles are at 0).
+  double max_regressor_error = 0.0;  // Largest |J_regressor v_template - recipe joint| (metres).
+  double withers_height = 0.0;       // y of landmark "withers" (metres).
+  double body_length = 0.0;          // x of "lshoulder_point" minus x of "lbuttock_point" (metres), 0 when absent.
+  double lowest_vertex = 0.0;        // Minimum y over the vertices (metres; the soles are at 0).
   double seconds_meshing = 0.0;
   double seconds_skinning = 0.0;
   double seconds_regressor = 0.0;

@@ -30,8 +30,9 @@ class ImplicitBody {
   // A primitive with its segment frame precomputed.
   struct Prepared {
     SkinPrimitive primitive;
-    Eigen::Vector3d axis = Eigen::Vector3d::UnitX();     // Unit segment direction.
-    Eigen::Vector3d sagittal = Eigen::Vector3d::UnitY(); // Unit, perpendicular to axis, in the plane of axis and z's normal.
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  // Unit segment direction.
+    Eigen::Vector3d sagittal =
+        Eigen::Vector3d::UnitY();  // Unit, perpendicular to axis, in the plane of axis and z's normal.
     Eigen::Vector3d lateral = Eigen::Vector3d::UnitZ();  // Unit, perpendicular to both.
     double length = 0.0;
   };

@@ -22,9 +22,9 @@
 #include <string>
 #include <vector>
 
-#include "varen/model/point_cloud.h"
 #include "varen/model/body_model.h"
 #include "varen/model/mesh.h"
+#include "varen/model/point_cloud.h"
 #include "varen/registration/fit_metrics.h"
 #include "varen/tools/batch/run_outputs.h"
 #include "varen/tools/evaluation/evaluation_subset.h"
@@ -93,7 +93,7 @@ struct FrameEvaluation {
   std::optional<TruthErrors> truth_errors;
   std::optional<SurfaceTruthErrors> surface_truth;  // When ok and the ground truth was found.
   std::optional<DriftErrors> drift;                 // Sequence frames with surface_truth.
-  std::string ground_truth;        // The ground-truth file used, or empty.
+  std::string ground_truth;                         // The ground-truth file used, or empty.
 };
 
 // Averages over the ok frames of a group (a sequence, the prototypes, the run): the mean of the
@@ -138,8 +138,8 @@ struct EvaluationResult {
   std::vector<std::string> excluded_parts;
   int subset_vertices = 0;
   double coverage_radius_mm = 0.0;  // EvaluationOptions::coverage_radius, in mm.
-  std::string ground_truth_dir;   // Empty without ground truth.
-  std::vector<std::string> notes; // Ground truth that was not found, batch-tree notes.
+  std::string ground_truth_dir;     // Empty without ground truth.
+  std::vector<std::string> notes;   // Ground truth that was not found, batch-tree notes.
 };
 
 struct EvaluationOptions {

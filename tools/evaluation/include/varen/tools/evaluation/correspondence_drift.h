@@ -23,8 +23,8 @@ namespace varen::tools {
 // vertex `vertices[r]`; `true_vertex_count` is the true mesh's vertex count (its topology, with
 // the faces the corners come from).
 struct SurfaceAnchors {
-  std::vector<int> vertices;                      // Registered vertex ids, as given.
-  std::vector<registration::SurfacePoint> points; // True corners and barycentric coordinates.
+  std::vector<int> vertices;                       // Registered vertex ids, as given.
+  std::vector<registration::SurfacePoint> points;  // True corners and barycentric coordinates.
   int true_vertex_count = 0;
 };
 

@@ -39,10 +39,10 @@ Eigen::MatrixX3d surface_samples(const model::TriangleMesh& mesh, const SurfaceD
 
 // The two directions, each over the whole surface and over the evaluation subset (mm).
 struct SurfaceDistance {
-  registration::DistanceStats to_truth;          // Every registered vertex to the true surface.
-  registration::DistanceStats to_truth_subset;   // The subset vertices.
-  registration::DistanceStats from_truth;        // Every true sample to the registered surface.
-  registration::DistanceStats from_truth_subset; // Samples whose closest registered triangle is in the subset.
+  registration::DistanceStats to_truth;           // Every registered vertex to the true surface.
+  registration::DistanceStats to_truth_subset;    // The subset vertices.
+  registration::DistanceStats from_truth;         // Every true sample to the registered surface.
+  registration::DistanceStats from_truth_subset;  // Samples whose closest registered triangle is in the subset.
 };
 
 // `registered` (metres, with faces) against `truth` (metres, with faces, any topology) and the

@@ -37,18 +37,22 @@ struct ForeignAnatomy {
   double jaw = 1.0;               // Jowl (cheek) radius relative to the head depth (dimensionless).
   double muzzle = 0.65;           // Muzzle radius relative to the jowl's (dimensionless).
   double ear_length = 0.1;
-  double tail_length = 0.55;      // Dock root to the end of the hair.
+  double tail_length = 0.55;  // Dock root to the end of the hair.
   TailCarriage tail = TailCarriage::kHanging;
-  double mane = 0.03;             // Thickness of the mane above the crest.
+  double mane = 0.03;  // Thickness of the mane above the crest.
 };
 
 // Uniform ranges of the random anatomy: [min, max] per field. Defaults span pony-like to
 // warmblood-like horses; the withers height stays in 1.3-1.65 m.
 struct ForeignAnatomyRanges {
-  ForeignAnatomy min{1.30, 0.94, 0.40, 0.34, 0.52, 0.020, 0.036, 0.015, -0.04, 8.0,  0.38, 30.0,
-                     0.0,  0.34, 0.32, 25.0, 0.8,  0.5,   0.09,  0.40,  TailCarriage::kHanging, 0.0};
-  ForeignAnatomy max{1.65, 1.12, 0.52, 0.52, 0.64, 0.032, 0.052, 0.07, 0.04, 32.0, 0.60, 60.0,
-                     1.0,  0.50, 0.48, 60.0, 1.35, 0.85,  0.15,  0.75,  TailCarriage::kStreaming, 0.06};
+  ForeignAnatomy min{1.30,  0.94,  0.40, 0.34, 0.52, 0.020, 0.036,
+                     0.015, -0.04, 8.0,  0.38, 30.0, 0.0,   0.34,
+                     0.32,  25.0,  0.8,  0.5,  0.09, 0.40,  TailCarriage::kHanging,
+                     0.0};
+  ForeignAnatomy max{1.65, 1.12, 0.52, 0.52, 0.64, 0.032, 0.052,
+                     0.07, 0.04, 32.0, 0.60, 60.0, 1.0,   0.50,
+                     0.48, 60.0, 1.35, 0.85, 0.15, 0.75,  TailCarriage::kStreaming,
+                     0.06};
 };
 
 // Draws every field uniformly from `ranges` (the tail carriage uniformly among the three).

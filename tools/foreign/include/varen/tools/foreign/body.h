@@ -7,9 +7,9 @@
 
 #include <vector>
 
+#include "varen/tools/builder/implicit_body.h"
 #include "varen/tools/foreign/anatomy.h"
 #include "varen/tools/foreign/skeleton.h"
-#include "varen/tools/builder/implicit_body.h"
 
 namespace varen::tools {
 

@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "varen/model/io/units.h"
-#include "varen/tools/simulator/capture_layout.h"
 #include "varen/tools/foreign/gait.h"
 #include "varen/tools/foreign/horse.h"
+#include "varen/tools/simulator/capture_layout.h"
 
 namespace varen::tools {
 
@@ -40,8 +40,8 @@ struct ForeignDatasetOptions {
   double prototype_pose_degrees = 3.0;
   // A fixed per-sequence perturbation added to the gait (degrees, per bone and axis).
   double sequence_pose_jitter_degrees = 1.0;
-  double max_heading_degrees = 20.0;   // Heading uniform in +-this, facing either way.
-  double max_placement = 0.3;          // Footprint centre uniform in +-this around the volume's (metres).
+  double max_heading_degrees = 20.0;  // Heading uniform in +-this, facing either way.
+  double max_placement = 0.3;         // Footprint centre uniform in +-this around the volume's (metres).
   model::Units units = model::Units::Metres;
   ForeignHorseOptions horse;
   CaptureOptions capture;
@@ -51,7 +51,7 @@ struct ForeignDatasetOptions {
 struct ForeignDatasetSummary {
   int horses = 0;
   int sequences = 0;
-  int frames = 0;           // Sequence frames (prototypes not counted).
+  int frames = 0;  // Sequence frames (prototypes not counted).
   long long points = 0;
   int landmark_frames = 0;
 };

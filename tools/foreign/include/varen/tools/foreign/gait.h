@@ -21,24 +21,24 @@ namespace varen::tools {
 enum class GaitWave { kSine, kSwing };
 
 struct GaitChannel {
-  std::string bone;                 // Full bone name (leg channels: the part after "fore_left_").
-  int axis = 2;                     // 0, 1, 2: the rest frame's x, y, z.
+  std::string bone;  // Full bone name (leg channels: the part after "fore_left_").
+  int axis = 2;      // 0, 1, 2: the rest frame's x, y, z.
   double mean_deg = 0.0;
   double amplitude_deg = 0.0;
-  double offset = 0.0;              // Phase offset, in cycles.
-  double harmonic = 1.0;            // Oscillations per cycle.
+  double offset = 0.0;    // Phase offset, in cycles.
+  double harmonic = 1.0;  // Oscillations per cycle.
   GaitWave wave = GaitWave::kSine;
 };
 
 struct ForeignGait {
   std::string name;
-  double cycles = 1.0;              // Strides over a sequence.
+  double cycles = 1.0;  // Strides over a sequence.
   // Each leg's line from its top joint (scapula head, hip) to its toe swings through at least
   // +-this (degrees) from its rest direction over a stride: the gait's stated range.
   double limb_swing_deg = 0.0;
-  std::map<std::string, double> leg_offsets;   // "fore_left", ... -> phase offset, in cycles.
-  std::vector<GaitChannel> fore, hind;         // Played on every foreleg / hind leg.
-  std::vector<GaitChannel> channels;           // Trunk, neck, head, ears, tail.
+  std::map<std::string, double> leg_offsets;  // "fore_left", ... -> phase offset, in cycles.
+  std::vector<GaitChannel> fore, hind;        // Played on every foreleg / hind leg.
+  std::vector<GaitChannel> channels;          // Trunk, neck, head, ears, tail.
 };
 
 using ForeignGaitLibrary = std::map<std::string, ForeignGait>;
@@ -59,7 +59,7 @@ Eigen::MatrixX3d foreign_gait_frame(const ForeignGait& gait, const ForeignSkelet
 
 // Angle (degrees, about +z, positive forward) of the line from `top_bone`'s head to the toe
 // (`hoof_bone`'s tail) in pose `rotations`, relative to the same line at rest.
-double limb_swing_angle(const ForeignSkeleton& skeleton, const Eigen::MatrixX3d& rotations,
-                        const std::string& top_bone, const std::string& hoof_bone);
+double limb_swing_angle(const ForeignSkeleton& skeleton, const Eigen::MatrixX3d& rotations, const std::string& top_bone,
+                        const std::string& hoof_bone);
 
 }  // namespace varen::tools

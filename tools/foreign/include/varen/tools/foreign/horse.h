@@ -35,10 +35,10 @@ struct ForeignHorseOptions {
 struct ForeignHorse {
   ForeignAnatomy anatomy;
   ForeignSkeleton skeleton;
-  model::TriangleMesh rest;                  // V x 3 vertices (metres), F x 3 faces, closed manifold.
-  model::SparseRowMatrix weights;            // V x B skinning weights, rows summing to one.
-  std::vector<int> dominant_bone;            // V: the bone with the largest weight.
-  std::map<std::string, int> landmarks;      // Default-model landmark name -> vertex.
+  model::TriangleMesh rest;              // V x 3 vertices (metres), F x 3 faces, closed manifold.
+  model::SparseRowMatrix weights;        // V x B skinning weights, rows summing to one.
+  std::vector<int> dominant_bone;        // V: the bone with the largest weight.
+  std::map<std::string, int> landmarks;  // Default-model landmark name -> vertex.
 };
 
 // Throws varen::Error when the skin does not mesh to one closed surface.

@@ -19,25 +19,25 @@ namespace varen::tools {
 
 struct ForeignBone {
   std::string name;
-  int parent = -1;         // Index of the parent bone, -1 for the root; parents come first.
-  Eigen::Vector3d head;    // The joint the bone turns about (metres).
-  Eigen::Vector3d tail;    // Its distal end (metres).
+  int parent = -1;       // Index of the parent bone, -1 for the root; parents come first.
+  Eigen::Vector3d head;  // The joint the bone turns about (metres).
+  Eigen::Vector3d tail;  // Its distal end (metres).
 };
 
 // Levels of the trunk in metres, shared by the skeleton and the skin so that both read one layout.
 struct ForeignTrunk {
-  double scale = 1.0;          // Metres per unit of the anatomy's ratios.
-  double half_length = 0.0;    // Half the body length (shoulder point at +x, buttock at -x).
-  double belly = 0.0;          // Height of the chest's underline.
-  double back = 0.0;           // Height of the back line.
-  double withers = 0.0;        // Height of the top of the withers (the anatomy's withers height).
-  double croup = 0.0;          // Height of the top of the croup.
-  double half_width = 0.0;     // Half-width of the barrel.
-  double elbow = 0.0;          // Height of the elbow (the anatomy's leg length).
-  Eigen::Vector3d tail_root;   // Where the dock leaves the croup.
-  Eigen::Vector3d neck_base;   // Neck axis at the withers' front.
-  Eigen::Vector3d poll;        // Neck axis at the head.
-  Eigen::Vector3d muzzle;      // Front of the muzzle, on the head axis.
+  double scale = 1.0;         // Metres per unit of the anatomy's ratios.
+  double half_length = 0.0;   // Half the body length (shoulder point at +x, buttock at -x).
+  double belly = 0.0;         // Height of the chest's underline.
+  double back = 0.0;          // Height of the back line.
+  double withers = 0.0;       // Height of the top of the withers (the anatomy's withers height).
+  double croup = 0.0;         // Height of the top of the croup.
+  double half_width = 0.0;    // Half-width of the barrel.
+  double elbow = 0.0;         // Height of the elbow (the anatomy's leg length).
+  Eigen::Vector3d tail_root;  // Where the dock leaves the croup.
+  Eigen::Vector3d neck_base;  // Neck axis at the withers' front.
+  Eigen::Vector3d poll;       // Neck axis at the head.
+  Eigen::Vector3d muzzle;     // Front of the muzzle, on the head axis.
 };
 
 struct ForeignSkeleton {

@@ -12,7 +12,7 @@ namespace varen::tools {
 struct Capsule {
   Eigen::Vector3d a = Eigen::Vector3d::Zero();  // Segment end points, world frame (metres).
   Eigen::Vector3d b = Eigen::Vector3d::UnitY();
-  double radius = 0.1;                          // Metres.
+  double radius = 0.1;  // Metres.
 
   // Distance from `point` to the capsule's surface (negative inside).
   double signed_distance(const Eigen::Vector3d& point) const;

@@ -8,12 +8,12 @@
 namespace varen::tools {
 
 struct MeshTopology {
-  bool manifold = false;         // Every face could be added to a half-edge mesh and no vertex is pinched.
-  bool closed = false;           // No border edges (watertight).
-  int components = 0;            // Connected components.
-  int euler_characteristic = 0;  // V - E + F over the vertices used by faces.
-  int genus = -1;                // (2 - euler) / 2 for a closed connected manifold; -1 otherwise.
-  int unreferenced_vertices = 0; // Vertices no face uses.
+  bool manifold = false;          // Every face could be added to a half-edge mesh and no vertex is pinched.
+  bool closed = false;            // No border edges (watertight).
+  int components = 0;             // Connected components.
+  int euler_characteristic = 0;   // V - E + F over the vertices used by faces.
+  int genus = -1;                 // (2 - euler) / 2 for a closed connected manifold; -1 otherwise.
+  int unreferenced_vertices = 0;  // Vertices no face uses.
 };
 
 // `vertices` V x 3, `faces` F x 3 with indices in [0, V).

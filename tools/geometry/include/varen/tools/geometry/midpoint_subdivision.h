@@ -9,9 +9,9 @@
 namespace varen::tools {
 
 struct Subdivision {
-  Eigen::MatrixX3d vertices;       // (V + E) x 3; the first V rows are the input vertices.
-  Eigen::MatrixX3i faces;          // 4F x 3; face 4f + k is the k-th child of input face f.
-  Eigen::MatrixX2i edge_endpoints; // E x 2: the input vertices whose midpoint is vertex V + e.
+  Eigen::MatrixX3d vertices;        // (V + E) x 3; the first V rows are the input vertices.
+  Eigen::MatrixX3i faces;           // 4F x 3; face 4f + k is the k-th child of input face f.
+  Eigen::MatrixX2i edge_endpoints;  // E x 2: the input vertices whose midpoint is vertex V + e.
 };
 
 // `faces` F x 3 over `vertices` V x 3. Orientation is preserved.

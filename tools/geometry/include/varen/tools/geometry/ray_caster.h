@@ -16,10 +16,10 @@ class TriangleTree;
 namespace varen::tools {
 
 struct RayHit {
-  double distance = 0.0;     // Along the (unit) ray direction, metres.
-  Eigen::Vector3d normal;    // Unit geometric normal of the surface, oriented towards the ray origin.
+  double distance = 0.0;   // Along the (unit) ray direction, metres.
+  Eigen::Vector3d normal;  // Unit geometric normal of the surface, oriented towards the ray origin.
   PointLabel label = PointLabel::Horse;
-  int horse_face = -1;       // SceneMesh::source_faces of the face hit (-1: not the horse).
+  int horse_face = -1;  // SceneMesh::source_faces of the face hit (-1: not the horse).
 };
 
 // Builds the tree once per frame; `first_hit` is then safe to call from many threads at once.

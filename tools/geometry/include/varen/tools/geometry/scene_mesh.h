@@ -26,9 +26,9 @@ const char* point_label_name(PointLabel label);
 // A rectangle of the floor plane. Rays meet it analytically: as two huge triangles in the AABB
 // tree it would double the cost of every ray that hits the floor.
 struct FloorPatch {
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // World frame, metres.
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitY(); // Unit, pointing up (into the room).
-  Eigen::Vector3d u_axis = Eigen::Vector3d::UnitX(); // Unit, in the plane; v = normal x u.
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();   // World frame, metres.
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitY();  // Unit, pointing up (into the room).
+  Eigen::Vector3d u_axis = Eigen::Vector3d::UnitX();  // Unit, in the plane; v = normal x u.
   double half_u = 2.0;                                // Half extents along u and v (metres).
   double half_v = 1.5;
 
@@ -41,11 +41,11 @@ struct FloorPatch {
 // in the horse mesh it came from (-1 for every other surface), so a hit can be traced back to
 // the horse's parts.
 struct SceneMesh {
-  Eigen::MatrixX3d vertices;                             // V x 3, metres.
-  Eigen::MatrixX3i faces;                                // F x 3 indices into vertices.
+  Eigen::MatrixX3d vertices;                              // V x 3, metres.
+  Eigen::MatrixX3i faces;                                 // F x 3 indices into vertices.
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> labels;  // F PointLabel values.
-  Eigen::VectorXi source_faces;                          // F: face index in the horse mesh, or -1.
-  std::optional<FloorPatch> floor;                       // Label Floor; not part of the faces.
+  Eigen::VectorXi source_faces;                           // F: face index in the horse mesh, or -1.
+  std::optional<FloorPatch> floor;                        // Label Floor; not part of the faces.
 
   Eigen::Index num_faces() const { return faces.rows(); }
 };

@@ -58,7 +58,7 @@ struct RenderOptions {
   ViewName view = ViewName::side;
   // An explicit camera; overrides `view` and `margin`.
   std::optional<Camera> camera;
-  double margin = 0.05;  // Framing margin of named views, as a fraction of the image size.
+  double margin = 0.05;                       // Framing margin of named views, as a fraction of the image size.
   Eigen::Vector3d background{1.0, 1.0, 1.0};  // RGB in [0, 1].
   // Fraction of light that reaches every surface regardless of its orientation. 1 gives flat,
   // unshaded colours (useful in tests); 0 leaves surfaces turned away from the light black.

@@ -5,15 +5,15 @@
 
 #include <Eigen/Core>
 
-#include "varen/model/point_cloud.h"
 #include "varen/model/mesh.h"
+#include "varen/model/point_cloud.h"
 #include "varen/tools/render/png.h"
 #include "varen/tools/render/software_renderer.h"
 
 namespace varen::tools {
 
 struct FrameFigureOptions {
-  int panel_width = 400;   // Pixels of each of the three panels.
+  int panel_width = 400;  // Pixels of each of the three panels.
   int panel_height = 300;
   // Distances at and above this are the top colour of the heat map (millimetres). 40 mm as in
   // the paper's figure; lower it to see the structure of small errors.

@@ -20,6 +20,7 @@ struct ReportOptions {
 // The HTML text. `evaluation` is evaluate_batch_outputs(outputs, ...) or the run's eval.json; the
 // meshes and scans of the pictured frames are read again from `outputs`. A pictured frame whose
 // files can no longer be read gets a note in place of its picture.
-std::string report_html(const BatchOutputs& outputs, const EvaluationResult& evaluation, const ReportOptions& options = {});
+std::string report_html(const BatchOutputs& outputs, const EvaluationResult& evaluation,
+                        const ReportOptions& options = {});
 
 }  // namespace varen::tools

@@ -17,11 +17,11 @@
 #include <vector>
 
 #include "varen/model/mesh.h"
+#include "varen/tools/geometry/scene_mesh.h"
 #include "varen/tools/simulator/handler_figure.h"
 #include "varen/tools/simulator/horse_anchors.h"
 #include "varen/tools/simulator/scan_capture.h"
 #include "varen/tools/simulator/scanner_rig.h"
-#include "varen/tools/geometry/scene_mesh.h"
 
 namespace varen::tools {
 
@@ -71,7 +71,7 @@ struct CaptureLayout {
   std::vector<std::pair<int, double>> holes;  // (horse vertex at the centre, radius in metres).
   std::vector<int> removed_faces;             // Horse faces that return nothing.
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
-  double grid_scale = 1.0;                    // Ray grid scale applied to the rig's pods.
+  double grid_scale = 1.0;  // Ray grid scale applied to the rig's pods.
   std::uint64_t seed = 0;
   int threads = 0;
   ScanNoiseOptions noise;

@@ -11,8 +11,8 @@
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
-#include "varen/model/mesh.h"
 #include "varen/model/io/units.h"
+#include "varen/model/mesh.h"
 #include "varen/tools/simulator/capture_layout.h"
 #include "varen/tools/simulator/scan_capture.h"
 

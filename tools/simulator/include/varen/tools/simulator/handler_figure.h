@@ -34,13 +34,13 @@ struct HandlerOptions {
 };
 
 struct Handler {
-  double height = 0;                 // Metres.
-  std::string stands_at;             // "head" or "shoulder".
-  std::string side;                  // "left" or "right" of the horse.
-  Eigen::Vector3d feet;              // Point on the floor between the feet (world, metres).
-  std::vector<Capsule> body;         // Legs, torso, neck, head, arms.
-  Eigen::Vector3d hand;              // Centre of the hand holding the rope.
-  int rope_vertex = -1;              // Horse vertex the rope is tied to (a head vertex).
+  double height = 0;          // Metres.
+  std::string stands_at;      // "head" or "shoulder".
+  std::string side;           // "left" or "right" of the horse.
+  Eigen::Vector3d feet;       // Point on the floor between the feet (world, metres).
+  std::vector<Capsule> body;  // Legs, torso, neck, head, arms.
+  Eigen::Vector3d hand;       // Centre of the hand holding the rope.
+  int rope_vertex = -1;       // Horse vertex the rope is tied to (a head vertex).
   double rope_radius = 0.01;
   double rope_sag_fraction = 0.15;
 };

@@ -12,8 +12,8 @@
 namespace varen::tools {
 
 struct MotionKeyframe {
-  double phase = 0.0;                              // In [0, 1], increasing along the list.
-  std::map<std::string, Eigen::Vector3d> pose;     // Joint name -> axis-angle (radians); absent = rest.
+  double phase = 0.0;                           // In [0, 1], increasing along the list.
+  std::map<std::string, Eigen::Vector3d> pose;  // Joint name -> axis-angle (radians); absent = rest.
 };
 
 struct Motion {
@@ -25,8 +25,9 @@ struct Motion {
 
 using MotionLibrary = std::map<std::string, Motion>;
 
-// Reads a motions file. Throws varen::Error naming the file and the key: invalid JSON or a repeated key (json_config.h), an unknown key, a motion
-// without keyframes, phases not increasing from 0 to 1, a rotation that is not three finite numbers.
+// Reads a motions file. Throws varen::Error naming the file and the key: invalid JSON or a repeated key
+// (json_config.h), an unknown key, a motion without keyframes, phases not increasing from 0 to 1, a rotation that is
+// not three finite numbers.
 MotionLibrary read_motions(const std::string& path);
 
 // share/configs/motions.json of the source tree ($VAREN_MOTIONS overrides it).

@@ -14,8 +14,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "varen/tools/simulator/scanner_rig.h"
 #include "varen/tools/geometry/scene_mesh.h"
+#include "varen/tools/simulator/scanner_rig.h"
 
 namespace varen::tools {
 
@@ -66,7 +66,6 @@ struct ScanCapture {
 };
 
 // Throws varen::Error when the scene has neither faces nor a floor, or a pod has an empty grid.
-ScanCapture capture_scan(const SceneMesh& scene, const std::vector<CameraPod>& pods,
-                         const ScanCaptureOptions& options);
+ScanCapture capture_scan(const SceneMesh& scene, const std::vector<CameraPod>& pods, const ScanCaptureOptions& options);
 
 }  // namespace varen::tools

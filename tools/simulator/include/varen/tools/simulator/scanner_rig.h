@@ -13,13 +13,13 @@
 namespace varen::tools {
 
 struct CameraPod {
-  std::string name;              // "ring-0" ... "overhead-1".
-  Eigen::Vector3d position;      // Optical centre, world frame (metres).
-  Eigen::Matrix3d rotation;      // Columns: the camera's x (right), y (down), z (forward) axes in world.
-  int width = 640;               // Pixels.
+  std::string name;          // "ring-0" ... "overhead-1".
+  Eigen::Vector3d position;  // Optical centre, world frame (metres).
+  Eigen::Matrix3d rotation;  // Columns: the camera's x (right), y (down), z (forward) axes in world.
+  int width = 640;           // Pixels.
   int height = 480;
-  double fx = 0, fy = 0;         // Focal lengths, pixels.
-  double cx = 0, cy = 0;         // Principal point, pixels.
+  double fx = 0, fy = 0;  // Focal lengths, pixels.
+  double cx = 0, cy = 0;  // Principal point, pixels.
 
   // Unit world direction of the ray through the centre of pixel (column, row).
   Eigen::Vector3d ray_direction(int column, int row) const;

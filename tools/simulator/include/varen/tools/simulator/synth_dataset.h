@@ -56,9 +56,9 @@ struct SynthDatasetOptions {
 struct SynthDatasetSummary {
   int horses = 0;
   int sequences = 0;
-  int frames = 0;            // Sequence frames (prototypes not counted).
-  long long points = 0;      // Over all scans.
-  int landmark_frames = 0;   // Sequence frames with landmarks.
+  int frames = 0;           // Sequence frames (prototypes not counted).
+  long long points = 0;     // Over all scans.
+  int landmark_frames = 0;  // Sequence frames with landmarks.
 };
 
 // Writes the dataset under `out_dir`. Throws varen::Error when the model has no landmarks, a
