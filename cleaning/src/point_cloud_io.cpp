@@ -7,17 +7,13 @@
 #include "pcd_io.h"
 #include "varen/cleaning/surface_sampling.h"
 #include "varen/model/error.h"
+#include "varen/model/io/file_extension.h"
 #include "varen/model/io/mesh_io.h"
 
 namespace varen::cleaning {
 namespace {
 
-std::string lower_extension(const std::string& path) {
-  std::string extension = std::filesystem::path(path).extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return extension;
-}
+using model::lower_extension;
 
 model::PointCloud cloud_from_mesh_vertices(model::TriangleMesh mesh) {
   model::PointCloud cloud;

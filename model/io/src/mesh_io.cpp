@@ -7,18 +7,9 @@
 #include "mesh_readers.h"
 #include "varen/model/error.h"
 #include "varen/model/io/atomic_file.h"
+#include "varen/model/io/file_extension.h"
 
 namespace varen::model {
-namespace {
-
-std::string lower_extension(const std::string& path) {
-  std::string extension = std::filesystem::path(path).extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return extension;
-}
-
-}  // namespace
 
 TriangleMesh read_mesh(const std::string& path, Units units) {
   const std::string extension = lower_extension(path);

@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "varen/model/error.h"
+#include "varen/model/io/file_extension.h"
 #include "varen/model/io/model_npz.h"
 #include "varen/model/io/official_model.h"
 #include "varen/model/option_error.h"
@@ -17,13 +18,6 @@ namespace {
 namespace fs = std::filesystem;
 
 const char kDefaultModelRelative[] = "share/models/horse-default/model.npz";
-
-std::string lower_extension(const std::string& path) {
-  std::string extension = fs::path(path).extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return extension;
-}
 
 // One entry per model file kind; load_model takes the first whose `accepts` is true.
 struct ModelReader {

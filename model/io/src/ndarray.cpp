@@ -101,7 +101,7 @@ std::int64_t NdArray::size() const {
   return count;
 }
 
-int NdArray::item_size() const {
+int dtype_item_size(DType dtype, int unicode_length) {
   switch (dtype) {
     case DType::Bool:
     case DType::UInt8:
@@ -117,6 +117,8 @@ int NdArray::item_size() const {
   }
   return 0;
 }
+
+int NdArray::item_size() const { return dtype_item_size(dtype, unicode_length); }
 
 std::string NdArray::shape_text() const {
   std::string text = "(";

@@ -194,23 +194,6 @@ DType target_dtype(const NumpyType& type, const std::string& file) {
                    "numpy dtype '" + type.descr + "' is not supported (expected bool, integer, float32/64 or unicode)");
 }
 
-int dtype_size(DType dtype, int unicode_length) {
-  switch (dtype) {
-    case DType::Bool:
-    case DType::UInt8:
-      return 1;
-    case DType::Int32:
-    case DType::Float32:
-      return 4;
-    case DType::Int64:
-    case DType::Float64:
-      return 8;
-    case DType::Unicode:
-      return 4 * unicode_length;
-  }
-  return 1;
-}
-
 std::int64_t element_count(const std::vector<std::int64_t>& shape, const std::string& what, const std::string& file) {
   std::int64_t count = 1;
   for (const std::int64_t extent : shape) {
@@ -236,7 +219,7 @@ void convert_element(const unsigned char* in, const NumpyType& type, DType targe
     for (int i = 0; i < type.item_size; ++i) swapped[i] = in[type.item_size - 1 - i];
     in = swapped;
   }
-  const int target_size = dtype_size(target, type.unicode_length);
+  const int target_size = dtype_item_size(target, type.unicode_length);
   if (type.kind == 'f' || type.kind == 'b' || target_size == type.item_size) {
     if (type.kind == 'U' && type.order == '>') {
       for (int i = 0; i < type.item_size; i += 4)
@@ -303,7 +286,7 @@ NdArray make_numpy_array(const NumpyType& type, const std::vector<std::int64_t>&
   array.dtype = target;
   array.unicode_length = type.unicode_length;
   array.shape = shape;
-  const int target_size = dtype_size(target, type.unicode_length);
+  const int target_size = dtype_item_size(target, type.unicode_length);
   budget.charge(count * target_size * (fortran ? 2 : 1), "numpy array " + shape_text(shape), file);
   array.data.resize(static_cast<std::size_t>(count) * static_cast<std::size_t>(target_size));
   const auto* in = reinterpret_cast<const unsigned char*>(raw.data());
@@ -442,7 +425,7 @@ PickleValuePtr rebuild_tensor(const PickleValue& callable, const PickleValue& ar
   NdArray array;
   array.dtype = storage.dtype;
   array.shape = size;
-  const int item = dtype_size(storage.dtype, 0);
+  const int item = dtype_item_size(storage.dtype, 0);
   budget.charge(count * item, what, file);
   array.data.resize(static_cast<std::size_t>(count) * item);
   std::vector<std::int64_t> index(size.size(), 0);

@@ -11,28 +11,23 @@
 #include "varen/model/error.h"
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
+#include "varen/model/math_constants.h"
 #include "varen/registration/landmarks.h"
 #include "varen/tools/foreign/landmarks.h"
+#include "varen/tools/simulator/capture_placement.h"
 #include "varen/tools/simulator/capture_writer.h"
 
 namespace varen::tools {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegree = kPi / 180.0;
+constexpr double kDegree = model::kPi / 180.0;
 
 // Random stream ids of their own, apart from the model dataset's.
 enum Stream : std::uint64_t { kAnatomyStream = 200, kCaptureStream = 201, kLandmarkStream = 202 };
 
-std::string numbered(const char* prefix, int index, int digits) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%s%0*d", prefix, digits, index);
-  return buffer;
-}
-
-// Where one capture puts the horse: floor tilt and heading as one rotation about the origin, the
-// horizontal footprint centre, and the height of its lowest point along the floor normal.
+// A capture's placement as the posed skin uses it: heading then tilt as one rotation about the
+// origin, and the floor's normal.
 struct Placement {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d floor_normal = Eigen::Vector3d::UnitY();
@@ -40,13 +35,12 @@ struct Placement {
 };
 
 Placement random_placement(const ForeignDatasetOptions& options, std::uint64_t capture_seed, SynthRandom& random) {
-  const Eigen::Matrix3d tilt = random_floor_tilt(options.capture.floor.max_tilt_degrees, capture_seed);
-  const double flip = random.uniform() < 0.5 ? kPi : 0.0;
-  const double heading = flip + random.uniform(-1.0, 1.0) * options.max_heading_degrees * kDegree;
+  const CapturePlacement drawn = random_capture_placement(
+      options.capture.floor.max_tilt_degrees, options.max_heading_degrees, options.max_placement, capture_seed, random);
   Placement placement;
-  placement.rotation = tilt * Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  placement.floor_normal = tilt * Eigen::Vector3d::UnitY();
-  placement.position = Eigen::Vector2d(random.uniform(-1.0, 1.0), random.uniform(-1.0, 1.0)) * options.max_placement;
+  placement.rotation = drawn.tilt * drawn.heading;
+  placement.floor_normal = drawn.tilt * Eigen::Vector3d::UnitY();
+  placement.position = drawn.position;
   return placement;
 }
 
@@ -155,7 +149,7 @@ ForeignDatasetSummary generate_foreign_dataset(const ForeignGaitLibrary& gaits, 
   nlohmann::json horses_json = nlohmann::json::object();
 
   for (int h = 0; h < options.horses; ++h) {
-    const std::string horse_name = numbered("horse_", h, 3);
+    const std::string horse_name = numbered_name("horse_", h, 3);
     SynthRandom anatomy_random(options.seed, {kAnatomyStream, static_cast<std::uint64_t>(h)});
     const ForeignHorse horse = build_foreign_horse(random_foreign_anatomy(anatomy_random), options.horse);
     const std::map<std::string, std::vector<int>> parts = foreign_bone_parts(horse);
@@ -210,7 +204,7 @@ ForeignDatasetSummary generate_foreign_dataset(const ForeignGaitLibrary& gaits, 
         if (!layout)
           layout =
               plan_capture(mesh, find_horse_anchors(mesh, Eigen::Vector3d::UnitY(), &parts, anchor_parts), capture);
-        const std::string stem = prototype ? "scan" : numbered("frame_", f, 6);
+        const std::string stem = prototype ? "scan" : numbered_name("frame_", f, 6);
         const registration::Landmarks exact = landmarks_of(horse, mesh, landmark_names);
         // Ground truth first, the scan last: a scan never exists without its truth.
         fs::create_directories(truth_dir);

@@ -14,6 +14,7 @@
 #include "varen/model/math_constants.h"
 #include "varen/model/rotation.h"
 #include "varen/registration/landmarks.h"
+#include "varen/tools/simulator/capture_placement.h"
 #include "varen/tools/simulator/capture_writer.h"
 #include "varen/tools/simulator/horse_anchors.h"
 
@@ -26,30 +27,6 @@ constexpr double kDegree = kPi / 180.0;
 
 // Random stream ids, fixed so that adding a stream does not shift the others.
 enum Stream : std::uint64_t { kHorseStream = 100, kSequenceStream = 101, kLandmarkStream = 102 };
-
-std::string numbered(const char* prefix, int index, int digits) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%s%0*d", prefix, digits, index);
-  return buffer;
-}
-
-// Where one capture puts the horse: the floor's tilt (applied to the horse, so it stands on the
-// tilted floor), its heading, and the horizontal position of its footprint centre.
-struct Placement {
-  Eigen::Matrix3d tilt = Eigen::Matrix3d::Identity();
-  Eigen::Matrix3d heading = Eigen::Matrix3d::Identity();
-  Eigen::Vector2d position = Eigen::Vector2d::Zero();  // x, z (metres).
-};
-
-Placement random_placement(const SynthDatasetOptions& options, std::uint64_t capture_seed, SynthRandom& random) {
-  Placement placement;
-  placement.tilt = random_floor_tilt(options.capture.floor.max_tilt_degrees, capture_seed);
-  const double flip = random.uniform() < 0.5 ? kPi : 0.0;
-  const double heading = flip + random.uniform(-1.0, 1.0) * options.max_heading_degrees * kDegree;
-  placement.heading = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  placement.position = Eigen::Vector2d(random.uniform(-1.0, 1.0), random.uniform(-1.0, 1.0)) * options.max_placement;
-  return placement;
-}
 
 // The scanned surface: the model instance plus the horse's offset field along the vertex normals.
 model::TriangleMesh ground_truth_mesh(const model::BodyModel& model, const model::Params& params,
@@ -64,7 +41,7 @@ model::TriangleMesh ground_truth_mesh(const model::BodyModel& model, const model
 
 // Sets global_orient and transl so that the frame posed by `params` (shape and body_pose set)
 // sits at `placement`: heading, then tilt, lowest point at y = 0 before the tilt's lift.
-void place(model::Params& params, const model::BodyModel& model, const Placement& placement) {
+void place(model::Params& params, const model::BodyModel& model, const CapturePlacement& placement) {
   params.global_orient = model::axis_angle(placement.tilt * placement.heading);
   params.transl.setZero();
   const Eigen::MatrixX3d v = model::evaluate(model, params).vertices;
@@ -138,7 +115,7 @@ SynthDatasetSummary generate_synth_dataset(const model::BodyModel& model, const 
   nlohmann::json horses_json = nlohmann::json::object();
 
   for (int h = 0; h < options.horses; ++h) {
-    const std::string horse = numbered("horse_", h, 3);
+    const std::string horse = numbered_name("horse_", h, 3);
     SynthRandom horse_random(options.seed, {kHorseStream, static_cast<std::uint64_t>(h)});
     model::Params shape = model::Params::zero(model);
     for (Eigen::Index b = 0; b < shape.betas.size(); ++b) shape.betas[b] = horse_random.normal();
@@ -154,7 +131,9 @@ SynthDatasetSummary generate_synth_dataset(const model::BodyModel& model, const 
                                   {kSequenceStream, static_cast<std::uint64_t>(h), static_cast<std::uint64_t>(k)});
       CaptureOptions capture = options.capture;
       capture.seed = sequence_random.next_u64();
-      const Placement placement = random_placement(options, capture.seed, sequence_random);
+      const CapturePlacement placement =
+          random_capture_placement(options.capture.floor.max_tilt_degrees, options.max_heading_degrees,
+                                   options.max_placement, capture.seed, sequence_random);
       capture.floor.normal = placement.tilt * Eigen::Vector3d::UnitY();
       const bool prototype = k == 0;
       const Motion* motion = prototype ? nullptr
@@ -198,7 +177,7 @@ SynthDatasetSummary generate_synth_dataset(const model::BodyModel& model, const 
         params.global_orient = first.global_orient;
         params.transl = first.transl;
         const model::TriangleMesh mesh = f == 0 ? first_mesh : ground_truth_mesh(model, params, offsets);
-        const std::string stem = prototype ? "scan" : numbered("frame_", f, 6);
+        const std::string stem = prototype ? "scan" : numbered_name("frame_", f, 6);
         nlohmann::json extra = {{"horse", horse},
                                 {"sequence", sequence},
                                 {"frame_index", f},

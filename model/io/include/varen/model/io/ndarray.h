@@ -20,6 +20,9 @@ enum class DType {
   Unicode,  // <U{n}: UTF-32 code units, `unicode_length` per element
 };
 
+// Bytes per element of `dtype`; a Unicode element holds `unicode_length` UTF-32 code units.
+int dtype_item_size(DType dtype, int unicode_length);
+
 struct NdArray {
   DType dtype = DType::Float64;
   int unicode_length = 0;           // Characters per element, Unicode only.
