@@ -6,30 +6,16 @@
 
 #include "varen/cleaning/surface_sampling.h"
 #include "varen/model/error.h"
+#include "varen/model/mesh_area.h"
 #include "varen/registration/correspondences.h"
 
 namespace varen::tools {
-namespace {
-
-double surface_area(const model::TriangleMesh& mesh) {
-  double area = 0.0;
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    const Eigen::Vector3d a = mesh.vertices.row(mesh.faces(f, 0));
-    const Eigen::Vector3d b = mesh.vertices.row(mesh.faces(f, 1));
-    const Eigen::Vector3d c = mesh.vertices.row(mesh.faces(f, 2));
-    area += 0.5 * (b - a).cross(c - a).norm();
-  }
-  return area;
-}
-
-}  // namespace
-
 Eigen::MatrixX3d surface_samples(const model::TriangleMesh& mesh, const SurfaceDistanceOptions& options) {
   if (!(options.sample_area > 0.0))
     throw Error("surface_samples: SurfaceDistanceOptions::sample_area must be > 0 square metres, got " +
                 std::to_string(options.sample_area));
   if (mesh.num_faces() == 0) throw Error("surface_samples: the mesh has no faces");
-  const double area = surface_area(mesh);
+  const double area = model::surface_area(mesh);
   if (!(area > 0.0)) throw Error("surface_samples: the mesh has zero area");
   const double count = std::max(1.0, std::round(area / options.sample_area));
   return cleaning::sample_mesh_surface(mesh, static_cast<int>(count), options.seed).points;

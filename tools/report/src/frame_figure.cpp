@@ -3,25 +3,11 @@
 #include <cmath>
 
 #include "varen/model/error.h"
+#include "varen/model/mesh_area.h"
 #include "varen/tools/render/heat_map.h"
 #include "varen/tools/render/point_splats.h"
 
 namespace varen::tools {
-namespace {
-
-double surface_area(const model::TriangleMesh& mesh) {
-  double area = 0.0;
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    const Eigen::RowVector3d a = mesh.vertices.row(mesh.faces(f, 0));
-    const Eigen::RowVector3d b = mesh.vertices.row(mesh.faces(f, 1));
-    const Eigen::RowVector3d c = mesh.vertices.row(mesh.faces(f, 2));
-    area += 0.5 * (b - a).cross(c - a).norm();
-  }
-  return area;
-}
-
-}  // namespace
-
 RgbImage frame_figure(const model::TriangleMesh& mesh, const model::PointCloud& scan,
                       const Eigen::VectorXd& mesh_to_scan_mm, const FrameFigureOptions& options) {
   if (scan.empty()) throw Error("frame_figure: the scan has no points");
@@ -40,7 +26,7 @@ RgbImage frame_figure(const model::TriangleMesh& mesh, const model::PointCloud& 
   render.camera = camera_for_view(options.view, bounds,
                                   static_cast<double>(options.panel_width) / static_cast<double>(options.panel_height));
 
-  const double spacing = std::sqrt(surface_area(mesh) / static_cast<double>(scan.size()));
+  const double spacing = std::sqrt(model::surface_area(mesh) / static_cast<double>(scan.size()));
   const RenderMesh splats =
       point_splats(scan.points, std::max(1e-4, options.splat_scale * spacing), options.scan_color);
 
