@@ -35,6 +35,13 @@ std::vector<SurfacePoint> closest_points(const Eigen::MatrixX3d& vertices, const
   return all;
 }
 
+double mean_scan_distance(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
+                          const Eigen::MatrixX3d& scan, int threads) {
+  double sum = 0.0;
+  for (const SurfacePoint& p : closest_points(vertices, faces, scan, threads)) sum += p.distance;
+  return sum / static_cast<double>(scan.rows());
+}
+
 struct Pairing {
   std::vector<PointTerm> terms;
   Eigen::VectorXi has_data;
@@ -106,6 +113,42 @@ void check_inputs(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i
                   " vertices");
 }
 
+struct StageResult {
+  Eigen::MatrixX3d vertices;
+  Eigen::VectorXi has_data;
+  int iterations = 0;
+};
+
+// One stage: `rest` is ARAP's rest shape and the coupling target; the vertices start there.
+StageResult refine_stage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& faces, const std::vector<int>& fixed,
+                         const ScanIndex& index, const RefineOptions& options, int threads) {
+  const Eigen::SparseMatrix<double> weights = cotangent_weights(rest, faces);
+  detail::RefineSystem system(cotangent_laplacian(weights), options.arap_weight, fixed, rest);
+  StageResult stage;
+  Eigen::MatrixX3d current = rest;
+  for (int outer = 0; outer < options.outer_iterations; ++outer) {
+    const Pairing pairing = pair_with_scan(current, faces, index, options, threads);
+    Eigen::VectorXd coupling(current.rows());
+    for (Eigen::Index v = 0; v < coupling.size(); ++v)
+      coupling[v] = pairing.has_data[v] ? options.coupling_weight : options.coupling_weight_no_data;
+    const Eigen::MatrixX3d before = current;
+    if (options.solver == RefineSolver::Ceres) {
+      current = detail::solve_with_ceres(weights, rest, current, arap_rotations(weights, rest, current, threads),
+                                         pairing.terms, coupling, fixed, options.arap_weight,
+                                         3 * options.arap_iterations, threads);
+    } else {
+      system.factorize(pairing.terms, coupling);
+      for (int step = 0; step < options.arap_iterations; ++step)
+        current = system.solve(arap_rhs(weights, rest, arap_rotations(weights, rest, current, threads)));
+    }
+    stage.has_data = pairing.has_data;
+    ++stage.iterations;
+    if ((current - before).rowwise().norm().maxCoeff() < options.tolerance) break;
+  }
+  stage.vertices = std::move(current);
+  return stage;
+}
+
 }  // namespace
 
 RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i& faces,
@@ -114,31 +157,21 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
   const model::Stopwatch start;
   const int threads = model::resolve_threads(options.threads);
   const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
-  const Eigen::SparseMatrix<double> weights = cotangent_weights(model_vertices, faces);
-  detail::RefineSystem system(cotangent_laplacian(weights), options.arap_weight, fixed, model_vertices);
 
   RefineResult result;
   result.model_vertices = model_vertices;
   Eigen::MatrixX3d current = model_vertices;
-  for (int outer = 0; outer < options.outer_iterations; ++outer) {
-    const Pairing pairing = pair_with_scan(current, faces, index, options, threads);
-    Eigen::VectorXd coupling(current.rows());
-    for (Eigen::Index v = 0; v < coupling.size(); ++v)
-      coupling[v] = pairing.has_data[v] ? options.coupling_weight : options.coupling_weight_no_data;
-    const Eigen::MatrixX3d before = current;
-    if (options.solver == RefineSolver::Ceres) {
-      current = detail::solve_with_ceres(weights, model_vertices, current,
-                                         arap_rotations(weights, model_vertices, current, threads), pairing.terms,
-                                         coupling, fixed, options.arap_weight, 3 * options.arap_iterations, threads);
-    } else {
-      system.factorize(pairing.terms, coupling);
-      for (int step = 0; step < options.arap_iterations; ++step)
-        current =
-            system.solve(arap_rhs(weights, model_vertices, arap_rotations(weights, model_vertices, current, threads)));
-    }
-    result.has_data = pairing.has_data;
-    result.iterations = outer + 1;
-    if ((current - before).rowwise().norm().maxCoeff() < options.tolerance) break;
+  std::vector<const RefineOptions*> stages;
+  if (!options.coarse_stages.empty() && mean_scan_distance(model_vertices, faces, scan.points, threads) >
+                                            options.coarse_stages_above)
+    for (const RefineOptions& stage : options.coarse_stages) stages.push_back(&stage);
+  result.coarse_stages_run = static_cast<int>(stages.size());
+  stages.push_back(&options);
+  for (const RefineOptions* stage : stages) {
+    StageResult refined = refine_stage(current, faces, fixed, index, *stage, threads);
+    current = std::move(refined.vertices);
+    result.has_data = std::move(refined.has_data);
+    result.iterations += refined.iterations;
   }
   result.vertices = current;
   result.displacement = current - model_vertices;

@@ -10,10 +10,10 @@
 
 namespace varen::registration {
 
-RefineOptions parse_refine_options(const nlohmann::json& document, const std::string& source,
-                                   const RefineOptions& defaults) {
-  const model::JsonField root(document, source);
-  RefineOptions options = defaults;
+namespace {
+
+// The scalar keys of `root` into `options`; "coarse_stages" is left to the caller.
+void parse_refine_fields(const model::JsonField& root, RefineOptions& options, bool stages_allowed) {
   // Key -> (field, scale from the file's unit to the field's, least value, whether the least is allowed).
   struct Field {
     double* value;
@@ -32,14 +32,16 @@ RefineOptions parse_refine_options(const nlohmann::json& document, const std::st
       {"max_normal_angle_deg", {&options.max_normal_angle_deg, 1.0, 0.0, false}},
       {"robust_scale_mm", {&options.robust_scale, 1e-3, 0.0, false}},
       {"tolerance_mm", {&options.tolerance, 1e-3, 0.0, true}},
+      {"coarse_stages_above_mm", {&options.coarse_stages_above, 1e-3, 0.0, true}},
   };
   const std::map<std::string, int*> counts = {{"outer_iterations", &options.outer_iterations},
                                               {"arap_iterations", &options.arap_iterations}};
   std::vector<std::string> known = {"description", "outer_iterations", "arap_iterations"};
+  if (stages_allowed) known.push_back("coarse_stages");
   for (const auto& [name, unused] : fields) known.push_back(name);
   root.expect_keys(known);
   for (const auto& [key, value] : root.members()) {
-    if (key == "description") continue;
+    if (key == "description" || key == "coarse_stages") continue;
     if (const auto count = counts.find(key); count != counts.end()) {
       const int n = value.integer();
       if (n < 1) throw value.error("expected an integer >= 1, got " + value.value().dump());
@@ -53,6 +55,24 @@ RefineOptions parse_refine_options(const nlohmann::json& document, const std::st
                         value.value().dump());
     *f.value = f.scale * x;
   }
+}
+
+}  // namespace
+
+RefineOptions parse_refine_options(const nlohmann::json& document, const std::string& source,
+                                   const RefineOptions& defaults) {
+  const model::JsonField root(document, source);
+  RefineOptions options = defaults;
+  parse_refine_fields(root, options, true);
+  if (root.has("coarse_stages")) {
+    options.coarse_stages.clear();
+    for (const model::JsonField& stage : root["coarse_stages"].elements()) {
+      RefineOptions stage_options = options;
+      stage_options.coarse_stages.clear();
+      parse_refine_fields(stage, stage_options, false);
+      options.coarse_stages.push_back(std::move(stage_options));
+    }
+  }
   return options;
 }
 
@@ -61,5 +81,9 @@ RefineOptions read_refine_options(const std::string& path, const RefineOptions& 
 }
 
 std::string shipped_refine_config_path() { return std::string(VAREN_SOURCE_DIR) + "/share/configs/refine.json"; }
+
+std::string shipped_personal_shape_config_path() {
+  return std::string(VAREN_SOURCE_DIR) + "/share/configs/personal_shape.json";
+}
 
 }  // namespace varen::registration

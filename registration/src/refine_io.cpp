@@ -8,33 +8,29 @@
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/ndarray.h"
 #include "varen/model/io/npy.h"
+#include "varen/registration/fit_io.h"
 
 namespace varen::registration {
 namespace {
 
-nlohmann::json stats_json(const DistanceStats& s) {
-  nlohmann::json out = {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}};
-  out["count"] = s.count;
-  return out;
-}
-
 nlohmann::json distances_json(const FitMetrics& metrics) {
-  return {{"scan_to_mesh_mm", stats_json(metrics.scan_to_mesh)}, {"mesh_to_scan_mm", stats_json(metrics.mesh_to_scan)}};
+  return {{"scan_to_mesh_mm", distance_stats_json(metrics.scan_to_mesh)}, {"mesh_to_scan_mm", distance_stats_json(metrics.mesh_to_scan)}};
 }
 
 }  // namespace
 
 nlohmann::json refine_metrics_json(const RefineResult& result, const FrameQuality* quality) {
   nlohmann::json out = distances_json(result.metrics);
-  out["mesh_to_scan_data_mm"] = stats_json(result.mesh_to_scan_data);
+  out["mesh_to_scan_data_mm"] = distance_stats_json(result.mesh_to_scan_data);
   out["model_fit"] = distances_json(result.model_metrics);
   const Eigen::VectorXd lengths = result.displacement.rowwise().norm();
   out["displacement_mm"] =
-      stats_json(distance_stats_mm(std::vector<double>(lengths.data(), lengths.data() + lengths.size())));
+      distance_stats_json(distance_stats_mm(std::vector<double>(lengths.data(), lengths.data() + lengths.size())));
   out["vertices_with_data"] = result.has_data.sum();
   out["flipped_faces"] = result.check.flipped_faces;
   out["new_self_intersections"] = result.check.new_self_intersections;
   out["iterations"] = result.iterations;
+  out["coarse_stages"] = result.coarse_stages_run;
   out["seconds"] = result.seconds;
   if (quality != nullptr) out["quality"] = frame_quality_json(*quality);
   return out;

@@ -19,8 +19,16 @@
 // Vertices in BodyModel::fixed_vertices keep their model position exactly.
 //
 // Each outer iteration re-pairs and refactors the linear system (one sparse Cholesky, Eigen's
-// SimplicialLDLT on the V x V pattern of the mesh; analysed once), then runs `arap_iterations`
-// local (rotations) / global (one solve per coordinate) steps.
+// SimplicialLDLT on the V x V pattern of the mesh; analysed once per stage), then runs
+// `arap_iterations` local (rotations) / global (one solve per coordinate) steps.
+//
+// Coarse stages (RefineOptions::coarse_stages) run first when the start is far from the scan, in order, each a whole refinement whose
+// rest shape and coupling target M is the previous stage's result (the model mesh for the first);
+// the options themselves are the last stage. A model fit centimetres away is out of reach of one
+// stage at the fine settings: its far pairs are dropped or weigh nothing, the vertices there count
+// as without data and stay at the model while their neighbours follow the scan, and the surface
+// folds into lumps between them. Stiff stages with a wide reach first move whole regions smoothly
+// (non-rigid ICP with decreasing stiffness), and the fine stage then only has millimetres to go.
 
 #include <Eigen/Core>
 #include <vector>
@@ -78,6 +86,13 @@ struct RefineOptions {
   int threads = 0;
   // Pose correctives of the model mesh (refine_registration only).
   model::PoseCorrectives correctives = model::PoseCorrectives::Auto;
+  // Stages run before these options, each starting from the previous one's result (see above).
+  // Their own coarse_stages, threads and compute_metrics are ignored.
+  std::vector<RefineOptions> coarse_stages;
+  // The coarse stages run only when the mean distance of the scan points to the starting mesh
+  // exceeds this (metres): a fit already within millimetres needs no long reach, and the stiff
+  // stages' weak coupling would only let its vertices slide along the surface.
+  double coarse_stages_above = 0.004;
   // Compute RefineResult::metrics, model_metrics and check (closest points of every scan point
   // twice, and CGAL's self-intersection test twice). Off for timing the solver alone.
   bool compute_metrics = true;
@@ -92,7 +107,8 @@ struct RefineResult {
   FitMetrics model_metrics;         // Of the model fit, for comparison.
   DistanceStats mesh_to_scan_data;  // Refined mesh-to-scan over the vertices with data only (mm).
   DeformationCheck check;           // Flipped faces and new self-intersections against the model mesh.
-  int iterations = 0;               // Outer iterations run.
+  int iterations = 0;               // Outer iterations run, over all stages.
+  int coarse_stages_run = 0;        // 0, or all of RefineOptions::coarse_stages.
   double seconds = 0.0;             // Wall time of the solve (metrics excluded).
 };
 
