@@ -69,6 +69,10 @@ void BodyModel::validate(const std::string& source) const {
   if (V == 0) throw key_error(source, "v_template", "the model has no vertices");
   if (J == 0) throw key_error(source, "kintree_table", "the model has no joints");
   require_finite(v_template, source, "v_template");
+  if (personal_shape.rows() != 0 && personal_shape.rows() != V)
+    throw key_error(source, "personal_shape",
+                    "expected " + std::to_string(V) + " x 3, got " + std::to_string(personal_shape.rows()) + " x 3");
+  require_finite(personal_shape, source, "personal_shape");
 
   if (faces.rows() == 0) throw key_error(source, "f", "the model has no faces");
   if (faces.minCoeff() < 0 || faces.maxCoeff() >= V)

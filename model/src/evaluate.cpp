@@ -81,6 +81,9 @@ Eigen::VectorXd shaped_vertices(const BodyModel& model, const VertexSelection& s
   Eigen::VectorXd rest = shapedir_rows * betas;
   for (size_t u = 0; u < selection.ids.size(); ++u)
     rest.segment<3>(3 * u) += model.v_template.row(selection.ids[u]).transpose();
+  if (model.personal_shape.rows() > 0)
+    for (size_t u = 0; u < selection.ids.size(); ++u)
+      rest.segment<3>(3 * u) += model.personal_shape.row(selection.ids[u]).transpose();
   return rest;
 }
 

@@ -9,13 +9,9 @@
 #include "varen/model/io/params_io.h"
 
 namespace varen::registration {
-namespace {
-
-nlohmann::json stats_json(const DistanceStats& s) {
+nlohmann::json distance_stats_json(const DistanceStats& s) {
   return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}, {"count", s.count}};
 }
-
-}  // namespace
 
 nlohmann::json fit_metrics_json(const FitResult& result) {
   nlohmann::json stages = nlohmann::json::array();
@@ -25,8 +21,8 @@ nlohmann::json fit_metrics_json(const FitResult& result) {
                       {"final_cost", s.final_cost},
                       {"iterations", s.iterations},
                       {"seconds", s.seconds}});
-  return {{"scan_to_mesh_mm", stats_json(result.metrics.scan_to_mesh)},
-          {"mesh_to_scan_mm", stats_json(result.metrics.mesh_to_scan)},
+  return {{"scan_to_mesh_mm", distance_stats_json(result.metrics.scan_to_mesh)},
+          {"mesh_to_scan_mm", distance_stats_json(result.metrics.mesh_to_scan)},
           {"stages", stages},
           {"seconds", result.seconds}};
 }

@@ -57,6 +57,10 @@ struct BodyModel {
   std::vector<int> fixed_vertices;                // Vertices the model-free refinement keeps fixed.
 
   Eigen::MatrixXd posedirs;  // (3V) x 9(J-1) SMPL pose blend shapes; 0 columns when absent.
+  // V x 3 rest-pose displacements of one horse (its personal shape, model/personal_shape.h),
+  // added to the shaped template after the joints are regressed; 0 rows when absent. Never read
+  // from or written to a model file.
+  Eigen::MatrixX3d personal_shape;
   std::optional<MuscleDeformer> muscles;
 
   int num_vertices() const { return static_cast<int>(v_template.rows()); }

@@ -16,6 +16,8 @@
 namespace varen::registration {
 
 nlohmann::json fit_metrics_json(const FitResult& result);
+// {"mean", "median", "p95", "max", "count"} of `stats` (millimetres).
+nlohmann::json distance_stats_json(const DistanceStats& stats);
 
 // Throws varen::Error naming the file that could not be written.
 void write_fit_outputs(const std::string& dir, const std::string& stem, const model::BodyModel& model,

@@ -1,0 +1,33 @@
+#pragma once
+// A personal shape: one horse's rest-pose vertex displacements D (V x 3, metres, the model's
+// vertex order), kept next to its betas when the shape space cannot reach the horse (SMPL+D):
+//
+//   v = LBS(v_template + shapedirs * betas + D + correctives(pose, betas))
+//
+// with the joints regressed from v_template + shapedirs * betas as before (D moves the surface,
+// not the skeleton). The muscle deformer reads pose and betas only, so it is unchanged.
+
+#include <Eigen/Core>
+#include <string>
+
+#include "varen/model/body_model.h"
+#include "varen/model/evaluate.h"
+
+namespace varen::model {
+
+// `model` with BodyModel::personal_shape set to `displacements` (V x 3, metres): every evaluation,
+// Jacobian and fit of the result is of the personal shape. Throws varen::Error naming `source`
+// when the displacements are not V x 3 or hold a NaN or infinite value.
+BodyModel with_personal_shape(const BodyModel& model, const Eigen::MatrixX3d& displacements,
+                              const std::string& source = "personal shape");
+
+// The rest-pose displacements D that carry the mesh of `params` onto `posed` (V x 3, metres, the
+// scan's frame), so that with_personal_shape(model, D) evaluated at `params` is `posed` (to
+// rounding): each vertex's offset from the model mesh mapped back through the inverse of the
+// linear part of its blended skinning transform, sum_j w_vj R_j. `model` must have no personal
+// shape of its own. Throws varen::Error when `posed` is not V x 3 or not finite, when `model` has a
+// personal shape, or when `params` do not fit the model (evaluate's checks).
+Eigen::MatrixX3d rest_displacements(const BodyModel& model, const Params& params, const Eigen::MatrixX3d& posed,
+                                    PoseCorrectives correctives = PoseCorrectives::Auto);
+
+}  // namespace varen::model
