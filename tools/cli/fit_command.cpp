@@ -8,8 +8,12 @@
 #include "commands.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
+#include "varen/model/io/personal_shape_io.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/landmarks.h"
+#include "varen/registration/personal_shape_fit.h"
+#include "varen/registration/refine_config.h"
+#include "varen/registration/refine_io.h"
 #include "varen/registration/prototype_fit.h"
 #include "varen/registration/schedule.h"
 
@@ -17,7 +21,8 @@ namespace varen::cli {
 namespace {
 
 struct FitFlags {
-  std::string scan, landmarks, config, model_path, out;
+  std::string scan, landmarks, config, model_path, out, personal_shape_config;
+  bool personal_shape = false;
   model::Units units = model::Units::Auto;
   int threads = 0;
 };
@@ -28,12 +33,19 @@ void add_fit_command(CLI::App& app) {
   auto flags = std::make_shared<FitFlags>();
   CLI::App* fit = app.add_subcommand("fit",
                                      "Fit shape and pose of the model to one scan (prototype fit); writes "
-                                     "<stem>.params.json, <stem>.ply and <stem>.metrics.json into --out");
+                                     "<stem>.params.json, <stem>.ply and <stem>.metrics.json into --out; with "
+                                     "--personal-shape also <stem>.personal_shape.npy and the refined mesh");
   fit->add_option("scan", flags->scan, "Scan (PLY, OBJ, OFF or PCD), ideally cleaned with `varen clean`")->required();
   fit->add_option("--landmarks", flags->landmarks,
                   "Landmarks JSON (>= 3 for the rigid initialisation; without, a principal-axes search)");
   fit->add_option("--config", flags->config, "Annealing schedule JSON (default: share/configs/prototype.json)");
   fit->add_option("--out", flags->out, "Output folder")->required();
+  fit->add_flag("--personal-shape", flags->personal_shape,
+                "Refine the fit into the horse's personal shape (rest-pose displacements for `varen track "
+                "--personal-shape`): writes <stem>.personal_shape.npy (V x 3 float64, metres), "
+                "<stem>.refined.ply, <stem>.refined.metrics.json");
+  fit->add_option("--personal-shape-config", flags->personal_shape_config,
+                  "Refinement JSON of the personal shape (default: share/configs/personal_shape.json)");
   add_model_flag(*fit, flags->model_path);
   add_units_flag(*fit, flags->units);
   add_threads_flag(*fit, flags->threads);
@@ -52,6 +64,19 @@ void add_fit_command(CLI::App& app) {
     registration::write_fit_outputs(flags->out, stem, body, result);
     std::cout << stem << ": scan-to-mesh mean " << result.metrics.scan_to_mesh.mean << " mm, mesh-to-scan mean "
               << result.metrics.mesh_to_scan.mean << " mm, " << result.seconds << " s\n";
+    if (!flags->personal_shape) return;
+    registration::RefineOptions refine = registration::read_refine_options(
+        flags->personal_shape_config.empty() ? registration::shipped_personal_shape_config_path()
+                                             : flags->personal_shape_config);
+    refine.threads = options.threads;
+    const registration::PersonalShapeResult personal =
+        registration::fit_personal_shape(body, result.params, scan, refine);
+    registration::write_refine_outputs(flags->out, stem + ".refined", body.faces, personal.refinement);
+    model::write_personal_shape((std::filesystem::path(flags->out) / (stem + ".personal_shape.npy")).string(),
+                                personal.displacements);
+    std::cout << stem << ": personal shape: refined scan-to-mesh mean " << personal.refinement.metrics.scan_to_mesh.mean
+              << " mm, largest rest displacement " << 1e3 * personal.displacements.rowwise().norm().maxCoeff()
+              << " mm\n";
   });
 }
 

@@ -10,6 +10,8 @@
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
 #include "varen/model/io/params_io.h"
+#include "varen/model/io/personal_shape_io.h"
+#include "varen/model/personal_shape.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/landmarks.h"
 #include "varen/registration/schedule.h"
@@ -19,7 +21,7 @@ namespace varen::cli {
 namespace {
 
 struct TrackFlags {
-  std::string sequence, prototype, landmarks, config, model_path, out;
+  std::string sequence, prototype, landmarks, config, model_path, out, personal_shape;
   model::Units units = model::Units::Auto;
   int threads = 0;
 };
@@ -50,6 +52,9 @@ void add_track_command(CLI::App& app) {
   track->add_option("sequence", flags->sequence, "Folder of scans, one per frame, in name order")->required();
   track->add_option("--prototype", flags->prototype, "Prototype params JSON (from `varen fit`): shape and first pose")
       ->required();
+  track->add_option("--personal-shape", flags->personal_shape,
+                    "The horse's personal shape (<stem>.personal_shape.npy of `varen fit --personal-shape`): "
+                    "tracked, and written, with it");
   track->add_option("--landmarks", flags->landmarks, "Per-sequence landmarks JSON (frame stem -> landmarks)");
   track->add_option("--config", flags->config, "Annealing schedule JSON (default: share/configs/tracking.json)");
   track->add_option("--out", flags->out, "Output folder")->required();
@@ -57,7 +62,14 @@ void add_track_command(CLI::App& app) {
   add_units_flag(*track, flags->units);
   add_threads_flag(*track, flags->threads);
   track->callback([flags] {
-    const model::BodyModel body = load_model_flag(flags->model_path);
+    const model::BodyModel body =
+        flags->personal_shape.empty()
+            ? load_model_flag(flags->model_path)
+            : [&] {
+                const model::BodyModel base = load_model_flag(flags->model_path);
+                return model::with_personal_shape(base, model::read_personal_shape(flags->personal_shape, base),
+                                                  flags->personal_shape);
+              }();
     const std::vector<std::filesystem::path> files = frame_files(flags->sequence);
     const model::Params prototype = model::read_params(flags->prototype, body);
     std::map<std::string, registration::Landmarks> landmarks;

@@ -45,7 +45,7 @@ std::string joined(const std::vector<std::string>& items) {
 }  // namespace
 
 void write_alignments_npz(const std::string& path, const std::vector<ExportFrame>& frames, int scan_points,
-                          const model::BodyModel& model) {
+                          const model::BodyModel& model, const Eigen::MatrixX3d* personal_shape) {
   const auto count = static_cast<Eigen::Index>(frames.size());
   const int B = model.num_betas(), J = model.num_joints();
   std::set<std::string> flag_set;
@@ -84,6 +84,11 @@ void write_alignments_npz(const std::string& path, const std::vector<ExportFrame
   arrays["scan_points"] = float32_points(frames, scan_points);
   arrays["flags"] = flag_array;
   arrays["flag_names"] = NdArray::from_strings(flag_names);
+  if (personal_shape && personal_shape->rows() != model.num_vertices())
+    throw file_error(path, "the personal shape has " + std::to_string(personal_shape->rows()) +
+                               " rows, expected the model's " + std::to_string(model.num_vertices()) + " vertices");
+  arrays["personal_shape"] = NdArray::from_matrix(
+      personal_shape ? Eigen::MatrixXd(*personal_shape) : Eigen::MatrixXd::Zero(model.num_vertices(), 3));
   write_npz(path, arrays);
 }
 

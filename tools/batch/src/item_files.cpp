@@ -8,13 +8,14 @@
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/params_io.h"
+#include "varen/model/io/personal_shape_io.h"
 
 namespace varen::tools {
 namespace {
 
 namespace fs = std::filesystem;
 
-const char* const kItemFiles[] = {"params.json", "model.ply", "scan.ply", "refined.ply"};
+const char* const kItemFiles[] = {"params.json", "model.ply", "scan.ply", "refined.ply", "personal_shape.npy"};
 
 void prepare_dir(const std::string& dir) {
   std::error_code error;
@@ -34,11 +35,13 @@ nlohmann::json fingerprint_json(const RunFingerprint& fingerprint) {
 }
 
 void write_item_files(const std::string& dir, const model::BodyModel& model, const model::Params& params,
-                      const model::PointCloud& scan, const Eigen::MatrixX3d* refined) {
+                      const model::PointCloud& scan, const Eigen::MatrixX3d* refined,
+                      const Eigen::MatrixX3d* personal_shape) {
   prepare_dir(dir);
   const fs::path base(dir);
   fs::remove(base / "metrics.json");
   fs::remove(base / "refined.ply");
+  fs::remove(base / "personal_shape.npy");
   model::write_params((base / "params.json").string(), params, model);
   model::TriangleMesh mesh;
   mesh.vertices = model::evaluate(model, params).vertices;
@@ -49,6 +52,7 @@ void write_item_files(const std::string& dir, const model::BodyModel& model, con
     mesh.vertices = *refined;
     model::write_mesh_ply((base / "refined.ply").string(), mesh);
   }
+  if (personal_shape) model::write_personal_shape((base / "personal_shape.npy").string(), *personal_shape);
 }
 
 void write_item_metrics(const std::string& dir, const nlohmann::json& metrics) {
@@ -90,6 +94,8 @@ std::optional<ItemOutputs> read_valid_item_outputs(const std::string& dir, const
       return std::nullopt;
     if (cleaning::read_point_cloud((base / "scan.ply").string(), model::Units::Metres).size() != scan_points)
       return std::nullopt;
+    if (metrics->contains("personal_shape"))
+      outputs.personal_shape = model::read_personal_shape((base / "personal_shape.npy").string(), model);
     return outputs;
   } catch (const Error&) {
     return std::nullopt;

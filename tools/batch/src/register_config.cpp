@@ -56,7 +56,7 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
   const nlohmann::json document = model::read_json_file(config.source);
   const model::JsonField root(document, config.source);
   root.expect_keys({"prototype_schedule", "tracking_schedule", "scan_points", "clean_seed", "max_scan_to_mesh_mm",
-                    "postclean_config", "refine_config", "quality_config", "description"});
+                    "postclean_config", "refine_config", "quality_config", "personal_shape_config", "description"});
   const std::string configs_dir = (fs::path(VAREN_SOURCE_DIR) / "share" / "configs").string();
   const nlohmann::json default_prototype = configs_dir + "/prototype.json";
   const nlohmann::json default_tracking = configs_dir + "/tracking.json";
@@ -87,6 +87,14 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
   config.refine_source = named_config_path(root, "refine_config", registration::shipped_refine_config_path());
   config.refine = registration::read_refine_options(config.refine_source);
   config.refine_hash = file_crc32_hex(config.refine_source);
+  if (root.has("personal_shape_config") && root["personal_shape_config"].value().is_null()) {
+    config.personal_shape_hash = "none";
+  } else {
+    config.personal_shape_source =
+        named_config_path(root, "personal_shape_config", registration::shipped_personal_shape_config_path());
+    config.personal_shape = registration::read_refine_options(config.personal_shape_source);
+    config.personal_shape_hash = file_crc32_hex(config.personal_shape_source);
+  }
   config.quality_source = named_config_path(root, "quality_config", registration::shipped_quality_config_path());
   config.quality = registration::read_quality_config(config.quality_source, model);
   config.quality_hash = file_crc32_hex(config.quality_source);
@@ -97,7 +105,8 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
                                    {"max_scan_to_mesh_mm", config.max_scan_to_mesh_mm},
                                    {"postclean_config", config.postclean_hash},
                                    {"refine_config", config.refine_hash},
-                                   {"quality_config", config.quality_hash}};
+                                   {"quality_config", config.quality_hash},
+                                   {"personal_shape_config", config.personal_shape_hash}};
   config.hash = crc32_hex(resolved.dump());
   return config;
 }

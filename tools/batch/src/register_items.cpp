@@ -17,10 +17,12 @@
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/params_io.h"
+#include "varen/model/personal_shape.h"
 #include "varen/model/stopwatch.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/frame_quality.h"
 #include "varen/registration/landmarks.h"
+#include "varen/registration/personal_shape_fit.h"
 #include "varen/registration/prototype_fit.h"
 #include "varen/registration/refine.h"
 #include "varen/registration/refine_io.h"
@@ -72,10 +74,18 @@ struct FitAttempt {
 };
 using FitStep = std::function<FitAttempt(const model::PointCloud&)>;
 
+// What register_scan does after the fit: nothing (a prototype without personal shape), refine
+// the fit (a tracked frame), or refine it into the horse's personal shape (a prototype).
+struct AfterFit {
+  const registration::RefineOptions* refine = nullptr;
+  bool personal_shape = false;
+};
+
 struct ItemResult {
   bool ok = false;
   std::string reason;
   model::Params params;
+  Eigen::MatrixX3d personal_shape;  // V x 3 when AfterFit::personal_shape, else empty.
   double scan_to_mesh_mm = std::numeric_limits<double>::quiet_NaN();
   nlohmann::json metrics;
 };
@@ -122,10 +132,16 @@ PostcleanedScan postclean(const BatchContext& context, const std::string& scan_p
   return out;
 }
 
-// Read, clean, fit, check, refine (when `refine`: tracked frames), post-clean and write one scan
-// into `dir`; failures are recorded there, not thrown.
+nlohmann::json displacement_json(const Eigen::MatrixX3d& displacements) {
+  const Eigen::VectorXd norms = displacements.rowwise().norm();
+  return registration::distance_stats_json(
+      registration::distance_stats_mm(std::vector<double>(norms.data(), norms.data() + norms.size())));
+}
+
+// Read, clean, fit, check, refine (per `after`), post-clean and write one scan into `dir`;
+// failures are recorded there, not thrown.
 ItemResult register_scan(const BatchContext& context, const std::string& scan_path, const std::string& item,
-                         const std::string& dir, int landmark_count, bool refine, const FitStep& fit) {
+                         const std::string& dir, int landmark_count, const AfterFit& after, const FitStep& fit) {
   ItemResult out;
   out.metrics = {{"item", item},
                  {"scan", scan_path},
@@ -159,10 +175,18 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
                   context.config.source + ")");
     Eigen::MatrixX3d registered = model::evaluate(context.model, attempt.result.params).vertices;
     std::optional<Eigen::MatrixX3d> refined;
-    if (refine) {
+    if (after.refine) {
       clock.start();
-      const registration::RefineResult refinement =
-          registration::refine_registration(context.model, attempt.result.params, clean.cloud, context.steps.refine);
+      registration::RefineResult refinement;
+      if (after.personal_shape) {
+        registration::PersonalShapeResult personal =
+            registration::fit_personal_shape(context.model, attempt.result.params, clean.cloud, *after.refine);
+        refinement = std::move(personal.refinement);
+        out.personal_shape = std::move(personal.displacements);
+        out.metrics["personal_shape"] = {{"displacement_mm", displacement_json(out.personal_shape)}};
+      } else {
+        refinement = registration::refine_registration(context.model, attempt.result.params, clean.cloud, *after.refine);
+      }
       const registration::FrameQuality quality =
           registration::assess_frame_quality(context.model, refinement.vertices, clean.cloud, context.config.quality);
       clock.stop("refine");
@@ -183,7 +207,8 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     out.scan_to_mesh_mm = scan_to_mesh;
     out.metrics["status"] = "ok";
     clock.start();
-    write_item_files(dir, context.model, out.params, post.cloud, refined ? &*refined : nullptr);
+    write_item_files(dir, context.model, out.params, post.cloud, refined ? &*refined : nullptr,
+                     after.personal_shape ? &out.personal_shape : nullptr);
     clock.stop("write");
     clock.write(out.metrics);
     write_item_metrics(dir, out.metrics);
@@ -240,7 +265,7 @@ bool excluded_from_export(const std::vector<std::string>& flags) {
 // summary.csv and alignments.npz from the frames' files, so a resumed run writes the same.
 void write_sequence_outputs(const BatchContext& context, const std::string& seq_dir,
                             const std::vector<std::pair<std::string, nlohmann::json>>& frames,
-                            SequenceOutcome& outcome) {
+                            const Eigen::MatrixX3d* personal_shape, SequenceOutcome& outcome) {
   std::error_code error;
   fs::create_directories(seq_dir, error);
   if (error) throw file_error(seq_dir, "cannot create the output folder: " + error.message());
@@ -263,7 +288,7 @@ void write_sequence_outputs(const BatchContext& context, const std::string& seq_
   }
   write_sequence_summary_csv((fs::path(seq_dir) / "summary.csv").string(), rows);
   write_alignments_npz((fs::path(seq_dir) / "alignments.npz").string(), exported, context.config.scan_points,
-                       context.model);
+                       context.model, personal_shape);
   outcome.frames_exported = static_cast<int>(exported.size());
 }
 
@@ -274,8 +299,10 @@ StepOptions step_options(const RegisterConfig& config, int threads_per_job) {
   steps.clean.resample.points = config.scan_points;
   steps.clean.resample.seed = config.clean_seed;
   steps.refine = config.refine;
+  if (config.personal_shape) steps.personal_shape = *config.personal_shape;
   steps.postclean = config.postclean;
-  steps.clean.threads = steps.fit.threads = steps.refine.threads = steps.postclean.threads = threads_per_job;
+  steps.clean.threads = steps.fit.threads = steps.refine.threads = steps.personal_shape.threads =
+      steps.postclean.threads = threads_per_job;
   return steps;
 }
 
@@ -322,6 +349,7 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
             read_valid_item_outputs(dir, context.model, context.fingerprint, context.config.scan_points)) {
       outcome.ok = outcome.resumed = true;
       outcome.params = outputs->params;
+      outcome.personal_shape = outputs->personal_shape;
       context.progress.report(resumed_event(item, *outputs));
       return outcome;
     }
@@ -345,7 +373,9 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
     } catch (const Error& error) {
       landmark_error = error.what();
     }
-    result = register_scan(context, horse.prototype_scan, item, dir, static_cast<int>(landmarks.size()), false,
+    AfterFit after;
+    if (context.config.personal_shape) after = {&context.steps.personal_shape, true};
+    result = register_scan(context, horse.prototype_scan, item, dir, static_cast<int>(landmarks.size()), after,
                            [&](const model::PointCloud& scan) {
                              if (!landmark_error.empty()) throw Error(landmark_error);
                              return FitAttempt{registration::fit_prototype(context.model, scan, landmarks,
@@ -357,12 +387,25 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
   if (result.metrics.contains("timings")) outcome.times.add(result.metrics);
   outcome.ok = result.ok;
   outcome.params = result.params;
+  if (result.ok && context.config.personal_shape) outcome.personal_shape = result.personal_shape;
   outcome.reason = result.reason;
   return outcome;
 }
 
-SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence& sequence,
+SequenceOutcome run_sequence(const BatchContext& run_context, const DatasetSequence& sequence,
                              const PrototypeOutcome& prototype) {
+  // A horse with a personal shape is tracked, refined, post-cleaned and exported with it.
+  const std::optional<model::BodyModel> personal =
+      prototype.personal_shape ? std::optional<model::BodyModel>(model::with_personal_shape(
+                                     run_context.model, *prototype.personal_shape, sequence.horse + " personal shape"))
+                               : std::nullopt;
+  const BatchContext context{personal ? *personal : run_context.model,
+                             run_context.config,
+                             run_context.options,
+                             run_context.out_dir,
+                             run_context.fingerprint,
+                             run_context.steps,
+                             run_context.progress};
   SequenceOutcome outcome;
   const std::string seq_dir = (fs::path(context.out_dir) / sequence.horse / "sequences" / sequence.name).string();
   std::string sequence_error;
@@ -407,7 +450,8 @@ SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence&
         const registration::Landmarks frame_landmarks =
             marks == landmarks.end() ? registration::Landmarks{} : marks->second;
         const ItemResult result =
-            register_scan(context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()), true,
+            register_scan(context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()),
+                          AfterFit{&context.steps.refine, false},
                           [&](const model::PointCloud& scan) {
                             return FitAttempt{tracked.fit(scan, frame_landmarks),
                                               tracked.placed_rigidly() ? "placed_rigidly" : "previous_frame"};
@@ -424,7 +468,8 @@ SequenceOutcome run_sequence(const BatchContext& context, const DatasetSequence&
         return result.params;
       });
   try {
-    write_sequence_outputs(context, seq_dir, frames, outcome);
+    write_sequence_outputs(context, seq_dir, frames, prototype.personal_shape ? &*prototype.personal_shape : nullptr,
+                           outcome);
   } catch (const Error& error) {
     outcome.failures.push_back({sequence.key(), std::string("sequence outputs: ") + error.what()});
   }

@@ -3,6 +3,7 @@
 // one sequence. Each records its own failures and never throws for a bad input.
 
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -22,7 +23,8 @@ namespace varen::tools {
 struct StepOptions {
   cleaning::CleanOptions clean;
   registration::FitOptions fit;  // Of the prototypes and the tracked frames.
-  registration::RefineOptions refine;
+  registration::RefineOptions refine;          // Of the tracked frames.
+  registration::RefineOptions personal_shape;  // Of the prototypes, when the config has a personal shape.
   cleaning::PostcleanOptions postclean;
 };
 
@@ -57,6 +59,8 @@ struct PrototypeOutcome {
   bool ok = false;
   bool resumed = false;
   model::Params params;
+  // V x 3 rest-pose displacements (model/personal_shape.h) when the run has a personal shape.
+  std::optional<Eigen::MatrixX3d> personal_shape;
   std::string reason;
   PhaseTimes times;
 };

@@ -10,6 +10,8 @@
 //   scan_points    <f4 (F, N, 3)      the frame's cleaned scan (metres), N = the run's scan_points
 //   flags          |u1 (F,)           bit k set: the frame carries flag flag_names[k]
 //   flag_names     <U  (K,)           K <= 8 quality flag names, sorted
+//   personal_shape <f8 (V, 3)         the horse's rest-pose displacements D (metres; zeros without one):
+//                                      vertices = LBS(v_template + D + shapedirs betas + correctives)
 //
 // summary.csv: one row per frame of the sequence (exported or not), columns
 //   frame,status,reason,flags,exported,scan_to_mesh_mean_mm,scan_to_mesh_p95_mm,
@@ -33,9 +35,10 @@ struct ExportFrame {
 };
 
 // Writes alignments.npz atomically. Throws varen::Error naming `path` when the frames' scans
-// differ in size from `scan_points`, params do not fit `model`, or more than 8 flag names occur.
+// differ in size from `scan_points`, params do not fit `model`, more than 8 flag names occur, or
+// `personal_shape` (V x 3, metres; nullptr: zeros) does not have the model's V rows.
 void write_alignments_npz(const std::string& path, const std::vector<ExportFrame>& frames, int scan_points,
-                          const model::BodyModel& model);
+                          const model::BodyModel& model, const Eigen::MatrixX3d* personal_shape = nullptr);
 
 struct SummaryRow {
   std::string frame;

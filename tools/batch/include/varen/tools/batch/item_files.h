@@ -3,6 +3,8 @@
 //   params.json    the parameters (model/params_io.h)
 //   model.ply      the posed full-resolution model mesh (metres)
 //   scan.ply       the cleaned scan the fit used, resampled to the run's scan_points (metres)
+//   refined.ply    the refined mesh (tracked frames, and prototypes with a personal shape)
+//   personal_shape.npy  the horse's rest-pose displacements (prototypes; model/io/personal_shape_io.h)
 //   metrics.json   { "item", "status": "ok" | "failed", "reason", "flags": [{"name", "reason"}],
 //                    "run": {"model_crc32", "config_crc32", "threads"},
 //                    "fit": {scan_to_mesh_mm, mesh_to_scan_mm, stages, seconds} (registration/fit_io.h),
@@ -30,12 +32,14 @@ struct RunFingerprint {
 
 nlohmann::json fingerprint_json(const RunFingerprint& fingerprint);
 
-// Writes params.json, model.ply, scan.ply and, when `refined` is given (V x 3, metres, the
-// model's vertex order), refined.ply atomically, after removing metrics.json (the folder is
-// incomplete until write_item_metrics), a stale refined.ply and left-over temporary files of an
-// interrupted run; creates `dir`.
+// Writes params.json, model.ply (`model` posed by `params`), scan.ply, refined.ply when `refined`
+// is given (V x 3, metres, the model's vertex order) and personal_shape.npy when `personal_shape`
+// is (V x 3, metres), each atomically, after removing metrics.json (the folder is incomplete until
+// write_item_metrics), stale optional files and left-over temporary files of an interrupted run;
+// creates `dir`.
 void write_item_files(const std::string& dir, const model::BodyModel& model, const model::Params& params,
-                      const model::PointCloud& scan, const Eigen::MatrixX3d* refined = nullptr);
+                      const model::PointCloud& scan, const Eigen::MatrixX3d* refined = nullptr,
+                      const Eigen::MatrixX3d* personal_shape = nullptr);
 // Writes `metrics` as metrics.json atomically: the last file of a complete item.
 void write_item_metrics(const std::string& dir, const nlohmann::json& metrics);
 
@@ -44,11 +48,13 @@ void write_item_failure(const std::string& dir, const nlohmann::json& metrics);
 
 // The outputs of an earlier run in `dir`, when they are complete and valid: metrics.json says
 // "ok" with the same fingerprint, params.json reads for `model`, model.ply has the model's vertex
-// count and scan.ply `scan_points` points. std::nullopt otherwise (any file missing, truncated or
+// count, scan.ply `scan_points` points and, when metrics.json has "personal_shape", personal_shape.npy
+// reads for `model`. std::nullopt otherwise (any file missing, truncated or
 // of other inputs); never throws for bad outputs.
 struct ItemOutputs {
   nlohmann::json metrics;
   model::Params params;
+  std::optional<Eigen::MatrixX3d> personal_shape;
 };
 std::optional<ItemOutputs> read_valid_item_outputs(const std::string& dir, const model::BodyModel& model,
                                                    const RunFingerprint& fingerprint, int scan_points);

@@ -8,11 +8,14 @@
 //     "max_scan_to_mesh_mm": 150,      a fit whose mean scan-to-mesh distance exceeds it has diverged
 //     "postclean_config": "postclean.json",    boxes of the post-cleaning (cleaning/box_postclean.h)
 //     "refine_config": "refine.json",          model-free refinement of each tracked frame (registration/refine.h)
-//     "quality_config": "quality.json" }       part coverage and missing-part flags (registration/frame_quality.h)
+//     "quality_config": "quality.json",        part coverage and missing-part flags (registration/frame_quality.h)
+//     "personal_shape_config": "personal_shape.json" }  refinement of each prototype into its personal
+//                                      shape (registration/personal_shape_fit.h); null: no personal shape
 //
 // Every key is optional (the values above are the defaults); "description" is free text.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "varen/cleaning/box_postclean.h"
@@ -38,6 +41,10 @@ struct RegisterConfig {
   std::string refine_source;
   registration::QualityConfig quality;
   std::string quality_source;
+  // The refinement of each prototype into its personal shape; absent when the config sets
+  // "personal_shape_config" to null (prototypes and frames then use the model's shape space only).
+  std::optional<registration::RefineOptions> personal_shape;
+  std::string personal_shape_source;  // Empty when absent.
   // CRC-32 (hex) of each schedule's JSON (parsed and re-serialised, so formatting does not
   // count) and of everything above together: outputs carry `hash`, and --resume trusts only
   // outputs with the same one.
@@ -46,6 +53,7 @@ struct RegisterConfig {
   std::string postclean_hash;  // Of the post-cleaning config file's bytes.
   std::string refine_hash;     // Of the refinement config file's bytes.
   std::string quality_hash;    // Of the quality config file's bytes.
+  std::string personal_shape_hash;  // Of the personal shape config file's bytes, or "none".
   std::string hash;
 };
 
