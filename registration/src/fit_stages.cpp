@@ -60,14 +60,21 @@ std::vector<PointTarget> data_targets(const FitContext& fit, const Stage& stage,
   if (stage.weights.scan_to_mesh > 0.0) {
     const std::vector<SurfacePoint> closest =
         closest_surface_points(vertices, faces, fit.scan.points, strided_rows(fit.scan.size(), stage.scan_samples));
+    // A scan point whose closest face faces another way lies on another part (the far leg when
+    // the legs cross, the other side of a thin tail): it is dropped, as in mesh-to-scan.
+    const bool check_normals = fit.scan.has_normals();
+    const double min_cosine = std::cos(stage.max_normal_angle_deg * M_PI / 180.0);
     const double base = stage.weights.scan_to_mesh / static_cast<double>(closest.size());
     for (const SurfacePoint& p : closest) {
+      const std::optional<Eigen::Vector3d> normal = face_normal(vertices, p.corners);
+      if (check_normals && normal && normal->dot(fit.scan.normals.row(p.scan_point).transpose()) < min_cosine)
+        continue;
       PointTarget t;
       t.corners = p.corners;
       t.barycentric = p.barycentric;
       t.target = fit.scan.points.row(p.scan_point).transpose();
       t.scale = kMillimetresPerMetre * std::sqrt(base * correspondence_weight(fit.schedule, stage, p.distance));
-      if (stage.scan_to_mesh_point_to_plane) t.normal = face_normal(vertices, p.corners);
+      if (stage.scan_to_mesh_point_to_plane) t.normal = normal;
       targets.push_back(t);
     }
   }

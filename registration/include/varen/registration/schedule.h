@@ -50,6 +50,8 @@ struct Stage {
   int outer_iterations = 3;    // Correspondence updates; each re-poses the model and re-matches.
   int max_iterations = 10;     // Ceres iterations per update.
   double max_distance = 0.05;  // Metres: mesh-to-scan cut-off.
+  // Pairs of either data term whose normals (the scan's and the surface's) differ by more are dropped
+  // (degrees); checked only when the scan has normals.
   double max_normal_angle_deg = 60.0;
   int scan_samples = 4000;  // Scan points used by scan-to-mesh (evenly strided; 0 = all).
   // Model vertices used by mesh-to-scan (evenly strided over the stage's resolution; 0 = all).
