@@ -1,6 +1,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "varen/cleaning/box_postclean.h"
@@ -41,7 +42,11 @@ PostcleanOptions read_postclean_config(const std::string& path) {
   PostcleanOptions options;
   options.margin = positive_metres(root, "margin", options.margin);
   options.max_distance_threshold = positive_metres(root, "max_distance_threshold", options.max_distance_threshold);
-  options.max_point_distance = positive_metres(root, "max_point_distance", options.max_point_distance);
+  // null: no distance cut (the default), so a config can say so explicitly.
+  if (root.has("max_point_distance") && root["max_point_distance"].value().is_null())
+    options.max_point_distance = std::numeric_limits<double>::infinity();
+  else
+    options.max_point_distance = positive_metres(root, "max_point_distance", options.max_point_distance);
   if (!root.has("groups") || !root["groups"].value().is_array() || root["groups"].value().empty())
     throw key_error(path, "groups", "expected a non-empty list of {\"name\", \"parts\"} objects");
   for (const JsonField& group : root["groups"].elements()) options.groups.push_back(parse_group(group));

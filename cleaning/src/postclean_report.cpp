@@ -1,6 +1,7 @@
 #include "varen/cleaning/postclean_report.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace varen::cleaning {
 
@@ -27,7 +28,10 @@ nlohmann::json postclean_report(const PostcleanResult& result, const PostcleanOp
   report["kept_points"] = result.kept.size();
   report["margin_mm"] = kMillimetresPerMetre * options.margin;
   report["max_distance_threshold_mm"] = kMillimetresPerMetre * options.max_distance_threshold;
-  report["max_point_distance_mm"] = kMillimetresPerMetre * options.max_point_distance;
+  // null: no distance cut.
+  report["max_point_distance_mm"] = std::isfinite(options.max_point_distance)
+                                        ? nlohmann::json(kMillimetresPerMetre * options.max_point_distance)
+                                        : nlohmann::json();
   report["inside_boxes"] = result.inside_boxes;
   report["removed_by_distance"] = result.removed_by_distance;
   report["max_distance_mm"] = kMillimetresPerMetre * result.max_distance;

@@ -14,6 +14,7 @@
 // keyed by joint name.
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -46,12 +47,15 @@ struct PostcleanOptions {
   // failures at the price of flagging frames for their residual outliers.
   double max_distance_threshold = 0.06;
   // Points inside a box but farther than this (metres) from the registered surface are dropped
-  // too (paper 3.2: the maximum scan-to-mesh distance). Takes what stands inside a box's margin
-  // without lying on the horse: a lead rope's last centimetres where it touches the head, a
-  // scanner outlier. Above the scan noise (1.5 mm) and a refined registration's error; the rope
-  // (2 cm thick) touches the head one radius out, so most of its points lie beyond 1 cm.
-  // A large value (1e9) keeps every point inside a box. The flag above is judged before this cut.
-  double max_point_distance = 0.01;
+  // too (paper 3.2). Off by default (infinity): a registration that missed part of the horse (a
+  // head turned the other way, a horse the model cannot shape) leaves that part's points centimetres
+  // away, and a cut would take them out of the scan that judges the fit and trains on it. What the
+  // cut would take on a good fit, the last centimetres of a lead rope where it touches the head
+  // and scanner outliers inside a box, is a few points in ten thousand after the cleaning
+  // (docs/BENCHMARKS.md, "Postclean distance cut"). Set it (e.g. 0.01, above the scan noise and
+  // a refined registration's error) only when the registrations are known to be good.
+  // The flag above is judged before this cut.
+  double max_point_distance = std::numeric_limits<double>::infinity();
   // Threads for the box test and the distances; <= 0: all cores.
   int threads = 0;
   // Names used in error messages (the scan and the registration files).
@@ -101,9 +105,9 @@ std::vector<OrientedBox> part_boxes(const model::TriangleMesh& registration, con
 PostcleanResult postclean_scan(const model::PointCloud& scan, const model::TriangleMesh& registration,
                                const model::BodyModel& model, const PostcleanOptions& options);
 
-// Options from a JSON file: {"margin": m, "max_distance_threshold": m, "groups": [{"name": ...,
-// "parts": [...]}, ...]} (docs/FORMATS.md, "Post-cleaning config"); absent keys keep the
-// defaults of PostcleanOptions. Throws varen::Error naming the file and the key.
+// Options from a JSON file: {"margin": m, "max_distance_threshold": m, "max_point_distance": m or
+// null (no cut), "groups": [{"name": ..., "parts": [...]}, ...]} (docs/FORMATS.md, "Post-cleaning");
+// absent keys keep the defaults of PostcleanOptions. Throws varen::Error naming the file and the key.
 PostcleanOptions read_postclean_config(const std::string& path);
 
 // share/configs/postclean.json of the source tree ($VAREN_POSTCLEAN_CONFIG when set).
