@@ -7,6 +7,7 @@
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/io/npz.h"
 #include "varen/tools/batch/alignment_export.h"
+#include "varen/tools/batch/export_screening.h"
 
 namespace varen::tools {
 namespace {
@@ -76,12 +77,27 @@ TEST(BatchExport, SummaryCsvQuotesReasonsAndLeavesMissingDistancesEmpty) {
   SummaryRow ok{"frame_000000", "ok", "", {"a", "b"}, true, 1.5, 3.25, 2.0, 4.0, 1.0};
   const double nan = std::numeric_limits<double>::quiet_NaN();
   SummaryRow failed{"frame_000001", "failed", "scan.ply: bad \"header\", line 2", {}, false, nan, nan, nan, nan, 0.5};
-  write_sequence_summary_csv(dir.file("s.csv"), {ok, failed});
+  SummaryRow withheld{"frame_000002", "ok", "", {"fit_misses_scan", "missing_part"}, false, 9.0, 40.0, 8.0, 30.0, 1.0,
+                      {"fit_misses_scan", "missing_part"}};
+  write_sequence_summary_csv(dir.file("s.csv"), {ok, failed, withheld});
   EXPECT_EQ(read_file(dir.file("s.csv")),
             "frame,status,reason,flags,exported,scan_to_mesh_mean_mm,scan_to_mesh_p95_mm,mesh_to_scan_mean_mm,"
-            "mesh_to_scan_p95_mm,seconds\n"
-            "frame_000000,ok,,a;b,1,1.500,3.250,2.000,4.000,1.000\n"
-            "frame_000001,failed,\"scan.ply: bad \"\"header\"\", line 2\",,0,,,,,0.500\n");
+            "mesh_to_scan_p95_mm,seconds,withheld\n"
+            "frame_000000,ok,,a;b,1,1.500,3.250,2.000,4.000,1.000,\n"
+            "frame_000001,failed,\"scan.ply: bad \"\"header\"\", line 2\",,0,,,,,0.500,\n"
+            "frame_000002,ok,,fit_misses_scan;missing_part,0,9.000,40.000,8.000,30.000,1.000,"
+            "fit_misses_scan;missing_part\n");
+}
+
+TEST(BatchExport, FlaggedFramesAreWithheldUnlessExportFlaggedButShortScansAlways) {
+  ExportScreening screening;
+  EXPECT_TRUE(withhold_reasons({"ears_missing"}, screening).empty());
+  EXPECT_EQ(withhold_reasons({"scan_far_from_mesh", "fit_misses_scan"}, screening),
+            (std::vector<std::string>{"scan_far_from_mesh", "fit_misses_scan"}));
+  screening.export_flagged = true;
+  EXPECT_TRUE(withhold_reasons({"scan_far_from_mesh", "missing_part"}, screening).empty());
+  EXPECT_EQ(withhold_reasons({"missing_part", "too_few_points"}, screening),
+            (std::vector<std::string>{"too_few_points"}));
 }
 
 }  // namespace

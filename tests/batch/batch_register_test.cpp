@@ -12,10 +12,12 @@
 #include <thread>
 
 #include "batch/batch_fixture.h"
+#include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/npz.h"
 #include "varen/model/io/params_io.h"
+#include "varen/tools/batch/export_screening.h"
 #include "varen/tools/batch/register_dataset.h"
 
 namespace varen::tools {
@@ -27,6 +29,13 @@ namespace batch_fs = std::filesystem;
 using testing::run_varen_process;
 
 const char* const kFrames[] = {"frame_000000", "frame_000001", "frame_000002"};
+
+// The names of a metrics.json's flags.
+std::vector<std::string> flag_names(const nlohmann::json& metrics) {
+  std::vector<std::string> names;
+  for (const nlohmann::json& flag : metrics["flags"]) names.push_back(flag["name"].get<std::string>());
+  return names;
+}
 
 // Every item folder of a finished run over the fixture: "<horse>/prototype", "<horse>/sequences/<seq>/<frame>".
 std::vector<std::string> item_dirs() {
@@ -138,8 +147,11 @@ TEST(BatchRegister, RegistersAndExportsEveryFrameNearTheGroundTruth) {
   EXPECT_EQ(summary["counts"]["frames_ok"], 6);
   EXPECT_EQ(summary["counts"]["prototypes_ok"], 2);
   // Every scan shows the whole horse (coverage of the true meshes: head about 0.75, legs above
-  // 0.8), so no frame is flagged missing_part and every one is exported.
-  EXPECT_EQ(summary["counts"]["frames_exported"], 6);
+  // 0.8), so no frame is flagged missing_part. A frame is exported unless flagged far from its
+  // scan: on these 1000-point capsule scans one frame (horse_001 neck-side 2) has a point 9.5 cm
+  // from its refined mesh (scan_far_from_mesh) and 3.0 % of its points over 2 cm from the fit.
+  EXPECT_GE(summary["counts"]["frames_exported"], 5);
+  EXPECT_EQ(summary["counts"]["frames_exported"].get<int>() + summary["counts"]["frames_withheld"].get<int>(), 6);
   EXPECT_TRUE(summary["failures"].empty()) << summary["failures"].dump();
   EXPECT_EQ(summary["model"]["crc32"].get<std::string>().size(), 8u);
   bool noted_ground_truth = false;
@@ -147,6 +159,7 @@ TEST(BatchRegister, RegistersAndExportsEveryFrameNearTheGroundTruth) {
     noted_ground_truth |= note.get<std::string>().find("ground-truth") != std::string::npos;
   EXPECT_TRUE(noted_ground_truth);
 
+  std::map<std::string, std::vector<std::string>> withheld;  // Per "<horse>/<seq>/<frame>".
   for (const DatasetHorse& horse : read_dataset_layout(fixture.dataset).horses) {
     const model::Params fitted = model::read_params(out + "/" + horse.name + "/prototype/params.json", fixture.model);
     for (const DatasetSequence& sequence : horse.sequences) {
@@ -159,6 +172,10 @@ TEST(BatchRegister, RegistersAndExportsEveryFrameNearTheGroundTruth) {
         EXPECT_EQ(metrics["status"], "ok");
         EXPECT_FALSE(metrics["refine"]["quality"]["missing_part"].get<bool>())
             << sequence.key() << "/" << frame << ": " << metrics["flags"].dump();
+        // The scan the fit used is kept for the evaluation, at the run's scan size.
+        EXPECT_EQ(cleaning::read_point_cloud(seq_out + "/" + frame + "/cleaned.ply", model::Units::Metres).size(), 1000);
+        EXPECT_TRUE(metrics.contains("fit_reach")) << metrics.dump();
+        withheld[sequence.key() + "/" + frame] = withhold_reasons(flag_names(metrics), ExportScreening{});
         // Every tracked frame is refined: the refined mesh is in the model's vertex order and
         // sits closer to the scan than the model fit it started from.
         EXPECT_EQ(model::read_mesh(seq_out + "/" + frame + "/refined.ply").num_vertices(),
@@ -166,11 +183,20 @@ TEST(BatchRegister, RegistersAndExportsEveryFrameNearTheGroundTruth) {
         EXPECT_LT(metrics["refine"]["scan_to_mesh_mm"]["mean"].get<double>(),
                   metrics["fit"]["scan_to_mesh_mm"]["mean"].get<double>());
       }
-      const std::map<std::string, NdArray> arrays = read_npz(seq_out + "/alignments.npz");
-      EXPECT_EQ(arrays.at("frame_names").to_strings(),
-                std::vector<std::string>(std::begin(kFrames), std::end(kFrames)));
-      EXPECT_EQ(arrays.at("scan_points").shape, (std::vector<std::int64_t>{3, 1000, 3}));
+      // The export holds the frames without a withheld flag; summary.csv names the flags of the others.
+      std::vector<std::string> exported;
       const std::string csv = read_file(seq_out + "/summary.csv");
+      for (const char* frame : kFrames) {
+        const std::vector<std::string>& reasons = withheld[sequence.key() + "/" + frame];
+        if (reasons.empty()) exported.push_back(frame);
+        std::string joined;
+        for (const std::string& reason : reasons) joined += (joined.empty() ? "" : ";") + reason;
+        EXPECT_NE(csv.find(std::string(frame) + ",ok,"), std::string::npos) << csv;
+        EXPECT_NE(csv.find("," + joined + "\n", csv.find(frame)), std::string::npos) << frame << "\n" << csv;
+      }
+      const std::map<std::string, NdArray> arrays = read_npz(seq_out + "/alignments.npz");
+      EXPECT_EQ(arrays.at("frame_names").to_strings(), exported);
+      EXPECT_EQ(arrays.at("scan_points").shape, (std::vector<std::int64_t>{static_cast<std::int64_t>(exported.size()), 1000, 3}));
       EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4) << csv;
     }
   }
@@ -266,9 +292,12 @@ TEST(BatchRegister, ACorruptAndAnEmptyFrameAreReportedAndTheRunGoesOn) {
   std::vector<std::string> seeded = seeded_items(false);
   seeded.push_back(first.horse + "/sequences/" + first.name + "/" + first.frames[0].name);
   seed_items(out, seeded);
-  const std::vector<std::string> arguments = with(register_arguments(dataset, out), {"--resume"});
+  // --export-flagged: the export then holds every ok frame, whatever its flags.
+  const std::vector<std::string> arguments =
+      with(register_arguments(dataset, out), {"--resume", "--export-flagged"});
   EXPECT_EQ(run_varen_process(arguments, scratch.file("log.txt")), 0) << read_file(scratch.file("log.txt"));
   const nlohmann::json summary = read_json(out + "/summary.json");
+  EXPECT_EQ(summary["counts"]["frames_withheld"], 0);
   EXPECT_EQ(summary["counts"]["frames_failed"], 2);
   EXPECT_EQ(summary["counts"]["frames_ok"], 4);
   EXPECT_EQ(summary["counts"]["frames_resumed"], 1);
@@ -287,7 +316,7 @@ TEST(BatchRegister, ACorruptAndAnEmptyFrameAreReportedAndTheRunGoesOn) {
   EXPECT_FALSE(batch_fs::exists(out + "/" + second.horse + "/sequences/" + second.name + "/" + second.frames[0].name +
                                 "/params.json"));
   // The frame after a bad one is tracked from the last good frame (the first sequence) or placed
-  // rigidly (the second); the export holds exactly the good frames.
+  // rigidly (the second); the export holds exactly the registered frames.
   EXPECT_EQ(
       read_npz(out + "/" + first.horse + "/sequences/" + first.name + "/alignments.npz").at("frame_names").to_strings(),
       (std::vector<std::string>{first.frames[0].name, first.frames[2].name}));

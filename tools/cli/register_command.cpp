@@ -23,7 +23,7 @@ struct RegisterFlags {
   model::Units units = model::Units::Auto;
   int threads = 0;
   int jobs = 1;
-  bool resume = false, strict = false, quiet = false, log_json = false;
+  bool resume = false, strict = false, quiet = false, log_json = false, export_flagged = false;
   std::vector<std::string> command_line;
 };
 
@@ -38,7 +38,8 @@ void run_register(const RegisterFlags& flags) {
   options.model_path = model::resolve_model_path(flags.model_path);
   options.command_line = flags.command_line;
   const model::BodyModel body = load_model_flag(options.model_path);
-  const tools::RegisterConfig config = tools::read_register_config(flags.config, body);
+  tools::RegisterConfig config = tools::read_register_config(flags.config, body);
+  if (flags.export_flagged) config.screening.export_flagged = true;
   const tools::DatasetLayout layout = tools::read_dataset_layout(flags.dataset);
 
   const tools::ProgressStyle style =
@@ -49,6 +50,8 @@ void run_register(const RegisterFlags& flags) {
   const std::string line = std::to_string(summary.frames_ok) + " of " + std::to_string(summary.frames) +
                            " frames registered (" + std::to_string(summary.frames_resumed) + " from an earlier run), " +
                            std::to_string(summary.frames_failed) + " failed, " +
+                           std::to_string(summary.frames_exported) + " exported (" +
+                           std::to_string(summary.frames_withheld) + " withheld), " +
                            std::to_string(summary.prototypes_failed) + " prototypes failed; " + summary.summary_path;
   progress.finish(line);
   const bool nothing_succeeded = summary.frames_ok == 0 && (summary.frames > 0 || summary.prototypes_ok == 0);
@@ -89,6 +92,9 @@ void add_register_command(CLI::App& app) {
                    "Do shard i of N (0 <= i < N) of the sequences, e.g. $SLURM_ARRAY_TASK_ID/8")
       ->capture_default_str();
   command->add_flag("--resume", flags->resume, "Keep complete, valid outputs of an earlier run; recompute the rest");
+  command->add_flag("--export-flagged", flags->export_flagged,
+                    "Put frames flagged as far from their scan (withheld_flags of the config) into alignments.npz "
+                    "too");
   command->add_flag("--strict", flags->strict, "Exit non-zero when any prototype or frame failed");
   command->add_flag("--quiet", flags->quiet, "No progress output, only the final line");
   command->add_flag("--log-json", flags->log_json, "Progress as one JSON object per line (stderr)");

@@ -97,13 +97,13 @@ std::string csv_field(const std::string& text) {
 void write_sequence_summary_csv(const std::string& path, const std::vector<SummaryRow>& rows) {
   std::ostringstream csv;
   csv << "frame,status,reason,flags,exported,scan_to_mesh_mean_mm,scan_to_mesh_p95_mm,mesh_to_scan_mean_mm,"
-         "mesh_to_scan_p95_mm,seconds\n";
+         "mesh_to_scan_p95_mm,seconds,withheld\n";
   for (const SummaryRow& row : rows) {
     csv << csv_field(row.frame) << "," << row.status << "," << csv_field(row.reason) << ","
         << csv_field(joined(row.flags)) << "," << (row.exported ? 1 : 0) << ","
         << number_field(row.scan_to_mesh_mean, 3) << "," << number_field(row.scan_to_mesh_p95, 3) << ","
         << number_field(row.mesh_to_scan_mean, 3) << "," << number_field(row.mesh_to_scan_p95, 3) << ","
-        << number_field(row.seconds, 3) << "\n";
+        << number_field(row.seconds, 3) << "," << csv_field(joined(row.withheld)) << "\n";
   }
   write_file_atomically(path, csv.str());
 }

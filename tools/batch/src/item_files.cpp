@@ -8,13 +8,14 @@
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/params_io.h"
+#include "varen/tools/batch/export_screening.h"
 
 namespace varen::tools {
 namespace {
 
 namespace fs = std::filesystem;
 
-const char* const kItemFiles[] = {"params.json", "model.ply", "scan.ply", "refined.ply"};
+const char* const kItemFiles[] = {"params.json", "model.ply", "scan.ply", "cleaned.ply", "refined.ply"};
 
 void prepare_dir(const std::string& dir) {
   std::error_code error;
@@ -23,6 +24,14 @@ void prepare_dir(const std::string& dir) {
   // write_file_atomically's temporary names ("<name>.tmp-<pid>") of a run that was killed.
   for (const auto& entry : fs::directory_iterator(dir))
     if (entry.path().filename().string().find(".tmp-") != std::string::npos) fs::remove(entry.path(), error);
+}
+
+bool has_flag(const nlohmann::json& metrics, const std::string& name) {
+  const nlohmann::json flags = metrics.value("flags", nlohmann::json::array());
+  if (!flags.is_array()) return false;
+  for (const nlohmann::json& flag : flags)
+    if (flag.is_object() && flag.value("name", "") == name) return true;
+  return false;
 }
 
 }  // namespace
@@ -34,7 +43,8 @@ nlohmann::json fingerprint_json(const RunFingerprint& fingerprint) {
 }
 
 void write_item_files(const std::string& dir, const model::BodyModel& model, const model::Params& params,
-                      const model::PointCloud& scan, const Eigen::MatrixX3d* refined) {
+                      const model::PointCloud& scan, const model::PointCloud& cleaned,
+                      const Eigen::MatrixX3d* refined) {
   prepare_dir(dir);
   const fs::path base(dir);
   fs::remove(base / "metrics.json");
@@ -45,6 +55,7 @@ void write_item_files(const std::string& dir, const model::BodyModel& model, con
   mesh.faces = model.faces;
   model::write_mesh_ply((base / "model.ply").string(), mesh);
   cleaning::write_point_cloud_ply((base / "scan.ply").string(), scan);
+  cleaning::write_point_cloud_ply((base / "cleaned.ply").string(), cleaned);
   if (refined) {
     mesh.vertices = *refined;
     model::write_mesh_ply((base / "refined.ply").string(), mesh);
@@ -88,7 +99,13 @@ std::optional<ItemOutputs> read_valid_item_outputs(const std::string& dir, const
     if (metrics->contains("refine") &&
         model::read_mesh((base / "refined.ply").string()).num_vertices() != model.num_vertices())
       return std::nullopt;
-    if (cleaning::read_point_cloud((base / "scan.ply").string(), model::Units::Metres).size() != scan_points)
+    if (cleaning::read_point_cloud((base / "cleaned.ply").string(), model::Units::Metres).size() != scan_points)
+      return std::nullopt;
+    // A post-cleaning that kept fewer points than scan_points wrote them all (flagged too_few_points).
+    const bool short_scan = has_flag(*metrics, kTooFewPointsFlag);
+    const int expected =
+        short_scan ? metrics->value("postclean", nlohmann::json::object()).value("kept_points", -1) : scan_points;
+    if (cleaning::read_point_cloud((base / "scan.ply").string(), model::Units::Metres).size() != expected)
       return std::nullopt;
     return outputs;
   } catch (const Error&) {

@@ -56,7 +56,8 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
   const nlohmann::json document = model::read_json_file(config.source);
   const model::JsonField root(document, config.source);
   root.expect_keys({"prototype_schedule", "tracking_schedule", "scan_points", "clean_seed", "max_scan_to_mesh_mm",
-                    "postclean_config", "refine_config", "quality_config", "description"});
+                    "postclean_config", "refine_config", "quality_config", "far_point_mm", "max_far_fraction",
+                    "withheld_flags", "export_flagged", "description"});
   const std::string configs_dir = (fs::path(VAREN_SOURCE_DIR) / "share" / "configs").string();
   const nlohmann::json default_prototype = configs_dir + "/prototype.json";
   const nlohmann::json default_tracking = configs_dir + "/tracking.json";
@@ -81,6 +82,22 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
     config.max_scan_to_mesh_mm = root["max_scan_to_mesh_mm"].number();
     if (!(config.max_scan_to_mesh_mm > 0.0)) throw root["max_scan_to_mesh_mm"].error("expected a positive number");
   }
+  if (root.has("far_point_mm")) {
+    const double far_point_mm = root["far_point_mm"].number();
+    if (!(far_point_mm > 0.0)) throw root["far_point_mm"].error("expected a positive distance in millimetres");
+    config.screening.far_point_distance = 1e-3 * far_point_mm;
+  }
+  if (root.has("max_far_fraction")) {
+    config.screening.max_far_fraction = root["max_far_fraction"].number();
+    if (!(config.screening.max_far_fraction >= 0.0 && config.screening.max_far_fraction <= 1.0))
+      throw root["max_far_fraction"].error("expected a fraction in [0, 1]");
+  }
+  if (root.has("withheld_flags")) {
+    if (!root["withheld_flags"].value().is_array())
+      throw root["withheld_flags"].error("expected a list of flag names");
+    config.screening.withheld_flags = root["withheld_flags"].texts();
+  }
+  if (root.has("export_flagged")) config.screening.export_flagged = root["export_flagged"].boolean();
   config.postclean_source = named_config_path(root, "postclean_config", cleaning::default_postclean_config_path());
   config.postclean = cleaning::read_postclean_config(config.postclean_source);
   config.postclean_hash = file_crc32_hex(config.postclean_source);
@@ -97,7 +114,12 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
                                    {"max_scan_to_mesh_mm", config.max_scan_to_mesh_mm},
                                    {"postclean_config", config.postclean_hash},
                                    {"refine_config", config.refine_hash},
-                                   {"quality_config", config.quality_hash}};
+                                   {"quality_config", config.quality_hash},
+                                   // They decide the fit_misses_scan flag in metrics.json; the
+                                   // export's choices (withheld_flags, export_flagged) are applied
+                                   // when alignments.npz is rebuilt and need no recomputation.
+                                   {"far_point_mm", 1e3 * config.screening.far_point_distance},
+                                   {"max_far_fraction", config.screening.max_far_fraction}};
   config.hash = crc32_hex(resolved.dump());
   return config;
 }

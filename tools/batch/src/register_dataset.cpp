@@ -62,8 +62,15 @@ nlohmann::json summary_json(const BatchSummary& summary, const BatchOptions& opt
             {"frames_failed", summary.frames_failed},
             {"frames_resumed", summary.frames_resumed},
             {"frames_exported", summary.frames_exported},
+            {"frames_withheld", summary.frames_withheld},
+            {"withheld_by_flag", summary.withheld_by_flag},
             {"prototypes_ok", summary.prototypes_ok},
             {"prototypes_failed", summary.prototypes_failed}}},
+          {"export",
+           {{"far_point_mm", 1e3 * config.screening.far_point_distance},
+            {"max_far_fraction", config.screening.max_far_fraction},
+            {"withheld_flags", config.screening.withheld_flags},
+            {"export_flagged", config.screening.export_flagged}}},
           {"failures", failures},
           {"notes", summary.notes},
           {"timings",
@@ -157,6 +164,8 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
     summary.frames_failed += outcome.frames_failed;
     summary.frames_resumed += outcome.frames_resumed;
     summary.frames_exported += outcome.frames_exported;
+    summary.frames_withheld += outcome.frames_withheld;
+    for (const auto& [flag, count] : outcome.withheld_by_flag) summary.withheld_by_flag[flag] += count;
     frame_phases.add(outcome.times);
     summary.failures.insert(summary.failures.end(), outcome.failures.begin(), outcome.failures.end());
   }

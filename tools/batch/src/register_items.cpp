@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -25,6 +26,7 @@
 #include "varen/registration/refine.h"
 #include "varen/registration/refine_io.h"
 #include "varen/registration/tracking.h"
+#include "varen/tools/batch/export_screening.h"
 
 namespace varen::tools {
 namespace {
@@ -86,15 +88,19 @@ bool params_finite(const model::Params& params) {
 }
 
 struct PostcleanedScan {
-  model::PointCloud cloud;  // config.scan_points points.
+  // config.scan_points points, or every point kept when the post-cleaning kept fewer.
+  model::PointCloud cloud;
   nlohmann::json report;
-  std::string flag_reason;  // Non-empty: a kept point lies far from the registered mesh.
+  std::string flag_reason;        // Non-empty: a point inside the boxes lies far from the registered mesh.
+  std::string too_few_reason;     // Non-empty: fewer points kept than scan_points.
 };
 
 // The boxes around the registered parts (cleaning/box_postclean.h; `registered` V x 3 in the
 // model's vertex order) applied to the horse points the cleaning kept before its resampling, then
 // the even resampling to scan_points again, so the exported scan is both post-cleaned and of the
-// fixed size training wants.
+// fixed size training wants. Fewer points than that (a registration whose boxes miss much of
+// the horse) are kept as they are and reported, not failed: the frame's fit and metrics stand,
+// only its export row cannot be filled.
 PostcleanedScan postclean(const BatchContext& context, const std::string& scan_path, const model::PointCloud& raw,
                           const cleaning::CleanResult& clean, const Eigen::MatrixX3d& registered) {
   std::vector<int> horse_indices;
@@ -108,18 +114,35 @@ PostcleanedScan postclean(const BatchContext& context, const std::string& scan_p
   options.source = scan_path;
   options.registration_source = scan_path + " (registration)";
   const cleaning::PostcleanResult result = cleaning::postclean_scan(horse, registration, context.model, options);
-  if (static_cast<int>(result.kept.size()) < context.config.scan_points)
-    throw file_error(scan_path, "post-cleaning kept " + std::to_string(result.kept.size()) +
-                                    " points, fewer than scan_points " + std::to_string(context.config.scan_points));
   const model::PointCloud kept = cleaning::select_points(horse, result.kept);
+  PostcleanedScan out;
+  out.report = cleaning::postclean_report(result, options);
+  if (result.flagged) out.flag_reason = result.flag_reason;
+  if (static_cast<int>(kept.size()) < context.config.scan_points) {
+    out.cloud = kept;
+    out.too_few_reason = "post-cleaning kept " + std::to_string(kept.size()) + " of the cleaning's " +
+                         std::to_string(horse.size()) + " horse points, fewer than scan_points " +
+                         std::to_string(context.config.scan_points) + ": scan.ply holds them all";
+    return out;
+  }
   cleaning::ResampleOptions resample;
   resample.points = context.config.scan_points;
   resample.seed = context.config.clean_seed;
-  PostcleanedScan out;
   out.cloud = cleaning::select_points(kept, cleaning::resample_evenly(kept, resample).kept);
-  out.report = cleaning::postclean_report(result, options);
-  if (result.flagged) out.flag_reason = result.flag_reason;
   return out;
+}
+
+// The fit_misses_scan flag's reason when the model fit leaves too much of the cleaned scan
+// unreached (export_screening.h), else empty.
+std::string fit_misses_reason(const FitReach& reach, const ExportScreening& screening, const std::string& source) {
+  if (!(reach.far_fraction > screening.max_far_fraction)) return "";
+  char text[240];
+  std::snprintf(text, sizeof text,
+                "%.1f%% of the cleaned scan's %d points lie over %.0f mm from the model fit, more than "
+                "max_far_fraction %.1f%% (%s)",
+                100.0 * reach.far_fraction, reach.points, 1e3 * reach.far_point_distance,
+                100.0 * screening.max_far_fraction, source.c_str());
+  return text;
 }
 
 // Read, clean, fit, check, refine (when `refine`: tracked frames), post-clean and write one scan
@@ -158,6 +181,12 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
                   " mm exceeds max_scan_to_mesh_mm " + std::to_string(context.config.max_scan_to_mesh_mm) + " (" +
                   context.config.source + ")");
     Eigen::MatrixX3d registered = model::evaluate(context.model, attempt.result.params).vertices;
+    // The exported params are the model fit's: judge what it reaches of the cleaned scan.
+    const FitReach reach = fit_reach(registered, context.model.faces, clean.cloud,
+                                     context.config.screening.far_point_distance, context.steps.postclean.threads);
+    out.metrics["fit_reach"] = fit_reach_json(reach);
+    const std::string misses = fit_misses_reason(reach, context.config.screening, context.config.source);
+    if (!misses.empty()) out.metrics["flags"].push_back({{"name", kFitMissesScanFlag}, {"reason", misses}});
     std::optional<Eigen::MatrixX3d> refined;
     if (refine) {
       clock.start();
@@ -178,12 +207,14 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     out.metrics["postclean"] = post.report;
     if (!post.flag_reason.empty())
       out.metrics["flags"].push_back({{"name", "scan_far_from_mesh"}, {"reason", post.flag_reason}});
+    if (!post.too_few_reason.empty())
+      out.metrics["flags"].push_back({{"name", kTooFewPointsFlag}, {"reason", post.too_few_reason}});
     out.ok = true;
     out.params = attempt.result.params;
     out.scan_to_mesh_mm = scan_to_mesh;
     out.metrics["status"] = "ok";
     clock.start();
-    write_item_files(dir, context.model, out.params, post.cloud, refined ? &*refined : nullptr);
+    write_item_files(dir, context.model, out.params, post.cloud, clean.cloud, refined ? &*refined : nullptr);
     clock.stop("write");
     clock.write(out.metrics);
     write_item_metrics(dir, out.metrics);
@@ -230,13 +261,6 @@ SummaryRow summary_row(const std::string& frame, const nlohmann::json& metrics) 
   return row;
 }
 
-// Frames flagged so (frame quality) stay out of the training export.
-bool excluded_from_export(const std::vector<std::string>& flags) {
-  for (const std::string& flag : flags)
-    if (flag == "missing_part") return true;
-  return false;
-}
-
 // summary.csv and alignments.npz from the frames' files, so a resumed run writes the same.
 void write_sequence_outputs(const BatchContext& context, const std::string& seq_dir,
                             const std::vector<std::pair<std::string, nlohmann::json>>& frames,
@@ -248,7 +272,12 @@ void write_sequence_outputs(const BatchContext& context, const std::string& seq_
   std::vector<ExportFrame> exported;
   for (const auto& [name, metrics] : frames) {
     SummaryRow row = summary_row(name, metrics);
-    if (row.status == "ok" && !excluded_from_export(row.flags)) {
+    if (row.status == "ok") row.withheld = withhold_reasons(row.flags, context.config.screening);
+    if (row.status == "ok" && !row.withheld.empty()) {
+      ++outcome.frames_withheld;
+      for (const std::string& reason : row.withheld) ++outcome.withheld_by_flag[reason];
+    }
+    if (row.status == "ok" && row.withheld.empty()) {
       const fs::path dir = fs::path(seq_dir) / name;
       ExportFrame frame;
       frame.name = name;

@@ -62,6 +62,7 @@ FrameOutputs read_frame(const fs::path& dir, const std::string& horse, const std
   }
   if (is_file(dir / "model.ply")) out.model_mesh_path = (dir / "model.ply").string();
   if (is_file(dir / "scan.ply")) out.scan_path = (dir / "scan.ply").string();
+  if (is_file(dir / "cleaned.ply")) out.cleaned_path = (dir / "cleaned.ply").string();
 
   const fs::path metrics_path = dir / "metrics.json";
   std::string failure;

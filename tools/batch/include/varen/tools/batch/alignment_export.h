@@ -13,8 +13,10 @@
 //
 // summary.csv: one row per frame of the sequence (exported or not), columns
 //   frame,status,reason,flags,exported,scan_to_mesh_mean_mm,scan_to_mesh_p95_mm,
-//   mesh_to_scan_mean_mm,mesh_to_scan_p95_mm,seconds
-// (distances empty for failed frames; flags joined by ';'; text fields CSV-quoted when needed).
+//   mesh_to_scan_mean_mm,mesh_to_scan_p95_mm,seconds,withheld
+// (distances empty for failed frames; flags and withheld joined by ';'; `withheld`: the flags that
+// kept an ok frame out of alignments.npz, empty when it is exported or failed; text fields
+// CSV-quoted when needed).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -46,6 +48,8 @@ struct SummaryRow {
   // Millimetres; NaN when there is no fit.
   double scan_to_mesh_mean = 0.0, scan_to_mesh_p95 = 0.0, mesh_to_scan_mean = 0.0, mesh_to_scan_p95 = 0.0;
   double seconds = 0.0;
+  // The flags that kept an ok frame out of alignments.npz (export_screening.h); empty otherwise.
+  std::vector<std::string> withheld;
 };
 
 // Writes summary.csv atomically.

@@ -2,10 +2,16 @@
 // One registered item of a batch run (a prototype or a sequence frame) in its own folder:
 //   params.json    the parameters (model/params_io.h)
 //   model.ply      the posed full-resolution model mesh (metres)
-//   scan.ply       the cleaned scan the fit used, resampled to the run's scan_points (metres)
+//   scan.ply       the post-cleaned scan (the horse points of the cleaning inside the boxes around
+//                  the registered parts), resampled to the run's scan_points (metres); fewer when
+//                  the post-cleaning kept fewer (flagged too_few_points)
+//   cleaned.ply    the cleaned scan the fit used, scan_points points (metres): what the frame's
+//                  quality and `varen eval` measure, since it holds what the fit missed
+//   refined.ply    the refined mesh (tracked frames)
 //   metrics.json   { "item", "status": "ok" | "failed", "reason", "flags": [{"name", "reason"}],
 //                    "run": {"model_crc32", "config_crc32", "threads"},
 //                    "fit": {scan_to_mesh_mm, mesh_to_scan_mm, stages, seconds} (registration/fit_io.h),
+//                    "fit_reach": {far_point_mm, points, far_points, far_fraction} (export_screening.h),
 //                    "clean": {raw_points, horse_points, points, warnings: [{name, message}]},
 //                    "initialisation", "landmarks", "timings": {read, clean, fit, write, total} (seconds) }
 // metrics.json is written last: its presence marks the folder complete. A failed item keeps
@@ -30,12 +36,13 @@ struct RunFingerprint {
 
 nlohmann::json fingerprint_json(const RunFingerprint& fingerprint);
 
-// Writes params.json, model.ply, scan.ply and, when `refined` is given (V x 3, metres, the
+// Writes params.json, model.ply, scan.ply, cleaned.ply and, when `refined` is given (V x 3, metres, the
 // model's vertex order), refined.ply atomically, after removing metrics.json (the folder is
 // incomplete until write_item_metrics), a stale refined.ply and left-over temporary files of an
 // interrupted run; creates `dir`.
 void write_item_files(const std::string& dir, const model::BodyModel& model, const model::Params& params,
-                      const model::PointCloud& scan, const Eigen::MatrixX3d* refined = nullptr);
+                      const model::PointCloud& scan, const model::PointCloud& cleaned,
+                      const Eigen::MatrixX3d* refined = nullptr);
 // Writes `metrics` as metrics.json atomically: the last file of a complete item.
 void write_item_metrics(const std::string& dir, const nlohmann::json& metrics);
 
@@ -43,8 +50,9 @@ void write_item_metrics(const std::string& dir, const nlohmann::json& metrics);
 void write_item_failure(const std::string& dir, const nlohmann::json& metrics);
 
 // The outputs of an earlier run in `dir`, when they are complete and valid: metrics.json says
-// "ok" with the same fingerprint, params.json reads for `model`, model.ply has the model's vertex
-// count and scan.ply `scan_points` points. std::nullopt otherwise (any file missing, truncated or
+// "ok" with the same fingerprint, params.json reads for `model`, model.ply (and refined.ply when
+// the metrics have "refine") has the model's vertex count, cleaned.ply `scan_points` points and
+// scan.ply `scan_points` points (or, flagged too_few_points, the post-cleaning's kept_points). std::nullopt otherwise (any file missing, truncated or
 // of other inputs); never throws for bad outputs.
 struct ItemOutputs {
   nlohmann::json metrics;

@@ -8,7 +8,13 @@
 //     "max_scan_to_mesh_mm": 150,      a fit whose mean scan-to-mesh distance exceeds it has diverged
 //     "postclean_config": "postclean.json",    boxes of the post-cleaning (cleaning/box_postclean.h)
 //     "refine_config": "refine.json",          model-free refinement of each tracked frame (registration/refine.h)
-//     "quality_config": "quality.json" }       part coverage and missing-part flags (registration/frame_quality.h)
+//     "quality_config": "quality.json",        part coverage and missing-part flags (registration/frame_quality.h)
+//     "far_point_mm": 20,              a cleaned scan point farther from the model fit is unreached
+//     "max_far_fraction": 0.03,        a frame with a larger share of them is flagged fit_misses_scan
+//     "withheld_flags": ["missing_part", "scan_far_from_mesh", "fit_misses_scan", "too_few_points"],
+//                                      frames carrying one stay out of alignments.npz
+//     "export_flagged": false }        true: export them anyway (too_few_points still cannot)
+//                                      (export_screening.h)
 //
 // Every key is optional (the values above are the defaults); "description" is free text.
 
@@ -20,6 +26,7 @@
 #include "varen/registration/frame_quality.h"
 #include "varen/registration/refine.h"
 #include "varen/registration/schedule.h"
+#include "varen/tools/batch/export_screening.h"
 
 namespace varen::tools {
 
@@ -38,6 +45,7 @@ struct RegisterConfig {
   std::string refine_source;
   registration::QualityConfig quality;
   std::string quality_source;
+  ExportScreening screening;  // Which frames the training export withholds.
   // CRC-32 (hex) of each schedule's JSON (parsed and re-serialised, so formatting does not
   // count) and of everything above together: outputs carry `hash`, and --resume trusts only
   // outputs with the same one.

@@ -4,8 +4,8 @@
 // order with the prototype's shape. Sequences run in parallel; frames of one sequence in order.
 //
 // Outputs under `out_dir` (docs/FORMATS.md "Batch outputs"):
-//   <horse>/prototype/{params.json, model.ply, scan.ply, metrics.json}           frame_outputs.h
-//   <horse>/sequences/<seq>/<frame>/{params.json, model.ply, scan.ply, metrics.json}
+//   <horse>/prototype/{params.json, model.ply, scan.ply, cleaned.ply, metrics.json}   item_files.h
+//   <horse>/sequences/<seq>/<frame>/{params.json, model.ply, refined.ply, scan.ply, cleaned.ply, metrics.json}
 //   <horse>/sequences/<seq>/{summary.csv, alignments.npz}                        alignment_export.h
 //   summary.json (summary-shard-<i>-of-<N>.json for a shard of N > 1)
 //
@@ -16,6 +16,7 @@
 // uninterrupted run at the same thread count (the fits are deterministic).
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,8 @@ struct BatchSummary {
   int frames_failed = 0;
   int frames_resumed = 0;   // Of frames_ok: read back from an earlier run.
   int frames_exported = 0;  // In an alignments.npz.
+  int frames_withheld = 0;  // Ok frames left out of the export (RegisterConfig::screening).
+  std::map<std::string, int> withheld_by_flag;  // Withheld frames per flag (a frame may count for several).
   int prototypes_ok = 0;
   int prototypes_failed = 0;
   std::vector<BatchFailure> failures;

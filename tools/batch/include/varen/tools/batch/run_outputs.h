@@ -1,8 +1,9 @@
 #pragma once
 // Reading the output tree of `varen register`:
 //   OUT/summary.json
-//   OUT/<horse>/prototype/{params.json, model.ply, scan.ply, metrics.json}
-//   OUT/<horse>/sequences/<seq>/<frame>/{params.json, model.ply, refined.ply (optional), scan.ply, metrics.json}
+//   OUT/<horse>/prototype/{params.json, model.ply, scan.ply, cleaned.ply, metrics.json}
+//   OUT/<horse>/sequences/<seq>/<frame>/{params.json, model.ply, refined.ply (optional), scan.ply, cleaned.ply,
+//                                       metrics.json}
 // Only the layout is relied on. Reading is tolerant: a frame folder whose metrics.json is
 // missing, unreadable or says "failed", or whose meshes are missing, is listed as failed with
 // the reason; it never stops the reading of the rest.
@@ -28,7 +29,12 @@ struct FrameOutputs {
   std::string mesh_path;
   std::string mesh_source;      // "refined", "model" or "" (none).
   std::string model_mesh_path;  // model.ply (the model fit), or empty when missing.
-  std::string scan_path;        // scan.ply, or empty when missing.
+  std::string scan_path;        // scan.ply (post-cleaned), or empty when missing.
+  std::string cleaned_path;     // cleaned.ply (the cleaned scan the fit used), or empty when missing.
+  // The scan a frame is measured against: cleaned.ply, which still holds what the registration
+  // missed, else scan.ply (a tree without cleaned.ply), which the post-cleaning cut around the
+  // registration and so cannot show most of what it missed.
+  const std::string& measured_scan_path() const { return cleaned_path.empty() ? scan_path : cleaned_path; }
 };
 
 struct SequenceOutputs {
