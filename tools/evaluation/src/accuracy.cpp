@@ -139,11 +139,13 @@ FrameEvaluation evaluate_frame(const FrameOutputs& frame, const model::BodyModel
   result.mesh_source = frame.mesh_source;
   result.reason = frame.reason;
   if (!frame.ok) return result;
+  result.scan_source = frame.cleaned_path.empty() ? "post-cleaned" : "cleaned";
+  const std::string& scan_path = frame.measured_scan_path();
   model::TriangleMesh mesh;
   model::PointCloud scan;
   try {
     mesh = model::read_mesh(frame.mesh_path);
-    scan = cleaning::read_point_cloud(frame.scan_path, model::Units::Metres);
+    scan = cleaning::read_point_cloud(scan_path, model::Units::Metres);
   } catch (const Error& error) {
     result.reason = error.what();
     return result;
@@ -155,7 +157,7 @@ FrameEvaluation evaluate_frame(const FrameOutputs& frame, const model::BodyModel
     return result;
   }
   if (scan.empty()) {
-    result.reason = frame.scan_path + ": the scan has no points";
+    result.reason = scan_path + ": the scan has no points";
     return result;
   }
   result.surface = surface_errors(mesh, scan, subset);
@@ -440,6 +442,14 @@ EvaluationResult evaluate_batch_outputs(const BatchOutputs& outputs, const model
       }
     }
   }
+  int post_cleaned = 0;
+  for (const std::vector<FrameEvaluation>* group : {&all_frames, &result.prototypes})
+    for (const FrameEvaluation& frame : *group) post_cleaned += frame.ok && frame.scan_source == "post-cleaned";
+  if (post_cleaned > 0)
+    result.notes.push_back(std::to_string(post_cleaned) +
+                           " frames have no cleaned.ply: their scan distances are measured against scan.ply, the "
+                           "post-cleaned scan, which drops what lies far from the registration and so cannot show "
+                           "what it missed");
   result.run = summarize_frames(all_frames);
   result.prototype_summary = summarize_frames(result.prototypes);
   return result;

@@ -55,6 +55,7 @@ json frame_json(const FrameEvaluation& frame) {
               {"reason", frame.reason},   {"flags", frame.flags},
               {"mesh", frame.mesh_source}};
   if (frame.ok) {
+    out["scan"] = frame.scan_source;
     out["mesh_to_scan_mm"] = summary_json(frame.surface.mesh_to_scan);
     out["scan_to_mesh_mm"] = summary_json(frame.surface.scan_to_mesh);
     out["chamfer_mm"] = frame.surface.chamfer_mm;
@@ -160,6 +161,8 @@ FrameEvaluation frame(const JsonField& value) {
   f.flags = value["flags"].texts();
   f.mesh_source = value["mesh"].text();
   if (f.ok) {
+    // An eval.json without "scan" measured scan.ply.
+    f.scan_source = value.has("scan") ? value["scan"].text() : "post-cleaned";
     f.surface.mesh_to_scan = summary(value["mesh_to_scan_mm"]);
     f.surface.scan_to_mesh = summary(value["scan_to_mesh_mm"]);
     f.surface.chamfer_mm = value["chamfer_mm"].number();

@@ -222,11 +222,11 @@ std::string figure_html(const BatchOutputs& outputs, const FrameEvaluation& fram
   const FrameOutputs* files = find_frame(outputs, frame);
   std::ostringstream out;
   try {
-    if (files == nullptr || files->mesh_path.empty() || files->scan_path.empty()) {
+    if (files == nullptr || files->mesh_path.empty() || files->measured_scan_path().empty()) {
       throw Error("its registration or scan is missing from " + outputs.root);
     }
     const model::TriangleMesh mesh = model::read_mesh(files->mesh_path);
-    const model::PointCloud scan = cleaning::read_point_cloud(files->scan_path, model::Units::Metres);
+    const model::PointCloud scan = cleaning::read_point_cloud(files->measured_scan_path(), model::Units::Metres);
     const Eigen::VectorXd distances_mm = 1e3 * nearest_scan_distances(mesh.vertices, scan.points);
     const RgbImage image = frame_figure(mesh, scan, distances_mm, options.figure);
     out << "<figure>\n<img alt=\"" << escape_html(key) << "\" width=\"" << image.width << "\" height=\"" << image.height

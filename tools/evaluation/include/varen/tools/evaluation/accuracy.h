@@ -85,6 +85,9 @@ struct FrameEvaluation {
   std::string reason;
   std::vector<std::string> flags;  // The registration's quality flags (metrics.json).
   std::string mesh_source;         // "refined" or "model": which mesh was measured.
+  // The scan measured: "cleaned" (cleaned.ply, what the fit used) or "post-cleaned" (scan.ply, for
+  // a tree without cleaned.ply; it flatters a registration that missed part of the horse).
+  std::string scan_source;
   SurfaceErrors surface;           // Valid when ok.
   // When ok and the ground truth was found: the measured mesh's vertex error (refined.ply when
   // present), and both meshes' errors side by side.
