@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -120,6 +121,29 @@ TEST(PostcleanScan, KeepsPointsInAnyBoxAndMeasuresTheirDistance) {
   EXPECT_TRUE(flagged.flagged);
   EXPECT_TRUE(flagged.farthest_point == 1 || flagged.farthest_point == 3);
   EXPECT_NE(flagged.flag_reason.find("0.01 m threshold"), std::string::npos) << flagged.flag_reason;
+}
+
+TEST(PostcleanScan, ByDefaultKeepsThePointsOfAPartTheRegistrationMissed) {
+  // The scan's leg stands 2.5 cm beside the registered one (a leg the fit left behind): every
+  // point of it lies 2.5 cm from the registration, inside the leg box's 3 cm margin.
+  const Scene scene = two_part_scene();
+  model::PointCloud scan;
+  const int n = 50;
+  scan.points.resize(n, 3);
+  for (int i = 0; i < n; ++i)
+    scan.points.row(i) = Eigen::RowVector3d(2.05 + 0.025, -0.35 + 0.7 * i / (n - 1), 0.0);  // the leg's +x face, moved
+  PostcleanOptions options = two_group_options();
+  options.max_point_distance = PostcleanOptions{}.max_point_distance;  // the default: no cut
+  const PostcleanResult kept = postclean_scan(scan, scene.mesh, scene.model, options);
+  EXPECT_EQ(static_cast<int>(kept.kept.size()), n);
+  EXPECT_EQ(kept.removed_by_distance, 0);
+  EXPECT_NEAR(kept.max_distance, 0.025, 1e-9);
+  EXPECT_FALSE(kept.flagged);  // 2.5 cm is under this scene's 5 cm flag threshold
+  // A 1 cm cut would take the whole leg out of the scan that judges the fit.
+  options.max_point_distance = 0.01;
+  EXPECT_TRUE(postclean_scan(scan, scene.mesh, scene.model, options).kept.empty());
+  // The shipped config has no cut either (null).
+  EXPECT_FALSE(std::isfinite(read_postclean_config(default_postclean_config_path()).max_point_distance));
 }
 
 TEST(PostcleanScan, DropsPointsInsideABoxButFarFromTheSurface) {
