@@ -54,10 +54,11 @@ std::vector<unsigned char> kept_by_cleaning(const cleaning::CleanResult& result)
 model::PointCloud raw_subset(const SimulatedFrame& frame, const std::vector<unsigned char>& mask,
                              std::vector<int>& raw_index);
 
-// Post-cleans the raw points in `input` with the frame's ground-truth mesh as the registration
-// and tallies what it kept of them. `result` (may be null) receives the post-cleaning result.
+// Post-cleans the raw points in `input` with `registration` (default: the frame's ground-truth
+// mesh) and tallies what it kept of them. `result` (may be null) receives the post-cleaning result.
 CleaningTally postclean_tally(const SimulatedFrame& frame, const model::BodyModel& model,
                               const std::vector<unsigned char>& input, const cleaning::PostcleanOptions& options,
-                              cleaning::PostcleanResult* result = nullptr);
+                              cleaning::PostcleanResult* result = nullptr,
+                              const model::TriangleMesh* registration = nullptr);
 
 }  // namespace varen::testing

@@ -52,7 +52,7 @@ fi
 "$cli" eval "$out/run" > "$out/eval.log" 2>&1 || echo "note: varen eval: $(tail -n 1 "$out/eval.log")"
 "$cli" eval "$out/run" --ground-truth "$dataset/ground-truth" > "$out/eval-ground-truth.log" 2>&1 ||
   echo "note: varen eval --ground-truth: $(tail -n 1 "$out/eval-ground-truth.log")"
-# A prototype the model cannot fit within the post-cleaning distance fails in `register`; measure
+# A prototype `register` failed (a diverged fit, an unreadable scan) has no model.ply; measure
 # its prototype fit from the same two steps (`varen clean`, `varen fit`) instead.
 for truth in "$dataset"/ground-truth/horse_*; do
   horse="$(basename "$truth")"; fit="$out/run/$horse/prototype/model.ply"
