@@ -27,12 +27,13 @@ inline constexpr const char* kTooFewPointsFlag = "too_few_points";
 
 struct ExportScreening {
   // A cleaned scan point farther than this (metres) from the model fit is one the fit did not
-  // reach. Above the scan noise (1.5 mm) and a good tracked fit's p95 (under 6 mm on the example
-  // data); below what a misplaced head or a missing limb leaves (several centimetres).
+  // reach. Above the scan noise (1.5 mm) and a good tracked fit's p95 scan-to-mesh (under 4 mm
+  // on the example data); below what a misplaced head or a missing limb leaves (centimetres).
   double far_point_distance = 0.02;
-  // A frame whose share of such points exceeds this is flagged kFitMissesScanFlag. The cleaning
-  // leaves under 0.1 % of scanner outliers on good frames (docs/BENCHMARKS.md, "Batch");
-  // a head, the smallest part a wrong pose moves as a whole, is about 8 % of the points.
+  // A frame whose share of such points exceeds this is flagged kFitMissesScanFlag. Good fits
+  // leave 0-0.035 % that far (scanner outliers; the example run), the foreign-horse prototypes
+  // 20-32 % (docs/BENCHMARKS.md, "The fit-reach flag"); a head, the smallest part a wrong pose
+  // moves as a whole, is about 8 % of a horse's points.
   double max_far_fraction = 0.03;
   // Frames carrying any of these flags are withheld from the export.
   std::vector<std::string> withheld_flags = {"missing_part", "scan_far_from_mesh", kFitMissesScanFlag,
