@@ -173,7 +173,8 @@ TEST(BatchRegister, RegistersAndExportsEveryFrameNearTheGroundTruth) {
         EXPECT_FALSE(metrics["refine"]["quality"]["missing_part"].get<bool>())
             << sequence.key() << "/" << frame << ": " << metrics["flags"].dump();
         // The scan the fit used is kept for the evaluation, at the run's scan size.
-        EXPECT_EQ(cleaning::read_point_cloud(seq_out + "/" + frame + "/cleaned.ply", model::Units::Metres).size(), 1000);
+        EXPECT_EQ(cleaning::read_point_cloud(seq_out + "/" + frame + "/cleaned.ply", model::Units::Metres).size(),
+                  1000);
         EXPECT_TRUE(metrics.contains("fit_reach")) << metrics.dump();
         withheld[sequence.key() + "/" + frame] = withhold_reasons(flag_names(metrics), ExportScreening{});
         // Every tracked frame is refined: the refined mesh is in the model's vertex order and
@@ -196,7 +197,8 @@ TEST(BatchRegister, RegistersAndExportsEveryFrameNearTheGroundTruth) {
       }
       const std::map<std::string, NdArray> arrays = read_npz(seq_out + "/alignments.npz");
       EXPECT_EQ(arrays.at("frame_names").to_strings(), exported);
-      EXPECT_EQ(arrays.at("scan_points").shape, (std::vector<std::int64_t>{static_cast<std::int64_t>(exported.size()), 1000, 3}));
+      EXPECT_EQ(arrays.at("scan_points").shape,
+                (std::vector<std::int64_t>{static_cast<std::int64_t>(exported.size()), 1000, 3}));
       EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4) << csv;
     }
   }
@@ -293,8 +295,7 @@ TEST(BatchRegister, ACorruptAndAnEmptyFrameAreReportedAndTheRunGoesOn) {
   seeded.push_back(first.horse + "/sequences/" + first.name + "/" + first.frames[0].name);
   seed_items(out, seeded);
   // --export-flagged: the export then holds every ok frame, whatever its flags.
-  const std::vector<std::string> arguments =
-      with(register_arguments(dataset, out), {"--resume", "--export-flagged"});
+  const std::vector<std::string> arguments = with(register_arguments(dataset, out), {"--resume", "--export-flagged"});
   EXPECT_EQ(run_varen_process(arguments, scratch.file("log.txt")), 0) << read_file(scratch.file("log.txt"));
   const nlohmann::json summary = read_json(out + "/summary.json");
   EXPECT_EQ(summary["counts"]["frames_withheld"], 0);

@@ -64,8 +64,8 @@ TEST(SlowPostcleanCost, BoxesOnlyAgainstAOneCentimetreCut) {
       const std::vector<unsigned char> kept = testing::kept_by_cleaning(clean_scan(frame.raw, clean_options));
       std::vector<unsigned char> floor_free(kept.size());
       for (std::size_t i = 0; i < kept.size(); ++i)
-        floor_free[i] = frame.capture.labels[static_cast<Eigen::Index>(i)] !=
-                        static_cast<std::uint8_t>(tools::PointLabel::Floor);
+        floor_free[i] =
+            frame.capture.labels[static_cast<Eigen::Index>(i)] != static_cast<std::uint8_t>(tools::PointLabel::Floor);
       const model::TriangleMesh head_off = wrong_head(frame.horse, model, Eigen::Vector3d(0.0, 0.0, 0.025));
       const std::vector<std::string> parts = testing::horse_point_parts(frame, model);
       for (int s = 0; s < 2; ++s) {

@@ -105,8 +105,8 @@ CleaningTally postclean_tally(const SimulatedFrame& frame, const model::BodyMode
                               const std::vector<unsigned char>& input, const cleaning::PostcleanOptions& options,
                               cleaning::PostcleanResult* result, const model::TriangleMesh* registration) {
   std::vector<int> raw_index;
-  cleaning::PostcleanResult cleaned = cleaning::postclean_scan(raw_subset(frame, input, raw_index),
-                                                               registration ? *registration : frame.horse, model, options);
+  cleaning::PostcleanResult cleaned = cleaning::postclean_scan(
+      raw_subset(frame, input, raw_index), registration ? *registration : frame.horse, model, options);
   std::vector<unsigned char> kept(input.size(), 0);
   for (int k : cleaned.kept) kept[static_cast<std::size_t>(raw_index[static_cast<std::size_t>(k)])] = 1;
   if (result) *result = std::move(cleaned);

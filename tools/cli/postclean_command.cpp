@@ -92,9 +92,10 @@ void add_postclean_command(CLI::App& app) {
                    "(default: the config's)")
       ->check(CLI::NonNegativeNumber);
   command
-      ->add_option("--max-point-distance", flags->max_point_distance,
-                   "Drop the points inside the boxes farther than this from the mesh, metres (default: the config's, no cut; "
-                   "a cut also drops horse points a poor registration missed)")
+      ->add_option(
+          "--max-point-distance", flags->max_point_distance,
+          "Drop the points inside the boxes farther than this from the mesh, metres (default: the config's, no cut; "
+          "a cut also drops horse points a poor registration missed)")
       ->check(CLI::NonNegativeNumber);
   add_model_flag(*command, flags->model_path);
   add_units_flag(*command, flags->units);

@@ -47,12 +47,11 @@ void run_register(const RegisterFlags& flags) {
   // Progress and the final line go to stderr, like every other log of the toolkit.
   tools::ProgressReporter progress(std::cerr, style, tools::plan_batch(layout, options.shard).work_items());
   const tools::BatchSummary summary = tools::register_dataset(body, layout, flags.out, config, options, progress);
-  const std::string line = std::to_string(summary.frames_ok) + " of " + std::to_string(summary.frames) +
-                           " frames registered (" + std::to_string(summary.frames_resumed) + " from an earlier run), " +
-                           std::to_string(summary.frames_failed) + " failed, " +
-                           std::to_string(summary.frames_exported) + " exported (" +
-                           std::to_string(summary.frames_withheld) + " withheld), " +
-                           std::to_string(summary.prototypes_failed) + " prototypes failed; " + summary.summary_path;
+  const std::string line =
+      std::to_string(summary.frames_ok) + " of " + std::to_string(summary.frames) + " frames registered (" +
+      std::to_string(summary.frames_resumed) + " from an earlier run), " + std::to_string(summary.frames_failed) +
+      " failed, " + std::to_string(summary.frames_exported) + " exported (" + std::to_string(summary.frames_withheld) +
+      " withheld), " + std::to_string(summary.prototypes_failed) + " prototypes failed; " + summary.summary_path;
   progress.finish(line);
   const bool nothing_succeeded = summary.frames_ok == 0 && (summary.frames > 0 || summary.prototypes_ok == 0);
   if (nothing_succeeded) throw Error("nothing was registered (see " + summary.summary_path + ")");

@@ -93,8 +93,7 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
       throw root["max_far_fraction"].error("expected a fraction in [0, 1]");
   }
   if (root.has("withheld_flags")) {
-    if (!root["withheld_flags"].value().is_array())
-      throw root["withheld_flags"].error("expected a list of flag names");
+    if (!root["withheld_flags"].value().is_array()) throw root["withheld_flags"].error("expected a list of flag names");
     config.screening.withheld_flags = root["withheld_flags"].texts();
   }
   if (root.has("export_flagged")) config.screening.export_flagged = root["export_flagged"].boolean();

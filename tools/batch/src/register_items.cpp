@@ -91,8 +91,8 @@ struct PostcleanedScan {
   // config.scan_points points, or every point kept when the post-cleaning kept fewer.
   model::PointCloud cloud;
   nlohmann::json report;
-  std::string flag_reason;        // Non-empty: a point inside the boxes lies far from the registered mesh.
-  std::string too_few_reason;     // Non-empty: fewer points kept than scan_points.
+  std::string flag_reason;     // Non-empty: a point inside the boxes lies far from the registered mesh.
+  std::string too_few_reason;  // Non-empty: fewer points kept than scan_points.
 };
 
 // The boxes around the registered parts (cleaning/box_postclean.h; `registered` V x 3 in the

@@ -65,7 +65,7 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
 
 struct SequenceOutcome {
   int frames_ok = 0, frames_failed = 0, frames_resumed = 0, frames_exported = 0;
-  int frames_withheld = 0;                  // Ok frames left out of alignments.npz.
+  int frames_withheld = 0;                      // Ok frames left out of alignments.npz.
   std::map<std::string, int> withheld_by_flag;  // Frames withheld for each flag (a frame may count for several).
   std::vector<BatchFailure> failures;
   PhaseTimes times;  // Of the frames computed.

@@ -52,8 +52,8 @@ void write_item_failure(const std::string& dir, const nlohmann::json& metrics);
 // The outputs of an earlier run in `dir`, when they are complete and valid: metrics.json says
 // "ok" with the same fingerprint, params.json reads for `model`, model.ply (and refined.ply when
 // the metrics have "refine") has the model's vertex count, cleaned.ply `scan_points` points and
-// scan.ply `scan_points` points (or, flagged too_few_points, the post-cleaning's kept_points). std::nullopt otherwise (any file missing, truncated or
-// of other inputs); never throws for bad outputs.
+// scan.ply `scan_points` points (or, flagged too_few_points, the post-cleaning's kept_points). std::nullopt otherwise
+// (any file missing, truncated or of other inputs); never throws for bad outputs.
 struct ItemOutputs {
   nlohmann::json metrics;
   model::Params params;

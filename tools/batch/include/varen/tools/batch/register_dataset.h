@@ -61,9 +61,9 @@ struct BatchSummary {
   int frames = 0;     // Frames of the shard's sequences.
   int frames_ok = 0;  // Registered now or read back.
   int frames_failed = 0;
-  int frames_resumed = 0;   // Of frames_ok: read back from an earlier run.
-  int frames_exported = 0;  // In an alignments.npz.
-  int frames_withheld = 0;  // Ok frames left out of the export (RegisterConfig::screening).
+  int frames_resumed = 0;                       // Of frames_ok: read back from an earlier run.
+  int frames_exported = 0;                      // In an alignments.npz.
+  int frames_withheld = 0;                      // Ok frames left out of the export (RegisterConfig::screening).
   std::map<std::string, int> withheld_by_flag;  // Withheld frames per flag (a frame may count for several).
   int prototypes_ok = 0;
   int prototypes_failed = 0;

@@ -88,7 +88,7 @@ struct FrameEvaluation {
   // The scan measured: "cleaned" (cleaned.ply, what the fit used) or "post-cleaned" (scan.ply, for
   // a tree without cleaned.ply; it flatters a registration that missed part of the horse).
   std::string scan_source;
-  SurfaceErrors surface;           // Valid when ok.
+  SurfaceErrors surface;  // Valid when ok.
   // When ok and the ground truth was found: the measured mesh's vertex error (refined.ply when
   // present), and both meshes' errors side by side.
   std::optional<DistanceStats> vertex_error;
