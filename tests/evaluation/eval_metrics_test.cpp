@@ -8,6 +8,7 @@
 
 #include "support/batch_out_tree.h"
 #include "support/capsule_horse_model.h"
+#include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/atomic_file.h"
@@ -316,6 +317,43 @@ TEST(BatchOutputs, MissingFolderIsOneErrorNamingIt) {
   }
   BatchOutTree empty;
   EXPECT_THROW(tools::read_batch_outputs(empty.root().string()), varen::Error);
+}
+
+}  // namespace
+
+namespace {
+
+// The scan a frame is measured against is cleaned.ply, the scan the fit used, not the
+// post-cleaned scan.ply: a registration 2 cm off everywhere, whose post-cleaned scan was cut to
+// the points on it, is 20 mm off on the cleaned scan; without cleaned.ply eval measures scan.ply
+// and says so in a note.
+TEST(Evaluation, MeasuresTheCleanedScanAndFallsBackToScanPlyWithANote) {
+  BatchOutTree tree;
+  const model::TriangleMesh truth = posed_horse(0.0);
+  const model::TriangleMesh registration = offset_along_normals(truth, 0.02);
+  const std::string dir = tree.write_frame("horse_a", "walk", "frame_000000", registration, registration.vertices);
+  varen::cleaning::write_point_cloud_ply(dir + "/cleaned.ply", model::PointCloud{truth.vertices, {}, {}});
+
+  const tools::EvaluationResult cleaned =
+      tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({}));
+  const tools::FrameEvaluation& frame = cleaned.sequences.at(0).frames.at(0);
+  ASSERT_TRUE(frame.ok) << frame.reason;
+  EXPECT_EQ(frame.scan_source, "cleaned");
+  // Vertices 2 cm inside the registration's surface: at most 20 mm, less where the offset surfaces
+  // of neighbouring capsules cross (the median is about 18 mm on this horse).
+  EXPECT_GT(frame.surface.scan_to_mesh.median, 15.0);
+  EXPECT_LT(frame.surface.scan_to_mesh.max, 20.0 + kFloatMm);
+  EXPECT_TRUE(cleaned.notes.empty());
+
+  std::filesystem::remove(dir + "/cleaned.ply");
+  const tools::EvaluationResult fallback =
+      tools::evaluate_batch_outputs(tools::read_batch_outputs(tree.root().string()), horse(), config_excluding({}));
+  const tools::FrameEvaluation& post = fallback.sequences.at(0).frames.at(0);
+  ASSERT_TRUE(post.ok) << post.reason;
+  EXPECT_EQ(post.scan_source, "post-cleaned");
+  EXPECT_LT(post.surface.scan_to_mesh.max, kFloatMm);
+  ASSERT_EQ(fallback.notes.size(), 1u);
+  EXPECT_NE(fallback.notes[0].find("1 frames have no cleaned.ply"), std::string::npos) << fallback.notes[0];
 }
 
 }  // namespace
