@@ -56,7 +56,7 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
   const nlohmann::json document = model::read_json_file(config.source);
   const model::JsonField root(document, config.source);
   root.expect_keys({"prototype_schedule", "tracking_schedule", "scan_points", "clean_seed", "max_scan_to_mesh_mm",
-                    "postclean_config", "refine_config", "quality_config", "personal_shape_config", "far_point_mm",
+                    "postclean_config", "refine_config", "quality_config", "personal_shape_config", "personal_shape_above_mm", "far_point_mm",
                     "max_far_fraction", "withheld_flags", "export_flagged", "description"});
   const std::string configs_dir = (fs::path(VAREN_SOURCE_DIR) / "share" / "configs").string();
   const nlohmann::json default_prototype = configs_dir + "/prototype.json";
@@ -103,6 +103,11 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
   config.refine_source = named_config_path(root, "refine_config", registration::shipped_refine_config_path());
   config.refine = registration::read_refine_options(config.refine_source);
   config.refine_hash = file_crc32_hex(config.refine_source);
+  if (root.has("personal_shape_above_mm")) {
+    config.personal_shape_above_mm = root["personal_shape_above_mm"].number();
+    if (!(config.personal_shape_above_mm >= 0.0))
+      throw root["personal_shape_above_mm"].error("expected a number >= 0");
+  }
   if (root.has("personal_shape_config") && root["personal_shape_config"].value().is_null()) {
     config.personal_shape_hash = "none";
   } else {
@@ -123,6 +128,7 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
                                    {"refine_config", config.refine_hash},
                                    {"quality_config", config.quality_hash},
                                    {"personal_shape_config", config.personal_shape_hash},
+                                   {"personal_shape_above_mm", config.personal_shape_above_mm},
                                    // They decide the fit_misses_scan flag in metrics.json; the
                                    // export's choices (withheld_flags, export_flagged) are applied
                                    // when alignments.npz is rebuilt and need no recomputation.

@@ -77,7 +77,8 @@ struct FitAttempt {
 using FitStep = std::function<FitAttempt(const model::PointCloud&)>;
 
 // What register_scan does after the fit: nothing (a prototype without personal shape), refine
-// the fit (a tracked frame), or refine it into the horse's personal shape (a prototype).
+// the fit (a tracked frame), or refine it into the horse's personal shape (a prototype whose model
+// fit is farther than RegisterConfig::personal_shape_above_mm from its scan; else nothing).
 struct AfterFit {
   const registration::RefineOptions* refine = nullptr;
   bool personal_shape = false;
@@ -87,7 +88,7 @@ struct ItemResult {
   bool ok = false;
   std::string reason;
   model::Params params;
-  Eigen::MatrixX3d personal_shape;  // V x 3 when AfterFit::personal_shape, else empty.
+  Eigen::MatrixX3d personal_shape;  // V x 3 when a personal shape was made, else empty.
   double scan_to_mesh_mm = std::numeric_limits<double>::quiet_NaN();
   nlohmann::json metrics;
 };
@@ -204,10 +205,13 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     const std::string misses = fit_misses_reason(reach, context.config.screening, context.config.source);
     if (!misses.empty()) out.metrics["flags"].push_back({{"name", kFitMissesScanFlag}, {"reason", misses}});
     std::optional<Eigen::MatrixX3d> refined;
-    if (after.refine) {
+    // A prototype the shape space reaches keeps the model's shape: a personal shape would only
+    // bake the fit's small pose errors into the surface.
+    const bool personal_shape = after.personal_shape && scan_to_mesh > context.config.personal_shape_above_mm;
+    if (after.refine && (personal_shape || !after.personal_shape)) {
       clock.start();
       registration::RefineResult refinement;
-      if (after.personal_shape) {
+      if (personal_shape) {
         registration::PersonalShapeResult personal =
             registration::fit_personal_shape(context.model, attempt.result.params, clean.cloud, *after.refine);
         refinement = std::move(personal.refinement);
@@ -239,7 +243,7 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     out.metrics["status"] = "ok";
     clock.start();
     write_item_files(dir, context.model, out.params, post.cloud, clean.cloud, refined ? &*refined : nullptr,
-                     after.personal_shape ? &out.personal_shape : nullptr);
+                     personal_shape ? &out.personal_shape : nullptr);
     clock.stop("write");
     clock.write(out.metrics);
     write_item_metrics(dir, out.metrics);
@@ -416,7 +420,7 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
   if (result.metrics.contains("timings")) outcome.times.add(result.metrics);
   outcome.ok = result.ok;
   outcome.params = result.params;
-  if (result.ok && context.config.personal_shape) outcome.personal_shape = result.personal_shape;
+  if (result.ok && result.personal_shape.rows() > 0) outcome.personal_shape = result.personal_shape;
   outcome.reason = result.reason;
   return outcome;
 }

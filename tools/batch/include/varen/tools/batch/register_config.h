@@ -11,6 +11,8 @@
 //     "quality_config": "quality.json",        part coverage and missing-part flags (registration/frame_quality.h)
 //     "personal_shape_config": "personal_shape.json",  refinement of each prototype into its personal
 //                                      shape (registration/personal_shape_fit.h); null: no personal shape
+//     "personal_shape_above_mm": 3,    only a prototype whose model fit's mean scan-to-mesh distance
+//                                      exceeds it gets one (the shape space reaches the others)
 //     "far_point_mm": 20,              a cleaned scan point farther from the model fit is unreached
 //     "max_far_fraction": 0.03,        a frame with a larger share of them is flagged fit_misses_scan
 //     "withheld_flags": ["missing_part", "scan_far_from_mesh", "fit_misses_scan", "too_few_points"],
@@ -52,6 +54,7 @@ struct RegisterConfig {
   // "personal_shape_config" to null (prototypes and frames then use the model's shape space only).
   std::optional<registration::RefineOptions> personal_shape;
   std::string personal_shape_source;  // Empty when absent.
+  double personal_shape_above_mm = 3.0;
   ExportScreening screening;  // Which frames the training export withholds.
   // CRC-32 (hex) of each schedule's JSON (parsed and re-serialised, so formatting does not
   // count) and of everything above together: outputs carry `hash`, and --resume trusts only
