@@ -74,10 +74,10 @@ TEST(BatchExport, AFrameWithAnotherPointCountIsOneErrorAndNoFile) {
 
 TEST(BatchExport, SummaryCsvQuotesReasonsAndLeavesMissingDistancesEmpty) {
   BatchScratch dir("csv");
-  SummaryRow ok{"frame_000000", "ok", "", {"a", "b"}, true, 1.5, 3.25, 2.0, 4.0, 1.0};
+  SummaryRow ok{"frame_000000", "ok", "", {"a", "b"}, true, 1.5, 3.25, 2.0, 4.0, 1.0, {}};
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  SummaryRow failed{"frame_000001", "failed", "scan.ply: bad \"header\", line 2", {}, false, nan, nan, nan, nan, 0.5};
-  SummaryRow withheld{"frame_000002", "ok", "", {"fit_misses_scan", "missing_part"}, false, 9.0, 40.0, 8.0, 30.0, 1.0};
+  SummaryRow failed{"frame_000001", "failed", "scan.ply: bad \"header\", line 2", {}, false, nan, nan, nan, nan, 0.5, {}};
+  SummaryRow withheld{"frame_000002", "ok", "", {"fit_misses_scan", "missing_part"}, false, 9.0, 40.0, 8.0, 30.0, 1.0, {}};
   withheld.withheld = {"fit_misses_scan", "missing_part"};
   write_sequence_summary_csv(dir.file("s.csv"), {ok, failed, withheld});
   EXPECT_EQ(read_file(dir.file("s.csv")),
