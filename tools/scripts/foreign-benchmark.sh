@@ -2,7 +2,7 @@
 # The foreign-horse benchmark: generates a set of share/configs/foreign_benchmark.json with
 # `varen synth dataset --foreign`, registers it with `varen register`, runs `varen eval`, and
 # prints the model fit's surface distance to the true (foreign-topology) surface, both ways, per
-# horse prototype.
+# horse prototype, then the registration's (personal shapes, tracked and refined frames, drift).
 #   tools/scripts/foreign-benchmark.sh BUILD_DIR OUT_DIR [--set dev|heldout] [--frames N] [--prototypes-only]
 # OUT_DIR/dataset holds the scans and OUT_DIR/dataset/ground-truth the truth, OUT_DIR/run the
 # registration, OUT_DIR/surface-distance.csv the table. An existing dataset is kept (delete
@@ -66,4 +66,22 @@ for truth in "$dataset"/ground-truth/horse_*; do
 done
 VAREN_FOREIGN_RUN="$out/run" VAREN_FOREIGN_TRUTH="$dataset/ground-truth" VAREN_FOREIGN_TABLE="$out/surface-distance.csv" \
   "$tests" --gtest_filter='ForeignBenchmarkTable.*' 2>&1 | grep -v '^\[\|^Note\|^$' || true
-echo "set $set_name: $(jq -r '.horses | length' "$dataset/ground-truth/dataset.json") horses; table $out/surface-distance.csv"
+# The registration as `register` made it, against the truth (eval.json): per prototype the model fit and
+# the personal shape (refined.ply), per sequence the tracked frames' means over frames.
+jq -r '
+  def f: if . == null then "-" else (. * 10 | round / 10 | tostring) end;
+  def avg: if length == 0 then null else add / length end;
+  def median: if length == 0 then null else sort | .[(length - 1) / 2 | floor] end;
+  "prototype  horse      model fit to/from truth  personal shape to/from truth (mm)",
+  (.prototypes.frames[] | .surface_truth as $s |
+    "           \(.horse)  \($s.model_fit_mm.to_truth.mean | f) / \($s.model_fit_mm.from_truth.mean | f)" +
+    "              \($s.refined_mm.to_truth.mean | f) / \($s.refined_mm.from_truth.mean | f)"),
+  "sequence   horse      gait    frames ok  model fit to truth mean/worst frame  from truth  refined to/from truth  drift median/p95 (mm)",
+  (.sequences[] | [.frames[] | select(.status == "ok" and .surface_truth != null)] as $ok |
+    [$ok[] | .surface_truth.model_fit_mm.to_truth.mean] as $m |
+    "           \(.horse)  \(.sequence)  \(.frames | length) \($ok | length)   " +
+    "\($m | avg | f) / \($m | max | f)   \([$ok[] | .surface_truth.model_fit_mm.from_truth.mean] | avg | f)   " +
+    "\([$ok[] | .surface_truth.refined_mm.to_truth.mean] | avg | f) / \([$ok[] | .surface_truth.refined_mm.from_truth.mean] | avg | f)   " +
+    "\([$ok[] | .drift.refined_mm.median // empty] | median | f) / \([$ok[] | .drift.refined_mm.p95 // empty] | median | f)")
+' "$out/run/eval.json" | tee "$out/registration-table.txt"
+echo "set $set_name: $(jq -r '.horses | length' "$dataset/ground-truth/dataset.json") horses; tables $out/surface-distance.csv, $out/registration-table.txt"

@@ -1,0 +1,96 @@
+// A small foreign horse through `varen register` and `varen eval --ground-truth`: a horse the
+// default model cannot reproduce gets a personal shape from its prototype that reaches its true
+// surface far closer than the model fit, and its frames are tracked with it.
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "support/cli_run.h"
+#include "support/default_horse.h"
+#include "varen/model/io/atomic_file.h"
+#include "varen/model/io/personal_shape_io.h"
+
+namespace varen::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ForeignRegister : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("varen-foreign-register-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    const std::string model = testing::built_default_horse_path();
+    ok_ = testing::run_varen("synth dataset --foreign --model " + model + " --out " + (dir_ / "data").string() +
+                                 " --horses 1 --frames 3 --gait stand --seed 21 --vertices 3000"
+                                 " --points-per-frame 30000 --threads 2",
+                             dir_) == 0;
+    // The shipped run config at a smaller scan size, so the frames stay fast.
+    const std::string configs = std::string(VAREN_SOURCE_DIR) + "/share/configs/";
+    nlohmann::json config = nlohmann::json::parse(read_file(configs + "register.json"));
+    for (const char* key : {"prototype_schedule", "tracking_schedule", "postclean_config", "refine_config",
+                            "quality_config", "personal_shape_config"})
+      config[key] = configs + config[key].get<std::string>();
+    config["scan_points"] = 8000;
+    std::ofstream(dir_ / "register.json") << config.dump(2);
+    ok_ = ok_ &&
+          testing::run_varen("register " + (dir_ / "data").string() + " --out " + (dir_ / "run").string() +
+                                 " --model " + model + " --config " + (dir_ / "register.json").string() +
+                                 " --quiet --threads 2",
+                             dir_) == 0 &&
+          testing::run_varen("eval " + (dir_ / "run").string() + " --ground-truth " +
+                                 (dir_ / "data" / "ground-truth").string() + " --model " + model,
+                             dir_) == 0;
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+
+  static nlohmann::json eval() { return nlohmann::json::parse(read_file((dir_ / "run" / "eval.json").string())); }
+
+  static inline fs::path dir_;
+  static inline bool ok_ = false;
+};
+
+double mean_of(const nlohmann::json& surface, const char* mesh, const char* direction) {
+  return surface.at(mesh).at(direction).at("mean").get<double>();
+}
+
+TEST_F(ForeignRegister, ThePersonalShapeReachesTheTrueSurfaceTheModelFitMisses) {
+  ASSERT_TRUE(ok_) << read_file((dir_ / "stderr.txt").string());
+  const model::BodyModel& model = testing::built_default_horse();
+  EXPECT_EQ(model::read_personal_shape((dir_ / "run/horse_000/prototype/personal_shape.npy").string(), model).rows(),
+            model.num_vertices());
+  const nlohmann::json prototype = eval().at("prototypes").at("frames").at(0);
+  ASSERT_EQ(prototype.at("mesh"), "refined");
+  const nlohmann::json& surface = prototype.at("surface_truth");
+  const double model_fit = mean_of(surface, "model_fit_mm", "to_truth");
+  const double personal = mean_of(surface, "refined_mm", "to_truth");
+  // Foreign: the shape space leaves the model fit centimetres away in places.
+  EXPECT_GT(model_fit, 6.0);
+  EXPECT_LT(personal, 0.4 * model_fit) << "model fit " << model_fit << " mm, personal shape " << personal << " mm";
+  EXPECT_LT(mean_of(surface, "refined_mm", "from_truth"), 0.4 * mean_of(surface, "model_fit_mm", "from_truth"));
+}
+
+TEST_F(ForeignRegister, FramesAreTrackedWithThePersonalShape) {
+  ASSERT_TRUE(ok_) << read_file((dir_ / "stderr.txt").string());
+  const nlohmann::json all = eval();
+  const double prototype_model_fit =
+      mean_of(all.at("prototypes").at("frames").at(0).at("surface_truth"), "model_fit_mm", "to_truth");
+  const nlohmann::json& frames = all.at("sequences").at(0).at("frames");
+  ASSERT_EQ(frames.size(), 3u);  // Standing: small motion between frames (fast gaits are the benchmark's).
+  for (const nlohmann::json& frame : frames) {
+    ASSERT_EQ(frame.at("status"), "ok") << frame.dump();
+    // The tracked model mesh is the personal shape posed: well inside what the model fit missed.
+    const double tracked = mean_of(frame.at("surface_truth"), "model_fit_mm", "to_truth");
+    EXPECT_LT(tracked, 0.6 * prototype_model_fit) << frame.at("frame") << ": " << tracked << " mm";
+    if (!frame.at("drift").is_null())
+      EXPECT_LT(frame.at("drift").at("refined_mm").at("median").get<double>(), 20.0) << frame.at("frame");
+  }
+}
+
+}  // namespace
+}  // namespace varen::tools
