@@ -18,8 +18,14 @@
 #include "varen/model/evaluate.h"
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
+#include "varen/model/io/ndarray.h"
+#include "varen/model/io/npy.h"
 #include "varen/model/io/model_files.h"
 #include "varen/model/io/params_io.h"
+#include "varen/model/io/personal_shape_io.h"
+#include "varen/model/personal_shape.h"
+#include "varen/registration/correspondences.h"
+#include "varen/tools/simulator/offset_field.h"
 #include "varen/registration/landmarks.h"
 
 namespace varen::registration {
@@ -193,6 +199,73 @@ TEST_F(FitTrackCli, BadInputFailsWithOneClearErrorAndNoOutput) {
     EXPECT_EQ(std::count(error.begin(), error.end(), '\n'), 1) << error;
     EXPECT_FALSE(fs::exists(out)) << c.args;
   }
+}
+
+TEST_F(FitTrackCli, APersonalShapeFromFitIsTrackedWith) {
+  // A tube whose true rest shape is off the shape space by a smooth offset of up to 2.5 cm.
+  tools::OffsetFieldOptions field;
+  field.amplitude = 0.025;
+  field.bumps = 6;
+  field.bump_radius = 0.25;
+  tools::SynthRandom random(3);
+  const Eigen::VectorXd offsets = tools::smooth_offset_field(tube.v_template, field, random);
+  const Eigen::MatrixX3d rest_offset =
+      vertex_normals(tube.v_template, tube.faces).array().colwise() * offsets.array();
+  const model::BodyModel truth_model = model::with_personal_shape(tube, rest_offset);
+  const auto write_true_scan = [&](const std::string& name, const model::Params& params, unsigned seed) {
+    model::TriangleMesh mesh;
+    mesh.vertices = model::evaluate(truth_model, params).vertices;
+    mesh.faces = tube.faces;
+    cleaning::write_point_cloud_ply(path(name), cleaning::sample_mesh_surface(mesh, 20000, seed));
+  };
+  const model::Params prototype = truth_params(tube);
+  write_true_scan("scan.ply", prototype, 5);
+  write_landmarks(path("scan.landmarks.json"), landmarks_of(prototype));
+  std::string error;
+  ASSERT_EQ(run("fit " + path("scan.ply") + " --landmarks " + path("scan.landmarks.json") + " --config " +
+                    path("fit.json") + " --out " + path("fit") + " --personal-shape",
+                &error),
+            0)
+      << error;
+  ASSERT_EQ(model::read_personal_shape(path("fit/scan.personal_shape.npy"), tube).rows(), tube.num_vertices());
+  EXPECT_TRUE(fs::exists(path("fit/scan.refined.ply")));
+
+  fs::create_directories(dir / "seq");
+  std::vector<Eigen::MatrixX3d> truths;
+  for (int f = 0; f < 2; ++f) {
+    model::Params p = prototype;
+    p.body_pose.row(2) += Eigen::RowVector3d(0.0, 0.0, 0.06 * (f + 1));  // The neck nods.
+    truths.push_back(model::evaluate(truth_model, p).vertices);
+    write_true_scan("seq/frame_00000" + std::to_string(f) + ".ply", p, 20 + f);
+  }
+  const std::string track = "track " + path("seq") + " --prototype " + path("fit/scan.params.json") + " --config " +
+                            path("track.json");
+  ASSERT_EQ(run(track + " --out " + path("plain"), &error), 0) << error;
+  ASSERT_EQ(run(track + " --out " + path("personal") + " --personal-shape " + path("fit/scan.personal_shape.npy"),
+                &error),
+            0)
+      << error;
+  for (int f = 0; f < 2; ++f) {
+    const std::string stem = "/frame_00000" + std::to_string(f) + ".ply";
+    const auto surface_error_mm = [&](const std::string& mesh_path) {
+      const Eigen::MatrixX3d v = model::read_mesh(mesh_path).vertices;
+      std::vector<int> rows(static_cast<size_t>(v.rows()));
+      for (size_t r = 0; r < rows.size(); ++r) rows[r] = static_cast<int>(r);
+      double sum = 0.0;
+      for (const SurfacePoint& p : closest_surface_points(truths[static_cast<size_t>(f)], tube.faces, v, rows))
+        sum += p.distance;
+      return 1e3 * sum / static_cast<double>(rows.size());
+    };
+    const double plain = surface_error_mm(path("plain") + stem), personal = surface_error_mm(path("personal") + stem);
+    EXPECT_GT(plain, 3.0) << "frame " << f;
+    EXPECT_LT(personal, 0.3 * plain) << "frame " << f << ": plain " << plain << " mm, personal " << personal << " mm";
+  }
+  // A personal shape of another model is one clear error naming the file.
+  write_file_atomically(path("short.npy"), serialize_npy(NdArray::from_matrix(Eigen::MatrixXd::Zero(5, 3))));
+  EXPECT_EQ(run(track + " --out " + path("bad") + " --personal-shape " + path("short.npy"), &error), 1);
+  EXPECT_NE(error.find("short.npy"), std::string::npos) << error;
+  EXPECT_EQ(std::count(error.begin(), error.end(), '\n'), 1) << error;
+  EXPECT_FALSE(fs::exists(path("bad")));
 }
 
 TEST_F(FitTrackCli, TrackChecksEveryFrameBeforeWritingAny) {
