@@ -208,7 +208,8 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     // A prototype the shape space reaches keeps the model's shape: a personal shape would only
     // bake the fit's small pose errors into the surface.
     const bool personal_shape = after.personal_shape && scan_to_mesh > context.config.personal_shape_above_mm;
-    if (after.refine && (personal_shape || !after.personal_shape)) {
+    const bool refine = after.refine != nullptr && (personal_shape || !after.personal_shape);
+    if (refine) {
       clock.start();
       registration::RefineResult refinement;
       if (personal_shape) {
