@@ -5,6 +5,11 @@
 
 namespace varen::registration {
 
+DistanceStats displacement_stats_mm(const Eigen::MatrixX3d& displacements) {
+  const Eigen::VectorXd lengths = displacements.rowwise().norm();
+  return distance_stats_mm(std::vector<double>(lengths.data(), lengths.data() + lengths.size()));
+}
+
 DistanceStats distance_stats_mm(std::vector<double> metres) {
   DistanceStats s;
   s.count = static_cast<int>(metres.size());

@@ -35,13 +35,6 @@ std::vector<SurfacePoint> closest_points(const Eigen::MatrixX3d& vertices, const
   return all;
 }
 
-double mean_scan_distance(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
-                          const Eigen::MatrixX3d& scan, int threads) {
-  double sum = 0.0;
-  for (const SurfacePoint& p : closest_points(vertices, faces, scan, threads)) sum += p.distance;
-  return sum / static_cast<double>(scan.rows());
-}
-
 struct Pairing {
   std::vector<PointTerm> terms;
   Eigen::VectorXi has_data;
@@ -154,16 +147,20 @@ StageResult refine_stage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& f
 RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i& faces,
                          const std::vector<int>& fixed, const model::PointCloud& scan, const RefineOptions& options) {
   check_inputs(model_vertices, faces, fixed, scan);
+  RefineResult result;
+  // The start's distances decide the coarse stages and are reported as model_metrics (outside the
+  // solve's seconds).
+  if (options.compute_metrics || !options.coarse_stages.empty())
+    result.model_metrics = surface_metrics(model_vertices, faces, scan);
   const model::Stopwatch start;
   const int threads = model::resolve_threads(options.threads);
   const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
 
-  RefineResult result;
   result.model_vertices = model_vertices;
   Eigen::MatrixX3d current = model_vertices;
   std::vector<const RefineOptions*> stages;
-  if (!options.coarse_stages.empty() && mean_scan_distance(model_vertices, faces, scan.points, threads) >
-                                            options.coarse_stages_above)
+  if (!options.coarse_stages.empty() &&
+      result.model_metrics.scan_to_mesh.mean > 1e3 * options.coarse_stages_above)  // Millimetres.
     for (const RefineOptions& stage : options.coarse_stages) stages.push_back(&stage);
   result.coarse_stages_run = static_cast<int>(stages.size());
   stages.push_back(&options);
@@ -179,7 +176,6 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
 
   if (options.compute_metrics) {
     result.metrics = surface_metrics(current, faces, scan);
-    result.model_metrics = surface_metrics(model_vertices, faces, scan);
     std::vector<int> rows;
     std::vector<double> distances, with_data;
     index.nearest(current, rows, distances);

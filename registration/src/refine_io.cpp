@@ -23,9 +23,7 @@ nlohmann::json refine_metrics_json(const RefineResult& result, const FrameQualit
   nlohmann::json out = distances_json(result.metrics);
   out["mesh_to_scan_data_mm"] = distance_stats_json(result.mesh_to_scan_data);
   out["model_fit"] = distances_json(result.model_metrics);
-  const Eigen::VectorXd lengths = result.displacement.rowwise().norm();
-  out["displacement_mm"] =
-      distance_stats_json(distance_stats_mm(std::vector<double>(lengths.data(), lengths.data() + lengths.size())));
+  out["displacement_mm"] = distance_stats_json(displacement_stats_mm(result.displacement));
   out["vertices_with_data"] = result.has_data.sum();
   out["flipped_faces"] = result.check.flipped_faces;
   out["new_self_intersections"] = result.check.new_self_intersections;

@@ -143,12 +143,6 @@ PostcleanedScan postclean(const BatchContext& context, const std::string& scan_p
   return out;
 }
 
-nlohmann::json displacement_json(const Eigen::MatrixX3d& displacements) {
-  const Eigen::VectorXd norms = displacements.rowwise().norm();
-  return registration::distance_stats_json(
-      registration::distance_stats_mm(std::vector<double>(norms.data(), norms.data() + norms.size())));
-}
-
 // The fit_misses_scan flag's reason when the model fit leaves too much of the cleaned scan
 // unreached (export_screening.h), else empty.
 std::string fit_misses_reason(const FitReach& reach, const ExportScreening& screening, const std::string& source) {
@@ -217,7 +211,8 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
             registration::fit_personal_shape(context.model, attempt.result.params, clean.cloud, *after.refine);
         refinement = std::move(personal.refinement);
         out.personal_shape = std::move(personal.displacements);
-        out.metrics["personal_shape"] = {{"displacement_mm", displacement_json(out.personal_shape)}};
+        out.metrics["personal_shape"] = {
+            {"displacement_mm", registration::distance_stats_json(registration::displacement_stats_mm(out.personal_shape))}};
       } else {
         refinement = registration::refine_registration(context.model, attempt.result.params, clean.cloud, *after.refine);
       }

@@ -18,6 +18,8 @@ struct DistanceStats {
 
 // Mean, median, 95th percentile and max of `metres`, in millimetres (all zero when empty).
 DistanceStats distance_stats_mm(std::vector<double> metres);
+// The same of the lengths of the rows of `displacements` (N x 3, metres).
+DistanceStats displacement_stats_mm(const Eigen::MatrixX3d& displacements);
 
 struct FitMetrics {
   DistanceStats scan_to_mesh;  // Every scan point to the posed full-resolution surface.

@@ -90,8 +90,9 @@ struct RefineOptions {
   // Their own coarse_stages, threads and compute_metrics are ignored.
   std::vector<RefineOptions> coarse_stages;
   // The coarse stages run only when the mean distance of the scan points to the starting mesh
-  // exceeds this (metres): a fit already within millimetres needs no long reach, and the stiff
-  // stages' weak coupling would only let its vertices slide along the surface.
+  // (RefineResult::model_metrics) exceeds this (metres): a fit already within millimetres needs
+  // no long reach, and the stiff stages' weak coupling would only let its vertices slide along
+  // the surface.
   double coarse_stages_above = 0.004;
   // Compute RefineResult::metrics, model_metrics and check (closest points of every scan point
   // twice, and CGAL's self-intersection test twice). Off for timing the solver alone.
