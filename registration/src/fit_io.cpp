@@ -21,10 +21,12 @@ nlohmann::json fit_metrics_json(const FitResult& result) {
                       {"final_cost", s.final_cost},
                       {"iterations", s.iterations},
                       {"seconds", s.seconds}});
-  return {{"scan_to_mesh_mm", distance_stats_json(result.metrics.scan_to_mesh)},
-          {"mesh_to_scan_mm", distance_stats_json(result.metrics.mesh_to_scan)},
-          {"stages", stages},
-          {"seconds", result.seconds}};
+  nlohmann::json out = {{"scan_to_mesh_mm", distance_stats_json(result.metrics.scan_to_mesh)},
+                        {"mesh_to_scan_mm", distance_stats_json(result.metrics.mesh_to_scan)},
+                        {"stages", stages},
+                        {"seconds", result.seconds}};
+  if (!result.metrics.landmark_distance_mm.empty()) out["landmark_distance_mm"] = result.metrics.landmark_distance_mm;
+  return out;
 }
 
 void write_fit_outputs(const std::string& dir, const std::string& stem, const model::BodyModel& model,

@@ -34,6 +34,14 @@ FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& param
   return surface_metrics(model::evaluate(model, params, options).vertices, model.faces, scan);
 }
 
+std::map<std::string, double> landmark_distances_mm(const model::BodyModel& model, const Eigen::MatrixX3d& vertices,
+                                                    const Landmarks& landmarks) {
+  std::map<std::string, double> out;
+  for (const auto& [name, point] : landmarks)
+    out[name] = 1e3 * (vertices.row(model.landmark_vertex(name)).transpose() - point).norm();
+  return out;
+}
+
 FitMetrics surface_metrics(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
                            const model::PointCloud& scan) {
   FitMetrics metrics;

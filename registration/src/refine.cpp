@@ -170,6 +170,8 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
     result.has_data = std::move(refined.has_data);
     result.iterations += refined.iterations;
   }
+  // A solve that diverged must not reach a writer or the metrics as if it were a surface.
+  if (!current.allFinite()) throw Error("refinement diverged: the refined vertices are not finite");
   result.vertices = current;
   result.displacement = current - model_vertices;
   result.seconds = start.seconds();

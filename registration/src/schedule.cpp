@@ -92,6 +92,19 @@ Stage parse_stage(const JsonField& object, const model::BodyModel& model) {
   return stage;
 }
 
+FitAcceptance parse_acceptance(const JsonField& object) {
+  object.expect_keys({"max_scan_to_mesh_mm", "max_landmark_distance_mm"});
+  FitAcceptance acceptance;
+  auto get = [&](const char* name, double& out) {
+    if (!object.has(name)) return;
+    out = object[name].number();
+    if (!(out > 0.0)) throw object[name].error("expected a positive distance in millimetres");
+  };
+  get("max_scan_to_mesh_mm", acceptance.max_scan_to_mesh_mm);
+  get("max_landmark_distance_mm", acceptance.max_landmark_distance_mm);
+  return acceptance;
+}
+
 }  // namespace
 
 double robust_weight(RobustLoss loss, double distance, double scale) {
@@ -112,7 +125,8 @@ double robust_weight(RobustLoss loss, double distance, double scale) {
 Schedule parse_schedule(const json& document, const std::string& source, const model::BodyModel& model) {
   const JsonField root(document, source);
   root.expect_keys(
-      {"description", "pose_prior_epsilon", "joint_prior_weights", "robust_loss", "robust_scale_mm", "stages"});
+      {"description", "pose_prior_epsilon", "joint_prior_weights", "robust_loss", "robust_scale_mm", "stages",
+       "acceptance"});
   Schedule schedule;
   schedule.source = source;
   schedule.joint_prior_weights.assign(static_cast<size_t>(model.num_joints()), 1.0);
@@ -136,6 +150,7 @@ Schedule parse_schedule(const json& document, const std::string& source, const m
     schedule.robust_scale = 1e-3 * number_at_least(root["robust_scale_mm"], 0.0);
     if (schedule.robust_scale == 0.0) throw root["robust_scale_mm"].error("must be > 0");
   }
+  if (root.has("acceptance")) schedule.acceptance = parse_acceptance(root["acceptance"]);
   const JsonField stages = root["stages"];
   if (!stages.value().is_array() || stages.value().empty()) throw stages.error("expected a non-empty list of stages");
   for (const JsonField& stage : stages.elements()) schedule.stages.push_back(parse_stage(stage, model));

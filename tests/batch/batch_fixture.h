@@ -83,7 +83,6 @@ struct BatchFixture {
     const nlohmann::json config = {{"prototype_schedule", configs + "prototype.json"},
                                    {"tracking_schedule", configs + "tracking.json"},
                                    {"scan_points", 1000},
-                                   {"max_scan_to_mesh_mm", 60},
                                    {"quality_config", quality_path}};
     write_file_atomically(config_path, config.dump(2));
     // The shipped part groups, with a coverage radius for 1000-point scans (about 5 cm between

@@ -283,5 +283,76 @@ TEST_F(FitTrackCli, TrackChecksEveryFrameBeforeWritingAny) {
   EXPECT_FALSE(fs::exists(path("out")));
 }
 
+// Points on a sphere of `radius` metres around `centre`: a scan of nothing like the model.
+model::PointCloud sphere_points(const Eigen::Vector3d& centre, double radius, int count) {
+  model::PointCloud cloud;
+  cloud.points.resize(count, 3);
+  for (int i = 0; i < count; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / count, phi = 2.39996323 * i, r = std::sqrt(1.0 - z * z);
+    cloud.points.row(i) = (centre + radius * Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z)).transpose();
+  }
+  return cloud;
+}
+
+TEST_F(FitTrackCli, AFitFarFromItsScanOrLandmarksExitsNonZeroWithTheFigureAndWritesNothing) {
+  const model::Params truth = truth_params(tube);
+  write_scan("scan.ply", truth, 2000, 3);
+  const Landmarks good = landmarks_of(truth);
+  Landmarks far = good, one_point = good;
+  for (auto& [name, point] : far) point += Eigen::Vector3d(5.0, 0.0, 0.0);  // Of another scan, 5 m away.
+  for (auto& [name, point] : one_point) point = Eigen::Vector3d(0.1, 0.3, -0.2);
+  write_landmarks(path("far.json"), far);
+  write_landmarks(path("one_point.json"), one_point);
+  write_landmarks(path("good.json"), good);
+  cleaning::write_point_cloud_ply(path("sphere.ply"), sphere_points(truth.transl, 1.5, 3000));
+  nlohmann::json strict = nlohmann::json::parse(kFitConfig);
+  strict["acceptance"] = {{"max_landmark_distance_mm", 0.001}};
+  write_file_atomically(path("strict.json"), strict.dump());
+  struct Case {
+    std::string args, needle;
+  };
+  const std::vector<Case> cases = {
+      {"fit " + path("scan.ply") + " --landmarks " + path("far.json") + " --config " + path("fit.json"),
+       "exceeds acceptance.max_scan_to_mesh_mm 150 (" + path("fit.json") + ")"},
+      {"fit " + path("scan.ply") + " --landmarks " + path("one_point.json") + " --config " + path("fit.json"),
+       "exceeds acceptance.max_scan_to_mesh_mm 150"},
+      {"fit " + path("sphere.ply") + " --config " + path("fit.json"), "exceeds acceptance.max_scan_to_mesh_mm 150"},
+      {"fit " + path("scan.ply") + " --landmarks " + path("good.json") + " --config " + path("strict.json"),
+       "from its annotation, beyond acceptance.max_landmark_distance_mm 0.001 (" + path("strict.json") + ")"},
+  };
+  for (const Case& c : cases) {
+    std::string error;
+    EXPECT_EQ(run(c.args + " --out " + path("out"), &error), 1) << c.args;
+    EXPECT_EQ(error.rfind("error: ", 0), 0u) << error;
+    EXPECT_NE(error.find("the fit is refused, nothing written: "), std::string::npos) << error;
+    EXPECT_NE(error.find(c.needle), std::string::npos) << c.args << ": " << error;
+    EXPECT_EQ(std::count(error.begin(), error.end(), '\n'), 1) << error;
+    EXPECT_FALSE(fs::exists(path("out"))) << c.args;
+  }
+}
+
+TEST_F(FitTrackCli, TrackWritesTheAcceptedFramesRefusesAWildOneAndExitsNonZero) {
+  const model::Params prototype = truth_params(tube);
+  model::write_params(path("prototype.params.json"), prototype, tube);
+  fs::create_directories(dir / "seq");
+  write_scan("seq/frame_000000.ply", prototype, 1500, 2);
+  cleaning::write_point_cloud_ply(path("seq/frame_000001.ply"), sphere_points(prototype.transl, 1.5, 1500));
+  write_scan("seq/frame_000002.ply", prototype, 1500, 4);
+  std::string error;
+  EXPECT_EQ(run("track " + path("seq") + " --prototype " + path("prototype.params.json") + " --config " +
+                    path("track.json") + " --out " + path("out"),
+                &error),
+            1);
+  EXPECT_NE(error.find("frame_000001.ply: the fit is refused, nothing written: mean scan-to-mesh distance"),
+            std::string::npos)
+      << error;
+  EXPECT_NE(error.find("1 of 3 frames refused (first: frame_000001)"), std::string::npos) << error;
+  EXPECT_FALSE(fs::exists(path("out/frame_000001.params.json")));
+  // The frame after the refused one starts from the last accepted frame and fits.
+  for (const char* stem : {"frame_000000", "frame_000002"}) {
+    EXPECT_LT(mean_vertex_error_mm(path("out/") + stem + ".params.json", prototype), 2.0) << stem;
+  }
+}
+
 }  // namespace
 }  // namespace varen::registration

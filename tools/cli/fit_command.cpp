@@ -9,6 +9,7 @@
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
 #include "varen/model/io/personal_shape_io.h"
+#include "varen/registration/fit_acceptance.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/landmarks.h"
 #include "varen/registration/personal_shape_fit.h"
@@ -60,6 +61,8 @@ void add_fit_command(CLI::App& app) {
     registration::FitOptions options;
     options.threads = resolve_threads(flags->threads);
     const registration::FitResult result = registration::fit_prototype(body, scan, landmarks, schedule, options);
+    const std::string rejection = registration::fit_rejection(result, schedule.acceptance, schedule.source);
+    if (!rejection.empty()) throw file_error(flags->scan, "the fit is refused, nothing written: " + rejection);
     const std::string stem = std::filesystem::path(flags->scan).stem().string();
     registration::write_fit_outputs(flags->out, stem, body, result);
     std::cout << stem << ": scan-to-mesh mean " << result.metrics.scan_to_mesh.mean << " mm, mesh-to-scan mean "

@@ -12,6 +12,7 @@
 #include "varen/model/io/params_io.h"
 #include "varen/model/io/personal_shape_io.h"
 #include "varen/model/personal_shape.h"
+#include "varen/registration/fit_acceptance.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/landmarks.h"
 #include "varen/registration/schedule.h"
@@ -84,19 +85,32 @@ void add_track_command(CLI::App& app) {
     for (const std::filesystem::path& file : files)
       if (cleaning::read_point_cloud(file.string(), flags->units).empty())
         throw file_error(file.string(), "the scan has no points");
+    // A refused frame is not written and not tracked from: the next frame starts from the last
+    // accepted one (track_sequence), as `varen register` does with a diverged frame.
+    std::vector<std::string> refused;
     registration::track_sequence(
-        body, files.size(), prototype, schedule, options, [&](const registration::SequenceFrame& frame) {
+        body, files.size(), prototype, schedule, options,
+        [&](const registration::SequenceFrame& frame) -> std::optional<model::Params> {
           const std::filesystem::path& file = files[frame.index()];
           const std::string stem = file.stem().string();
           const model::PointCloud scan = cleaning::read_point_cloud(file.string(), flags->units);
           const auto marks = landmarks.find(stem);
           const registration::FitResult result =
               frame.fit(scan, marks == landmarks.end() ? registration::Landmarks{} : marks->second);
+          const std::string rejection = registration::fit_rejection(result, schedule.acceptance, schedule.source);
+          if (!rejection.empty()) {
+            std::cerr << "error: " << file.string() << ": the fit is refused, nothing written: " << rejection << "\n";
+            refused.push_back(stem);
+            return std::nullopt;
+          }
           registration::write_fit_outputs(flags->out, stem, body, result);
           std::cout << stem << ": scan-to-mesh median " << result.metrics.scan_to_mesh.median << " mm, mean "
                     << result.metrics.scan_to_mesh.mean << " mm, " << result.seconds << " s\n";
-          return std::optional<model::Params>(result.params);
+          return result.params;
         });
+    if (!refused.empty())
+      throw file_error(flags->sequence, std::to_string(refused.size()) + " of " + std::to_string(files.size()) +
+                                            " frames refused (first: " + refused.front() + "); the others are written");
   });
 }
 

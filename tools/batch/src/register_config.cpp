@@ -55,8 +55,7 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
   if (!fs::is_regular_file(config.source)) throw file_error(config.source, "no such run config file");
   const nlohmann::json document = model::read_json_file(config.source);
   const model::JsonField root(document, config.source);
-  root.expect_keys({"prototype_schedule", "tracking_schedule", "scan_points", "clean_seed", "max_scan_to_mesh_mm",
-                    "postclean_config", "refine_config", "quality_config", "personal_shape_config", "personal_shape_above_mm", "far_point_mm",
+  root.expect_keys({"prototype_schedule", "tracking_schedule", "scan_points", "clean_seed", "postclean_config", "refine_config", "quality_config", "personal_shape_config", "personal_shape_above_mm", "far_point_mm",
                     "max_far_fraction", "withheld_flags", "export_flagged", "description"});
   const std::string configs_dir = (fs::path(VAREN_SOURCE_DIR) / "share" / "configs").string();
   const nlohmann::json default_prototype = configs_dir + "/prototype.json";
@@ -77,10 +76,6 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
     const int seed = root["clean_seed"].integer();
     if (seed < 0) throw root["clean_seed"].error("expected a non-negative integer");
     config.clean_seed = static_cast<std::uint64_t>(seed);
-  }
-  if (root.has("max_scan_to_mesh_mm")) {
-    config.max_scan_to_mesh_mm = root["max_scan_to_mesh_mm"].number();
-    if (!(config.max_scan_to_mesh_mm > 0.0)) throw root["max_scan_to_mesh_mm"].error("expected a positive number");
   }
   if (root.has("far_point_mm")) {
     const double far_point_mm = root["far_point_mm"].number();
@@ -123,7 +118,6 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
                                    {"tracking_schedule", config.tracking_hash},
                                    {"scan_points", config.scan_points},
                                    {"clean_seed", config.clean_seed},
-                                   {"max_scan_to_mesh_mm", config.max_scan_to_mesh_mm},
                                    {"postclean_config", config.postclean_hash},
                                    {"refine_config", config.refine_hash},
                                    {"quality_config", config.quality_hash},

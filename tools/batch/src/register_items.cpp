@@ -20,6 +20,7 @@
 #include "varen/model/io/params_io.h"
 #include "varen/model/personal_shape.h"
 #include "varen/model/stopwatch.h"
+#include "varen/registration/fit_acceptance.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/frame_quality.h"
 #include "varen/registration/landmarks.h"
@@ -93,11 +94,6 @@ struct ItemResult {
   nlohmann::json metrics;
 };
 
-bool params_finite(const model::Params& params) {
-  return params.betas.allFinite() && params.global_orient.allFinite() && params.transl.allFinite() &&
-         params.body_pose.allFinite();
-}
-
 struct PostcleanedScan {
   // config.scan_points points, or every point kept when the post-cleaning kept fewer.
   model::PointCloud cloud;
@@ -156,10 +152,11 @@ std::string fit_misses_reason(const FitReach& reach, const ExportScreening& scre
   return text;
 }
 
-// Read, clean, fit, check, refine (per `after`), post-clean and write one scan into `dir`;
-// failures are recorded there, not thrown.
+// Read, clean, fit, check (against the acceptance of `schedule`, the one `fit` runs), refine (per
+// `after`), post-clean and write one scan into `dir`; failures are recorded there, not thrown.
 ItemResult register_scan(const BatchContext& context, const std::string& scan_path, const std::string& item,
-                         const std::string& dir, int landmark_count, const AfterFit& after, const FitStep& fit) {
+                         const std::string& dir, int landmark_count, const registration::Schedule& schedule,
+                         const AfterFit& after, const FitStep& fit) {
   ItemResult out;
   out.metrics = {{"item", item},
                  {"scan", scan_path},
@@ -185,12 +182,9 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     out.metrics["initialisation"] = attempt.initialisation;
     out.metrics["fit"] = registration::fit_metrics_json(attempt.result);
     const double scan_to_mesh = attempt.result.metrics.scan_to_mesh.mean;
-    if (!params_finite(attempt.result.params) || !std::isfinite(scan_to_mesh))
-      throw Error("diverged: the fit produced non-finite parameters or distances");
-    if (scan_to_mesh > context.config.max_scan_to_mesh_mm)
-      throw Error("diverged: mean scan-to-mesh distance " + std::to_string(scan_to_mesh) +
-                  " mm exceeds max_scan_to_mesh_mm " + std::to_string(context.config.max_scan_to_mesh_mm) + " (" +
-                  context.config.source + ")");
+    const std::string rejection =
+        registration::fit_rejection(attempt.result, schedule.acceptance, schedule.source);
+    if (!rejection.empty()) throw Error("diverged: " + rejection);
     Eigen::MatrixX3d registered = model::evaluate(context.model, attempt.result.params).vertices;
     // The exported params are the model fit's: judge what it reaches of the cleaned scan.
     const FitReach reach = fit_reach(registered, context.model.faces, clean.cloud,
@@ -404,7 +398,8 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
     }
     AfterFit after;
     if (context.config.personal_shape) after = {&context.steps.personal_shape, true};
-    result = register_scan(context, horse.prototype_scan, item, dir, static_cast<int>(landmarks.size()), after,
+    result = register_scan(context, horse.prototype_scan, item, dir, static_cast<int>(landmarks.size()),
+                           context.config.prototype, after,
                            [&](const model::PointCloud& scan) {
                              if (!landmark_error.empty()) throw Error(landmark_error);
                              return FitAttempt{registration::fit_prototype(context.model, scan, landmarks,
@@ -480,7 +475,7 @@ SequenceOutcome run_sequence(const BatchContext& run_context, const DatasetSeque
             marks == landmarks.end() ? registration::Landmarks{} : marks->second;
         const ItemResult result =
             register_scan(context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()),
-                          AfterFit{&context.steps.refine, false},
+                          context.config.tracking, AfterFit{&context.steps.refine, false},
                           [&](const model::PointCloud& scan) {
                             return FitAttempt{tracked.fit(scan, frame_landmarks),
                                               tracked.placed_rigidly() ? "placed_rigidly" : "previous_frame"};

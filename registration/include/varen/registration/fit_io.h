@@ -4,6 +4,7 @@
 //   <dir>/<stem>.ply            the posed full-resolution mesh
 //   <dir>/<stem>.metrics.json   distances in mm, per-stage cost, iterations and seconds:
 //     { "scan_to_mesh_mm": {"mean", "median", "p95", "max", "count"}, "mesh_to_scan_mm": {...},
+//       "landmark_distance_mm": {"<name>": mm, ...}  (with landmarks only),
 //       "stages": [{"name", "initial_cost", "final_cost", "iterations", "seconds"}], "seconds": s }
 // Each file is written atomically; the folder is created when missing.
 

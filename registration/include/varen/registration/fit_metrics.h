@@ -2,11 +2,14 @@
 // How far a fitted surface is from its scan: distance statistics both ways, in millimetres.
 
 #include <Eigen/Core>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "varen/model/body_model.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/point_cloud.h"
+#include "varen/registration/landmarks.h"
 
 namespace varen::registration {
 
@@ -24,11 +27,18 @@ DistanceStats displacement_stats_mm(const Eigen::MatrixX3d& displacements);
 struct FitMetrics {
   DistanceStats scan_to_mesh;  // Every scan point to the posed full-resolution surface.
   DistanceStats mesh_to_scan;  // Every full-resolution vertex to its nearest scan point.
+  // Landmark name -> distance of the model's landmark vertex from its annotation (mm); empty when
+  // the fit had no landmarks.
+  std::map<std::string, double> landmark_distance_mm;
 };
 
 // Scan-to-mesh and mesh-to-scan distances of `params` on the full-resolution mesh.
 FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const model::PointCloud& scan,
                        model::PoseCorrectives correctives = model::PoseCorrectives::Auto);
+// The distance of each landmark vertex of `vertices` (V x 3, the model's vertex order) from its
+// annotation, in mm. Throws varen::Error for a name that is not one of the model's landmarks.
+std::map<std::string, double> landmark_distances_mm(const model::BodyModel& model, const Eigen::MatrixX3d& vertices,
+                                                    const Landmarks& landmarks);
 // The same distances for any mesh (`vertices` V x 3, `faces` F x 3), e.g. a refined registration.
 FitMetrics surface_metrics(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
                            const model::PointCloud& scan);

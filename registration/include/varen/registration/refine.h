@@ -114,13 +114,14 @@ struct RefineResult {
 };
 
 // Refines the mesh of `params` (a model fit of `scan`) at full resolution. Throws varen::Error
-// when the scan is empty or `params` do not fit `model` (model::evaluate's checks).
+// when the scan is empty, `params` do not fit `model` (model::evaluate's checks) or the solve
+// diverges (non-finite vertices).
 RefineResult refine_registration(const model::BodyModel& model, const model::Params& params,
                                  const model::PointCloud& scan, const RefineOptions& options = {});
 
 // The same on any triangle mesh: `model_vertices` V x 3 (rest shape and coupling target), `faces`
 // F x 3, `fixed` vertex ids that never move. Throws varen::Error when the scan is empty, the mesh
-// has no faces, or a face or fixed index is outside [0, V).
+// has no faces, a face or fixed index is outside [0, V), or the solve diverges.
 RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i& faces,
                          const std::vector<int>& fixed, const model::PointCloud& scan,
                          const RefineOptions& options = {});

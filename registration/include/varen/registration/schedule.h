@@ -14,7 +14,8 @@
 //                   "weights": { "scan_to_mesh": 1, "mesh_to_scan": 1, "landmarks": 10,
 //                                "shape_prior": 1, "pose_prior": 10 },
 //                   "max_distance_mm": 50, "max_normal_angle_deg": 60, "scan_samples": 4000,
-//                   "mesh_samples": 0, "robust_scale_mm": 50, "scan_to_mesh_point_to_plane": false }, ... ] }
+//                   "mesh_samples": 0, "robust_scale_mm": 50, "scan_to_mesh_point_to_plane": false }, ... ],
+//     "acceptance": { "max_scan_to_mesh_mm": 150, "max_landmark_distance_mm": 100 } }   fit_acceptance.h
 //
 // Energies (units chosen so weights are of order one): a data term with weight w contributes
 // w * mean over its correspondences of |d|^2 with d in millimetres; the shape prior w * |betas|^2;
@@ -28,6 +29,7 @@
 
 #include "varen/model/body_model.h"
 #include "varen/model/evaluate.h"
+#include "varen/registration/fit_acceptance.h"
 
 namespace varen::registration {
 
@@ -88,6 +90,7 @@ struct Schedule {
   double pose_prior_epsilon = 0.05;             // Radians.
   RobustLoss robust_loss = RobustLoss::Cauchy;  // Of the data terms.
   double robust_scale = 0.01;                   // Metres.
+  FitAcceptance acceptance;                     // When a finished fit counts as failed.
 };
 
 // Reads and checks a schedule for `model`. Throws varen::Error naming `path` and the key

@@ -2,10 +2,11 @@
 // The run config of `varen register` (share/configs/register.json; docs/FORMATS.md "Batch outputs"):
 //
 //   { "prototype_schedule": "prototype.json" | { ...a schedule... },   registration/schedule.h
-//     "tracking_schedule":  "tracking.json"  | { ... },                 paths relative to this file
+//     "tracking_schedule":  "tracking.json"  | { ... },                 paths relative to this file;
+//                                      a fit its schedule's "acceptance" refuses has diverged:
+//                                      the item fails (registration/fit_acceptance.h)
 //     "scan_points": 20000,            points of every cleaned scan (cleaning/resampling.h)
 //     "clean_seed": 0,                 seed of the resampling
-//     "max_scan_to_mesh_mm": 150,      a fit whose mean scan-to-mesh distance exceeds it has diverged
 //     "postclean_config": "postclean.json",    boxes of the post-cleaning (cleaning/box_postclean.h)
 //     "refine_config": "refine.json",          model-free refinement of each tracked frame (registration/refine.h)
 //     "quality_config": "quality.json",        part coverage and missing-part flags (registration/frame_quality.h)
@@ -43,7 +44,6 @@ struct RegisterConfig {
   std::string tracking_source;
   int scan_points = 20000;
   std::uint64_t clean_seed = 0;
-  double max_scan_to_mesh_mm = 150.0;
   cleaning::PostcleanOptions postclean;
   std::string postclean_source;
   registration::RefineOptions refine;
