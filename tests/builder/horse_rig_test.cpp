@@ -143,6 +143,12 @@ TEST(HorseRig, UnknownRecipeKeyNamesTheKeyPath) {
   recipe = default_horse_recipe();
   recipe["muscle"] = nlohmann::json::object();
   EXPECT_EQ(message_for(recipe).rfind("bad.json: key 'muscle': unknown key (known: ", 0), 0u) << message_for(recipe);
+  recipe = default_horse_recipe();
+  recipe["units"] = "mm";
+  EXPECT_EQ(message_for(recipe), "bad.json: key 'units': expected \"m\" (recipes are in metres), got \"mm\"");
+  recipe = default_horse_recipe();
+  recipe["version"] = 2;
+  EXPECT_EQ(message_for(recipe), "bad.json: key 'version': expected recipe version 1, got 2");
 }
 
 }  // namespace

@@ -57,6 +57,11 @@ TEST(JsonConfigTest, NanIsExplained) {
   const std::string error = parse_error_of(R"({"transl": [0, NaN, 0]})");
   EXPECT_EQ(error.rfind("configs/run.json: key 'transl[1]': invalid JSON: ", 0), 0u) << error;
   EXPECT_NE(error.find("(NaN and Infinity are not JSON numbers)"), std::string::npos) << error;
+  EXPECT_NE(parse_error_of(R"({"transl": [0, -Infinity]})").find("(NaN and Infinity"), std::string::npos);
+  // A file cut off inside a word that starts like them is only truncated.
+  for (const char* truncated : {R"({"transl": [0, N)", R"({"body_pose": {"Neck": [0, I)"}) {
+    EXPECT_EQ(parse_error_of(truncated).find("NaN"), std::string::npos) << parse_error_of(truncated);
+  }
 }
 
 TEST(JsonConfigTest, ReadJsonFileNamesTheFile) {

@@ -1,6 +1,7 @@
 #include "varen/model/io/json_config.h"
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <set>
@@ -21,10 +22,11 @@ class KeyPathTracker {
   bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
     switch (event) {
       case json::parse_event_t::object_start:
-        frames_.push_back({false});
+        frames_.emplace_back();
         break;
       case json::parse_event_t::array_start:
-        frames_.push_back({true});
+        frames_.emplace_back();
+        frames_.back().array = true;
         break;
       case json::parse_event_t::key: {
         Frame& frame = frames_.back();
@@ -107,8 +109,8 @@ json parse_json(const std::string& text, const std::string& source) {
     if (const auto* parse_error = dynamic_cast<const json::parse_error*>(&error)) {
       // Python's json.dump writes NaN and Infinity for non-finite floats.
       const size_t at = parse_error->byte;
-      if (at > 0 && at <= text.size() && (text[at - 1] == 'N' || text[at - 1] == 'I'))
-        reason += " (NaN and Infinity are not JSON numbers)";
+      const auto token_is = [&](const char* word) { return at > 0 && text.compare(at - 1, std::strlen(word), word) == 0; };
+      if (token_is("NaN") || token_is("Infinity")) reason += " (NaN and Infinity are not JSON numbers)";
     }
     const std::string where = tracker.path();
     throw where.empty() ? file_error(source, reason) : key_error(source, where, reason);

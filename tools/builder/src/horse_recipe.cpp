@@ -250,9 +250,15 @@ int HorseRecipe::joint_index(const std::string& joint) const {
 
 HorseRecipe parse_horse_recipe(const nlohmann::json& recipe_json, const std::string& source) {
   const JsonField root(recipe_json, source);
-  // "version", "units" and "frame" document the file for its readers; the builder works in its one frame, in metres.
+  // "frame" documents the file for its readers. The builder works in its one frame and in metres,
+  // so "units" and "version" are checked: a recipe in millimetres would build a horse 1000 times
+  // too large without a word.
   root.expect_keys({"name", "version", "units", "frame", "skeleton", "surface", "mesh", "skinning", "regressor",
                     "targets", "landmarks", "shape_variation", "muscles", "fixed_vertices"});
+  if (root.has("units") && root["units"].text() != "m")
+    throw root["units"].error("expected \"m\" (recipes are in metres), got \"" + root["units"].text() + "\"");
+  if (root.has("version") && root["version"].integer() != 1)
+    throw root["version"].error("expected recipe version 1, got " + root["version"].value().dump());
   HorseRecipe recipe;
   recipe.name = root.has("name") ? root["name"].text() : std::string("horse-default");
   parse_joints(root["skeleton"], recipe);
