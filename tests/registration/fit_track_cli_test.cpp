@@ -169,6 +169,11 @@ TEST_F(FitTrackCli, BadInputFailsWithOneClearErrorAndNoOutput) {
   const model::Params truth = truth_params(tube);
   write_scan("scan.ply", truth, 500, 1);
   write_file_atomically(path("unknown_landmark.json"), R"({"landmarks": {"horn_tip": [0, 0, 0]}})");
+  // Landmark files that parse but say something else than they mean.
+  write_file_atomically(path("unit_typo.json"), R"({"unit": "mm", "landmarks": {"nose": [0, 0, 0]}})");
+  write_file_atomically(path("twice.json"), R"({"landmarks": {"nose": [0, 0, 0], "nose": [1, 0, 0]}})");
+  write_file_atomically(path("extra.json"), R"({"landmarks": {"nose": [0, 0, 0]}, "frames": {}})");
+  write_file_atomically(path("overflow.json"), R"({"landmarks": {"nose": [1e400, 0, 0]}})");
   write_file_atomically(path("unknown_joint.json"),
                         R"({"stages": [{"free": ["Wing"], "weights": {"scan_to_mesh": 1}}]})");
   write_file_atomically(path("unknown_term.json"),
@@ -183,6 +188,13 @@ TEST_F(FitTrackCli, BadInputFailsWithOneClearErrorAndNoOutput) {
   };
   const std::vector<Case> cases = {
       {"fit " + path("scan.ply") + " --landmarks " + path("unknown_landmark.json"), "horn_tip"},
+      {"fit " + path("scan.ply") + " --landmarks " + path("unit_typo.json"),
+       path("unit_typo.json") + ": key 'unit': unknown key (known: units, landmarks)"},
+      {"fit " + path("scan.ply") + " --landmarks " + path("twice.json"),
+       path("twice.json") + ": key 'landmarks.nose': duplicate key"},
+      {"fit " + path("scan.ply") + " --landmarks " + path("extra.json"), path("extra.json") + ": key 'frames': unknown key"},
+      {"fit " + path("scan.ply") + " --landmarks " + path("overflow.json"),
+       path("overflow.json") + ": key 'landmarks.nose[0]': invalid JSON: number overflow"},
       {"fit " + path("scan.ply") + " --config " + path("unknown_joint.json"), "Wing"},
       {"fit " + path("scan.ply") + " --config " + path("unknown_term.json"), "smoothness"},
       {"fit " + path("empty.ply") + " --config " + path("fit.json"), "no points"},
