@@ -39,6 +39,9 @@ class SequenceFrame {
   // fit() then places the start rigidly first, because a sequence need not put the animal where
   // its prototype scan did.
   bool placed_rigidly() const { return placed_rigidly_; }
+  // The params fit() starts from: the last tracked frame's, or the prototype's before any. A
+  // caller that keeps a frame's earlier outputs compares it with the start they were fitted from.
+  const model::Params& start() const { return start_; }
   // Fits `scan` with track_frame from the last tracked frame's params (the prototype's before
   // any), placed rigidly first when placed_rigidly() (place_rigidly: the landmarks when >= 3, else
   // a rigid search that includes the start's own placement). When the fit slipped
