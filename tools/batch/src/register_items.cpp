@@ -277,10 +277,14 @@ SummaryRow summary_row(const std::string& frame, const nlohmann::json& metrics) 
   row.reason = metrics.value("reason", "");
   for (const nlohmann::json& flag : metrics.value("flags", nlohmann::json::array()))
     row.flags.push_back(flag.value("name", ""));
-  row.scan_to_mesh_mean = metric(metrics, "scan_to_mesh_mm", "mean");
-  row.scan_to_mesh_p95 = metric(metrics, "scan_to_mesh_mm", "p95");
-  row.mesh_to_scan_mean = metric(metrics, "mesh_to_scan_mm", "mean");
-  row.mesh_to_scan_p95 = metric(metrics, "mesh_to_scan_mm", "p95");
+  // A frame that failed after its fit (diverged, or its files could not be written) still has
+  // "fit" metrics; its row shows no distances, since it has no registration to measure.
+  if (row.status == "ok") {
+    row.scan_to_mesh_mean = metric(metrics, "scan_to_mesh_mm", "mean");
+    row.scan_to_mesh_p95 = metric(metrics, "scan_to_mesh_mm", "p95");
+    row.mesh_to_scan_mean = metric(metrics, "mesh_to_scan_mm", "mean");
+    row.mesh_to_scan_p95 = metric(metrics, "mesh_to_scan_mm", "p95");
+  }
   const nlohmann::json timings = metrics.value("timings", nlohmann::json::object());
   row.seconds = timings.value("total", std::numeric_limits<double>::quiet_NaN());
   return row;

@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -48,8 +49,11 @@ struct SummaryRow {
   std::string reason;
   std::vector<std::string> flags;
   bool exported = false;  // In alignments.npz.
-  // Millimetres; NaN when there is no fit.
-  double scan_to_mesh_mean = 0.0, scan_to_mesh_p95 = 0.0, mesh_to_scan_mean = 0.0, mesh_to_scan_p95 = 0.0;
+  // Millimetres; NaN (an empty cell) for a failed frame, which has no registration to measure.
+  double scan_to_mesh_mean = std::numeric_limits<double>::quiet_NaN(),
+         scan_to_mesh_p95 = std::numeric_limits<double>::quiet_NaN(),
+         mesh_to_scan_mean = std::numeric_limits<double>::quiet_NaN(),
+         mesh_to_scan_p95 = std::numeric_limits<double>::quiet_NaN();
   double seconds = 0.0;
   // The flags that kept an ok frame out of alignments.npz (export_screening.h); empty otherwise.
   std::vector<std::string> withheld;
