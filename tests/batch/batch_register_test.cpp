@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "batch/batch_fixture.h"
+#include "batch/reference_run.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
@@ -26,101 +27,24 @@ namespace {
 using testing::batch_fixture;
 using testing::BatchScratch;
 namespace batch_fs = std::filesystem;
+using testing::item_dirs;
+using testing::kFrames;
+using testing::moved_dataset_copy;
+using testing::read_json;
+using testing::reference_out;
+using testing::reference_run;
+using testing::ReferenceRun;
+using testing::register_arguments;
 using testing::run_varen_process;
-
-const char* const kFrames[] = {"frame_000000", "frame_000001", "frame_000002"};
+using testing::seed_items;
+using testing::seeded_items;
+using testing::with;
 
 // The names of a metrics.json's flags.
 std::vector<std::string> flag_names(const nlohmann::json& metrics) {
   std::vector<std::string> names;
   for (const nlohmann::json& flag : metrics["flags"]) names.push_back(flag["name"].get<std::string>());
   return names;
-}
-
-// Every item folder of a finished run over the fixture: "<horse>/prototype", "<horse>/sequences/<seq>/<frame>".
-std::vector<std::string> item_dirs() {
-  std::vector<std::string> items;
-  for (const DatasetHorse& horse : read_dataset_layout(batch_fixture().dataset).horses) {
-    items.push_back(horse.name + "/prototype");
-    for (const DatasetSequence& sequence : horse.sequences)
-      for (const DatasetFrame& frame : sequence.frames)
-        items.push_back(horse.name + "/sequences/" + sequence.name + "/" + frame.name);
-  }
-  return items;
-}
-
-std::vector<std::string> register_arguments(const std::string& dataset, const std::string& out) {
-  const testing::BatchFixture& fixture = batch_fixture();
-  return {"register",          dataset,     "--out", out,      "--model", fixture.model_path, "--config",
-          fixture.config_path, "--threads", "2",     "--jobs", "2"};
-}
-
-std::vector<std::string> with(std::vector<std::string> arguments, const std::vector<std::string>& more) {
-  arguments.insert(arguments.end(), more.begin(), more.end());
-  return arguments;
-}
-
-nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse(read_file(path)); }
-
-// The reference run, shared by every test that reads outputs: the two shards of the dataset into
-// one folder (together the whole run, each item computed once), then the unsharded --resume that
-// finds every item done and writes summary.json, then `varen eval` against the ground truth.
-struct ReferenceRun {
-  std::string out;
-  nlohmann::json shards[2];
-  nlohmann::json summary;
-  std::string eval_log;
-};
-
-const ReferenceRun& reference_run() {
-  static BatchScratch scratch("reference");
-  static const ReferenceRun run = [] {
-    const testing::BatchFixture& fixture = batch_fixture();
-    ReferenceRun reference;
-    reference.out = scratch.file("out");
-    const std::vector<std::string> arguments = register_arguments(fixture.dataset, reference.out);
-    for (int shard = 0; shard < 2; ++shard) {
-      const std::string log = scratch.file("shard-" + std::to_string(shard) + ".txt");
-      EXPECT_EQ(run_varen_process(with(arguments, {"--shard", std::to_string(shard) + "/2"}), log), 0)
-          << read_file(log);
-      reference.shards[shard] = read_json(reference.out + "/summary-shard-" + std::to_string(shard) + "-of-2.json");
-    }
-    const std::string log = scratch.file("all.txt");
-    EXPECT_EQ(run_varen_process(with(arguments, {"--resume"}), log), 0) << read_file(log);
-    reference.summary = read_json(reference.out + "/summary.json");
-    reference.eval_log = scratch.file("eval.txt");
-    EXPECT_EQ(run_varen_process({"eval", reference.out, "--ground-truth", fixture.dataset + "/ground-truth", "--model",
-                                 fixture.model_path, "--threads", "2"},
-                                reference.eval_log),
-              0)
-        << read_file(reference.eval_log);
-    return reference;
-  }();
-  return run;
-}
-
-const std::string& reference_out() { return reference_run().out; }
-
-// Copies item folders of the reference run into `out` ("<horse>/prototype",
-// "<horse>/sequences/<seq>/<frame>"): a --resume run there starts with them done, so the tests
-// about later frames do not pay for the prototype fits and the first frames again.
-void seed_items(const std::string& out, const std::vector<std::string>& items) {
-  for (const std::string& item : items) {
-    batch_fs::create_directories(batch_fs::path(out + "/" + item).parent_path());
-    batch_fs::copy(reference_out() + "/" + item, out + "/" + item, batch_fs::copy_options::recursive);
-  }
-}
-
-// The prototypes and, when `first_frames`, frame_000000 of every sequence.
-std::vector<std::string> seeded_items(bool first_frames) {
-  std::vector<std::string> items;
-  for (const DatasetHorse& horse : read_dataset_layout(batch_fixture().dataset).horses) {
-    items.push_back(horse.name + "/prototype");
-    if (first_frames)
-      for (const DatasetSequence& sequence : horse.sequences)
-        items.push_back(horse.name + "/sequences/" + sequence.name + "/" + kFrames[0]);
-  }
-  return items;
 }
 
 TEST(BatchRegister, TwoShardsIntoOneFolderDoTheWholeRunOnce) {
@@ -276,10 +200,9 @@ TEST(BatchRegister, AKilledRunResumedGivesTheSameBytes) {
 }
 
 TEST(BatchRegister, ACorruptAndAnEmptyFrameAreReportedAndTheRunGoesOn) {
-  const testing::BatchFixture& fixture = batch_fixture();
   BatchScratch scratch("bad");
-  const std::string dataset = scratch.file("dataset");
-  batch_fs::copy(fixture.dataset, dataset, batch_fs::copy_options::recursive);
+  // Placed as the reference's dataset and out are, so the seeded items keep their dataset path.
+  const auto [dataset, out] = moved_dataset_copy(scratch);
   const DatasetLayout layout = read_dataset_layout(dataset);
   const DatasetSequence& first = layout.horses[0].sequences[0];
   const DatasetSequence& second = layout.horses[1].sequences[0];
@@ -289,7 +212,6 @@ TEST(BatchRegister, ACorruptAndAnEmptyFrameAreReportedAndTheRunGoesOn) {
   write_file_atomically(
       second.frames[0].path,
       "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n");
-  const std::string out = scratch.file("out");
   // The first sequence's first frame is good: it comes from the reference with the prototypes.
   std::vector<std::string> seeded = seeded_items(false);
   seeded.push_back(first.horse + "/sequences/" + first.name + "/" + first.frames[0].name);
