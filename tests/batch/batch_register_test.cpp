@@ -61,6 +61,7 @@ TEST(BatchRegister, TwoShardsIntoOneFolderDoTheWholeRunOnce) {
   EXPECT_EQ(run.summary["counts"]["frames_resumed"], 6);
   EXPECT_EQ(run.summary["counts"]["frames_ok"], 6);
   EXPECT_EQ(run.summary["counts"]["prototypes_ok"], 2);
+  EXPECT_EQ(run.summary["recomputed"], nlohmann::json::array());
 }
 
 TEST(BatchRegister, RegistersAndExportsEveryFrameNearTheGroundTruth) {

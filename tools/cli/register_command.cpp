@@ -90,7 +90,9 @@ void add_register_command(CLI::App& app) {
       ->add_option("--shard", flags->shard,
                    "Do shard i of N (0 <= i < N) of the sequences, e.g. $SLURM_ARRAY_TASK_ID/8")
       ->capture_default_str();
-  command->add_flag("--resume", flags->resume, "Keep complete, valid outputs of an earlier run; recompute the rest");
+  command->add_flag("--resume", flags->resume,
+                    "Keep complete, valid outputs of an earlier run of the same model, config and item inputs; "
+                    "recompute the rest (summary.json \"recomputed\" says why)");
   command->add_flag("--export-flagged", flags->export_flagged,
                     "Put frames flagged as far from their scan (withheld_flags of the config) into alignments.npz "
                     "too");

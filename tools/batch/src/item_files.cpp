@@ -90,32 +90,44 @@ std::optional<nlohmann::json> read_item_metrics(const std::string& dir) {
   }
 }
 
-std::optional<ItemOutputs> read_valid_item_outputs(const std::string& dir, const model::BodyModel& model,
-                                                   const RunFingerprint& fingerprint, int scan_points) {
-  std::optional<nlohmann::json> metrics = read_item_metrics(dir);
-  if (!metrics || metrics->value("status", "") != "ok" ||
-      metrics->value("run", nlohmann::json()) != fingerprint_json(fingerprint))
-    return std::nullopt;
+ItemReuse read_reusable_item_outputs(const std::string& dir, const model::BodyModel& model,
+                                     const RunFingerprint& fingerprint, const ItemInputs& inputs, int scan_points) {
+  std::error_code error;
+  if (!fs::is_regular_file(fs::path(dir) / "metrics.json", error)) return {std::nullopt, "missing"};
+  const std::optional<nlohmann::json> metrics = read_item_metrics(dir);
+  if (!metrics) return {std::nullopt, "incomplete (metrics.json unreadable)"};
+  if (metrics->value("status", "") != "ok") return {std::nullopt, "failed earlier"};
+  if (metrics->value("run", nlohmann::json()) != fingerprint_json(fingerprint))
+    return {std::nullopt, "model, config or threads changed"};
+  const std::string changed = inputs_change(metrics->value("inputs", nlohmann::json()), inputs);
+  if (!changed.empty()) return {std::nullopt, changed};
+  const fs::path base(dir);
+  std::string file;  // The file being checked, named by the reason when it fails.
+  const auto incomplete = [&] { return ItemReuse{std::nullopt, "incomplete (" + file + " unreadable)"}; };
   try {
-    const fs::path base(dir);
-    ItemOutputs outputs{*metrics, model::read_params((base / "params.json").string(), model)};
-    if (model::read_mesh((base / "model.ply").string()).num_vertices() != model.num_vertices()) return std::nullopt;
-    if (metrics->contains("refine") &&
-        model::read_mesh((base / "refined.ply").string()).num_vertices() != model.num_vertices())
-      return std::nullopt;
-    if (cleaning::read_point_cloud((base / "cleaned.ply").string(), model::Units::Metres).size() != scan_points)
-      return std::nullopt;
+    file = "params.json";
+    ItemOutputs outputs{*metrics, model::read_params((base / file).string(), model)};
+    file = "model.ply";
+    if (model::read_mesh((base / file).string()).num_vertices() != model.num_vertices()) return incomplete();
+    file = "refined.ply";
+    if (metrics->contains("refine") && model::read_mesh((base / file).string()).num_vertices() != model.num_vertices())
+      return incomplete();
+    file = "cleaned.ply";
+    if (cleaning::read_point_cloud((base / file).string(), model::Units::Metres).size() != scan_points)
+      return incomplete();
     // A post-cleaning that kept fewer points than scan_points wrote them all (flagged too_few_points).
     const bool short_scan = has_flag(*metrics, kTooFewPointsFlag);
     const int expected =
         short_scan ? metrics->value("postclean", nlohmann::json::object()).value("kept_points", -1) : scan_points;
-    if (cleaning::read_point_cloud((base / "scan.ply").string(), model::Units::Metres).size() != expected)
-      return std::nullopt;
+    file = "scan.ply";
+    if (cleaning::read_point_cloud((base / file).string(), model::Units::Metres).size() != expected)
+      return incomplete();
+    file = "personal_shape.npy";
     if (metrics->contains("personal_shape"))
-      outputs.personal_shape = model::read_personal_shape((base / "personal_shape.npy").string(), model);
-    return outputs;
+      outputs.personal_shape = model::read_personal_shape((base / file).string(), model);
+    return {std::move(outputs), ""};
   } catch (const Error&) {
-    return std::nullopt;
+    return incomplete();
   }
 }
 

@@ -34,6 +34,9 @@ nlohmann::json summary_json(const BatchSummary& summary, const BatchOptions& opt
   nlohmann::json failures = nlohmann::json::array();
   for (const BatchFailure& failure : summary.failures)
     failures.push_back({{"item", failure.item}, {"reason", failure.reason}});
+  nlohmann::json recomputed = nlohmann::json::array();
+  for (const BatchRecomputed& item : summary.recomputed)
+    recomputed.push_back({{"item", item.item}, {"reason", item.reason}});
   return {{"varen_version", version()},
           {"command_line", options.command_line},
           {"dataset", layout.root},
@@ -74,6 +77,7 @@ nlohmann::json summary_json(const BatchSummary& summary, const BatchOptions& opt
             {"withheld_flags", config.screening.withheld_flags},
             {"export_flagged", config.screening.export_flagged}}},
           {"failures", failures},
+          {"recomputed", recomputed},
           {"notes", summary.notes},
           {"timings",
            {{"total_seconds", summary.seconds},
@@ -122,8 +126,8 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
   const int jobs = std::max(1, options.jobs);
   const int threads_per_job = std::max(1, threads / jobs);
   const RunFingerprint fingerprint{path_crc32_hex(options.model_path), config.hash, threads_per_job};
-  const BatchContext context{model,   config, options, out_dir, fingerprint, step_options(config, threads_per_job),
-                             progress};
+  const BatchContext context{model,       config, options, out_dir, layout.root,
+                             fingerprint, step_options(config, threads_per_job), progress};
 
   const BatchPlan plan = plan_batch(layout, options.shard);
   const std::vector<const DatasetHorse*>& horses = plan.horses;
@@ -146,6 +150,8 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
   for (size_t h = 0; h < horses.size(); ++h) {
     prototype_of[horses[h]->name] = &prototypes[h];
     prototype_phases.add(prototypes[h].times);
+    if (!prototypes[h].recomputed.empty())
+      summary.recomputed.push_back({horses[h]->name + "/prototype", prototypes[h].recomputed});
     if (prototypes[h].ok) {
       ++summary.prototypes_ok;
     } else {
@@ -170,6 +176,7 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
     for (const auto& [flag, count] : outcome.withheld_by_flag) summary.withheld_by_flag[flag] += count;
     frame_phases.add(outcome.times);
     summary.failures.insert(summary.failures.end(), outcome.failures.begin(), outcome.failures.end());
+    summary.recomputed.insert(summary.recomputed.end(), outcome.recomputed.begin(), outcome.recomputed.end());
   }
   summary.seconds = started.seconds();
   summary.summary_path = (fs::path(out_dir) / summary_file_name(options.shard)).string();

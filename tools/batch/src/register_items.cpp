@@ -156,10 +156,11 @@ std::string fit_misses_reason(const FitReach& reach, const ExportScreening& scre
   return text;
 }
 
-// Read, clean, fit, check, refine (per `after`), post-clean and write one scan into `dir`;
-// failures are recorded there, not thrown.
+// Read, clean, fit, check, refine (per `after`), post-clean and write one scan into `dir`, with
+// `inputs` in its metrics; failures are recorded there, not thrown.
 ItemResult register_scan(const BatchContext& context, const std::string& scan_path, const std::string& item,
-                         const std::string& dir, int landmark_count, const AfterFit& after, const FitStep& fit) {
+                         const std::string& dir, const ItemInputs& inputs, int landmark_count, const AfterFit& after,
+                         const FitStep& fit) {
   ItemResult out;
   out.metrics = {{"item", item},
                  {"scan", scan_path},
@@ -167,6 +168,7 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
                  {"reason", ""},
                  {"flags", nlohmann::json::array()},
                  {"run", fingerprint_json(context.fingerprint)},
+                 {"inputs", item_inputs_json(inputs)},
                  {"landmarks", landmark_count}};
   PhaseClock clock;
   try {
@@ -377,51 +379,66 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
   const std::string item = horse.name + "/prototype";
   const std::string dir = (fs::path(context.out_dir) / horse.name / "prototype").string();
   PrototypeOutcome outcome;
+  const model::Stopwatch started;
+  if (horse.prototype_scan.empty()) {
+    outcome.reason = "no prototype scan in " + horse.name + "/prototype/";
+    write_item_failure(dir, {{"item", item},
+                             {"status", "failed"},
+                             {"reason", outcome.reason},
+                             {"flags", nlohmann::json::array()},
+                             {"run", fingerprint_json(context.fingerprint)}});
+    context.progress.report({item, "failed", outcome.reason, -1.0, started.seconds()});
+    return outcome;
+  }
+  registration::Landmarks landmarks;
+  std::string landmark_error;
+  try {
+    if (!horse.prototype_landmarks.empty())
+      landmarks = registration::read_landmarks(horse.prototype_landmarks, &context.model);
+  } catch (const Error& error) {
+    landmark_error = error.what();
+  }
+  ItemInputs inputs = item_inputs(context.dataset_root, context.out_dir, horse.prototype_scan, landmarks);
+  if (!landmark_error.empty()) inputs.landmarks_crc32.clear();
   if (context.options.resume) {
-    if (std::optional<ItemOutputs> outputs =
-            read_valid_item_outputs(dir, context.model, context.fingerprint, context.config.scan_points)) {
+    ItemReuse reuse =
+        read_reusable_item_outputs(dir, context.model, context.fingerprint, inputs, context.config.scan_points);
+    if (reuse.outputs) {
       outcome.ok = outcome.resumed = true;
-      outcome.params = outputs->params;
-      outcome.personal_shape = outputs->personal_shape;
-      context.progress.report(resumed_event(item, *outputs));
-      return outcome;
+      outcome.params = reuse.outputs->params;
+      outcome.personal_shape = reuse.outputs->personal_shape;
+      context.progress.report(resumed_event(item, *reuse.outputs));
+    } else if (reuse.reason != "missing") {
+      outcome.recomputed = reuse.reason;
     }
   }
-  const model::Stopwatch started;
-  ItemResult result;
-  if (horse.prototype_scan.empty()) {
-    result.reason = "no prototype scan in " + horse.name + "/prototype/";
-    nlohmann::json metrics = {{"item", item},
-                              {"status", "failed"},
-                              {"reason", result.reason},
-                              {"flags", nlohmann::json::array()},
-                              {"run", fingerprint_json(context.fingerprint)}};
-    write_item_failure(dir, metrics);
-  } else {
-    registration::Landmarks landmarks;
-    std::string landmark_error;
-    try {
-      if (!horse.prototype_landmarks.empty())
-        landmarks = registration::read_landmarks(horse.prototype_landmarks, &context.model);
-    } catch (const Error& error) {
-      landmark_error = error.what();
-    }
+  if (!outcome.resumed) {
     AfterFit after;
     if (context.config.personal_shape) after = {&context.steps.personal_shape, true};
-    result = register_scan(context, horse.prototype_scan, item, dir, static_cast<int>(landmarks.size()), after,
-                           [&](const model::PointCloud& scan) {
-                             if (!landmark_error.empty()) throw Error(landmark_error);
-                             return FitAttempt{registration::fit_prototype(context.model, scan, landmarks,
-                                                                           context.config.prototype, context.steps.fit),
-                                               landmarks.size() >= 3 ? "landmarks" : "principal_axes"};
-                           });
+    const ItemResult result =
+        register_scan(context, horse.prototype_scan, item, dir, inputs, static_cast<int>(landmarks.size()), after,
+                      [&](const model::PointCloud& scan) {
+                        if (!landmark_error.empty()) throw Error(landmark_error);
+                        return FitAttempt{registration::fit_prototype(context.model, scan, landmarks,
+                                                                      context.config.prototype, context.steps.fit),
+                                          landmarks.size() >= 3 ? "landmarks" : "principal_axes"};
+                      });
+    context.progress.report(event_of(item, result, started.seconds()));
+    outcome.times.add(result.metrics);
+    outcome.ok = result.ok;
+    outcome.params = result.params;
+    if (result.ok && result.personal_shape.rows() > 0) outcome.personal_shape = result.personal_shape;
+    outcome.reason = result.reason;
   }
-  context.progress.report(event_of(item, result, started.seconds()));
-  if (result.metrics.contains("timings")) outcome.times.add(result.metrics);
-  outcome.ok = result.ok;
-  outcome.params = result.params;
-  if (result.ok && result.personal_shape.rows() > 0) outcome.personal_shape = result.personal_shape;
-  outcome.reason = result.reason;
+  // Its frames record which prototype files they were tracked from; unreadable ones fail it.
+  if (outcome.ok) {
+    try {
+      outcome.fingerprint = prototype_crc32(dir, outcome.personal_shape.has_value());
+    } catch (const Error& error) {
+      outcome.ok = false;
+      outcome.reason = error.what();
+    }
+  }
   return outcome;
 }
 
@@ -436,6 +453,7 @@ SequenceOutcome run_sequence(const BatchContext& run_context, const DatasetSeque
                              run_context.config,
                              run_context.options,
                              run_context.out_dir,
+                             run_context.dataset_root,
                              run_context.fingerprint,
                              run_context.steps,
                              run_context.progress};
@@ -468,22 +486,27 @@ SequenceOutcome run_sequence(const BatchContext& run_context, const DatasetSeque
           context.progress.report({item, "failed", sequence_error, -1.0, 0.0});
           return std::nullopt;
         }
-        if (context.options.resume) {
-          if (std::optional<ItemOutputs> outputs =
-                  read_valid_item_outputs(dir, context.model, context.fingerprint, context.config.scan_points)) {
-            ++outcome.frames_ok;
-            ++outcome.frames_resumed;
-            frames.emplace_back(frame.name, outputs->metrics);
-            context.progress.report(resumed_event(item, *outputs));
-            return outputs->params;
-          }
-        }
-        const model::Stopwatch started;
         const auto marks = landmarks.find(frame.name);
         const registration::Landmarks frame_landmarks =
             marks == landmarks.end() ? registration::Landmarks{} : marks->second;
+        ItemInputs inputs = item_inputs(context.dataset_root, context.out_dir, frame.path, frame_landmarks);
+        inputs.prototype_crc32 = prototype.fingerprint;
+        inputs.start_crc32 = start_crc32(tracked.start(), context.model, tracked.placed_rigidly());
+        if (context.options.resume) {
+          ItemReuse reuse =
+              read_reusable_item_outputs(dir, context.model, context.fingerprint, inputs, context.config.scan_points);
+          if (reuse.outputs) {
+            ++outcome.frames_ok;
+            ++outcome.frames_resumed;
+            frames.emplace_back(frame.name, reuse.outputs->metrics);
+            context.progress.report(resumed_event(item, *reuse.outputs));
+            return reuse.outputs->params;
+          }
+          if (reuse.reason != "missing") outcome.recomputed.push_back({item, reuse.reason});
+        }
+        const model::Stopwatch started;
         const ItemResult result =
-            register_scan(context, frame.path, item, dir, static_cast<int>(frame_landmarks.size()),
+            register_scan(context, frame.path, item, dir, inputs, static_cast<int>(frame_landmarks.size()),
                           AfterFit{&context.steps.refine, false},
                           [&](const model::PointCloud& scan) {
                             return FitAttempt{tracked.fit(scan, frame_landmarks),

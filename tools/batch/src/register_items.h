@@ -36,6 +36,7 @@ struct BatchContext {
   const RegisterConfig& config;
   const BatchOptions& options;
   std::string out_dir;
+  std::string dataset_root;  // DatasetLayout::root: the items' dataset_path (item_inputs.h) is relative to it.
   RunFingerprint fingerprint;
   StepOptions steps;
   ProgressReporter& progress;
@@ -62,6 +63,11 @@ struct PrototypeOutcome {
   // V x 3 rest-pose displacements (model/personal_shape.h) when the run has a personal shape.
   std::optional<Eigen::MatrixX3d> personal_shape;
   std::string reason;
+  // prototype_crc32 (item_inputs.h) of its folder when ok: what its frames are tracked from.
+  std::string fingerprint;
+  // Why --resume recomputed its earlier outputs (read_reusable_item_outputs); empty when it kept
+  // them, found none or the run does not resume.
+  std::string recomputed;
   PhaseTimes times;
 };
 
@@ -72,6 +78,7 @@ struct SequenceOutcome {
   int frames_withheld = 0;                      // Ok frames left out of alignments.npz.
   std::map<std::string, int> withheld_by_flag;  // Frames withheld for each flag (a frame may count for several).
   std::vector<BatchFailure> failures;
+  std::vector<BatchRecomputed> recomputed;  // Frames whose earlier outputs --resume did not keep.
   PhaseTimes times;  // Of the frames computed.
 };
 

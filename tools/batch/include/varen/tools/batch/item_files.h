@@ -11,6 +11,7 @@
 //   personal_shape.npy  the horse's rest-pose displacements (prototypes; model/io/personal_shape_io.h)
 //   metrics.json   { "item", "status": "ok" | "failed", "reason", "flags": [{"name", "reason"}],
 //                    "run": {"model_crc32", "config_crc32", "threads"},
+//                    "inputs": the item's own inputs (item_inputs.h),
 //                    "fit": {scan_to_mesh_mm, mesh_to_scan_mm, stages, seconds} (registration/fit_io.h),
 //                    "fit_reach": {far_point_mm, points, far_points, far_fraction} (export_screening.h),
 //                    "clean": {raw_points, horse_points, points, warnings: [{name, message}]},
@@ -25,6 +26,7 @@
 
 #include "varen/model/body_model.h"
 #include "varen/model/point_cloud.h"
+#include "varen/tools/batch/item_inputs.h"
 
 namespace varen::tools {
 
@@ -52,18 +54,25 @@ void write_item_metrics(const std::string& dir, const nlohmann::json& metrics);
 void write_item_failure(const std::string& dir, const nlohmann::json& metrics);
 
 // The outputs of an earlier run in `dir`, when they are complete and valid: metrics.json says
-// "ok" with the same fingerprint, params.json reads for `model`, model.ply (and refined.ply when
-// the metrics have "refine") has the model's vertex count, cleaned.ply `scan_points` points,
-// scan.ply `scan_points` points (or, flagged too_few_points, the post-cleaning's kept_points) and,
-// when the metrics have "personal_shape", personal_shape.npy reads for `model`. std::nullopt
-// otherwise (any file missing, truncated or of other inputs); never throws for bad outputs.
+// "ok" with the same "run" fingerprint and "inputs" (item_inputs.h), params.json reads for
+// `model`, model.ply (and refined.ply when the metrics have "refine") has the model's vertex
+// count, cleaned.ply `scan_points` points, scan.ply `scan_points` points (or, flagged
+// too_few_points, the post-cleaning's kept_points) and, when the metrics have "personal_shape",
+// personal_shape.npy reads for `model`. Otherwise `outputs` is empty and `reason` says why, the
+// first of: "missing" (no metrics.json), "incomplete (metrics.json unreadable)", "failed earlier",
+// "model, config or threads changed", what inputs_change names, "incomplete (<file> unreadable)"
+// (missing, truncated or of another size). Never throws for bad outputs.
 struct ItemOutputs {
   nlohmann::json metrics;
   model::Params params;
   std::optional<Eigen::MatrixX3d> personal_shape;
 };
-std::optional<ItemOutputs> read_valid_item_outputs(const std::string& dir, const model::BodyModel& model,
-                                                   const RunFingerprint& fingerprint, int scan_points);
+struct ItemReuse {
+  std::optional<ItemOutputs> outputs;
+  std::string reason;  // Empty when `outputs` is set.
+};
+ItemReuse read_reusable_item_outputs(const std::string& dir, const model::BodyModel& model,
+                                     const RunFingerprint& fingerprint, const ItemInputs& inputs, int scan_points);
 
 // metrics.json of `dir` when it parses; std::nullopt otherwise.
 std::optional<nlohmann::json> read_item_metrics(const std::string& dir);

@@ -12,8 +12,9 @@
 // A bad frame (unreadable, empty after cleaning, a diverged fit) is recorded with its reason and
 // the run goes on. Every file is written to a temporary name and renamed, so a killed run leaves
 // only complete files; with `resume`, items whose outputs are complete and valid (same model and
-// config fingerprints) are read back instead of recomputed, which gives the same params as an
-// uninterrupted run at the same thread count (the fits are deterministic).
+// config fingerprints, same own inputs: item_inputs.h) are read back instead of recomputed, which
+// gives the same params as an uninterrupted run at the same thread count (the fits are
+// deterministic); summary.json lists the others found with the reason.
 
 #include <functional>
 #include <map>
@@ -55,6 +56,13 @@ struct BatchFailure {
   std::string reason;
 };
 
+// An item whose earlier outputs --resume found but did not keep (item_files.h
+// read_reusable_item_outputs names the reasons); items without earlier outputs are not listed.
+struct BatchRecomputed {
+  std::string item;  // Named as in BatchFailure.
+  std::string reason;
+};
+
 struct BatchSummary {
   int horses = 0;     // Horses whose prototype the run needed.
   int sequences = 0;  // Sequences of the shard.
@@ -68,6 +76,7 @@ struct BatchSummary {
   int prototypes_ok = 0;
   int prototypes_failed = 0;
   std::vector<BatchFailure> failures;
+  std::vector<BatchRecomputed> recomputed;
   std::vector<std::string> notes;  // Ignored dataset entries.
   double seconds = 0.0;
   std::string summary_path;  // The summary JSON written.
