@@ -126,8 +126,8 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
   const int jobs = std::max(1, options.jobs);
   const int threads_per_job = std::max(1, threads / jobs);
   const RunFingerprint fingerprint{path_crc32_hex(options.model_path), config.hash, threads_per_job};
-  const BatchContext context{model,       config, options, out_dir, layout.root,
-                             fingerprint, step_options(config, threads_per_job), progress};
+  const BatchContext context{
+      model, config, options, out_dir, layout.root, fingerprint, step_options(config, threads_per_job), progress};
 
   const BatchPlan plan = plan_batch(layout, options.shard);
   const std::vector<const DatasetHorse*>& horses = plan.horses;

@@ -401,7 +401,7 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
   ItemInputs inputs = item_inputs(context.dataset_root, context.out_dir, horse.prototype_scan, landmarks);
   if (!landmark_error.empty()) inputs.landmarks_crc32.clear();
   if (context.options.resume) {
-    ItemReuse reuse =
+    const ItemReuse reuse =
         read_reusable_item_outputs(dir, context.model, context.fingerprint, inputs, context.config.scan_points);
     if (reuse.outputs) {
       outcome.ok = outcome.resumed = true;
@@ -415,14 +415,14 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
   if (!outcome.resumed) {
     AfterFit after;
     if (context.config.personal_shape) after = {&context.steps.personal_shape, true};
-    const ItemResult result =
-        register_scan(context, horse.prototype_scan, item, dir, inputs, static_cast<int>(landmarks.size()), after,
-                      [&](const model::PointCloud& scan) {
-                        if (!landmark_error.empty()) throw Error(landmark_error);
-                        return FitAttempt{registration::fit_prototype(context.model, scan, landmarks,
-                                                                      context.config.prototype, context.steps.fit),
-                                          landmarks.size() >= 3 ? "landmarks" : "principal_axes"};
-                      });
+    const ItemResult result = register_scan(
+        context, horse.prototype_scan, item, dir, inputs, static_cast<int>(landmarks.size()), after,
+        [&](const model::PointCloud& scan) {
+          if (!landmark_error.empty()) throw Error(landmark_error);
+          return FitAttempt{
+              registration::fit_prototype(context.model, scan, landmarks, context.config.prototype, context.steps.fit),
+              landmarks.size() >= 3 ? "landmarks" : "principal_axes"};
+        });
     context.progress.report(event_of(item, result, started.seconds()));
     outcome.times.add(result.metrics);
     outcome.ok = result.ok;
@@ -493,7 +493,7 @@ SequenceOutcome run_sequence(const BatchContext& run_context, const DatasetSeque
         inputs.prototype_crc32 = prototype.fingerprint;
         inputs.start_crc32 = start_crc32(tracked.start(), context.model, tracked.placed_rigidly());
         if (context.options.resume) {
-          ItemReuse reuse =
+          const ItemReuse reuse =
               read_reusable_item_outputs(dir, context.model, context.fingerprint, inputs, context.config.scan_points);
           if (reuse.outputs) {
             ++outcome.frames_ok;
@@ -507,8 +507,7 @@ SequenceOutcome run_sequence(const BatchContext& run_context, const DatasetSeque
         const model::Stopwatch started;
         const ItemResult result =
             register_scan(context, frame.path, item, dir, inputs, static_cast<int>(frame_landmarks.size()),
-                          AfterFit{&context.steps.refine, false},
-                          [&](const model::PointCloud& scan) {
+                          AfterFit{&context.steps.refine, false}, [&](const model::PointCloud& scan) {
                             return FitAttempt{tracked.fit(scan, frame_landmarks),
                                               tracked.placed_rigidly() ? "placed_rigidly" : "previous_frame"};
                           });

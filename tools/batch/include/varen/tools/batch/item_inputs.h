@@ -1,10 +1,10 @@
 #pragma once
 // The fingerprint of one item's own inputs (a prototype or a sequence frame), stored as
 // metrics.json "inputs" beside the run's fingerprint ("run"): --resume keeps an item only when
-// both equal the ones it would be computed from now (item_files.h read_reusable_item_outputs).
+// both equal those of the run resuming it (item_files.h read_reusable_item_outputs).
 //   "scan_crc32"       the raw scan file's bytes
 //   "landmarks_crc32"  the item's landmarks by parsed value (metres, name order), so re-formatting
-//                      a landmark file or switching its units is no change while moving a point is
+//                      a landmark file is no change while moving a point is
 //   "prototype_crc32"  (frames) the prototype's params.json bytes and personal_shape.npy bytes
 //                      when it has one: the files the frame was tracked from, written by the run
 //                      itself, so their bytes are canonical
@@ -30,8 +30,8 @@ struct ItemInputs {
   std::string landmarks_crc32;                 // Empty when the landmark file cannot be read (the item then fails).
   std::optional<std::string> prototype_crc32;  // Frames only.
   std::optional<std::string> start_crc32;      // Frames only.
-  std::string dataset_root;
-  std::string scan_path;
+  std::string dataset_root;                    // Relative to the out folder, '/'-separated.
+  std::string scan_path;                       // Relative to the dataset root, '/'-separated.
 };
 
 nlohmann::json item_inputs_json(const ItemInputs& inputs);
@@ -55,8 +55,9 @@ std::string prototype_crc32(const std::string& dir, bool has_personal_shape);
 
 // Why an earlier item with metrics.json "inputs" `recorded` is not of `current`: "dataset path
 // changed", "scan changed", "landmarks changed", "prototype changed", "start changed" (the first
-// that differs, in this order: a frame whose scan changed also starts elsewhere), "no input
-// fingerprint" when `recorded` is not an object; empty when they are equal.
+// that differs, in this order, so a frame names its own change before one it inherits from the
+// prototype or an earlier frame), "no input fingerprint" when `recorded` is not an object; empty
+// when they are equal.
 std::string inputs_change(const nlohmann::json& recorded, const ItemInputs& current);
 
 }  // namespace varen::tools
