@@ -290,5 +290,62 @@ TEST_F(MeshIoTest, InvalidMeshIsNotWritten) {
   EXPECT_TRUE(fs::is_empty(directory_));
 }
 
+TEST_F(MeshIoTest, WriteMeshFollowsTheExtension) {
+  const TriangleMesh mesh = tetrahedron();
+  for (const char* name : {"mesh.ply", "mesh.obj", "mesh.off", "MESH.OBJ"}) {
+    SCOPED_TRACE(name);
+    write_mesh(path(name), mesh);
+    expect_same(read_mesh(path(name)), mesh);
+  }
+  EXPECT_EQ(read_file(path("mesh.ply")).rfind("ply\n", 0), 0u);
+  EXPECT_EQ(read_file(path("mesh.obj")).rfind("# varen (units: metres)\nv ", 0), 0u);
+  EXPECT_EQ(read_file(path("mesh.off")).rfind("OFF\n4 4 0\n", 0), 0u);
+}
+
+TEST_F(MeshIoTest, WriteMeshRefusesAnExtensionItCannotWrite) {
+  for (const char* name : {"mesh.stl", "mesh", "mesh.pcd"}) {
+    SCOPED_TRACE(name);
+    try {
+      write_mesh(path(name), tetrahedron());
+      FAIL() << "expected an error";
+    } catch (const Error& error) {
+      EXPECT_EQ(std::string(error.what()).rfind(path(name) + ": unsupported mesh output extension", 0), 0u)
+          << error.what();
+    }
+    EXPECT_THROW(check_mesh_extension(path(name)), Error);
+  }
+  EXPECT_NO_THROW(check_mesh_extension(path("mesh.Off")));
+  EXPECT_TRUE(fs::is_empty(directory_));
+}
+
+// A double beyond the float range would be written as infinity, which read_mesh refuses.
+TEST_F(MeshIoTest, WritersRefuseCoordinatesThatAreNotFiniteFloatsAndWriteNothing) {
+  TriangleMesh mesh = tetrahedron();
+  mesh.vertices(2, 1) = 1e200;
+  for (const char* name : {"big.ply", "big.obj", "big.off"}) {
+    SCOPED_TRACE(name);
+    try {
+      write_mesh(path(name), mesh);
+      FAIL() << "expected an error";
+    } catch (const Error& error) {
+      EXPECT_EQ(std::string(error.what()),
+                path(name) + ": vertex 2 has a coordinate that is not a finite 32-bit float (1e+200)");
+    }
+  }
+  EXPECT_THROW(write_mesh_ply(path("big.ply"), mesh, false), Error);
+  EXPECT_TRUE(fs::is_empty(directory_));
+}
+
+TEST_F(MeshIoTest, PlyHeaderNamesTheUnitsItIsWrittenIn) {
+  const TriangleMesh mesh = tetrahedron();
+  write_mesh_ply(path("m.ply"), mesh);
+  write_mesh_ply(path("mm.ply"), mesh, true, Units::Millimetres);
+  EXPECT_NE(read_file(path("m.ply")).find("comment varen (units: metres)\n"), std::string::npos);
+  EXPECT_NE(read_file(path("mm.ply")).find("comment varen (units: millimetres)\n"), std::string::npos);
+  EXPECT_LE((read_mesh(path("mm.ply"), Units::Metres).vertices - 1000.0 * mesh.vertices).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_THROW(write_mesh_ply(path("auto.ply"), mesh, true, Units::Auto), Error);
+  EXPECT_FALSE(fs::exists(path("auto.ply")));
+}
+
 }  // namespace
 }  // namespace varen::model

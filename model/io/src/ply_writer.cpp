@@ -9,6 +9,7 @@
 
 #include "varen/model/error.h"
 #include "varen/model/io/atomic_file.h"
+#include "varen/model/io/float_range.h"
 #include "varen/model/io/mesh_io.h"
 
 namespace varen::model {
@@ -71,12 +72,15 @@ void check_property_names(const TriangleMesh& mesh, const std::string& path) {
 
 }  // namespace
 
-void write_mesh_ply(const std::string& path, const TriangleMesh& mesh, bool binary) {
+void write_mesh_ply(const std::string& path, const TriangleMesh& mesh, bool binary, Units units) {
   validate_mesh(mesh, path);
   check_property_names(mesh, path);
+  if (units == Units::Auto) throw file_error(path, "PLY output units must be m or mm, not auto");
+  const Eigen::MatrixX3d vertices = (units == Units::Millimetres ? 1000.0 : 1.0) * mesh.vertices;
+  check_float_coordinates(vertices, path, "vertex");
   std::string header = "ply\n";
   header += binary ? "format binary_little_endian 1.0\n" : "format ascii 1.0\n";
-  header += "comment varen (units: metres)\n";
+  header += std::string("comment varen (units: ") + (units == Units::Millimetres ? "millimetres" : "metres") + ")\n";
   header += "element vertex " + std::to_string(mesh.num_vertices()) + "\n";
   header += "property float x\nproperty float y\nproperty float z\n";
   if (mesh.has_normals()) header += "property float nx\nproperty float ny\nproperty float nz\n";
@@ -95,7 +99,7 @@ void write_mesh_ply(const std::string& path, const TriangleMesh& mesh, bool bina
                       13 * static_cast<size_t>(mesh.num_faces()));
   body.text() += header;
   for (int v = 0; v < mesh.num_vertices(); ++v) {
-    for (int c = 0; c < 3; ++c) body.add_float(mesh.vertices(v, c));
+    for (int c = 0; c < 3; ++c) body.add_float(vertices(v, c));
     if (mesh.has_normals())
       for (int c = 0; c < 3; ++c) body.add_float(mesh.normals(v, c));
     if (mesh.has_colors())
