@@ -8,6 +8,7 @@
 #include "varen/cleaning/surface_sampling.h"
 #include "varen/model/error.h"
 #include "varen/model/io/file_extension.h"
+#include "varen/model/io/float_range.h"
 #include "varen/model/io/mesh_io.h"
 
 namespace varen::cleaning {
@@ -53,6 +54,7 @@ model::PointCloud read_point_cloud(const std::string& path, model::Units units) 
 
 void write_point_cloud_ply(const std::string& path, const model::PointCloud& cloud, bool binary) {
   model::validate_point_cloud(cloud, path);
+  model::check_float_coordinates(cloud.points, path, "point");
   model::TriangleMesh mesh;
   mesh.vertices = cloud.points;
   mesh.normals = cloud.normals;
@@ -62,14 +64,20 @@ void write_point_cloud_ply(const std::string& path, const model::PointCloud& clo
 
 void write_point_cloud_pcd(const std::string& path, const model::PointCloud& cloud, bool binary) {
   model::validate_point_cloud(cloud, path);
+  model::check_float_coordinates(cloud.points, path, "point");
   detail::write_pcd(path, cloud, binary);
 }
 
-void write_point_cloud(const std::string& path, const model::PointCloud& cloud) {
+void check_point_cloud_extension(const std::string& path) {
   const std::string extension = lower_extension(path);
-  if (extension == ".pcd") return write_point_cloud_pcd(path, cloud);
-  if (extension == ".ply") return write_point_cloud_ply(path, cloud);
-  throw file_error(path, "unsupported output extension '" + extension + "' (expected .ply or .pcd)");
+  if (extension != ".ply" && extension != ".pcd")
+    throw file_error(path, "unsupported point cloud output extension '" + extension + "' (expected .ply or .pcd)");
+}
+
+void write_point_cloud(const std::string& path, const model::PointCloud& cloud) {
+  check_point_cloud_extension(path);
+  if (lower_extension(path) == ".pcd") return write_point_cloud_pcd(path, cloud);
+  write_point_cloud_ply(path, cloud);
 }
 
 }  // namespace varen::cleaning

@@ -239,5 +239,30 @@ TEST_F(PointCloudIoTest, InvalidCloudIsNotWritten) {
   EXPECT_TRUE(fs::is_empty(directory_));
 }
 
+TEST_F(PointCloudIoTest, WritersRefuseWhatTheyCannotWriteAndWriteNothing) {
+  model::PointCloud cloud = scan_like_cloud();
+  try {
+    write_point_cloud(path("scan.obj"), cloud);
+    FAIL() << "expected an error";
+  } catch (const Error& error) {
+    EXPECT_EQ(std::string(error.what()),
+              path("scan.obj") + ": unsupported point cloud output extension '.obj' (expected .ply or .pcd)");
+  }
+  EXPECT_THROW(check_point_cloud_extension(path("scan.off")), Error);
+  EXPECT_NO_THROW(check_point_cloud_extension(path("scan.PCD")));
+  cloud.points(3, 0) = -1e300;
+  for (const char* name : {"big.ply", "big.pcd"}) {
+    SCOPED_TRACE(name);
+    try {
+      write_point_cloud(path(name), cloud);
+      FAIL() << "expected an error";
+    } catch (const Error& error) {
+      EXPECT_EQ(std::string(error.what()),
+                path(name) + ": point 3 has a coordinate that is not a finite 32-bit float (-1e+300)");
+    }
+  }
+  EXPECT_TRUE(fs::is_empty(directory_));
+}
+
 }  // namespace
 }  // namespace varen::cleaning

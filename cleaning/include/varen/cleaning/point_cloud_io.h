@@ -5,7 +5,8 @@
 // (PCL's reader: fields x y z, optionally normal_x normal_y normal_z and rgb or rgba), chosen by
 // the extension (case-insensitive). A PCD's VIEWPOINT is not applied: points stay in the frame
 // they are stored in. Write: PLY (binary little-endian by default) and PCD (binary by default),
-// atomically, with positions and normals as float.
+// atomically, with positions and normals as float; a coordinate beyond the float range is refused
+// rather than written as infinity. OBJ and OFF are not written: they hold no normals.
 
 #include <string>
 
@@ -43,10 +44,14 @@ struct PointCloudReadOptions {
 model::PointCloud read_point_cloud(const std::string& path, const PointCloudReadOptions& options = {});
 model::PointCloud read_point_cloud(const std::string& path, model::Units units);
 
-// Write `cloud` (metres) atomically. Throw varen::Error when the cloud fails validate_point_cloud
-// or the file cannot be written.
+// Write `cloud` (metres) atomically. Throw varen::Error naming the path when the cloud fails
+// validate_point_cloud, a coordinate is not a finite float, or the file cannot be written; nothing
+// is written then.
 void write_point_cloud_ply(const std::string& path, const model::PointCloud& cloud, bool binary = true);
 void write_point_cloud_pcd(const std::string& path, const model::PointCloud& cloud, bool binary = true);
+// Throws varen::Error naming `path` unless its extension is one write_point_cloud writes (.ply or
+// .pcd, case-insensitive): lets a command refuse an output name before it starts working.
+void check_point_cloud_extension(const std::string& path);
 // Either of the two, binary, chosen by the extension of `path` (.ply or .pcd, case-insensitive).
 // Throws varen::Error naming the path for any other extension.
 void write_point_cloud(const std::string& path, const model::PointCloud& cloud);
