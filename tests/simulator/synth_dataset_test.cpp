@@ -260,6 +260,11 @@ TEST(SynthWriter, MillimetreScansAreAThousandTimesTheMetreScans) {
   // Both are float: the relative rounding of each is below 6e-8.
   EXPECT_LT((millimetres - 1000.0 * metres).cwiseAbs().maxCoeff(), 2000.0 * 1.2e-7 * 2);
   EXPECT_LT((metres - scan.points).cwiseAbs().maxCoeff(), 2.0 * 1.2e-7);
+  // The header says the units the coordinates are in.
+  EXPECT_NE(read_file((dir.path() / "m" / "f.ply").string()).find("comment varen (units: metres)\n"),
+            std::string::npos);
+  EXPECT_NE(read_file((dir.path() / "mm" / "f.ply").string()).find("comment varen (units: millimetres)\n"),
+            std::string::npos);
   // The labels file is a uint8 array of one entry per point.
   const NdArray labels = parse_npy(read_file((dir.path() / "m" / "f.labels.npy").string()));
   EXPECT_EQ(labels.dtype, DType::UInt8);

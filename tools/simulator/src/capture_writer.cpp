@@ -38,7 +38,6 @@ void write_point_labels(const std::string& path, const ScanCapture& scan) {
 void write_capture_frame(const CaptureFramePaths& paths, const ScanCapture& scan, const model::TriangleMesh& horse,
                          const CaptureLayout& layout, model::Units units, const nlohmann::json& extra) {
   if (units == model::Units::Auto) throw Error("capture: output units must be m or mm, not auto");
-  const double scale = units == model::Units::Millimetres ? 1000.0 : 1.0;
   for (const std::string* path : {&paths.scan, &paths.labels, &paths.horse_faces, &paths.mesh, &paths.capture}) {
     make_parent_directory(*path);
   }
@@ -66,9 +65,9 @@ void write_capture_frame(const CaptureFramePaths& paths, const ScanCapture& scan
   write_file_atomically(paths.capture, json.dump(2) + "\n");
 
   model::TriangleMesh points;
-  points.vertices = scan.points * scale;
+  points.vertices = scan.points;
   points.faces.resize(0, 3);
-  model::write_mesh_ply(paths.scan, points);
+  model::write_mesh_ply(paths.scan, points, true, units);
 }
 
 }  // namespace varen::tools
