@@ -29,20 +29,25 @@ nlohmann::json fit_metrics_json(const FitResult& result) {
   return out;
 }
 
+std::vector<std::string> fit_output_paths(const std::string& dir, const std::string& stem) {
+  const std::string base = (std::filesystem::path(dir) / stem).string();
+  return {base + ".params.json", base + ".ply", base + ".metrics.json"};
+}
+
 void write_fit_outputs(const std::string& dir, const std::string& stem, const model::BodyModel& model,
                        const FitResult& result, model::PoseCorrectives correctives) {
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   if (error) throw file_error(dir, "cannot create the output folder: " + error.message());
-  const std::string base = (std::filesystem::path(dir) / stem).string();
-  model::write_params(base + ".params.json", result.params, model);
+  const std::vector<std::string> paths = fit_output_paths(dir, stem);
+  model::write_params(paths[0], result.params, model);
   model::EvaluateOptions options;
   options.correctives = correctives;
   model::TriangleMesh mesh;
   mesh.vertices = model::evaluate(model, result.params, options).vertices;
   mesh.faces = model.faces;
-  model::write_mesh_ply(base + ".ply", mesh);
-  write_file_atomically(base + ".metrics.json", fit_metrics_json(result).dump(2) + "\n");
+  model::write_mesh_ply(paths[1], mesh);
+  write_file_atomically(paths[2], fit_metrics_json(result).dump(2) + "\n");
 }
 
 }  // namespace varen::registration

@@ -34,20 +34,24 @@ nlohmann::json refine_metrics_json(const RefineResult& result, const FrameQualit
   return out;
 }
 
+std::vector<std::string> refine_output_paths(const std::string& dir, const std::string& stem) {
+  const std::string base = (std::filesystem::path(dir) / stem).string();
+  return {base + ".ply", base + ".displacement.npy", base + ".metrics.json"};
+}
+
 void write_refine_outputs(const std::string& dir, const std::string& stem, const Eigen::MatrixX3i& faces,
                           const RefineResult& result, const FrameQuality* quality) {
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   if (error) throw file_error(dir, "cannot create the output folder: " + error.message());
-  const std::string base = (std::filesystem::path(dir) / stem).string();
+  const std::vector<std::string> paths = refine_output_paths(dir, stem);
   model::TriangleMesh mesh;
   mesh.vertices = result.vertices;
   mesh.faces = faces;
   mesh.vertex_properties["displacement_mm"] = 1e3 * result.displacement.rowwise().norm();
-  model::write_mesh_ply(base + ".ply", mesh);
-  write_file_atomically(base + ".displacement.npy",
-                        serialize_npy(NdArray::from_matrix(result.displacement, DType::Float32)));
-  write_file_atomically(base + ".metrics.json", refine_metrics_json(result, quality).dump(2) + "\n");
+  model::write_mesh_ply(paths[0], mesh);
+  write_file_atomically(paths[1], serialize_npy(NdArray::from_matrix(result.displacement, DType::Float32)));
+  write_file_atomically(paths[2], refine_metrics_json(result, quality).dump(2) + "\n");
 }
 
 }  // namespace varen::registration

@@ -11,6 +11,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include <string>
+#include <vector>
 
 #include "varen/registration/model_fit.h"
 
@@ -19,6 +20,10 @@ namespace varen::registration {
 nlohmann::json fit_metrics_json(const FitResult& result);
 // {"mean", "median", "p95", "max", "count"} of `stats` (millimetres).
 nlohmann::json distance_stats_json(const DistanceStats& stats);
+
+// The files write_fit_outputs(dir, stem, ...) writes, in this order: params, mesh, metrics. Lets a
+// command check them against its inputs before it fits.
+std::vector<std::string> fit_output_paths(const std::string& dir, const std::string& stem);
 
 // Throws varen::Error naming the file that could not be written.
 void write_fit_outputs(const std::string& dir, const std::string& stem, const model::BodyModel& model,

@@ -15,6 +15,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include <string>
+#include <vector>
 
 #include "varen/registration/frame_quality.h"
 #include "varen/registration/refine.h"
@@ -22,6 +23,10 @@
 namespace varen::registration {
 
 nlohmann::json refine_metrics_json(const RefineResult& result, const FrameQuality* quality = nullptr);
+
+// The files write_refine_outputs(dir, stem, ...) writes, in this order: mesh, displacement,
+// metrics. Lets a command check them against its inputs before it refines.
+std::vector<std::string> refine_output_paths(const std::string& dir, const std::string& stem);
 
 // `faces` F x 3 of the refined mesh. Throws varen::Error naming the file that could not be written.
 void write_refine_outputs(const std::string& dir, const std::string& stem, const Eigen::MatrixX3i& faces,
