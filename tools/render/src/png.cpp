@@ -7,6 +7,7 @@
 
 #include "varen/model/error.h"
 #include "varen/model/io/atomic_file.h"
+#include "varen/model/io/file_extension.h"
 
 namespace varen::tools {
 
@@ -118,6 +119,15 @@ std::string encode_png(const RgbImage& image) {
   return png;
 }
 
-void write_png(const std::string& path, const RgbImage& image) { write_file_atomically(path, encode_png(image)); }
+void check_png_extension(const std::string& path) {
+  const std::string extension = model::lower_extension(path);
+  if (extension != ".png")
+    throw file_error(path, "unsupported image output extension '" + extension + "' (expected .png)");
+}
+
+void write_png(const std::string& path, const RgbImage& image) {
+  check_png_extension(path);
+  write_file_atomically(path, encode_png(image));
+}
 
 }  // namespace varen::tools

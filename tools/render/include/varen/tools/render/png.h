@@ -29,7 +29,12 @@ struct RgbImage {
 // pixel buffer does not hold width x height x 3 bytes.
 std::string encode_png(const RgbImage& image);
 
-// Writes encode_png(image) to `path` atomically. Throws varen::Error naming the path on failure.
+// Throws varen::Error naming `path` unless its extension is .png (case-insensitive): lets a
+// command refuse an output name before it starts drawing.
+void check_png_extension(const std::string& path);
+
+// Writes encode_png(image) to `path` atomically. Throws varen::Error naming the path on failure
+// and as check_png_extension does.
 void write_png(const std::string& path, const RgbImage& image);
 
 }  // namespace varen::tools
