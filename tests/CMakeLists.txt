@@ -42,6 +42,8 @@ varen_module_tests(render varen_render)
 varen_module_tests(batch varen_batch)
 varen_module_tests(evaluation varen_evaluation)
 varen_module_tests(report varen_report)
+# The command line itself: exit codes, usage errors, output checks (tools/cli/).
+varen_module_tests(cli varen_tools)
 # Long end-to-end runs: tests/slow/*_test.cpp, label slow (tools/test.sh skips them; -L slow runs them).
 varen_module_tests(slow varen_tools)
 

@@ -1,10 +1,40 @@
 #include "cli_common.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
+#include "varen/model/error.h"
 #include "varen/model/io/model_files.h"
+#include "varen/model/option_error.h"
 
 namespace varen::cli {
+namespace {
+
+std::string format_number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", value);
+  return text;
+}
+
+// " (try --units mm or auto)" when `command` has a flag for the option the error is about
+// ("points" -> --points), else nothing.
+std::string flag_hint(const CLI::App& command, const OptionError& error) {
+  std::string flag = "--" + error.option();
+  for (char& c : flag)
+    if (c == '_') c = '-';
+  if (command.get_option_no_throw(flag) == nullptr) return "";
+  return error.suggestion().empty() ? " (" + flag + ")" : " (try " + flag + " " + error.suggestion() + ")";
+}
+
+}  // namespace
+
+std::string error_line(const CLI::App& command, const std::exception& error) {
+  const auto* option_error = dynamic_cast<const OptionError*>(&error);
+  return std::string("error: ") + error.what() + (option_error ? flag_hint(command, *option_error) : "");
+}
 
 void add_model_flag(CLI::App& command, std::string& path) {
   command.add_option(
@@ -16,16 +46,54 @@ model::BodyModel load_model_flag(const std::string& path) { return model::load_m
 
 void add_threads_flag(CLI::App& command, int& threads) {
   command.add_option("--threads", threads, "Worker threads (0: every core)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(whole_number(0))
       ->capture_default_str();
 }
 
 void add_units_flag(CLI::App& command, model::Units& units) {
   command
       .add_option_function<std::string>(
-          "--units", [&units](const std::string& text) { units = model::parse_units(text, "--units"); },
+          "--units",
+          [&units](const std::string& text) {
+            // A parse error of the command line, like CLI11's own: the usage exit code.
+            try {
+              units = model::parse_units(text, "--units");
+            } catch (const Error& error) {
+              throw CLI::ValidationError(error.what());
+            }
+          },
           "Units of the scan files: m, mm or auto (auto: millimetres when the bounding-box diagonal exceeds 20)")
       ->default_str(model::units_name(units));
+}
+
+CLI::Validator whole_number(long long min, long long max) {
+  const std::string bounds = max == std::numeric_limits<long long>::max()
+                                 ? ">= " + std::to_string(min)
+                                 : "in [" + std::to_string(min) + ", " + std::to_string(max) + "]";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const long long value = std::strtoll(text.c_str(), &end, 10);
+        const bool whole = !text.empty() && end == text.c_str() + text.size() && errno == 0;
+        if (whole && value >= min && value <= max) return "";
+        return "expected a whole number " + bounds + ", got " + text;
+      },
+      "whole number " + bounds);
+}
+
+CLI::Validator real_number(double min, bool exclusive, double max) {
+  std::string bounds = (exclusive ? "> " : ">= ") + format_number(min);
+  if (std::isfinite(max)) bounds = (exclusive ? "in (" : "in [") + format_number(min) + ", " + format_number(max) + "]";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        const bool number = !text.empty() && end == text.c_str() + text.size() && std::isfinite(value);
+        if (number && (exclusive ? value > min : value >= min) && value <= max) return "";
+        return "expected a number " + bounds + ", got " + text;
+      },
+      "number " + bounds);
 }
 
 }  // namespace varen::cli

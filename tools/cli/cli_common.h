@@ -2,6 +2,8 @@
 // Flags several commands share, parsed the same way everywhere.
 
 #include <CLI/CLI.hpp>
+#include <exception>
+#include <limits>
 #include <string>
 
 #include "varen/model/body_model.h"
@@ -22,8 +24,21 @@ void add_threads_flag(CLI::App& command, int& threads);
 using model::resolve_threads;
 
 // `--units mm|m|auto` for commands that read scans; `units` keeps its value when absent. A
-// bad value throws varen::Error ("--units: expected m, mm or auto, got ...") during parsing.
+// bad value fails the parse ("--units: expected m, mm or auto, got ...", the usage exit code).
 // `units` (like every bound variable) must outlive the parse.
 void add_units_flag(CLI::App& command, model::Units& units);
+
+// The one line a command prints for a failure: "error: <what>", and for a varen::OptionError about
+// an option `command` has a flag for, the flag to try: "... (try --units mm or auto)". The library
+// words its errors in terms of the data; only here do they meet the flags.
+std::string error_line(const CLI::App& command, const std::exception& error);
+
+// Checks of numeric flags whose message says what was expected and what was given, e.g.
+// "--threads: expected a whole number >= 0, got -1" (CLI11 puts the flag in front). They read the
+// text as given, so a word ("abc") fails the same way as a number out of range.
+// A whole number in [min, max]: for integer flags.
+CLI::Validator whole_number(long long min, long long max = std::numeric_limits<long long>::max());
+// A finite number >= min (> min when `exclusive`), at most max: for floating-point flags.
+CLI::Validator real_number(double min, bool exclusive = false, double max = std::numeric_limits<double>::infinity());
 
 }  // namespace varen::cli

@@ -74,7 +74,7 @@ void add_batch_eval_command(CLI::App& app) {
                    "drift and, for true meshes of the model's topology, vertex errors");
   eval->add_option("--sample-area-mm2", flags->sample_area_mm2,
                    "True surface area per sample for the true-surface-to-registration distance (mm^2)")
-      ->check(CLI::PositiveNumber)
+      ->check(real_number(0.0, true))
       ->capture_default_str();
   eval->add_option("--config", flags->config, "Evaluation subset JSON (default: share/configs/evaluation.json)");
   eval->add_option("--quality-config", flags->quality_config,

@@ -2,23 +2,31 @@
 #include <exception>
 #include <iostream>
 
+#include "cli_common.h"
+#include "command_lookup.h"
 #include "commands.h"
-#include "varen/model/error.h"
-#include "varen/model/option_error.h"
 #include "varen/model/version.h"
 
 namespace {
 
-// " (try --units mm or auto)" when the command that ran has a flag for the option the error is
-// about ("points" -> --points), else nothing: the library's message speaks only of the data.
-std::string flag_hint(const CLI::App& app, const varen::OptionError& error) {
-  const CLI::App* command = &app;
-  while (!command->get_subcommands().empty()) command = command->get_subcommands().front();
-  std::string flag = "--" + error.option();
-  for (char& c : flag)
-    if (c == '_') c = '-';
-  if (command->get_option_no_throw(flag) == nullptr) return "";
-  return error.suggestion().empty() ? " (" + flag + ")" : " (try " + flag + " " + error.suggestion() + ")";
+// Exit codes of every command (README.md, "The commands").
+constexpr int kExitError = 1;  // bad input, failed work
+constexpr int kExitUsage = 2;  // the command line does not parse
+
+// A command line CLI11 refused: `--help` and `--version` print and exit 0; anything else is one
+// error line (or, for a missing command, the usage of the group) and the usage exit code.
+int parse_failure(const CLI::App& app, const CLI::ParseError& error, int argc, const char* const* argv) {
+  if (error.get_exit_code() == 0) return app.exit(error);
+  const varen::cli::CommandLookup lookup = varen::cli::look_up_command(app, argc, argv);
+  if (!lookup.unknown.empty()) {
+    std::cerr << "error: " << varen::cli::unknown_command_message(lookup) << "\n";
+  } else if (lookup.missing) {
+    std::cerr << lookup.group->help() << "error: varen" << (lookup.path.empty() ? "" : " " + lookup.path)
+              << " needs a command\n";
+  } else {
+    std::cerr << "error: " << error.what() << "\n";
+  }
+  return kExitUsage;
 }
 
 }  // namespace
@@ -43,16 +51,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
-    return app.exit(error);
-  } catch (const varen::OptionError& error) {
-    std::cerr << "error: " << error.what() << flag_hint(app, error) << "\n";
-    return 1;
-  } catch (const varen::Error& error) {
-    std::cerr << "error: " << error.what() << "\n";
-    return 1;
+    return parse_failure(app, error, argc, argv);
   } catch (const std::exception& error) {
-    std::cerr << "error: " << error.what() << "\n";
-    return 1;
+    // The command that ran: the deepest subcommand parsed.
+    const CLI::App* command = &app;
+    while (!command->get_subcommands().empty()) command = command->get_subcommands().front();
+    std::cerr << varen::cli::error_line(*command, error) << "\n";
+    return kExitError;
   }
   return 0;
 }

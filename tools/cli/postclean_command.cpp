@@ -85,18 +85,18 @@ void add_postclean_command(CLI::App& app) {
   command
       ->add_option("--margin", flags->margin,
                    "Growth of every box on each side in metres (default: the config's, 0.03)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(real_number(0.0));
   command
       ->add_option("--max-distance", flags->max_distance,
                    "Flag the frame when a point inside the boxes lies farther than this from the mesh, metres "
                    "(default: the config's)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(real_number(0.0));
   command
       ->add_option(
           "--max-point-distance", flags->max_point_distance,
           "Drop the points inside the boxes farther than this from the mesh, metres (default: the config's, no cut; "
           "a cut also drops horse points a poor registration missed)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(real_number(0.0));
   add_model_flag(*command, flags->model_path);
   add_units_flag(*command, flags->units);
   add_threads_flag(*command, flags->threads);

@@ -37,7 +37,7 @@ void add_report_command(CLI::App& app) {
   report->add_option("out", flags->out, "Output folder of `varen register`")->required();
   report->add_option("--out", flags->html, "The HTML file to write (default: OUT/report.html)");
   report->add_option("--clip-mm", flags->clip_mm, "Top of the heat map's colour scale (mm)")
-      ->check(CLI::PositiveNumber)
+      ->check(real_number(0.0, true))
       ->capture_default_str();
   report->add_option("--view", flags->view, "View of the pictures: side, front, top, three-quarter")
       ->capture_default_str();

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "cli_common.h"
 #include "commands.h"
 #include "synth_foreign.h"
 #include "varen/model/error.h"
@@ -34,32 +35,32 @@ struct CaptureFlags {
 
 void add_rig_flags(CLI::App& command, tools::CaptureOptions& options) {
   command.add_option("--pods", options.rig.ring_pods, "camera pods on the ring around the volume")
-      ->check(CLI::NonNegativeNumber)
+      ->check(whole_number(0))
       ->capture_default_str();
   command.add_option("--overhead-pods", options.rig.overhead_pods, "camera pods above the volume")
-      ->check(CLI::NonNegativeNumber)
+      ->check(whole_number(0))
       ->capture_default_str();
   command.add_option("--image-width", options.rig.image_width, "rays per pod across")
-      ->check(CLI::PositiveNumber)
+      ->check(whole_number(1))
       ->capture_default_str();
   command.add_option("--image-height", options.rig.image_height, "rays per pod down")
-      ->check(CLI::PositiveNumber)
+      ->check(whole_number(1))
       ->capture_default_str();
   command
       .add_option("--points-per-frame", options.points_per_frame,
                   "scale every pod's ray grid so that a frame has about this many points (0: keep the grid)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(whole_number(0))
       ->capture_default_str();
   command.add_option("--holes", options.holes.count, "random holes on the horse surface")
-      ->check(CLI::NonNegativeNumber)
+      ->check(whole_number(0))
       ->capture_default_str();
   command.add_option("--range-sigma", options.noise.range_sigma, "range noise along the ray (metres)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(real_number(0.0))
       ->capture_default_str();
   command.add_option("--outlier-fraction", options.noise.outlier_fraction, "fraction of returns that are outliers")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(real_number(0.0, false, 1.0))
       ->capture_default_str();
-  command.add_option("--threads", options.threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  command.add_option("--threads", options.threads, "worker threads (0: all cores)")->check(whole_number(0));
 }
 
 void run_capture(const CaptureFlags& flags) {
@@ -144,7 +145,7 @@ void add_capture_command(CLI::App& synth) {
   command
       ->add_option("--max-tilt", flags->options.floor.max_tilt_degrees,
                    "largest tilt of the floor (and the horse on it) against the rig, degrees")
-      ->check(CLI::Range(0.0, 10.0))
+      ->check(real_number(0.0, false, 10.0))
       ->capture_default_str();
   add_rig_flags(*command, flags->options);
   command->callback([flags] { run_capture(*flags); });
@@ -192,13 +193,13 @@ void add_dataset_command(CLI::App& synth) {
   command->add_option("--out", flags->out, "output directory")->required();
   command->add_option("--model", flags->model, "body model (default: the default horse model)");
   command->add_option("--horses", flags->options.horses, "number of horses")
-      ->check(CLI::PositiveNumber)
+      ->check(whole_number(1))
       ->capture_default_str();
   command->add_option("--frames", flags->options.frames, "frames per sequence")
-      ->check(CLI::PositiveNumber)
+      ->check(whole_number(1))
       ->capture_default_str();
   command->add_option("--sequences-per-horse", flags->options.sequences_per_horse, "motion sequences per horse")
-      ->check(CLI::NonNegativeNumber)
+      ->check(whole_number(0))
       ->capture_default_str();
   command->add_option("--motions", flags->options.motions,
                       "motions to play, in turn over horses and sequences (default: all of the motions file)");
@@ -209,7 +210,7 @@ void add_dataset_command(CLI::App& synth) {
   command
       ->add_option("--landmark-fraction", flags->options.landmark_frame_fraction,
                    "share of sequence frames with landmarks (at least one per sequence)")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(real_number(0.0, false, 1.0))
       ->capture_default_str();
   command->add_flag("--no-handler", flags->no_handler, "no handler and no lead rope");
   add_rig_flags(*command, flags->options.capture);

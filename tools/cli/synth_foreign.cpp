@@ -2,6 +2,7 @@
 
 #include <iostream>
 
+#include "cli_common.h"
 #include "varen/model/error.h"
 #include "varen/model/io/model_files.h"
 
@@ -18,7 +19,7 @@ void add_foreign_flags(CLI::App& command, ForeignFlags& flags) {
                   "with --foreign: gait definitions (default: share/configs/foreign_gaits.json)")
       ->check(CLI::ExistingFile);
   command.add_option("--vertices", flags.vertices, "with --foreign: vertex count of each horse's skin")
-      ->check(CLI::Range(500, 100000))
+      ->check(whole_number(500, 100000))
       ->capture_default_str();
 }
 
