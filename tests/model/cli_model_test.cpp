@@ -193,10 +193,43 @@ TEST_F(CliModelTest, BadParamsAreOneErrorLineAndNoMesh) {
   EXPECT_FALSE(fs::exists(path("mesh.ply")));
 }
 
-TEST_F(CliModelTest, MissingRequiredFlagsFail) {
+TEST_F(CliModelTest, MissingRequiredFlagsAreUsageErrors) {
   const CliRun result = run("model eval --model " + quoted(path("model.npz")));
-  EXPECT_NE(result.exit_code, 0);
+  EXPECT_EQ(result.exit_code, 2);
   EXPECT_NE(result.err.find("--params"), std::string::npos) << result.err;
+}
+
+TEST_F(CliModelTest, EvalWritesTheFormatOfTheOutputExtension) {
+  const model::Params params = testing::make_random_params(model_, 5);
+  model::write_params(path("params.json"), params, model_);
+  const model::ModelOutput expected = model::evaluate(model_, params);
+  for (const char* name : {"mesh.obj", "mesh.off", "mesh.PLY"}) {
+    SCOPED_TRACE(name);
+    const CliRun result = run("model eval --model " + quoted(path("model.npz")) + " --params " +
+                              quoted(path("params.json")) + " --out " + quoted(path(name)));
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    const model::TriangleMesh mesh = model::read_mesh(path(name));
+    EXPECT_LE((mesh.vertices - expected.vertices).cwiseAbs().maxCoeff(), 2.4e-7);
+    EXPECT_EQ(mesh.faces, model_.faces);
+  }
+  EXPECT_EQ(read_file(path("mesh.obj")).rfind("# varen", 0), 0u);
+  EXPECT_EQ(read_file(path("mesh.off")).rfind("OFF\n", 0), 0u);
+  const CliRun stl = run("model eval --model " + quoted(path("model.npz")) + " --params " +
+                         quoted(path("params.json")) + " --out " + quoted(path("mesh.stl")));
+  expect_one_error_line(stl, path("mesh.stl"));
+  EXPECT_NE(stl.err.find("unsupported mesh output extension '.stl' (expected .ply, .obj or .off)"), std::string::npos)
+      << stl.err;
+  EXPECT_FALSE(fs::exists(path("mesh.stl")));
+}
+
+// Betas of 1e200 give vertices beyond the float range: written, they would read back as infinity.
+TEST_F(CliModelTest, ParamsThatGiveNonFiniteVerticesAreRefusedNamingTheParams) {
+  std::ofstream(path("params.json")) << R"({"betas": [1e200]})";
+  const CliRun result = run("model eval --model " + quoted(path("model.npz")) + " --params " +
+                            quoted(path("params.json")) + " --out " + quoted(path("mesh.ply")));
+  expect_one_error_line(result, path("params.json"));
+  EXPECT_NE(result.err.find("the parameters produce non-finite vertices"), std::string::npos) << result.err;
+  EXPECT_FALSE(fs::exists(path("mesh.ply")));
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "output_check.h"
 #include "varen/cleaning/clean_report.h"
 #include "varen/cleaning/clean_scan.h"
 #include "varen/cleaning/point_cloud_io.h"
@@ -63,7 +64,23 @@ std::string output_path(const CleanFlags& flags, const std::string& input) {
   return (fs::path(flags.out) / (fs::path(input).stem().string() + ".ply")).string();
 }
 
+// Refuses, before any work, an output the writer cannot write or that would overwrite an input,
+// the prior or another output (two inputs of one stem).
+void check_clean_outputs(const CleanFlags& flags) {
+  std::vector<OutputFile> outputs;
+  for (const std::string& input : flags.inputs) {
+    outputs.push_back({output_path(flags, input), input});
+    cleaning::check_point_cloud_extension(outputs.back().path);
+  }
+  outputs.push_back({flags.report, ""});
+  std::vector<std::string> inputs = flags.inputs;
+  inputs.push_back(flags.prior);
+  check_outputs(inputs, outputs);
+}
+
 void run_clean(const CleanFlags& flags) {
+  if (flags.points <= 0) throw Error("--points: expected a positive count, got " + std::to_string(flags.points));
+  check_clean_outputs(flags);
   cleaning::CleanOptions options;
   options.resample.points = flags.points;
   options.resample.seed = flags.seed;
@@ -73,7 +90,6 @@ void run_clean(const CleanFlags& flags) {
     const model::TriangleMesh prior = model::read_mesh(flags.prior, model::Units::Auto);
     options.prior = cleaning::PriorSurface{prior.vertices, prior.faces};
   }
-  if (flags.points <= 0) throw Error("--points: expected a positive count, got " + std::to_string(flags.points));
   if (flags.inputs.size() > 1 || fs::is_directory(flags.out)) fs::create_directories(flags.out);
 
   nlohmann::json frames = nlohmann::json::array();

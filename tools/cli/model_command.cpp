@@ -6,7 +6,10 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "output_check.h"
+#include "varen/model/error.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/float_range.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/model_files.h"
 #include "varen/model/io/params_io.h"
@@ -61,15 +64,17 @@ struct EvalFlags {
 void add_eval_command(CLI::App& group) {
   auto flags = std::make_shared<EvalFlags>();
   CLI::App* eval =
-      group.add_subcommand("eval", "Pose and shape the model with a params.json and write the mesh as PLY");
+      group.add_subcommand("eval", "Pose and shape the model with a params.json and write the mesh (PLY, OBJ or OFF)");
   add_model_flag(*eval, flags->model_path);
   eval->add_option("--params", flags->params_path, "Parameters (JSON with betas, global_orient, transl, body_pose)")
       ->required();
-  eval->add_option("--out", flags->out_path, "Output mesh (.ply, binary)")->required();
+  eval->add_option("--out", flags->out_path, "Output mesh: .ply (binary), .obj or .off")->required();
   eval->add_flag("--low-res", flags->low_res, "Evaluate the low-resolution vertex prefix with its faces");
   eval->add_flag("--no-muscles", flags->no_muscles,
                  "Skip the muscle deformer (pose blend shapes are used instead when the model has them)");
   eval->callback([flags] {
+    model::check_mesh_extension(flags->out_path);
+    check_outputs({flags->params_path, flags->model_path}, {{flags->out_path, ""}});
     const model::BodyModel body = load_model_flag(flags->model_path);
     const model::Params params = model::read_params(flags->params_path, body);
     model::EvaluateOptions options;
@@ -80,7 +85,11 @@ void add_eval_command(CLI::App& group) {
     model::TriangleMesh mesh;
     mesh.faces = model::faces_of(body, options.resolution);
     mesh.vertices = model::evaluate(body, params, options).vertices;
-    model::write_mesh_ply(flags->out_path, mesh);
+    const Eigen::Index bad = model::first_row_outside_float(mesh.vertices);
+    if (bad >= 0)
+      throw file_error(flags->params_path, "the parameters produce non-finite vertices (vertex " + std::to_string(bad) +
+                                               " is NaN, infinite or beyond the float range)");
+    model::write_mesh(flags->out_path, mesh);
   });
 }
 
@@ -89,7 +98,10 @@ void add_export_command(CLI::App& group) {
   CLI::App* exporter = group.add_subcommand("export", "Write the model as the toolkit's own .npz archive");
   add_model_flag(*exporter, flags->first);
   exporter->add_option("--out", flags->second, "Output archive (.npz)")->required();
-  exporter->callback([flags] { model::save_model_npz(load_model_flag(flags->first), flags->second); });
+  exporter->callback([flags] {
+    check_outputs({flags->first}, {{flags->second, ""}});
+    model::save_model_npz(load_model_flag(flags->first), flags->second);
+  });
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.h"
+#include "output_check.h"
 #include "varen/model/io/model_files.h"
 
 namespace varen::cli {
@@ -21,6 +22,7 @@ void add_model_convert_command(CLI::App& model_group) {
       ->required();
   command->add_option("--out", *out, "Archive to write (.npz); written atomically")->required();
   command->callback([path, out] {
+    check_outputs({*path}, {{*out, ""}});
     const model::BodyModel body_model = model::load_model(*path);
     model::save_model_npz(body_model, *out);
     std::cout << "wrote " << *out << ": " << body_model.name << ", " << body_model.num_vertices() << " vertices, "

@@ -7,6 +7,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "output_check.h"
 #include "varen/cleaning/box_postclean.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/cleaning/point_selection.h"
@@ -38,6 +39,9 @@ std::string default_report_path(const std::string& out) {
 }
 
 void run_postclean(const PostcleanFlags& flags) {
+  const std::string report_path = flags.report.empty() ? default_report_path(flags.out) : flags.report;
+  cleaning::check_point_cloud_extension(flags.out);
+  check_outputs({flags.scan, flags.registration, flags.config, flags.model_path}, {{flags.out, ""}, {report_path, ""}});
   cleaning::PostcleanOptions options =
       cleaning::read_postclean_config(flags.config.empty() ? cleaning::default_postclean_config_path() : flags.config);
   if (flags.margin >= 0.0) options.margin = flags.margin;
@@ -51,7 +55,6 @@ void run_postclean(const PostcleanFlags& flags) {
   const model::TriangleMesh registration = model::read_mesh(flags.registration, model::Units::Metres);
   const cleaning::PostcleanResult result = cleaning::postclean_scan(scan, registration, body, options);
 
-  const std::string report_path = flags.report.empty() ? default_report_path(flags.out) : flags.report;
   nlohmann::json report = cleaning::postclean_report(result, options);
   report["input"] = flags.scan;
   report["registration"] = flags.registration;

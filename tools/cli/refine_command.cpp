@@ -7,6 +7,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "output_check.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
 #include "varen/model/io/params_io.h"
@@ -25,6 +26,10 @@ struct RefineFlags {
 };
 
 void run_refine(const RefineFlags& flags) {
+  const std::string stem = std::filesystem::path(flags.scan).stem().string();
+  std::vector<OutputFile> outputs;
+  for (const std::string& path : registration::refine_output_paths(flags.out, stem)) outputs.push_back({path, ""});
+  check_outputs({flags.scan, flags.params, flags.config, flags.quality, flags.model_path}, outputs);
   const model::BodyModel body = load_model_flag(flags.model_path);
   const model::Params params = model::read_params(flags.params, body);
   const model::PointCloud scan = cleaning::read_point_cloud(flags.scan, flags.units);
@@ -37,7 +42,6 @@ void run_refine(const RefineFlags& flags) {
   const registration::RefineResult result = registration::refine_registration(body, params, scan, options);
   const registration::FrameQuality quality =
       registration::assess_frame_quality(body, result.vertices, scan, quality_config);
-  const std::string stem = std::filesystem::path(flags.scan).stem().string();
   registration::write_refine_outputs(flags.out, stem, body.faces, result, &quality);
   std::cout << stem << ": scan-to-mesh mean " << result.metrics.scan_to_mesh.mean << " mm (model fit "
             << result.model_metrics.scan_to_mesh.mean << " mm), " << result.seconds << " s";

@@ -18,10 +18,12 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "output_check.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/params_io.h"
+#include "varen/tools/render/png.h"
 #include "varen/tools/render/software_renderer.h"
 
 namespace varen::cli {
@@ -119,6 +121,11 @@ void apply_poses(const model::BodyModel& model, const std::vector<std::string>& 
 }
 
 void run_render(const RenderFlags& flags) {
+  tools::check_png_extension(flags.out);
+  std::vector<std::string> inputs = flags.meshes;
+  inputs.insert(inputs.end(), flags.params.begin(), flags.params.end());
+  inputs.push_back(flags.model);
+  check_outputs(inputs, {{flags.out, ""}});
   if (flags.colors != "none" && flags.colors != "parts" && flags.colors != "muscles") {
     throw Error("--colors: expected parts, muscles or none, got '" + flags.colors + "'");
   }

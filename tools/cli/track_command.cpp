@@ -7,6 +7,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "output_check.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
 #include "varen/model/io/params_io.h"
@@ -63,6 +64,16 @@ void add_track_command(CLI::App& app) {
   add_units_flag(*track, flags->units);
   add_threads_flag(*track, flags->threads);
   track->callback([flags] {
+    const std::vector<std::filesystem::path> files = frame_files(flags->sequence);
+    std::vector<std::string> inputs = {flags->prototype, flags->personal_shape, flags->landmarks, flags->config,
+                                       flags->model_path};
+    std::vector<OutputFile> outputs;
+    for (const std::filesystem::path& file : files) {
+      inputs.push_back(file.string());
+      for (const std::string& path : registration::fit_output_paths(flags->out, file.stem().string()))
+        outputs.push_back({path, file.string()});
+    }
+    check_outputs(inputs, outputs);
     const model::BodyModel body =
         flags->personal_shape.empty()
             ? load_model_flag(flags->model_path)
@@ -71,7 +82,6 @@ void add_track_command(CLI::App& app) {
                 return model::with_personal_shape(base, model::read_personal_shape(flags->personal_shape, base),
                                                   flags->personal_shape);
               }();
-    const std::vector<std::filesystem::path> files = frame_files(flags->sequence);
     const model::Params prototype = model::read_params(flags->prototype, body);
     std::map<std::string, registration::Landmarks> landmarks;
     if (!flags->landmarks.empty()) landmarks = registration::read_sequence_landmarks(flags->landmarks, &body);
