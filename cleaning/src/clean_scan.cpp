@@ -59,16 +59,23 @@ CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options
   model::validate_point_cloud(raw, source);
   const Eigen::Vector3d extent = raw.points.colwise().maxCoeff() - raw.points.colwise().minCoeff();
   const double diagonal = extent.norm();
-  if (diagonal > options.max_scan_extent)
-    throw OptionError(file_error(source, "the scan spans " + format_metres(diagonal) + ", more than the " +
-                                             format_metres(options.max_scan_extent) +
-                                             " a capture volume can hold: is it in millimetres read as metres?"),
-                      "units", "mm or auto");
-  if (diagonal < options.min_scan_extent)
+  // The units are to blame only when the scan read in the other units would have a horse's size.
+  if (diagonal > options.max_scan_extent) {
+    const Error error = file_error(source, "the scan spans " + format_metres(diagonal) + ", more than the " +
+                                               format_metres(options.max_scan_extent) + " a capture volume can hold");
+    if (options.units != model::Units::Metres || diagonal / 1000.0 > options.max_scan_extent) throw error;
+    throw OptionError(Error(std::string(error.what()) + ": is it in millimetres read as metres?"), "units",
+                      "mm or auto");
+  }
+  if (diagonal < options.min_scan_extent) {
+    if (options.units != model::Units::Millimetres || diagonal * 1000.0 < options.min_scan_extent)
+      throw file_error(source, "the scan is degenerate: all its points lie within " + format_metres(diagonal) +
+                                   ", less than the " + format_metres(options.min_scan_extent) + " a horse needs");
     throw OptionError(file_error(source, "the scan spans only " + format_metres(diagonal) + ", less than the " +
                                              format_metres(options.min_scan_extent) +
                                              " a horse needs: is it in metres read as millimetres?"),
                       "units", "m or auto");
+  }
 
   CleanResult result;
   result.raw_points = static_cast<int>(raw.size());

@@ -97,6 +97,7 @@ TEST_F(CleanCli, UnitsMistakeNamesTheFlagOnlyInTheCli) {
   raw.points *= 1000.0;
   cleaning::CleanOptions options;
   options.source = "mm.ply";
+  options.units = model::Units::Metres;
   try {
     cleaning::clean_scan(raw, options);
     FAIL() << "expected an error";
@@ -107,6 +108,51 @@ TEST_F(CleanCli, UnitsMistakeNamesTheFlagOnlyInTheCli) {
   std::string error;
   EXPECT_EQ(run((dir / "mm.ply").string() + " --units m --out " + (dir / "out.ply").string(), &error), 1);
   EXPECT_NE(error.find("is it in millimetres read as metres? (try --units mm or auto)"), std::string::npos) << error;
+}
+
+// With several inputs a bad one is reported and the rest are cleaned; --strict stops at it.
+TEST_F(CleanCli, EveryBadInputIsReportedAndTheOthersAreCleaned) {
+  model::PointCloud raw = horse_scene();
+  cleaning::write_point_cloud_ply((dir / "good.ply").string(), raw);
+  cleaning::write_point_cloud_ply((dir / "empty.ply").string(), model::PointCloud{});
+  model::PointCloud same;
+  same.points = Eigen::MatrixX3d::Constant(100, 3, 0.5);
+  cleaning::write_point_cloud_ply((dir / "same.ply").string(), same);
+  const std::string inputs =
+      (dir / "empty.ply").string() + " " + (dir / "good.ply").string() + " " + (dir / "same.ply").string();
+  std::string error;
+  EXPECT_EQ(run(inputs + " --out " + (dir / "out").string() + " --points 3000 --threads 2", &error), 1);
+  EXPECT_EQ(error, "error: " + (dir / "empty.ply").string() +
+                       ": the scan has no points\nerror: " + (dir / "same.ply").string() +
+                       ": the scan is degenerate: all its points lie within 0 m, less than the 0.3 m a horse "
+                       "needs\nerror: 2 of 3 scans could not be cleaned (errors above)\n");
+  EXPECT_EQ(cleaning::read_point_cloud((dir / "out" / "good.ply").string(), model::Units::Metres).size(), 3000);
+  EXPECT_FALSE(fs::exists(dir / "out" / "empty.ply"));
+
+  EXPECT_EQ(run(inputs + " --out " + (dir / "strict").string() + " --points 3000 --strict", &error), 1);
+  EXPECT_EQ(error, "error: " + (dir / "empty.ply").string() + ": the scan has no points\n");
+  EXPECT_FALSE(fs::exists(dir / "strict" / "good.ply"));
+}
+
+// A scan whose points all lie in one spot is degenerate in any units: no --units hint.
+TEST_F(CleanCli, AllPointsIdenticalIsADegenerateScanNotAUnitsMistake) {
+  model::PointCloud same;
+  same.points = Eigen::MatrixX3d::Constant(100, 3, 0.5);
+  cleaning::write_point_cloud_ply((dir / "same.ply").string(), same);
+  for (const char* units : {"auto", "m", "mm"}) {
+    SCOPED_TRACE(units);
+    std::string error;
+    EXPECT_EQ(run((dir / "same.ply").string() + " --units " + units + " --out " + (dir / "o.ply").string(), &error), 1);
+    EXPECT_EQ(error,
+              "error: " + (dir / "same.ply").string() +
+                  ": the scan is degenerate: all its points lie within 0 m, less than the 0.3 m a horse needs\n");
+  }
+  // A horse in metres read as millimetres is a units mistake, and the hint fits the units given.
+  cleaning::write_point_cloud_ply((dir / "m.ply").string(), horse_scene());
+  std::string error;
+  EXPECT_EQ(run((dir / "m.ply").string() + " --units mm --out " + (dir / "o.ply").string(), &error), 1);
+  EXPECT_NE(error.find("is it in metres read as millimetres? (try --units m or auto)\n"), std::string::npos) << error;
+  EXPECT_FALSE(fs::exists(dir / "o.ply"));
 }
 
 }  // namespace

@@ -72,12 +72,22 @@ TEST(CleanScan, NonFiniteCoordinatesAreAnError) {
   EXPECT_NE(message_of(cloud).find("point 10"), std::string::npos);
 }
 
-TEST(CleanScan, MillimetresReadAsMetresAreAnError) {
+TEST(CleanScan, AnImplausibleExtentBlamesTheUnitsOnlyWhenOtherUnitsCouldFixIt) {
   model::PointCloud cloud = stable_scene().cloud();
+  CleanOptions metres, millimetres;
+  metres.units = model::Units::Metres;
+  millimetres.units = model::Units::Millimetres;
   cloud.points *= 1000.0;
-  EXPECT_NE(message_of(cloud).find("millimetres read as metres"), std::string::npos);
+  EXPECT_NE(message_of(cloud, metres)
+                .find("more than the 20 m a capture volume can hold: is it in millimetres read as "
+                      "metres?"),
+            std::string::npos);
+  EXPECT_EQ(message_of(cloud).find("read as"), std::string::npos) << message_of(cloud);
   cloud.points *= 1e-6;
-  EXPECT_NE(message_of(cloud).find("metres read as millimetres"), std::string::npos);
+  EXPECT_NE(message_of(cloud, millimetres).find("metres read as millimetres"), std::string::npos);
+  EXPECT_NE(message_of(cloud).find("the scan is degenerate: all its points lie within"), std::string::npos)
+      << message_of(cloud);
+  EXPECT_EQ(message_of(cloud, metres).find("read as"), std::string::npos) << message_of(cloud, metres);
 }
 
 TEST(CleanScan, AllFloorScanIsAnError) {

@@ -33,6 +33,7 @@ struct CleanFlags {
   int points = 20000;
   int threads = 0;
   std::uint64_t seed = 0;
+  bool strict = false;
 };
 
 Eigen::Vector3d parse_up(const std::string& text) {
@@ -78,13 +79,16 @@ void check_clean_outputs(const CleanFlags& flags) {
   check_outputs(inputs, outputs);
 }
 
-void run_clean(const CleanFlags& flags) {
+// Cleans every input; a bad one is reported on its own line and the rest are still cleaned
+// (--strict: the first bad one stops the command). Throws when any failed.
+void run_clean(const CLI::App& command, const CleanFlags& flags) {
   if (flags.points <= 0) throw Error("--points: expected a positive count, got " + std::to_string(flags.points));
   check_clean_outputs(flags);
   cleaning::CleanOptions options;
   options.resample.points = flags.points;
   options.resample.seed = flags.seed;
   options.threads = resolve_threads(flags.threads);
+  options.units = flags.units;
   if (!flags.up.empty()) options.floor.up = parse_up(flags.up);
   if (!flags.prior.empty()) {
     const model::TriangleMesh prior = model::read_mesh(flags.prior, model::Units::Auto);
@@ -93,24 +97,34 @@ void run_clean(const CleanFlags& flags) {
   if (flags.inputs.size() > 1 || fs::is_directory(flags.out)) fs::create_directories(flags.out);
 
   nlohmann::json frames = nlohmann::json::array();
+  std::size_t failed = 0;
   for (const std::string& input : flags.inputs) {
-    const model::PointCloud raw = cleaning::read_point_cloud(input, flags.units);
-    options.source = input;
-    const cleaning::CleanResult result = cleaning::clean_scan(raw, options);
-    const std::string out = output_path(flags, input);
-    cleaning::write_point_cloud(out, result.cloud);
-    for (const auto& [key, message] : result.warnings) std::cerr << "warning: " << input << ": " << message << "\n";
-    std::cout << input << " -> " << out << ": " << result.raw_points << " raw, " << result.horse_points << " horse, "
-              << result.cloud.size() << " written (" << result.seconds << " s)\n";
-    nlohmann::json frame = cleaning::clean_report(result);
-    frame["input"] = input;
-    frame["output"] = out;
-    frames.push_back(std::move(frame));
+    try {
+      const model::PointCloud raw = cleaning::read_point_cloud(input, flags.units);
+      options.source = input;
+      const cleaning::CleanResult result = cleaning::clean_scan(raw, options);
+      const std::string out = output_path(flags, input);
+      cleaning::write_point_cloud(out, result.cloud);
+      for (const auto& [key, message] : result.warnings) std::cerr << "warning: " << input << ": " << message << "\n";
+      std::cout << input << " -> " << out << ": " << result.raw_points << " raw, " << result.horse_points << " horse, "
+                << result.cloud.size() << " written (" << result.seconds << " s)\n";
+      nlohmann::json frame = cleaning::clean_report(result);
+      frame["input"] = input;
+      frame["output"] = out;
+      frames.push_back(std::move(frame));
+    } catch (const std::exception& error) {
+      if (flags.strict || flags.inputs.size() == 1) throw;
+      std::cerr << error_line(command, error) << "\n";
+      ++failed;
+    }
   }
   if (!flags.report.empty()) {
     nlohmann::json report = {{"units", "mm"}, {"prior", flags.prior}, {"frames", frames}};
     write_file_atomically(flags.report, report.dump(2) + "\n");
   }
+  if (failed > 0)
+    throw Error(std::to_string(failed) + " of " + std::to_string(flags.inputs.size()) +
+                " scans could not be cleaned (errors above)");
 }
 
 }  // namespace
@@ -132,7 +146,9 @@ void add_clean_command(CLI::App& app) {
   command->add_option("--up", flags->up, "Up direction x,y,z (default: detected from the floor)");
   command->add_option("--seed", flags->seed, "Seed of the resampling")->capture_default_str();
   add_threads_flag(*command, flags->threads);
-  command->callback([flags] { run_clean(*flags); });
+  command->add_flag("--strict", flags->strict,
+                    "Stop at the first scan that cannot be cleaned (default: report it, clean the rest, exit 1)");
+  command->callback([command, flags] { run_clean(*command, *flags); });
 }
 
 }  // namespace varen::cli

@@ -16,6 +16,7 @@
 #include "varen/cleaning/normal_estimation.h"
 #include "varen/cleaning/outlier_removal.h"
 #include "varen/cleaning/resampling.h"
+#include "varen/model/io/units.h"
 #include "varen/model/point_cloud.h"
 
 namespace varen::cleaning {
@@ -34,6 +35,10 @@ struct CleanOptions {
   // surely read in the wrong units (millimetres as metres gives kilometres).
   double min_scan_extent = 0.3;
   double max_scan_extent = 20.0;
+  // Units the scan was read in. An extent outside the plausible range is blamed on the units only
+  // when the other units would give a plausible one: too large read as metres, too small read as
+  // millimetres. Otherwise (e.g. all points in one spot) the scan itself is at fault.
+  model::Units units = model::Units::Auto;
   // Threads of the steps that run in parallel (handler removal, normals); <= 0: all cores.
   int threads = 0;
   // Name used in error messages (the input file).
@@ -77,7 +82,8 @@ struct CleanResult {
 };
 
 // Cleans one raw frame. Throws varen::Error naming options.source when: the scan is empty; a
-// coordinate is NaN or infinite; its extent is implausible (wrong units); fewer points than
+// coordinate is NaN or infinite; its extent is implausible (varen::OptionError on "units" when
+// options.units could be the cause, see CleanOptions::units); fewer points than
 // requested lie above the floor (an all-floor scan); no cluster has a horse's size; or fewer
 // points than requested remain. A scan without a floor is cleaned without that step and carries a "no_floor" warning.
 CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options = {});
