@@ -98,5 +98,13 @@ TEST_F(OutputCollisions, RenderWritesOnlyPngAndNeverOverAnInput) {
   EXPECT_EQ(error, "error: " + path("picture.jpg") + ": unsupported image output extension '.jpg' (expected .png)\n");
 }
 
+TEST_F(OutputCollisions, SynthCaptureNeverOverwritesItsMeshes) {
+  const std::string mesh = file("horse.ply");
+  std::string error;
+  EXPECT_EQ(run("synth capture --mesh " + mesh + " --out " + dir.string(), &error), 1);
+  EXPECT_EQ(error, "error: " + dir.string() + "/horse.ply: would overwrite the input " + mesh + "\n");
+  EXPECT_EQ(read_file(mesh), "x");
+}
+
 }  // namespace
 }  // namespace varen::testing

@@ -10,6 +10,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "output_check.h"
 #include "synth_foreign.h"
 #include "varen/model/error.h"
 #include "varen/model/io/mesh_io.h"
@@ -64,6 +65,17 @@ void add_rig_flags(CLI::App& command, tools::CaptureOptions& options) {
 }
 
 void run_capture(const CaptureFlags& flags) {
+  const std::string truth_dir = (std::filesystem::path(flags.out) / "ground-truth").string();
+  std::vector<OutputFile> outputs;
+  for (const std::string& mesh : flags.meshes) {
+    const tools::CaptureFramePaths paths =
+        tools::capture_frame_paths(flags.out, truth_dir, std::filesystem::path(mesh).stem().string());
+    for (const std::string* path : {&paths.scan, &paths.labels, &paths.horse_faces, &paths.mesh, &paths.capture})
+      outputs.push_back({*path, mesh});
+  }
+  std::vector<std::string> inputs = flags.meshes;
+  inputs.push_back(flags.model);
+  check_outputs(inputs, outputs);
   tools::CaptureOptions options = flags.options;
   options.handler_enabled = !flags.no_handler;
   options.floor.enabled = !flags.no_floor;
@@ -109,7 +121,6 @@ void run_capture(const CaptureFlags& flags) {
   const tools::HorseAnchors anchors =
       tools::find_horse_anchors(frames[0], Eigen::Vector3d::UnitY(), body_model ? &body_model->parts : nullptr);
   const tools::CaptureLayout layout = tools::plan_capture(frames[0], anchors, options);
-  const std::string truth_dir = (std::filesystem::path(flags.out) / "ground-truth").string();
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const std::string stem = std::filesystem::path(flags.meshes[i]).stem().string();
     const tools::ScanCapture scan = tools::capture_frame(frames[i], layout, static_cast<int>(i));
