@@ -29,6 +29,19 @@ struct FitFlags {
   int threads = 0;
 };
 
+// Refuses, before any work, an output that would overwrite an input (`fit out/scan.ply --out out`).
+void check_fit_outputs(const FitFlags& flags) {
+  const std::string stem = std::filesystem::path(flags.scan).stem().string();
+  std::vector<OutputFile> outputs;
+  for (const std::string& path : registration::fit_output_paths(flags.out, stem)) outputs.push_back({path, ""});
+  if (flags.personal_shape) {
+    for (const std::string& path : registration::refine_output_paths(flags.out, stem + ".refined"))
+      outputs.push_back({path, ""});
+    outputs.push_back({(std::filesystem::path(flags.out) / (stem + ".personal_shape.npy")).string(), ""});
+  }
+  check_outputs({flags.scan, flags.landmarks, flags.config, flags.personal_shape_config, flags.model_path}, outputs);
+}
+
 }  // namespace
 
 void add_fit_command(CLI::App& app) {
@@ -52,16 +65,7 @@ void add_fit_command(CLI::App& app) {
   add_units_flag(*fit, flags->units);
   add_threads_flag(*fit, flags->threads);
   fit->callback([flags] {
-    const std::string stem = std::filesystem::path(flags->scan).stem().string();
-    std::vector<OutputFile> outputs;
-    for (const std::string& path : registration::fit_output_paths(flags->out, stem)) outputs.push_back({path, ""});
-    if (flags->personal_shape) {
-      for (const std::string& path : registration::refine_output_paths(flags->out, stem + ".refined"))
-        outputs.push_back({path, ""});
-      outputs.push_back({(std::filesystem::path(flags->out) / (stem + ".personal_shape.npy")).string(), ""});
-    }
-    check_outputs({flags->scan, flags->landmarks, flags->config, flags->personal_shape_config, flags->model_path},
-                  outputs);
+    check_fit_outputs(*flags);
     const model::BodyModel body = load_model_flag(flags->model_path);
     const model::PointCloud scan = cleaning::read_point_cloud(flags->scan, flags->units);
     if (scan.empty()) throw file_error(flags->scan, "the scan has no points");
@@ -74,6 +78,7 @@ void add_fit_command(CLI::App& app) {
     const registration::FitResult result = registration::fit_prototype(body, scan, landmarks, schedule, options);
     const std::string rejection = registration::fit_rejection(result, schedule.acceptance, schedule.source);
     if (!rejection.empty()) throw file_error(flags->scan, "the fit is refused, nothing written: " + rejection);
+    const std::string stem = std::filesystem::path(flags->scan).stem().string();
     registration::write_fit_outputs(flags->out, stem, body, result);
     std::cout << stem << ": scan-to-mesh mean " << result.metrics.scan_to_mesh.mean << " mm, mesh-to-scan mean "
               << result.metrics.mesh_to_scan.mean << " mm, " << result.seconds << " s\n";
