@@ -44,6 +44,20 @@ std::vector<std::filesystem::path> frame_files(const std::string& dir) {
   return files;
 }
 
+// Refuses, before any work, an output that would overwrite a frame or another input (`track seq
+// --out seq`), or two frames of one stem (a.ply and a.pcd) writing the same files.
+void check_track_outputs(const TrackFlags& flags, const std::vector<std::filesystem::path>& files) {
+  std::vector<std::string> inputs = {flags.prototype, flags.personal_shape, flags.landmarks, flags.config,
+                                     flags.model_path};
+  std::vector<OutputFile> outputs;
+  for (const std::filesystem::path& file : files) {
+    inputs.push_back(file.string());
+    for (const std::string& path : registration::fit_output_paths(flags.out, file.stem().string()))
+      outputs.push_back({path, file.string()});
+  }
+  check_outputs(inputs, outputs);
+}
+
 }  // namespace
 
 void add_track_command(CLI::App& app) {
@@ -65,15 +79,7 @@ void add_track_command(CLI::App& app) {
   add_threads_flag(*track, flags->threads);
   track->callback([flags] {
     const std::vector<std::filesystem::path> files = frame_files(flags->sequence);
-    std::vector<std::string> inputs = {flags->prototype, flags->personal_shape, flags->landmarks, flags->config,
-                                       flags->model_path};
-    std::vector<OutputFile> outputs;
-    for (const std::filesystem::path& file : files) {
-      inputs.push_back(file.string());
-      for (const std::string& path : registration::fit_output_paths(flags->out, file.stem().string()))
-        outputs.push_back({path, file.string()});
-    }
-    check_outputs(inputs, outputs);
+    check_track_outputs(*flags, files);
     const model::BodyModel body =
         flags->personal_shape.empty()
             ? load_model_flag(flags->model_path)
