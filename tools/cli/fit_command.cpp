@@ -6,6 +6,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "output_check.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
 #include "varen/model/io/personal_shape_io.h"
@@ -27,6 +28,19 @@ struct FitFlags {
   model::Units units = model::Units::Auto;
   int threads = 0;
 };
+
+// Refuses, before any work, an output that would overwrite an input (`fit out/scan.ply --out out`).
+void check_fit_outputs(const FitFlags& flags) {
+  const std::string stem = std::filesystem::path(flags.scan).stem().string();
+  std::vector<OutputFile> outputs;
+  for (const std::string& path : registration::fit_output_paths(flags.out, stem)) outputs.push_back({path, ""});
+  if (flags.personal_shape) {
+    for (const std::string& path : registration::refine_output_paths(flags.out, stem + ".refined"))
+      outputs.push_back({path, ""});
+    outputs.push_back({(std::filesystem::path(flags.out) / (stem + ".personal_shape.npy")).string(), ""});
+  }
+  check_outputs({flags.scan, flags.landmarks, flags.config, flags.personal_shape_config, flags.model_path}, outputs);
+}
 
 }  // namespace
 
@@ -51,6 +65,7 @@ void add_fit_command(CLI::App& app) {
   add_units_flag(*fit, flags->units);
   add_threads_flag(*fit, flags->threads);
   fit->callback([flags] {
+    check_fit_outputs(*flags);
     const model::BodyModel body = load_model_flag(flags->model_path);
     const model::PointCloud scan = cleaning::read_point_cloud(flags->scan, flags->units);
     if (scan.empty()) throw file_error(flags->scan, "the scan has no points");

@@ -7,6 +7,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "output_check.h"
 #include "varen/cleaning/box_postclean.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/cleaning/point_selection.h"
@@ -38,6 +39,9 @@ std::string default_report_path(const std::string& out) {
 }
 
 void run_postclean(const PostcleanFlags& flags) {
+  const std::string report_path = flags.report.empty() ? default_report_path(flags.out) : flags.report;
+  cleaning::check_point_cloud_extension(flags.out);
+  check_outputs({flags.scan, flags.registration, flags.config, flags.model_path}, {{flags.out, ""}, {report_path, ""}});
   cleaning::PostcleanOptions options =
       cleaning::read_postclean_config(flags.config.empty() ? cleaning::default_postclean_config_path() : flags.config);
   if (flags.margin >= 0.0) options.margin = flags.margin;
@@ -51,7 +55,6 @@ void run_postclean(const PostcleanFlags& flags) {
   const model::TriangleMesh registration = model::read_mesh(flags.registration, model::Units::Metres);
   const cleaning::PostcleanResult result = cleaning::postclean_scan(scan, registration, body, options);
 
-  const std::string report_path = flags.report.empty() ? default_report_path(flags.out) : flags.report;
   nlohmann::json report = cleaning::postclean_report(result, options);
   report["input"] = flags.scan;
   report["registration"] = flags.registration;
@@ -85,18 +88,18 @@ void add_postclean_command(CLI::App& app) {
   command
       ->add_option("--margin", flags->margin,
                    "Growth of every box on each side in metres (default: the config's, 0.03)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(real_number(0.0));
   command
       ->add_option("--max-distance", flags->max_distance,
                    "Flag the frame when a point inside the boxes lies farther than this from the mesh, metres "
                    "(default: the config's)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(real_number(0.0));
   command
       ->add_option(
           "--max-point-distance", flags->max_point_distance,
           "Drop the points inside the boxes farther than this from the mesh, metres (default: the config's, no cut; "
           "a cut also drops horse points a poor registration missed)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(real_number(0.0));
   add_model_flag(*command, flags->model_path);
   add_units_flag(*command, flags->units);
   add_threads_flag(*command, flags->threads);
