@@ -106,5 +106,28 @@ TEST_F(OutputCollisions, SynthCaptureNeverOverwritesItsMeshes) {
   EXPECT_EQ(read_file(mesh), "x");
 }
 
+TEST_F(OutputCollisions, RegisterNeverWritesIntoItsDataset) {
+  const std::string dataset = path("horses");
+  file("horses/horse_000/prototype/scan.ply", "raw bytes");
+  std::string error;
+  EXPECT_EQ(run("register " + dataset + " --out " + dataset, &error), 1);
+  EXPECT_EQ(error, "error: " + dataset + ": the output folder is the input folder " + dataset + "\n");
+  const std::string inside = path("horses/run");
+  EXPECT_EQ(run("register " + dataset + " --out " + inside, &error), 1);
+  EXPECT_EQ(error, "error: " + inside + ": the output folder would be inside the input folder " + dataset + "\n");
+  EXPECT_EQ(run("register " + dataset + " --out " + path("horses/horse_000/../"), &error), 1);
+  EXPECT_NE(error.find("the output folder is the input folder"), std::string::npos) << error;
+  EXPECT_EQ(read_file(path("horses/horse_000/prototype/scan.ply")), "raw bytes");
+  EXPECT_FALSE(fs::exists(inside));
+}
+
+TEST_F(OutputCollisions, ModelBuildNeverOverwritesItsRecipe) {
+  const std::string recipe = file("recipe.json", "{}");
+  std::string error;
+  EXPECT_EQ(run("model build --recipe " + recipe + " --out " + recipe, &error), 1);
+  EXPECT_EQ(error, "error: " + recipe + ": would overwrite the input " + recipe + "\n");
+  EXPECT_EQ(read_file(recipe), "{}");
+}
+
 }  // namespace
 }  // namespace varen::testing

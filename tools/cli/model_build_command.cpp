@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "output_check.h"
 #include "varen/model/io/model_files.h"
 #include "varen/tools/builder/default_model_builder.h"
 
@@ -46,6 +47,7 @@ void add_model_build_command(CLI::App& model_group) {
   build->add_option("--out", flags->out_path, "Output model archive (.npz)")->required();
   build->add_flag("--quiet", flags->quiet, "Do not print the build summary");
   build->callback([flags] {
+    check_outputs({flags->recipe_path}, {{flags->out_path, flags->recipe_path}});
     const nlohmann::json recipe = tools::read_recipe(flags->recipe_path);
     tools::DefaultModelReport report;
     const model::BodyModel body = tools::build_default_model(recipe, &report, flags->recipe_path);

@@ -44,4 +44,14 @@ void check_outputs(const std::vector<std::string>& inputs, const std::vector<Out
   }
 }
 
+void check_output_folder(const std::string& input, const std::string& out) {
+  const fs::path folder = canonical(input), inside = canonical(out);
+  for (fs::path at = inside; !at.empty(); at = at.parent_path()) {
+    if (at == folder || same_file(at.string(), input))
+      throw file_error(out, at == inside ? "the output folder is the input folder " + input
+                                         : "the output folder would be inside the input folder " + input);
+    if (at == at.parent_path()) break;
+  }
+}
+
 }  // namespace varen::cli

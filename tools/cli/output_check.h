@@ -22,4 +22,10 @@ bool same_file(const std::string& a, const std::string& b);
 // <from>" / "... (also as <other>)"). Empty paths are skipped.
 void check_outputs(const std::vector<std::string>& inputs, const std::vector<OutputFile>& outputs);
 
+// Throws varen::Error when the output folder `out` is the input folder `input` or lies inside it
+// ("<out>: the output folder would be inside the input folder <input>"): a batch run writes files
+// named like its inputs (<horse>/prototype/scan.ply), which would overwrite them, and the next
+// run would read its own outputs as input.
+void check_output_folder(const std::string& input, const std::string& out);
+
 }  // namespace varen::cli

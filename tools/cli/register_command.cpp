@@ -8,6 +8,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "output_check.h"
 #include "varen/model/error.h"
 #include "varen/model/io/model_files.h"
 #include "varen/tools/batch/dataset_layout.h"
@@ -28,6 +29,7 @@ struct RegisterFlags {
 };
 
 void run_register(const RegisterFlags& flags) {
+  check_output_folder(flags.dataset, flags.out);
   tools::BatchOptions options;
   options.shard = tools::parse_shard(flags.shard, "--shard");
   if (flags.jobs < 1) throw Error("--jobs: expected a positive count, got " + std::to_string(flags.jobs));

@@ -175,6 +175,7 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     clock.start();
     cleaning::CleanOptions clean_options = context.steps.clean;
     clean_options.source = scan_path;
+    clean_options.units = context.options.units;
     const cleaning::CleanResult clean = cleaning::clean_scan(raw, clean_options);
     clock.stop("clean");
     out.metrics["clean"] = cleaning::clean_report(clean);
