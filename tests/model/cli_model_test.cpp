@@ -190,6 +190,12 @@ TEST_F(CliModelTest, BadParamsAreOneErrorLineAndNoMesh) {
   const CliRun too_many = run(eval + quoted(path("params.json")));
   expect_one_error_line(too_many, path("params.json"));
   EXPECT_NE(too_many.err.find("key 'betas'"), std::string::npos) << too_many.err;
+  // Cut off mid-file, as by a full disk or a killed writer: truncated, not a NaN.
+  std::ofstream(path("truncated.json")) << "{\"betas\": [0.1, 0.2";
+  const CliRun truncated = run(eval + quoted(path("truncated.json")));
+  expect_one_error_line(truncated, path("truncated.json"));
+  EXPECT_NE(truncated.err.find("unexpected end of input"), std::string::npos) << truncated.err;
+  EXPECT_EQ(truncated.err.find("NaN"), std::string::npos) << truncated.err;
   EXPECT_FALSE(fs::exists(path("mesh.ply")));
 }
 
