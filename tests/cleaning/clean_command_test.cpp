@@ -86,7 +86,7 @@ TEST_F(CleanCli, BadInputsFailWithOneLineAndNoOutput) {
   EXPECT_EQ(run((dir / "mm.ply").string() + " --units m --out " + out, &error), 1);
   EXPECT_NE(error.find("millimetres read as metres"), std::string::npos) << error;
 
-  EXPECT_EQ(run((dir / "mm.ply").string() + " --up 0,0 --out " + out, &error), 1);
+  EXPECT_EQ(run((dir / "mm.ply").string() + " --up 0,0 --out " + out, &error), 2);  // A usage error.
   EXPECT_NE(error.find("--up: expected three numbers"), std::string::npos) << error;
   EXPECT_FALSE(fs::exists(out));
 }

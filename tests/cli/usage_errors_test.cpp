@@ -76,6 +76,31 @@ TEST_F(UsageErrors, NumbersOutOfRangeSayWhatWasExpected) {
                      "error: --vertices: expected a whole number in [500, 100000], got 10");
 }
 
+// Values the parser takes but the command cannot use are usage errors too, refused before any
+// file is read (none of these files exist).
+TEST_F(UsageErrors, FlagValuesTheCommandCannotUseAreUsageErrors) {
+  std::string error;
+  expect_usage_error(run("register " + path("d") + " --out " + path("o") + " --jobs 0", &error), error,
+                     "error: --jobs: expected a positive count, got 0");
+  expect_usage_error(run("register " + path("d") + " --out " + path("o") + " --shard 3/2", &error), error,
+                     "error: --shard: expected i/N with 0 <= i < N (e.g. 0/4), got '3/2'");
+  expect_usage_error(run("clean scan.ply --out o.ply --points 0", &error), error,
+                     "error: --points: expected a positive count, got 0");
+  expect_usage_error(run("clean scan.ply --out o.ply --up 0,1", &error), error,
+                     "error: --up: expected three numbers x,y,z, got '0,1'");
+  expect_usage_error(run("render --out " + path("r.png") + " --colors rainbow", &error), error,
+                     "error: --colors: expected parts, muscles or none, got 'rainbow'");
+  run("render --out " + path("r.png") + " --view top-down", &error);
+  EXPECT_NE(error.find("top-down"), std::string::npos) << error;
+  EXPECT_EQ(run("render --out " + path("r.png") + " --view top-down", &error), 2) << error;
+  expect_usage_error(run("synth dataset --out " + path("d") + " --units auto", &error), error,
+                     "error: --units: expected m or mm for the output, got 'auto'");
+  expect_usage_error(run("synth dataset --out " + path("d") + " --gait gallop", &error), error,
+                     "error: --gait, --gaits-file: need --foreign");
+  EXPECT_FALSE(std::filesystem::exists(path("o")));
+  EXPECT_FALSE(std::filesystem::exists(path("d")));
+}
+
 TEST_F(UsageErrors, BadInputIsAnErrorNotAUsageError) {
   std::string error;
   EXPECT_EQ(run("clean " + path("missing.ply") + " --out " + path("o.ply"), &error), 1) << error;

@@ -88,7 +88,7 @@ TEST_F(RenderCommand, BadInputGivesOneErrorLineAndNoImage) {
   const varen::model::BodyModel model = varen::testing::make_random_model(varen::testing::RandomModelSpec::small());
   varen::model::save_model_npz(model, path("model.npz"));
   const CliRun unknown_view = run_cli("--model " + path("model.npz") + " --view back --out " + path("x.png"));
-  EXPECT_EQ(unknown_view.status, 1);
+  EXPECT_EQ(unknown_view.status, 2);  // A flag value the command cannot use: a usage error.
   EXPECT_NE(unknown_view.output.find("error: unknown view 'back' (known: side, front, top, three-quarter)"),
             std::string::npos)
       << unknown_view.output;

@@ -66,7 +66,7 @@ TEST_F(SynthCli, SameSeedSameBytesAndMillimetresAreAThousandTimesMetres) {
 
 TEST_F(SynthCli, BadUnitsAndPartsWithoutAModelAreOneLineErrors) {
   const CliRun units = capture("u", "--units auto");
-  EXPECT_EQ(units.status, 1);
+  EXPECT_EQ(units.status, 2);  // A flag value the command cannot use: a usage error.
   EXPECT_NE(units.output.find("error: --units"), std::string::npos) << units.output;
   EXPECT_FALSE(fs::exists(dir_ / "u" / "horse.ply"));
   const CliRun part = capture("p", "--remove-part Head --model " + (dir_ / "missing.npz").string());

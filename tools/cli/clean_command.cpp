@@ -46,13 +46,13 @@ Eigen::Vector3d parse_up(const std::string& text) {
       values.push_back(std::stod(item, &used));
       if (used != item.size()) throw std::invalid_argument(item);
     } catch (const std::exception&) {
-      throw Error("--up: expected three numbers x,y,z, got '" + text + "'");
+      throw UsageError("--up: expected three numbers x,y,z, got '" + text + "'");
     }
   }
-  if (values.size() != 3) throw Error("--up: expected three numbers x,y,z, got '" + text + "'");
+  if (values.size() != 3) throw UsageError("--up: expected three numbers x,y,z, got '" + text + "'");
   const Eigen::Vector3d up(values[0], values[1], values[2]);
   if (!up.allFinite() || !(up.norm() > 0))
-    throw Error("--up: expected a non-zero finite direction, got '" + text + "'");
+    throw UsageError("--up: expected a non-zero finite direction, got '" + text + "'");
   return up.normalized();
 }
 
@@ -82,7 +82,7 @@ void check_clean_outputs(const CleanFlags& flags) {
 // Cleans every input; a bad one is reported on its own line and the rest are still cleaned
 // (--strict: the first bad one stops the command). Throws when any failed.
 void run_clean(const CLI::App& command, const CleanFlags& flags) {
-  if (flags.points <= 0) throw Error("--points: expected a positive count, got " + std::to_string(flags.points));
+  if (flags.points <= 0) throw UsageError("--points: expected a positive count, got " + std::to_string(flags.points));
   check_clean_outputs(flags);
   cleaning::CleanOptions options;
   options.resample.points = flags.points;

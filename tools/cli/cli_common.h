@@ -7,6 +7,7 @@
 #include <string>
 
 #include "varen/model/body_model.h"
+#include "varen/model/error.h"
 #include "varen/model/io/units.h"
 #include "varen/model/parallel_for.h"
 
@@ -27,6 +28,27 @@ using model::resolve_threads;
 // bad value fails the parse ("--units: expected m, mm or auto, got ...", the usage exit code).
 // `units` (like every bound variable) must outlive the parse.
 void add_units_flag(CLI::App& command, model::Units& units);
+
+// A flag value the parser took but the command cannot (--jobs 0, --view top, --shard 3/2): a
+// usage error like the parser's own, so the command exits 2 as for any command line that does
+// not parse (main.cpp), not 1 as for bad input files.
+class UsageError : public Error {
+ public:
+  using Error::Error;
+};
+
+// The result of `interpret()`, a parse of flag values that throws varen::Error when they are bad,
+// with that error thrown as a UsageError.
+template <typename Interpret>
+auto usage_checked(Interpret&& interpret) -> decltype(interpret()) {
+  try {
+    return interpret();
+  } catch (const UsageError&) {
+    throw;
+  } catch (const Error& error) {
+    throw UsageError(error.what());
+  }
+}
 
 // The one line a command prints for a failure: "error: <what>", and for a varen::OptionError about
 // an option `command` has a flag for, the flag to try: "... (try --units mm or auto)". The library

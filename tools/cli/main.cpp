@@ -52,6 +52,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     return parse_failure(app, error, argc, argv);
+  } catch (const varen::cli::UsageError& error) {
+    std::cerr << "error: " << error.what() << "\n";
+    return kExitUsage;
   } catch (const std::exception& error) {
     // The command that ran: the deepest subcommand parsed.
     const CLI::App* command = &app;

@@ -31,8 +31,8 @@ struct RegisterFlags {
 void run_register(const RegisterFlags& flags) {
   check_output_folder(flags.dataset, flags.out);
   tools::BatchOptions options;
-  options.shard = tools::parse_shard(flags.shard, "--shard");
-  if (flags.jobs < 1) throw Error("--jobs: expected a positive count, got " + std::to_string(flags.jobs));
+  options.shard = usage_checked([&] { return tools::parse_shard(flags.shard, "--shard"); });
+  if (flags.jobs < 1) throw UsageError("--jobs: expected a positive count, got " + std::to_string(flags.jobs));
   options.jobs = flags.jobs;
   options.threads = resolve_threads(flags.threads);
   options.resume = flags.resume;

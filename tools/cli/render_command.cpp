@@ -107,11 +107,11 @@ model::Params params_with_betas(const model::BodyModel& model, const std::vector
 void apply_poses(const model::BodyModel& model, const std::vector<std::string>& poses, model::Params& params) {
   for (const std::string& pose : poses) {
     const size_t equals = pose.find('=');
-    if (equals == std::string::npos) throw Error("--pose: expected JOINT=rx,ry,rz (degrees), got '" + pose + "'");
+    if (equals == std::string::npos) throw UsageError("--pose: expected JOINT=rx,ry,rz (degrees), got '" + pose + "'");
     const int joint = model.joint_index(pose.substr(0, equals));
     const std::vector<double> angles = parse_numbers(pose.substr(equals + 1), "--pose");
     if (angles.size() != 3)
-      throw Error("--pose: expected three angles (degrees) for joint '" + pose.substr(0, equals) + "'");
+      throw UsageError("--pose: expected three angles (degrees) for joint '" + pose.substr(0, equals) + "'");
     const Eigen::Vector3d axis_angle = Eigen::Vector3d(angles[0], angles[1], angles[2]) * M_PI / 180.0;
     if (joint == 0)
       params.global_orient = axis_angle;
@@ -127,11 +127,12 @@ void run_render(const RenderFlags& flags) {
   inputs.push_back(flags.model);
   check_outputs(inputs, {{flags.out, ""}});
   if (flags.colors != "none" && flags.colors != "parts" && flags.colors != "muscles") {
-    throw Error("--colors: expected parts, muscles or none, got '" + flags.colors + "'");
+    throw UsageError("--colors: expected parts, muscles or none, got '" + flags.colors + "'");
   }
   std::vector<tools::ViewName> views;
-  for (const std::string& name : split(flags.views, ',')) views.push_back(tools::parse_view_name(name));
-  if (views.empty()) throw Error("--view: no view given");
+  for (const std::string& name : split(flags.views, ','))
+    views.push_back(usage_checked([&] { return tools::parse_view_name(name); }));
+  if (views.empty()) throw UsageError("--view: no view given");
 
   // Each scene is one row of tiles.
   std::vector<std::vector<tools::RenderMesh>> scenes;

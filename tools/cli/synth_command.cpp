@@ -79,9 +79,9 @@ void run_capture(const CaptureFlags& flags) {
   tools::CaptureOptions options = flags.options;
   options.handler_enabled = !flags.no_handler;
   options.floor.enabled = !flags.no_floor;
-  const model::Units units = model::parse_units(flags.units, "--units");
-  if (units == model::Units::Auto) throw Error("--units: expected m or mm for the output, got 'auto'");
-  const model::Units mesh_units = model::parse_units(flags.mesh_units, "--mesh-units");
+  const model::Units units = usage_checked([&] { return model::parse_units(flags.units, "--units"); });
+  if (units == model::Units::Auto) throw UsageError("--units: expected m or mm for the output, got 'auto'");
+  const model::Units mesh_units = usage_checked([&] { return model::parse_units(flags.mesh_units, "--mesh-units"); });
 
   std::vector<model::TriangleMesh> frames;
   for (const std::string& path : flags.meshes) frames.push_back(model::read_mesh(path, mesh_units));
@@ -174,8 +174,8 @@ struct DatasetFlags {
 
 void run_dataset(DatasetFlags flags) {
   tools::SynthDatasetOptions& options = flags.options;
-  options.units = model::parse_units(flags.units, "--units");
-  if (options.units == model::Units::Auto) throw Error("--units: expected m or mm for the output, got 'auto'");
+  options.units = usage_checked([&] { return model::parse_units(flags.units, "--units"); });
+  if (options.units == model::Units::Auto) throw UsageError("--units: expected m or mm for the output, got 'auto'");
   options.capture.handler_enabled = !flags.no_handler;
   if (flags.foreign.enabled) {
     run_foreign_dataset(flags.foreign, options, flags.model, flags.out,
@@ -183,7 +183,7 @@ void run_dataset(DatasetFlags flags) {
     return;
   }
   if (!flags.foreign.gaits.empty() || !flags.foreign.gaits_file.empty())
-    throw Error("--gait, --gaits-file: need --foreign");
+    throw UsageError("--gait, --gaits-file: need --foreign");
   const std::string model_path = model::resolve_model_path(flags.model);
   const model::BodyModel body_model = model::load_model(model_path);
   const std::string motions_path = flags.motions_file.empty() ? tools::default_motions_path() : flags.motions_file;

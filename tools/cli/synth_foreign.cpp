@@ -26,7 +26,7 @@ void add_foreign_flags(CLI::App& command, ForeignFlags& flags) {
 void run_foreign_dataset(const ForeignFlags& flags, const tools::SynthDatasetOptions& base,
                          const std::string& model_path, const std::string& out, bool motions_given) {
   if (motions_given)
-    throw Error("--motions, --motions-file: the foreign horses play gaits, use --gait and --gaits-file");
+    throw UsageError("--motions, --motions-file: the foreign horses play gaits, use --gait and --gaits-file");
   const model::BodyModel model = model::load_model(model::resolve_model_path(model_path));
   tools::ForeignDatasetOptions options;
   options.horses = base.horses;
