@@ -309,6 +309,8 @@ TEST(ModelNpz, BadValuesAreNamed) {
       {"v.npz", "'muscle_labels'"});
   expect_error([&] { model_from_npz_arrays(with("meta", NdArray::from_string("{not json")), "v.npz"); },
                {"v.npz", "'meta'", "JSON"});
+  expect_error([&] { model_from_npz_arrays(with("meta", NdArray::from_string(R"({"name": "a", "name": "b"})")), "v.npz"); },
+               {"v.npz: key 'meta.name': duplicate key"});
 
   auto meta_with = [&](const std::string& field, const nlohmann::json& value) {
     auto meta = nlohmann::json::parse(good.at("meta").string_at(0));

@@ -17,7 +17,7 @@ using nlohmann::json;
 // rejects a key repeated within one object (nlohmann-json keeps the last one).
 class KeyPathTracker {
  public:
-  explicit KeyPathTracker(const std::string& source) : source_(source) {}
+  KeyPathTracker(const std::string& source, const std::string& root) : source_(source), root_(root) {}
 
   bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
     switch (event) {
@@ -51,9 +51,10 @@ class KeyPathTracker {
     return true;
   }
 
-  // The key path of the value being parsed ("" at the top level or between keys of the root).
+  // The key path of the value being parsed (the root's path at the top level or between keys of
+  // the root).
   std::string path() const {
-    std::string out;
+    std::string out = root_;
     for (const Frame& frame : frames_) {
       if (frame.array) {
         out += "[" + std::to_string(frame.index) + "]";
@@ -83,6 +84,7 @@ class KeyPathTracker {
   }
 
   const std::string& source_;
+  const std::string& root_;
   std::vector<Frame> frames_;
 };
 
@@ -100,8 +102,8 @@ std::string shown(const json& value) {
 
 }  // namespace
 
-json parse_json(const std::string& text, const std::string& source) {
-  KeyPathTracker tracker(source);
+json parse_json(const std::string& text, const std::string& source, const std::string& root) {
+  KeyPathTracker tracker(source, root);
   try {
     return json::parse(text, std::ref(tracker));
   } catch (const json::exception& error) {

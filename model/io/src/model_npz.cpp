@@ -8,6 +8,7 @@
 #include <set>
 
 #include "varen/model/error.h"
+#include "varen/model/io/json_config.h"
 #include "varen/model/io/model_files.h"
 #include "varen/model/io/npz.h"
 
@@ -132,6 +133,7 @@ class ArchiveReader {
   }
 
   Error error(const std::string& key, const std::string& message) const { return key_error(source_, key, message); }
+  const std::string& source() const { return source_; }
 
  private:
   const Arrays& arrays_;
@@ -155,12 +157,7 @@ struct Meta {
 
 Meta read_meta(const ArchiveReader& archive) {
   const std::vector<std::string> text = archive.strings("meta", {});
-  nlohmann::json meta;
-  try {
-    meta = nlohmann::json::parse(text.front());
-  } catch (const nlohmann::json::exception& error) {
-    throw archive.error("meta", std::string("is not valid JSON: ") + error.what());
-  }
+  const nlohmann::json meta = parse_json(text.front(), archive.source(), "meta");
   if (!meta.is_object()) throw archive.error("meta", "expected a JSON object");
   auto field = [&](const char* name, nlohmann::json::value_t type, const char* what) -> const nlohmann::json& {
     if (!meta.contains(name) || meta[name].type() != type)

@@ -19,8 +19,10 @@ namespace varen::model {
 
 // Parses `text`. Throws varen::Error naming `source` and, when known, the key path where the parse
 // stopped: invalid JSON (including truncation and NaN/Infinity, which JSON lacks), a number that
-// overflows a double, or a key that appears twice in the same object.
-nlohmann::json parse_json(const std::string& text, const std::string& source);
+// overflows a double, or a key that appears twice in the same object. `root` is the key path of
+// the document itself when it is one value of a larger file (a model archive's "meta"), and
+// prefixes every path named.
+nlohmann::json parse_json(const std::string& text, const std::string& source, const std::string& root = "");
 
 // Reads and parses the file at `path`; errors name `path`. Throws varen::Error if it cannot be read.
 nlohmann::json read_json_file(const std::string& path);
