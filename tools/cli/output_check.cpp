@@ -1,6 +1,9 @@
 #include "output_check.h"
 
+#include <sys/stat.h>
+
 #include <filesystem>
+#include <map>
 
 #include "varen/model/error.h"
 
@@ -18,6 +21,15 @@ fs::path canonical(const std::string& path) {
   return error ? fs::path(path).lexically_normal() : resolved;
 }
 
+// What names one file however it is spelt: the device and inode of an existing file (so links
+// and hard links match), else the canonical path (an output not written yet).
+std::string file_key(const std::string& path) {
+  struct stat info {};
+  if (::stat(path.c_str(), &info) == 0)
+    return "inode " + std::to_string(info.st_dev) + ":" + std::to_string(info.st_ino);
+  return canonical(path).string();
+}
+
 }  // namespace
 
 bool same_file(const std::string& a, const std::string& b) {
@@ -27,20 +39,24 @@ bool same_file(const std::string& a, const std::string& b) {
 }
 
 void check_outputs(const std::vector<std::string>& inputs, const std::vector<OutputFile>& outputs) {
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    const OutputFile& output = outputs[i];
+  // One key per path, looked up in maps: a sequence of thousands of frames would otherwise compare
+  // every pair of its outputs through the file system.
+  std::map<std::string, const std::string*> input_of;
+  for (const std::string& input : inputs)
+    if (!input.empty()) input_of.emplace(file_key(input), &input);
+  std::map<std::string, const OutputFile*> output_of;
+  for (const OutputFile& output : outputs) {
     if (output.path.empty()) continue;
-    for (const std::string& input : inputs)
-      if (!input.empty() && same_file(output.path, input))
-        throw file_error(output.path, "would overwrite the input " + input);
-    for (std::size_t j = 0; j < i; ++j) {
-      const OutputFile& earlier = outputs[j];
-      if (earlier.path.empty() || !same_file(output.path, earlier.path)) continue;
-      if (!output.from.empty() && !earlier.from.empty() && output.from != earlier.from)
-        throw file_error(output.path, "would be written twice, for " + earlier.from + " and " + output.from);
-      throw file_error(output.path, "would be written twice" +
-                                        (earlier.path == output.path ? "" : " (also as " + earlier.path + ")"));
-    }
+    const std::string key = file_key(output.path);
+    if (const auto input = input_of.find(key); input != input_of.end())
+      throw file_error(output.path, "would overwrite the input " + *input->second);
+    const auto [found, inserted] = output_of.emplace(key, &output);
+    if (inserted) continue;
+    const OutputFile& earlier = *found->second;
+    if (!output.from.empty() && !earlier.from.empty() && output.from != earlier.from)
+      throw file_error(output.path, "would be written twice, for " + earlier.from + " and " + output.from);
+    throw file_error(output.path, "would be written twice" +
+                                      (earlier.path == output.path ? "" : " (also as " + earlier.path + ")"));
   }
 }
 
