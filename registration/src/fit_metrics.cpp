@@ -28,18 +28,14 @@ DistanceStats distance_stats_mm(std::vector<double> metres) {
 }
 
 FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const model::PointCloud& scan,
-                       model::PoseCorrectives correctives) {
+                       const Landmarks& landmarks, model::PoseCorrectives correctives) {
   model::EvaluateOptions options;
   options.correctives = correctives;
-  return surface_metrics(model::evaluate(model, params, options).vertices, model.faces, scan);
-}
-
-std::map<std::string, double> landmark_distances_mm(const model::BodyModel& model, const Eigen::MatrixX3d& vertices,
-                                                    const Landmarks& landmarks) {
-  std::map<std::string, double> out;
+  const Eigen::MatrixX3d vertices = model::evaluate(model, params, options).vertices;
+  FitMetrics metrics = surface_metrics(vertices, model.faces, scan);
   for (const auto& [name, point] : landmarks)
-    out[name] = 1e3 * (vertices.row(model.landmark_vertex(name)).transpose() - point).norm();
-  return out;
+    metrics.landmark_distance_mm[name] = 1e3 * (vertices.row(model.landmark_vertex(name)).transpose() - point).norm();
+  return metrics;
 }
 
 FitMetrics surface_metrics(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,

@@ -209,13 +209,8 @@ FitResult run_stages(const FitContext& fit, const model::Params& start, const mo
     result.stages.push_back(report);
   }
   result.params = blocks.params();
-  if (fit.options.compute_metrics) {
-    model::EvaluateOptions options;
-    options.correctives = fit.options.correctives;
-    const Eigen::MatrixX3d vertices = model::evaluate(fit.model, result.params, options).vertices;
-    result.metrics = surface_metrics(vertices, fit.model.faces, fit.scan);
-    result.metrics.landmark_distance_mm = landmark_distances_mm(fit.model, vertices, fit.landmarks);
-  }
+  if (fit.options.compute_metrics)
+    result.metrics = fit_metrics(fit.model, result.params, fit.scan, fit.landmarks, fit.options.correctives);
   result.seconds = started.seconds();
   return result;
 }

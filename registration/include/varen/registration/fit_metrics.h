@@ -32,13 +32,12 @@ struct FitMetrics {
   std::map<std::string, double> landmark_distance_mm;
 };
 
-// Scan-to-mesh and mesh-to-scan distances of `params` on the full-resolution mesh.
+// Scan-to-mesh and mesh-to-scan distances of `params` on the full-resolution mesh, and the
+// distance of each of `landmarks` from its landmark vertex. Throws varen::Error for a landmark
+// name that is not one of the model's.
 FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const model::PointCloud& scan,
+                       const Landmarks& landmarks = {},
                        model::PoseCorrectives correctives = model::PoseCorrectives::Auto);
-// The distance of each landmark vertex of `vertices` (V x 3, the model's vertex order) from its
-// annotation, in mm. Throws varen::Error for a name that is not one of the model's landmarks.
-std::map<std::string, double> landmark_distances_mm(const model::BodyModel& model, const Eigen::MatrixX3d& vertices,
-                                                    const Landmarks& landmarks);
 // The same distances for any mesh (`vertices` V x 3, `faces` F x 3), e.g. a refined registration.
 FitMetrics surface_metrics(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
                            const model::PointCloud& scan);
