@@ -1,5 +1,6 @@
 #include "varen/registration/arap.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>

@@ -1,5 +1,6 @@
 #include "varen/registration/mesh_checks.h"
 
+#include <Eigen/Geometry>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Simple_cartesian.h>

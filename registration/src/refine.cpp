@@ -1,5 +1,6 @@
 #include "varen/registration/refine.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <string>

@@ -1,5 +1,6 @@
 // Surface distance without vertex correspondence, on meshes whose answer is known: a mesh and
 // itself, two concentric spheres 10 mm apart, a mesh and its own re-triangulation.
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "varen/model/error.h"

@@ -1,5 +1,6 @@
 #include "varen/tools/builder/bone_scaling.h"
 
+#include <Eigen/Geometry>
 #include <string>
 
 #include "varen/model/error.h"
