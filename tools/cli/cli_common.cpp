@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 
 #include "varen/model/error.h"
 #include "varen/model/io/model_files.h"
@@ -94,6 +95,14 @@ CLI::Validator real_number(double min, bool exclusive, double max) {
         return "expected a number " + bounds + ", got " + text;
       },
       "number " + bounds);
+}
+
+std::vector<std::string> own_command_line() {
+  std::vector<std::string> arguments;
+  std::ifstream file("/proc/self/cmdline", std::ios::binary);
+  std::string argument;
+  while (std::getline(file, argument, '\0')) arguments.push_back(argument);
+  return arguments;
 }
 
 }  // namespace varen::cli

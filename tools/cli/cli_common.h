@@ -5,6 +5,7 @@
 #include <exception>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "varen/model/body_model.h"
 #include "varen/model/error.h"
@@ -54,6 +55,9 @@ auto usage_checked(Interpret&& interpret) -> decltype(interpret()) {
 // an option `command` has a flag for, the flag to try: "... (try --units mm or auto)". The library
 // words its errors in terms of the data; only here do they meet the flags.
 std::string error_line(const CLI::App& command, const std::exception& error);
+
+// The process's own argument list, for summary files (Linux: /proc/self/cmdline; empty elsewhere).
+std::vector<std::string> own_command_line();
 
 // Checks of numeric flags whose message says what was expected and what was given, e.g.
 // "--threads: expected a whole number >= 0, got -1" (CLI11 puts the flag in front). They read the

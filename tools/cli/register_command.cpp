@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -60,15 +59,6 @@ void run_register(const RegisterFlags& flags) {
   if (flags.strict && summary.any_failure())
     throw Error("--strict: " + std::to_string(summary.failures.size()) + " failures (see " + summary.summary_path +
                 ")");
-}
-
-// The process's own argument list, for summary.json (Linux: /proc/self/cmdline; empty elsewhere).
-std::vector<std::string> own_command_line() {
-  std::vector<std::string> arguments;
-  std::ifstream file("/proc/self/cmdline", std::ios::binary);
-  std::string argument;
-  while (std::getline(file, argument, '\0')) arguments.push_back(argument);
-  return arguments;
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "varen/model/stopwatch.h"
 #include "varen/model/version.h"
 #include "varen/tools/batch/content_hash.h"
+#include "varen/tools/batch/run_lock.h"
 
 namespace varen::tools {
 namespace {
@@ -71,6 +72,7 @@ nlohmann::json summary_json(const BatchSummary& summary, const BatchOptions& opt
             {"withheld_by_flag", summary.withheld_by_flag},
             {"prototypes_ok", summary.prototypes_ok},
             {"prototypes_failed", summary.prototypes_failed}}},
+          {"prototypes", summary.prototypes},
           {"export",
            {{"far_point_mm", 1e3 * config.screening.far_point_distance},
             {"max_far_fraction", config.screening.max_far_fraction},
@@ -102,8 +104,13 @@ BatchPlan plan_batch(const DatasetLayout& layout, const Shard& shard) {
   plan.sequences = shard_sequences(layout, shard);
   std::set<std::string> needed;
   for (const DatasetSequence* sequence : plan.sequences) needed.insert(sequence->horse);
-  for (const DatasetHorse& horse : layout.horses)
-    if (shard.count <= 1 || needed.count(horse.name)) plan.horses.push_back(&horse);
+  // A horse without sequences goes to one shard by its position, so the shards together fit
+  // every prototype a whole-dataset run fits.
+  int alone = 0;
+  for (const DatasetHorse& horse : layout.horses) {
+    const bool own = horse.sequences.empty() && alone++ % shard.count == shard.index;
+    if (shard.count <= 1 || needed.count(horse.name) || own) plan.horses.push_back(&horse);
+  }
   return plan;
 }
 
@@ -121,6 +128,12 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
   std::error_code error;
   fs::create_directories(out_dir, error);
   if (error) throw file_error(out_dir, "cannot create the output folder: " + error.message());
+  const std::string purpose =
+      options.shard.count <= 1 ? std::string("varen register")
+                               : "varen register, shard " + std::to_string(options.shard.index) + " of " +
+                                     std::to_string(options.shard.count);
+  const std::unique_ptr<OutputLock> run_lock =
+      lock_output_folder(out_dir, options.shard, purpose, [&](const std::string& note) { progress.note(note); });
 
   const int threads = model::resolve_threads(options.threads);
   const int jobs = std::max(1, options.jobs);
@@ -142,7 +155,15 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
 
   std::vector<PrototypeOutcome> prototypes(horses.size());
   model::parallel_for_each_index(static_cast<int>(horses.size()), jobs, [&](int h) {
-    prototypes[static_cast<size_t>(h)] = run_prototype(context, *horses[static_cast<size_t>(h)]);
+    prototypes[static_cast<size_t>(h)] = run_prototype(context, *horses[static_cast<size_t>(h)], PrototypeTurn::IfFree);
+  });
+  // Those another shard was fitting: by now most are done.
+  std::vector<int> busy;
+  for (size_t h = 0; h < horses.size(); ++h)
+    if (prototypes[h].busy) busy.push_back(static_cast<int>(h));
+  model::parallel_for_each_index(static_cast<int>(busy.size()), jobs, [&](int b) {
+    const size_t h = static_cast<size_t>(busy[static_cast<size_t>(b)]);
+    prototypes[h] = run_prototype(context, *horses[h], PrototypeTurn::AfterOthers);
   });
   const double prototype_seconds = started.seconds();
   std::map<std::string, const PrototypeOutcome*> prototype_of;
@@ -152,6 +173,8 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
     prototype_phases.add(prototypes[h].times);
     if (!prototypes[h].recomputed.empty())
       summary.recomputed.push_back({horses[h]->name + "/prototype", prototypes[h].recomputed});
+    summary.prototypes[horses[h]->name] =
+        !prototypes[h].ok ? "failed" : (prototypes[h].resumed ? "reused" : "fitted");
     if (prototypes[h].ok) {
       ++summary.prototypes_ok;
     } else {

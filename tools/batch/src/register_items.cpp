@@ -30,6 +30,7 @@
 #include "varen/registration/refine_io.h"
 #include "varen/registration/tracking.h"
 #include "varen/tools/batch/export_screening.h"
+#include "varen/tools/batch/run_lock.h"
 
 namespace varen::tools {
 namespace {
@@ -352,6 +353,14 @@ void PhaseTimes::add(const PhaseTimes& other) {
   for (const auto& [phase, value] : other.cpu_seconds) cpu_seconds[phase] += value;
 }
 
+PhaseTimes PhaseTimes::from_json(const nlohmann::json& phases) {
+  PhaseTimes times;
+  times.items = phases.at("items").get<int>();
+  times.seconds = phases.at("seconds").get<std::map<std::string, double>>();
+  times.cpu_seconds = phases.at("cpu_seconds").get<std::map<std::string, double>>();
+  return times;
+}
+
 nlohmann::json PhaseTimes::to_json() const {
   const auto sums = [](const std::map<std::string, double>& values) {
     nlohmann::json out = nlohmann::json::object();
@@ -370,11 +379,30 @@ nlohmann::json PhaseTimes::to_json() const {
           {"cpu_seconds_per_item", per_item(cpu_seconds)}};
 }
 
-PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& horse) {
+PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& horse, PrototypeTurn turn) {
   const std::string item = horse.name + "/prototype";
   const std::string dir = (fs::path(context.out_dir) / horse.name / "prototype").string();
   PrototypeOutcome outcome;
   const model::Stopwatch started;
+  // Shards of one run share the horse's prototype: one fits it, the others read it back.
+  const std::string lock_path = prototype_lock_path(context.out_dir, horse.name);
+  const LockHolder self = this_process("varen register, " + item);
+  WaitedLock lock;
+  if (turn == PrototypeTurn::IfFree) {
+    LockAttempt attempt = try_take_lock(lock_path, self);
+    if (!attempt.lock) {
+      outcome.busy = true;
+      return outcome;
+    }
+    lock.lock = std::move(attempt.lock);
+    lock.broken = attempt.broken;
+  } else {
+    lock = wait_for_lock(lock_path, self, {}, [&](const LockHolder& holder) {
+      context.progress.note(item + ": waiting for " + holder.describe());
+    });
+  }
+  if (!lock.broken.empty()) context.progress.note(item + ": broke the stale lock of " + lock.broken);
+  const bool written_by_another = turn == PrototypeTurn::AfterOthers;
   if (horse.prototype_scan.empty()) {
     outcome.reason = "no prototype scan in " + horse.name + "/prototype/";
     write_item_failure(dir, {{"item", item},
@@ -395,7 +423,7 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
   }
   ItemInputs inputs = item_inputs(context.dataset_root, context.out_dir, horse.prototype_scan, landmarks);
   if (!landmark_error.empty()) inputs.landmarks_crc32.clear();
-  if (context.options.resume) {
+  if (context.options.resume || written_by_another) {
     const ItemReuse reuse =
         read_reusable_item_outputs(dir, context.model, context.fingerprint, inputs, context.config.scan_points);
     if (reuse.outputs) {

@@ -51,6 +51,8 @@ struct PhaseTimes {
   // Adds one item's metrics.json (its "timings" and "cpu_timings").
   void add(const nlohmann::json& metrics);
   void add(const PhaseTimes& other);
+  // The inverse of to_json (its "items", "seconds" and "cpu_seconds").
+  static PhaseTimes from_json(const nlohmann::json& phases);
   // {"items", "seconds", "seconds_per_item", "cpu_seconds", "cpu_seconds_per_item"}, each
   // {phase: value}.
   nlohmann::json to_json() const;
@@ -63,6 +65,7 @@ struct PrototypeOutcome {
   // V x 3 rest-pose displacements (model/personal_shape.h) when the run has a personal shape.
   std::optional<Eigen::MatrixX3d> personal_shape;
   std::string reason;
+  bool busy = false;  // PrototypeTurn::IfFree found another process at it; nothing else is set.
   // prototype_crc32 (item_inputs.h) of its folder when ok: what its frames are tracked from.
   std::string fingerprint;
   // Why --resume recomputed its earlier outputs (read_reusable_item_outputs); empty when it kept
@@ -71,7 +74,13 @@ struct PrototypeOutcome {
   PhaseTimes times;
 };
 
-PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& horse);
+// When a run takes a prototype that shards of one run share (run_lock.h's prototype lock):
+// IfFree gives up at once when another process holds it (PrototypeOutcome::busy), so the run can
+// fit its other prototypes first; AfterOthers waits for the holder and reads back what it wrote
+// (when valid, with or without --resume).
+enum class PrototypeTurn { IfFree, AfterOthers };
+
+PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& horse, PrototypeTurn turn);
 
 struct SequenceOutcome {
   int frames_ok = 0, frames_failed = 0, frames_resumed = 0, frames_exported = 0;

@@ -75,6 +75,9 @@ struct BatchSummary {
   std::map<std::string, int> withheld_by_flag;  // Withheld frames per flag (a frame may count for several).
   int prototypes_ok = 0;
   int prototypes_failed = 0;
+  // Per horse of the run: "fitted" (by this run), "reused" (valid outputs of an earlier run or of
+  // another shard) or "failed".
+  std::map<std::string, std::string> prototypes;
   std::vector<BatchFailure> failures;
   std::vector<BatchRecomputed> recomputed;
   std::vector<std::string> notes;  // Ignored dataset entries.
@@ -84,7 +87,8 @@ struct BatchSummary {
 };
 
 // What a run over `layout` does for `shard`: the horses whose prototype it needs (every horse
-// without sharding, else those of the shard's sequences) and the shard's sequences.
+// without sharding, else those of the shard's sequences, plus the horses without sequences whose
+// position among those is congruent to the shard's index) and the shard's sequences.
 struct BatchPlan {
   std::vector<const DatasetHorse*> horses;
   std::vector<const DatasetSequence*> sequences;
@@ -93,8 +97,9 @@ struct BatchPlan {
 };
 BatchPlan plan_batch(const DatasetLayout& layout, const Shard& shard);
 
-// Runs the batch. Throws varen::Error only for problems of the whole run (an output folder that
-// cannot be written, a dataset with no horse); problems of one item become failures.
+// Runs the batch, holding the run lock of `options.shard` on `out_dir` (run_lock.h). Throws
+// varen::Error only for problems of the whole run (an output folder that cannot be written or that
+// another live run holds, a dataset with no horse); problems of one item become failures.
 BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout& layout, const std::string& out_dir,
                               const RegisterConfig& config, const BatchOptions& options, ProgressReporter& progress);
 
