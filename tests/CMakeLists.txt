@@ -47,6 +47,14 @@ varen_module_tests(cli varen_tools)
 # Long end-to-end runs: tests/slow/*_test.cpp, label slow (tools/test.sh skips them; -L slow runs them).
 varen_module_tests(slow varen_tools)
 
+# Sharded runs under a real single-node Slurm started by the test (label cluster; skipped when
+# Slurm or munge is not installed: tools/setup.sh --test-tools installs them).
+add_test(NAME SlurmCluster.ShardedAndRequeuedRunsEqualOneProcess
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/slurm_test.sh $<TARGET_FILE:varen> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/cluster-test)
+set_tests_properties(SlurmCluster.ShardedAndRequeuedRunsEqualOneProcess PROPERTIES
+                     LABELS cluster SKIP_RETURN_CODE 77 TIMEOUT 1200)
+
 # The model file readers under AddressSanitizer (label asan) and libFuzzer (label fuzz).
 add_subdirectory(asan)
 add_subdirectory(fuzz)

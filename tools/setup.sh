@@ -2,13 +2,23 @@
 # One-command setup on a fresh Debian 12 machine: installs the Debian packages the toolkit
 # needs (only those missing), configures and builds into build/ (Release), and builds the
 # default horse model. Safe to run again; it then only rebuilds what changed.
+# --test-tools also installs what only tests use: Slurm and munge for the cluster test
+# (tests/cluster/; without them it is skipped).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${VAREN_BUILD_DIR:-$root/build}"
+test_tools=0
+for argument in "$@"; do
+  case "$argument" in
+    --test-tools) test_tools=1 ;;
+    *) echo "setup: unknown argument $argument (known: --test-tools)" >&2; exit 2 ;;
+  esac
+done
 
 packages=(cmake g++ make libceres-dev libeigen3-dev libpcl-dev libflann-dev libcgal-dev
   libopenmesh-dev libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libtbb-dev zlib1g-dev jq)
+[ "$test_tools" -eq 0 ] || packages+=(slurmctld slurmd slurm-client munge)
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
