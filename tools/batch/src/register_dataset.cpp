@@ -14,18 +14,12 @@
 #include "varen/model/version.h"
 #include "varen/tools/batch/content_hash.h"
 #include "varen/tools/batch/run_lock.h"
+#include "varen/tools/batch/utc_time.h"
 
 namespace varen::tools {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  return text;
-}
 
 nlohmann::json summary_json(const BatchSummary& summary, const BatchOptions& options, const RegisterConfig& config,
                             const RunFingerprint& fingerprint, const DatasetLayout& layout, const std::string& out_dir,
