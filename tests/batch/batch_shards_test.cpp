@@ -93,6 +93,18 @@ TEST(BatchShards, AMissingOrForeignShardSummaryIsRefusedByName) {
   EXPECT_NE(read_file(log).find("merged 2 shards: 6 of 6 frames registered"), std::string::npos) << read_file(log);
 }
 
+TEST(BatchShards, AShardWithNothingToDoSucceeds) {
+  // Three shards of two sequences: the third has no sequence and no horse of its own.
+  BatchScratch scratch("empty-shard");
+  const std::string out = scratch.file("out"), log = scratch.file("log.txt");
+  EXPECT_EQ(run_varen_process(with(register_arguments(batch_fixture().dataset, out), {"--shard", "2/3"}), log), 0)
+      << read_file(log);
+  const nlohmann::json summary = read_json(out + "/summary-shard-2-of-3.json");
+  EXPECT_EQ(summary["counts"]["frames"], 0);
+  EXPECT_EQ(summary["counts"]["horses"], 0);
+  EXPECT_EQ(summary["prototypes"], nlohmann::json::object());
+}
+
 TEST(BatchShards, TwoShardsAtOnceFitTheirSharedPrototypeOnce) {
   // One horse with its sequence twice: each shard tracks one copy and needs the prototype.
   BatchScratch scratch("shared-prototype");

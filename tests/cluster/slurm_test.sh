@@ -65,7 +65,7 @@ fitted_once() {
 }
 
 dataset="$work/dataset"
-"$varen" synth dataset --out "$dataset" --horses 2 --sequences-per-horse 3 --frames 3 --units mm --seed 2026 >/dev/null
+"$varen" synth dataset --out "$dataset" --horses 2 --sequences-per-horse 3 --frames 2 --units mm --seed 2026 >/dev/null
 
 start="$(now)"
 "$varen" register "$dataset" --out "$work/single" --threads 2 --jobs 2 --quiet

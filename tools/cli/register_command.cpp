@@ -54,7 +54,10 @@ void run_register(const RegisterFlags& flags) {
       " failed, " + std::to_string(summary.frames_exported) + " exported (" + std::to_string(summary.frames_withheld) +
       " withheld), " + std::to_string(summary.prototypes_failed) + " prototypes failed; " + summary.summary_path;
   progress.finish(line);
-  const bool nothing_succeeded = summary.frames_ok == 0 && (summary.frames > 0 || summary.prototypes_ok == 0);
+  // A shard with no sequence and no prototype of its own (more shards than sequences) has done its part.
+  const bool had_work = summary.frames > 0 || summary.horses > 0;
+  const bool nothing_succeeded =
+      had_work && summary.frames_ok == 0 && (summary.frames > 0 || summary.prototypes_ok == 0);
   if (nothing_succeeded) throw Error("nothing was registered (see " + summary.summary_path + ")");
   if (flags.strict && summary.any_failure())
     throw Error("--strict: " + std::to_string(summary.failures.size()) + " failures (see " + summary.summary_path +
