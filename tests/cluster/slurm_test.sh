@@ -83,8 +83,14 @@ echo "  submitted to merged and reported: $(seconds_since "$start") s"
 same_outputs "$work/single" "$work/sharded"
 fitted_once "$work/sharded"
 for shard in 0 1 2 3; do
-  echo "  shard $shard: $(jq -r '"\(.timings.total_seconds | . * 10 | round / 10) s, \(.counts.frames) frames, prototypes \(.prototypes | tostring)"' "$work/sharded/summary-shard-$shard-of-4.json")"
+  echo "  shard $shard: $(jq -r '"\(.timings.total_seconds | . * 10 | round / 10) s in varen, \(.counts.frames) frames, prototypes \(.prototypes | tostring)"' "$work/sharded/summary-shard-$shard-of-4.json")"
 done
+# Scheduler latency, to the second: submission to the first task's start, last shard's end to the merge's start.
+epoch() { date -u -d "$1" +%s; }
+first_start="$(sed -n 's/^shard .*, \([0-9T:-]*Z\)$/\1/p' "$work/sharded"/slurm/shard-*.log | LC_ALL=C sort | head -1)"
+last_end="$(jq -r .finished "$work/sharded"/summary-shard-*-of-4.json | LC_ALL=C sort | tail -1)"
+merge_start="$(sed -n 's/^merge .*, \([0-9T:-]*Z\)$/\1/p' "$work/sharded/slurm/merge.log")"
+echo "  first task started $(( $(epoch "$first_start") - ${start%.*} )) s after submission; merge started $(( $(epoch "$merge_start") - $(epoch "$last_end") )) s after the last shard ended"
 
 echo "2. one task cancelled mid-run, then requeued"
 out="$work/requeued"
