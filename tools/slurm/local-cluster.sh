@@ -9,7 +9,8 @@
 # It uses its own munge key and socket and two free ports, so it neither needs nor touches a
 # system Slurm or munge. The daemons run as the calling user (root may run jobs for any user).
 set -euo pipefail
-usage() { sed -n '2,10p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,10p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit "${1:-2}"; }
+case "${1:-}" in -h|--help) usage 0 ;; esac
 [ $# -ge 2 ] || usage
 action="$1" dir="$2"
 shift 2

@@ -12,7 +12,7 @@
 # Prints "array_job=<id> merge_job=<id>".
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-usage() { sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit "${1:-2}"; }
 
 dataset="" out="" tasks="" cpus=1 partition="" time_limit="" varen="$here/../../build/varen" model=""
 register_flags=()
@@ -26,7 +26,7 @@ while [ $# -gt 0 ]; do
     --varen) varen="$2"; shift 2 ;;
     --model) model="$2"; shift 2 ;;
     --) shift; register_flags=("$@"); break ;;
-    -h|--help) usage ;;
+    -h|--help) usage 0 ;;
     -*) echo "submit.sh: unknown flag $1" >&2; usage ;;
     *) [ -z "$dataset" ] || { echo "submit.sh: a second dataset $1" >&2; usage; }; dataset="$1"; shift ;;
   esac
