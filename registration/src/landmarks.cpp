@@ -41,15 +41,30 @@ Landmarks parse_landmark_set(const JsonField& entries, double scale, const model
   return landmarks;
 }
 
+json landmark_set_json(const Landmarks& landmarks, double units_per_metre) {
+  json set = json::object();
+  for (const auto& [name, point] : landmarks) {
+    const Eigen::Vector3d scaled = units_per_metre * point;
+    set[name] = {scaled.x(), scaled.y(), scaled.z()};
+  }
+  return set;
+}
+
+const char* units_text(LandmarkUnits units) { return units == LandmarkUnits::Millimetres ? "mm" : "m"; }
+double units_per_metre(LandmarkUnits units) { return units == LandmarkUnits::Millimetres ? 1e3 : 1.0; }
+
 }  // namespace
 
-Landmarks read_landmarks(const std::string& path, const model::BodyModel* model) {
-  const json document = model::read_json_file(path);
-  const JsonField root(document, path);
+Landmarks parse_landmarks(const json& document, const std::string& source, const model::BodyModel* model) {
+  const JsonField root(document, source);
   if (!document.is_object() || !document.contains("landmarks"))
-    throw key_error(path, "landmarks", "missing (expected { \"units\": ..., \"landmarks\": { name: [x, y, z] } })");
+    throw key_error(source, "landmarks", "missing (expected { \"units\": ..., \"landmarks\": { name: [x, y, z] } })");
   root.expect_keys({"units", "landmarks"});
   return parse_landmark_set(root["landmarks"], unit_scale(root), model);
+}
+
+Landmarks read_landmarks(const std::string& path, const model::BodyModel* model) {
+  return parse_landmarks(model::read_json_file(path), path, model);
 }
 
 std::map<std::string, Landmarks> read_sequence_landmarks(const std::string& path, const model::BodyModel* model) {
@@ -64,22 +79,19 @@ std::map<std::string, Landmarks> read_sequence_landmarks(const std::string& path
   return frames;
 }
 
-void write_landmarks(const std::string& path, const Landmarks& landmarks) {
+void write_landmarks(const std::string& path, const Landmarks& landmarks, LandmarkUnits units) {
   json document;
-  document["units"] = "m";
-  document["landmarks"] = json::object();
-  for (const auto& [name, point] : landmarks) document["landmarks"][name] = {point.x(), point.y(), point.z()};
+  document["units"] = units_text(units);
+  document["landmarks"] = landmark_set_json(landmarks, units_per_metre(units));
   write_file_atomically(path, document.dump(2) + "\n");
 }
 
-void write_sequence_landmarks(const std::string& path, const std::map<std::string, Landmarks>& frames) {
+void write_sequence_landmarks(const std::string& path, const std::map<std::string, Landmarks>& frames,
+                              LandmarkUnits units) {
   json document;
-  document["units"] = "m";
+  document["units"] = units_text(units);
   document["frames"] = json::object();
-  for (const auto& [stem, landmarks] : frames) {
-    document["frames"][stem] = json::object();
-    for (const auto& [name, point] : landmarks) document["frames"][stem][name] = {point.x(), point.y(), point.z()};
-  }
+  for (const auto& [stem, landmarks] : frames) document["frames"][stem] = landmark_set_json(landmarks, units_per_metre(units));
   write_file_atomically(path, document.dump(2) + "\n");
 }
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "varen/model/body_model.h"
@@ -25,10 +26,19 @@ Landmarks read_landmarks(const std::string& path, const model::BodyModel* model 
 std::map<std::string, Landmarks> read_sequence_landmarks(const std::string& path,
                                                          const model::BodyModel* model = nullptr);
 
-// Writes a one-scan landmark file in metres (temporary name, then rename).
-void write_landmarks(const std::string& path, const Landmarks& landmarks);
+// Parses a one-scan landmark document already in memory (a request body, say) with read_landmarks'
+// checks; `source` names it in errors ("<source>: key 'landmarks.nose': ...").
+Landmarks parse_landmarks(const nlohmann::json& document, const std::string& source,
+                          const model::BodyModel* model = nullptr);
 
-// Writes a per-sequence landmark file (frame stem -> landmarks) in metres, atomically.
-void write_sequence_landmarks(const std::string& path, const std::map<std::string, Landmarks>& frames);
+// The unit a landmark file is written in: "units" "m" or "mm". Points are metres in memory either way.
+enum class LandmarkUnits { Metres, Millimetres };
+
+// Writes a one-scan landmark file (temporary name, then rename).
+void write_landmarks(const std::string& path, const Landmarks& landmarks, LandmarkUnits units = LandmarkUnits::Metres);
+
+// Writes a per-sequence landmark file (frame stem -> landmarks), atomically.
+void write_sequence_landmarks(const std::string& path, const std::map<std::string, Landmarks>& frames,
+                              LandmarkUnits units = LandmarkUnits::Metres);
 
 }  // namespace varen::registration
