@@ -27,9 +27,13 @@ find_package(OpenMesh CONFIG REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(MPI COMPONENTS C)
 find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search filters segmentation sample_consensus features)
+# Debian's cpp-httplib (libcpp-httplib-dev) ships a pkg-config file, no CMake package.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(VarenModule)
+include(VarenEmbed)
 
 add_subdirectory(model)
 add_subdirectory(cleaning)
