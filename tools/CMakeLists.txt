@@ -5,13 +5,15 @@ add_subdirectory(builder)
 add_subdirectory(simulator)
 add_subdirectory(foreign)
 add_subdirectory(render)
+add_subdirectory(webview)
 add_subdirectory(batch)
 add_subdirectory(evaluation)
 add_subdirectory(report)
+add_subdirectory(annotate)
 
 # Everything the CLI, the tests and the benchmarks link.
 add_library(varen_tools INTERFACE)
-target_link_libraries(varen_tools INTERFACE varen_report varen_evaluation varen_batch varen_render
+target_link_libraries(varen_tools INTERFACE varen_annotate varen_report varen_webview varen_evaluation varen_batch varen_render
   varen_foreign varen_simulator varen_builder varen_geometry varen_registration varen_cleaning varen_model_io varen_model)
 
 file(GLOB VAREN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)

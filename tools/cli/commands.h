@@ -45,5 +45,7 @@ void add_report_command(CLI::App& app);
 void add_refine_command(CLI::App& app);
 // `varen register DATASET --out OUT`: batch registration of a dataset (register_command.cpp).
 void add_register_command(CLI::App& app);
+// `varen annotate SCAN`: the local landmark annotation page (annotate_command.cpp).
+void add_annotate_command(CLI::App& app);
 
 }  // namespace varen::cli

@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
   varen::cli::add_postclean_command(app);
   varen::cli::add_refine_command(app);
   varen::cli::add_register_command(app);
+  varen::cli::add_annotate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
