@@ -47,6 +47,9 @@ varen_module_tests(cli varen_tools)
 # Long end-to-end runs: tests/slow/*_test.cpp, label slow (tools/test.sh skips them; -L slow runs them).
 varen_module_tests(slow varen_tools)
 
+# `varen annotate` and the report's 3D views in chromium headless (label browser).
+add_subdirectory(browser)
+
 # The model file readers under AddressSanitizer (label asan) and libFuzzer (label fuzz).
 add_subdirectory(asan)
 add_subdirectory(fuzz)

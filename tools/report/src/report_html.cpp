@@ -216,8 +216,9 @@ const FrameOutputs* find_frame(const BatchOutputs& outputs, const FrameEvaluatio
   return nullptr;
 }
 
+// The picture of one frame and, with options.views, its 3D view (counted in `views`).
 std::string figure_html(const BatchOutputs& outputs, const FrameEvaluation& frame, const std::string& role,
-                        const ReportOptions& options, int index) {
+                        const ReportOptions& options, int index, int* views) {
   const std::string key = frame_key(frame.horse, frame.sequence, frame.frame);
   const FrameOutputs* files = find_frame(outputs, frame);
   std::ostringstream out;
@@ -235,6 +236,15 @@ std::string figure_html(const BatchOutputs& outputs, const FrameEvaluation& fram
         << mm(frame.surface.mesh_to_scan.mean) << " mm): scan | registration (" << escape_html(files->mesh_source)
         << ") | mesh-to-scan distance over the whole mesh, clipped at " << mm(options.figure.clip_mm) << " mm<br/>\n"
         << color_bar(options.figure.clip_mm, index) << "</figcaption>\n</figure>\n";
+    if (options.views) {
+      FrameViewOptions view = options.view;
+      view.clip_mm = options.figure.clip_mm;
+      out << frame_view_html(mesh, scan, distances_mm,
+                             escape_html(role) + " frame <b>" + escape_html(frame.frame) +
+                                 "</b> in 3D: scan points and the registration coloured as in the heat map",
+                             view);
+      ++*views;
+    }
   } catch (const Error& error) {
     out << "<p class=\"note\">" << escape_html(role) << " frame " << escape_html(key) << ": no picture ("
         << escape_html(error.what()) << ")</p>\n";
@@ -270,7 +280,8 @@ std::string report_html(const BatchOutputs& outputs, const EvaluationResult& eva
   std::ostringstream html;
   html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n<title>"
        << escape_html(options.title) << "</title>\n<style>\n"
-       << kStyle << "\n</style>\n</head>\n<body>\n<h1>" << escape_html(options.title) << "</h1>\n"
+       << kStyle << "\n"
+       << frame_view_style() << "\n</style>\n</head>\n<body>\n<h1>" << escape_html(options.title) << "</h1>\n"
        << "<p>Outputs: <code>" << escape_html(outputs.root) << "</code>"
        << (evaluation.ground_truth_dir.empty()
                ? std::string()
@@ -310,7 +321,7 @@ std::string report_html(const BatchOutputs& outputs, const EvaluationResult& eva
 
   if (!evaluation.prototypes.empty()) html << "<h2>Prototypes</h2>\n" << frame_table(evaluation.prototypes);
 
-  int figure_index = 0;
+  int figure_index = 0, views = 0;
   for (const SequenceEvaluation& sequence : evaluation.sequences) {
     html << "<h2 id=\"" << escape_html(sequence.horse + "-" + sequence.sequence) << "\">" << escape_html(sequence.horse)
          << " / " << escape_html(sequence.sequence) << "</h2>\n"
@@ -319,12 +330,12 @@ std::string report_html(const BatchOutputs& outputs, const EvaluationResult& eva
     for (const FrameEvaluation& frame : sequence.frames) {
       if (frame.frame == s.worst_frame) {
         html << figure_html(outputs, frame, s.worst_frame == s.median_frame ? "Worst and median" : "Worst", options,
-                            figure_index++);
+                            figure_index++, &views);
       }
     }
     for (const FrameEvaluation& frame : sequence.frames) {
       if (frame.frame == s.median_frame && s.median_frame != s.worst_frame) {
-        html << figure_html(outputs, frame, "Median", options, figure_index++);
+        html << figure_html(outputs, frame, "Median", options, figure_index++, &views);
       }
     }
   }
@@ -353,6 +364,7 @@ std::string report_html(const BatchOutputs& outputs, const EvaluationResult& eva
     for (const std::string& note : evaluation.notes) html << "<li>" << escape_html(note) << "</li>\n";
     html << "</ul>\n";
   }
+  if (views > 0) html << frame_view_scripts();
   html << "</body>\n</html>\n";
   return html.str();
 }

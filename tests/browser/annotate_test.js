@@ -1,0 +1,207 @@
+// `varen annotate` in a real browser (chromium headless, software WebGL) on the example
+// prototype scan: the page loads offline and draws every point, a click on a known scan point
+// places the landmark there, the shipped landmarks clicked at their projected positions and saved
+// give a file `varen fit` accepts with the same fit as the shipped file, and the server refuses a
+// missing token, a path outside the annotated scans and an unknown landmark name (shown in the page).
+'use strict';
+
+const assert = require('node:assert/strict');
+const childProcess = require('node:child_process');
+const fs = require('node:fs');
+const path = require('node:path');
+const support = require('./browser_support');
+
+// How far the fit from the clicked landmarks may differ from the fit from the shipped ones (mm):
+// the shipped landmarks carry 5 mm RMS of annotation noise, so both fits are equally good guesses.
+const kFitAgreementMm = 1.0;
+// How much farther than the nearest scan point a clicked landmark may land from the shipped point
+// it aims at (mm): a click takes the scan point under the cursor, one of the points around it.
+const kClickSlackMm = 15;
+
+function plyVertexCount(file) {
+  const header = fs.readFileSync(file).subarray(0, 4096).toString('latin1');
+  return Number(/element vertex (\d+)/.exec(header)[1]);
+}
+
+// Starts `varen annotate` and resolves with {child, url} once it prints its URL.
+function startServer(args) {
+  return new Promise((resolve, reject) => {
+    const child = childProcess.spawn(support.varen, ['annotate', ...args, '--port', '0']);
+    let output = '';
+    const timer = setTimeout(() => reject(new Error('varen annotate printed no URL:\n' + output)), 20000);
+    child.stdout.on('data', (data) => {
+      output += data;
+      const found = /open (http:\/\/127\.0\.0\.1:\d+\/\?token=[0-9a-f]+)/.exec(output);
+      if (found) {
+        clearTimeout(timer);
+        resolve({child: child, url: found[1], output: () => output});
+      }
+    });
+    child.stderr.on('data', (data) => (output += data));
+    child.on('exit', (code) => reject(new Error('varen annotate exited ' + code + ':\n' + output)));
+  });
+}
+
+// Turns the view until the scan point drawn where `point` projects is at most `slack` (scan units)
+// farther from it than its nearest scan point, as a person rotates the scan until the landmark
+// shows, then clicks there with the mouse. Views are tried from outside the scan at the point,
+// then all around, from above and level.
+async function clickPoint(page, point, slack) {
+  const target = await page.evaluate((p, slack) => {
+    const viewer = window.annotate.viewer, points = window.annotate.points;
+    let nearest = Infinity;
+    for (let i = 0; i < points.length; i += 3)
+      nearest = Math.min(nearest, Math.hypot(points[i] - p[0], points[i + 1] - p[1], points[i + 2] - p[2]));
+    const tolerance = nearest + slack;
+    const rect = viewer.canvas.getBoundingClientRect();
+    const dx = p[0] - viewer.center[0], dz = p[2] - viewer.center[2];
+    const outward = Math.atan2(dx, dz);
+    for (const elevation of [0.5, 0.0, 1.0]) {
+      for (let turn = 0; turn < 12; ++turn) {
+        const azimuth = outward + (turn % 2 === 0 ? 1 : -1) * Math.ceil(turn / 2) * Math.PI / 6;
+        viewer.lookFrom([Math.sin(azimuth), elevation, Math.cos(azimuth)]);
+        // Whole pixels, where the mouse will click.
+        const projected = viewer.project(p), at = {x: Math.round(projected.x), y: Math.round(projected.y)};
+        if (at.x < 0 || at.y < 0 || at.x >= rect.width || at.y >= rect.height) continue;
+        const i = viewer.pick(at.x, at.y);
+        if (i >= 0 && Math.hypot(points[3 * i] - p[0], points[3 * i + 1] - p[1], points[3 * i + 2] - p[2]) < tolerance)
+          return at;
+      }
+    }
+    return null;
+  }, point, slack);
+  assert.ok(target, 'no view shows the scan point nearest to ' + point);
+  const box = await (await page.$('#canvas')).boundingBox();
+  await page.mouse.click(box.x + target.x, box.y + target.y);
+}
+
+async function checkRefusals(base, token, scan) {
+  const refused = async (url, init, status, words) => {
+    const response = await fetch(url, init);
+    assert.equal(response.status, status, url);
+    const body = await response.json();
+    for (const word of words) assert.ok(body.error.includes(word), body.error);
+  };
+  await refused(base + '/api/session', {}, 403, ['token']);
+  await refused(base + '/?token=0' + token.slice(1), {}, 403, ['token']);
+  await refused(base + '/api/scan?' + new URLSearchParams({token: token, scan: '/etc/passwd'}), {}, 403,
+                ['/etc/passwd', 'not one of the annotated scans']);
+  await refused(base + '/api/scan?' + new URLSearchParams({token: token, scan: path.join(path.dirname(scan), '..', 'x.ply')}),
+                {}, 403, ['not one of the annotated scans']);
+  await refused(base + '/../../etc/passwd?token=' + token, {}, 404, ['not served']);
+  await refused(base + '/api/landmarks?' + new URLSearchParams({token: token, scan: scan}),
+                {method: 'POST', body: JSON.stringify({units: 'mm', landmarks: {hoof_of_doom: [0, 0, 0]}})}, 400,
+                ['hoof_of_doom', 'not a landmark']);
+  console.log('ok - missing or wrong token, a path outside the scans and an unknown landmark are refused');
+}
+
+function fitMetrics(folder, scan, landmarks, out) {
+  support.runVaren(['fit', scan, '--landmarks', landmarks, '--out', out, '--threads', '1']);
+  const stem = path.basename(scan, '.ply');
+  return JSON.parse(fs.readFileSync(path.join(out, stem + '.metrics.json'), 'utf8'));
+}
+
+async function main() {
+  support.requireExampleData();
+  const started = process.hrtime.bigint();
+  const folder = support.temporaryFolder('varen-annotate');
+  const shipped = path.join(support.examples, 'horse_000', 'prototype');
+  const scan = path.join(folder, 'scan.ply');
+  fs.copyFileSync(path.join(shipped, 'scan.ply'), scan);
+  const shippedFile = path.join(shipped, 'scan.landmarks.json');
+  const shippedLandmarks = JSON.parse(fs.readFileSync(shippedFile, 'utf8'));
+  const toMm = shippedLandmarks.units === 'mm' ? 1 : 1000;
+
+  const server = await startServer([scan]);
+  const base = server.url.replace(/\/\?token=.*/, '');
+  const token = server.url.replace(/.*token=/, '');
+  const browser = await support.launchBrowser();
+  try {
+    await checkRefusals(base, token, scan);
+
+    const page = await support.offlinePage(browser, (url) => url.startsWith(base + '/'));
+    const opened = process.hrtime.bigint();
+    await page.goto(server.url);
+    await page.waitForFunction(() => window.annotate && window.annotate.loadedMs !== null, {timeout: 20000});
+    console.log('ok - page open and drawn in ' + support.seconds(opened).toFixed(2) + ' s');
+    const points = await page.evaluate(() => window.annotate.points.length / 3);
+    assert.equal(points, plyVertexCount(scan));
+    assert.ok((await page.$eval('#status', (e) => e.textContent)).startsWith(points + ' points'));
+    const pixels = await support.drawnPixels(page, await page.$('#canvas'));
+    assert.ok(pixels.drawn > 0.02 * pixels.total, 'the point cloud is not drawn: ' + JSON.stringify(pixels));
+    console.log('ok - ' + points + ' points, ' + pixels.drawn + ' of ' + pixels.total + ' canvas pixels drawn');
+    assert.ok((await page.$eval('#missing', (e) => e.textContent)).startsWith('Missing (13)'));
+
+    // A known scan point: the highest (an ear tip), which nothing hides from above.
+    const known = await page.evaluate(() => {
+      const p = window.annotate.points;
+      let best = 0;
+      for (let i = 0; i < p.length; i += 3) if (p[i + 1] > p[best + 1]) best = i;
+      let spacing = Infinity;
+      for (let i = 0; i < p.length; i += 3) {
+        const d = Math.hypot(p[i] - p[best], p[i + 1] - p[best + 1], p[i + 2] - p[best + 2]);
+        if (i !== best && d < spacing) spacing = d;
+      }
+      return {point: [p[best], p[best + 1], p[best + 2]], spacing: spacing};
+    });
+    await page.click('tr[data-name="lear_tip"]');
+    await clickPoint(page, known.point, known.spacing);
+    const placed = await page.evaluate(() => window.annotate.placed[0].lear_tip);
+    const offset = Math.hypot(...placed.map((c, i) => c - known.point[i]));
+    assert.ok(offset <= known.spacing, 'the click placed lear_tip ' + offset + ' mm from the clicked point (spacing ' +
+                                           known.spacing + ' mm)');
+    console.log('ok - a click on a scan point places the landmark ' + offset.toFixed(2) + ' mm from it');
+
+    // Every shipped landmark, clicked where it is drawn.
+    for (const [name, point] of Object.entries(shippedLandmarks.landmarks)) {
+      await page.click('tr[data-name="' + name + '"]');
+      await clickPoint(page, point.map((c) => c * toMm), kClickSlackMm);
+    }
+    assert.equal(await page.$eval('#missing', (e) => e.textContent), 'All 13 landmarks placed.');
+    await page.click('#save');
+    await page.waitForFunction(() => document.getElementById('message').textContent.startsWith('Saved'));
+    const written = path.join(folder, 'scan.landmarks.json');
+    const saved = JSON.parse(fs.readFileSync(written, 'utf8'));
+    assert.equal(saved.units, 'mm');
+    let worst = 0;
+    for (const [name, point] of Object.entries(shippedLandmarks.landmarks)) {
+      const off = Math.hypot(...saved.landmarks[name].map((c, i) => c - point[i] * toMm));
+      worst = Math.max(worst, off);
+      if (process.env.VAREN_VERBOSE) console.log('  ' + name + ': ' + off.toFixed(1) + ' mm');
+    }
+    console.log('ok - 13 landmarks clicked and saved to ' + written + '; farthest from the shipped one: ' +
+                worst.toFixed(1) + ' mm');
+
+    // An unknown name posted by the page: refused, the error shown, the file kept as it was.
+    const before = fs.readFileSync(written, 'utf8');
+    await page.evaluate(() => (window.annotate.placed[0].hoof_of_doom = [0, 0, 0]));
+    await page.click('#save');
+    await page.waitForFunction(() => document.getElementById('error').textContent.includes('hoof_of_doom'));
+    assert.ok((await page.$eval('#error', (e) => e.textContent)).includes('not a landmark'));
+    assert.equal(fs.readFileSync(written, 'utf8'), before);
+    console.log('ok - an unknown landmark name is refused and the error shown in the page');
+    assert.deepEqual(page.refusedRequests, []);
+    assert.deepEqual(page.pageErrors, []);
+
+    // The saved file against the shipped one, each fitted by `varen fit` on the cleaned scan.
+    const cleaned = path.join(folder, 'prototype.ply');
+    support.runVaren(['clean', scan, '--out', cleaned, '--units', 'mm']);
+    const clicked = fitMetrics(folder, cleaned, written, path.join(folder, 'fit-clicked'));
+    const reference = fitMetrics(folder, cleaned, shippedFile, path.join(folder, 'fit-shipped'));
+    const report = (m) => 'scan-to-mesh ' + m.scan_to_mesh_mm.mean.toFixed(3) + ' mm, mesh-to-scan ' +
+                          m.mesh_to_scan_mm.mean.toFixed(3) + ' mm';
+    console.log('ok - varen fit accepts the saved file: clicked ' + report(clicked) + '; shipped ' + report(reference));
+    assert.ok(Math.abs(clicked.scan_to_mesh_mm.mean - reference.scan_to_mesh_mm.mean) < kFitAgreementMm);
+    assert.ok(Math.abs(clicked.mesh_to_scan_mm.mean - reference.mesh_to_scan_mm.mean) < kFitAgreementMm);
+  } finally {
+    await browser.close();
+    server.child.kill();
+  }
+  fs.rmSync(folder, {recursive: true, force: true});
+  console.log('annotate browser test passed in ' + support.seconds(started).toFixed(1) + ' s');
+}
+
+main().catch((error) => {
+  console.error('FAILED: ' + (error.stack || error));
+  process.exit(1);
+});

@@ -1,0 +1,81 @@
+// The 3D views of `varen report` in a real browser (chromium headless, software WebGL): a tiny
+// `varen register` run (one horse, its prototype and two frames of the example data) is reported,
+// the page opens from file:// with every request outside the file refused, and each view of the
+// worst and median frames draws its scan and its heat-mapped registration, each toggle changing it.
+'use strict';
+
+const assert = require('node:assert/strict');
+const fs = require('node:fs');
+const path = require('node:path');
+const support = require('./browser_support');
+
+function tinyDataset(folder) {
+  const horse = path.join(support.examples, 'horse_000');
+  const dataset = path.join(folder, 'dataset');
+  const prototype = path.join(dataset, 'horse_000', 'prototype');
+  const sequence = path.join(dataset, 'horse_000', 'sequences', 'walk');
+  fs.mkdirSync(prototype, {recursive: true});
+  fs.mkdirSync(sequence, {recursive: true});
+  for (const name of ['scan.ply', 'scan.landmarks.json']) {
+    fs.copyFileSync(path.join(horse, 'prototype', name), path.join(prototype, name));
+  }
+  const frames = path.join(horse, 'sequences', fs.readdirSync(path.join(horse, 'sequences'))[0]);
+  for (const name of ['frame_000000.ply', 'frame_000001.ply']) {
+    fs.copyFileSync(path.join(frames, name), path.join(sequence, name));
+  }
+  return dataset;
+}
+
+async function main() {
+  support.requireExampleData();
+  const started = process.hrtime.bigint();
+  const folder = support.temporaryFolder('varen-report-view');
+  const out = path.join(folder, 'out');
+  support.runVaren(['register', tinyDataset(folder), '--out', out, '--jobs', '1', '--threads', '2']);
+  support.runVaren(['report', out]);
+  const report = path.join(out, 'report.html');
+  console.log('ok - tiny run reported in ' + support.seconds(started).toFixed(1) + ' s (' +
+              (fs.statSync(report).size / 1e6).toFixed(2) + ' MB)');
+
+  const browser = await support.launchBrowser();
+  try {
+    const page = await support.offlinePage(browser, (url) => url === 'file://' + report);
+    await page.goto('file://' + report);
+    const views = await page.$$('div.view3d');
+    assert.ok(views.length >= 1 && views.length <= 2, views.length + ' views for one sequence');
+    for (const [i, view] of views.entries()) {
+      await view.scrollIntoView();
+      await page.waitForFunction((v) => v.viewer, {}, view);
+      // The canvas is made anew whenever the view comes back on screen: look it up each time.
+      const drawn = async () => support.drawnPixels(page, await view.$('canvas'));
+      if (process.env.VAREN_VERBOSE) await (await view.$('canvas')).screenshot({path: '/tmp/varen-view-' + i + '.png'});
+      const both = await drawn();
+      assert.ok(both.drawn > 0.05 * both.total, 'view ' + i + ' is blank: ' + JSON.stringify(both));
+      // The mesh hides most points behind it: without it, the points alone draw a different picture.
+      await (await view.$('input.show-mesh')).click();
+      const points = await drawn();
+      await (await view.$('input.show-points')).click();
+      const none = await drawn();
+      if (process.env.VAREN_VERBOSE) await (await view.$('canvas')).screenshot({path: '/tmp/varen-view-none-' + i + '.png'});
+      await (await view.$('input.show-mesh')).click();
+      const mesh = await drawn();
+      assert.ok(points.drawn > 0.02 * points.total && points.drawn !== both.drawn, 'scan alone: ' + points.drawn);
+      assert.ok(none.drawn < 0.001 * none.total, 'nothing shown, yet ' + none.drawn + ' pixels drawn');
+      assert.ok(mesh.drawn > 0.02 * mesh.total, 'mesh alone: ' + mesh.drawn);
+      console.log('ok - view ' + i + ': ' + both.drawn + ' pixels drawn with scan and mesh, ' + points.drawn +
+                  ' scan only, ' + mesh.drawn + ' mesh only');
+    }
+    assert.equal(await page.$$eval('figure img', (images) => images.length), views.length, 'still pictures kept');
+    assert.deepEqual(page.refusedRequests, []);
+    assert.deepEqual(page.pageErrors, []);
+  } finally {
+    await browser.close();
+  }
+  fs.rmSync(folder, {recursive: true, force: true});
+  console.log('report view browser test passed in ' + support.seconds(started).toFixed(1) + ' s');
+}
+
+main().catch((error) => {
+  console.error('FAILED: ' + (error.stack || error));
+  process.exit(1);
+});
