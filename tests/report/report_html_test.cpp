@@ -88,8 +88,10 @@ TEST(ReportHtml, IsSelfContainedWithOnePicturePerWorstAndMedianFrameAndListsFail
   tree.write_frame("horse_b", "trot", "frame_000001", truth, truth.vertices);
   const std::string html = small_report(tree);
 
-  // Offline: no scripts, no stylesheets or images by reference, no network or file addresses.
-  for (const char* forbidden : {"http://", "https://", "file:", "<script", "<link", "url(http", "<iframe"}) {
+  // Offline: scripts only inline and loading nothing, no stylesheets or images by reference, no
+  // network or file addresses.
+  for (const char* forbidden : {"http://", "https://", "file:", "<script src", "<link", "url(http", "<iframe", "fetch(",
+                                "XMLHttpRequest", "import("}) {
     EXPECT_EQ(html.find(forbidden), std::string::npos) << forbidden;
   }
   const std::regex reference(R"((src|href)="([^"#][^"]{0,30}))");
@@ -104,9 +106,25 @@ TEST(ReportHtml, IsSelfContainedWithOnePicturePerWorstAndMedianFrameAndListsFail
   EXPECT_NE(html.find("horse_a/walk/frame_000003</b> failed: empty after cleaning"), std::string::npos);
   EXPECT_NE(html.find("horse_a/walk/frame_000001</b> flags: few_landmarks"), std::string::npos);
   EXPECT_GE(count(html, "<polyline"), 2u);  // one error plot per sequence
-  for (const char* tag : {"table", "svg", "figure", "ul", "tr"}) {
+  // A 3D view beside every picture, each with its data, and the viewer's script once.
+  EXPECT_EQ(count(html, "<div class=\"view3d\">"), 4u);
+  EXPECT_EQ(count(html, "<script type=\"application/json\" class=\"view-data\">"), 4u);
+  EXPECT_EQ(count(html, "class VarenSceneViewer"), 1u);
+  for (const char* tag : {"table", "svg", "figure", "ul", "tr", "script", "canvas"}) {
     EXPECT_EQ(count(html, std::string("<") + tag), count(html, std::string("</") + tag + ">")) << tag;
   }
+}
+
+TEST(ReportHtml, WithoutViewsHasNoScript) {
+  varen::testing::BatchOutTree tree;
+  const varen::model::TriangleMesh truth = rest_mesh();
+  tree.write_frame("horse_a", "walk", "frame_000000", truth, truth.vertices);
+  tools::ReportOptions options;
+  options.views = false;
+  const std::string html = small_report(tree, options);
+  EXPECT_EQ(count(html, "<img "), 1u);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("<div class=\"view3d\">"), std::string::npos);
 }
 
 TEST(ReportHtml, ASequenceWithOneMeasuredFrameHasOnePicture) {

@@ -55,7 +55,10 @@ std::string frame_view_html(const model::TriangleMesh& mesh, const model::PointC
 }
 
 std::string frame_view_scripts() {
-  return "<script>\n" + scene_viewer_script() + "\n" + embedded::frame_view_js + "\n</script>\n";
+  const std::string code = scene_viewer_script() + "\n" + embedded::frame_view_js;
+  // Inline, the text "</script" would end the element early and spill the rest into the page.
+  if (code.find("</script") != std::string::npos) throw Error("frame view: the viewer script holds \"</script\"");
+  return "<script>\n" + code + "\n</script>\n";
 }
 
 std::string frame_view_style() {

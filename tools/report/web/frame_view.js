@@ -1,5 +1,5 @@
-// The report's interactive 3D views (frame_view.h): each <div class="view3d"> holds a canvas, the
-// scan and mesh toggles and its data (base64 little-endian arrays in a JSON <script>). A view gets
+// The report's interactive 3D views (frame_view.h): each div.view3d holds a canvas, the
+// scan and mesh toggles and its data (base64 little-endian arrays in a JSON script element). A view gets
 // its WebGL context while it is on screen and gives it back when scrolled away, since a browser
 // keeps only about sixteen contexts alive and a report may have many views.
 'use strict';

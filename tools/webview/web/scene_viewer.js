@@ -5,7 +5,7 @@
 'use strict';
 
 class VarenSceneViewer {
-  // `canvas`: the <canvas> to draw into. Throws when the browser has no WebGL.
+  // `canvas`: the canvas element to draw into. Throws when the browser has no WebGL.
   constructor(canvas) {
     this.canvas = canvas;
     const gl = canvas.getContext('webgl', {antialias: true, preserveDrawingBuffer: true});
