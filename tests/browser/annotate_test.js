@@ -83,7 +83,8 @@ async function checkRefusals(base, token, scan) {
     for (const word of words) assert.ok(body.error.includes(word), body.error);
   };
   await refused(base + '/api/session', {}, 403, ['token']);
-  await refused(base + '/?token=0' + token.slice(1), {}, 403, ['token']);
+  const wrong = (token[0] === '0' ? '1' : '0') + token.slice(1);
+  await refused(base + '/?token=' + wrong, {}, 403, ['token']);
   await refused(base + '/api/scan?' + new URLSearchParams({token: token, scan: '/etc/passwd'}), {}, 403,
                 ['/etc/passwd', 'not one of the annotated scans']);
   await refused(base + '/api/scan?' + new URLSearchParams({token: token, scan: path.join(path.dirname(scan), '..', 'x.ply')}),
