@@ -6,13 +6,16 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${VAREN_BUILD_DIR:-$root/build}"
 
-packages=(cmake g++ make libceres-dev libeigen3-dev libpcl-dev libflann-dev libcgal-dev
-  libopenmesh-dev libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libtbb-dev zlib1g-dev jq)
+packages=(cmake g++ make pkg-config libceres-dev libeigen3-dev libpcl-dev libflann-dev libcgal-dev
+  libopenmesh-dev libcli11-dev nlohmann-json3-dev libcpp-httplib-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libtbb-dev zlib1g-dev jq chromium)
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
 done
+# node and npm drive the browser tests; a machine that has them from elsewhere keeps its own.
+command -v node >/dev/null || missing+=(nodejs)
+command -v npm >/dev/null || missing+=(npm)
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing ${missing[*]}"
   sudo_cmd=()
@@ -28,4 +31,5 @@ if [ -x "$root/tools/scripts/build-default-model.sh" ]; then
   "$root/tools/scripts/build-default-model.sh" "$build"
 fi
 if [ -f "$build/share/models/horse-default/model.npz" ]; then "$root/tools/scripts/make-example-data.sh" "$build"; fi
+"$root/tests/browser/install.sh" "$build"
 echo "setup: done; the CLI is $build/varen"
