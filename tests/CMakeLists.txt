@@ -42,6 +42,9 @@ varen_module_tests(render varen_render)
 varen_module_tests(batch varen_batch)
 varen_module_tests(evaluation varen_evaluation)
 varen_module_tests(report varen_report)
+varen_module_tests(annotate varen_annotate)
+# The server tests talk to it with cpp-httplib's client.
+target_link_libraries(varen_annotate_tests PRIVATE PkgConfig::CPP_HTTPLIB)
 # The command line itself: exit codes, usage errors, output checks (tools/cli/).
 varen_module_tests(cli varen_tools)
 # Long end-to-end runs: tests/slow/*_test.cpp, label slow (tools/test.sh skips them; -L slow runs them).

@@ -1,13 +1,13 @@
 #include "varen/tools/annotate/annotate_server.h"
 
-#include <httplib.h>
-
 #include <cstdio>
 #include <random>
 
 #include "varen/model/error.h"
 #include "varen/model/io/json_config.h"
 #include "varen/tools/webview/scene_viewer_script.h"
+// After Eigen: httplib.h brings in <resolv.h>, whose `_res` macro breaks Eigen's parameter names.
+#include <httplib.h>
 
 namespace varen::embedded {
 extern const char* const annotate_html;
