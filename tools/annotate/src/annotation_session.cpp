@@ -39,7 +39,7 @@ AnnotationItem scan_item(const std::string& scan_path, const std::string& landma
   const fs::path folder = scan.parent_path();
   AnnotationItem item;
   item.scan_path = scan_path;
-  const bool sequence_frame = fs::absolute(folder).parent_path().filename() == "sequences";
+  const bool sequence_frame = fs::absolute(scan).parent_path().parent_path().filename() == "sequences";
   if (sequence_frame) {
     item.frame_stem = scan.stem().string();
     item.landmarks_path = landmarks_path.empty() ? (folder / "landmarks.json").string() : landmarks_path;
@@ -58,11 +58,11 @@ AnnotationSession::AnnotationSession(const model::BodyModel& model, std::vector<
   if (items_.empty()) throw Error("annotate: no scan to annotate");
   for (size_t i = 0; i < items_.size(); ++i) {
     const AnnotationItem& item = items_[i];
-    if (find_item(item.scan_path) != i) throw file_error(item.scan_path, "the scan is given twice");
     LoadedScan loaded;
     // Read unscaled, so the page sees the file's own numbers; the unit is decided as --units says.
     loaded.points = cleaning::read_point_cloud(item.scan_path, model::Units::Metres).points;
     if (loaded.points.rows() == 0) throw file_error(item.scan_path, "the scan has no points");
+    if (find_item(item.scan_path) != i) throw file_error(item.scan_path, "the scan is given twice");
     loaded.metres_per_unit = model::metres_per_unit(units, loaded.points);
     if (!item.mesh_path.empty()) {
       const model::TriangleMesh mesh = model::read_mesh(item.mesh_path);
