@@ -8,7 +8,7 @@ class VarenSceneViewer {
   // `canvas`: the canvas element to draw into. Throws when the browser has no WebGL.
   constructor(canvas) {
     this.canvas = canvas;
-    const gl = canvas.getContext('webgl', {antialias: true, preserveDrawingBuffer: true});
+    const gl = canvas.getContext('webgl', {antialias: false, preserveDrawingBuffer: true});
     if (!gl) throw new Error('this browser has no WebGL');
     this.gl = gl;
     this.uint32Indices = gl.getExtension('OES_element_index_uint') !== null;
