@@ -6,7 +6,6 @@
 'use strict';
 
 const assert = require('node:assert/strict');
-const childProcess = require('node:child_process');
 const fs = require('node:fs');
 const path = require('node:path');
 const support = require('./browser_support');
@@ -21,58 +20,6 @@ const kClickSlackMm = 15;
 function plyVertexCount(file) {
   const header = fs.readFileSync(file).subarray(0, 4096).toString('latin1');
   return Number(/element vertex (\d+)/.exec(header)[1]);
-}
-
-// Starts `varen annotate` and resolves with {child, url} once it prints its URL.
-function startServer(args) {
-  return new Promise((resolve, reject) => {
-    const child = childProcess.spawn(support.varen, ['annotate', ...args, '--port', '0']);
-    let output = '';
-    const timer = setTimeout(() => reject(new Error('varen annotate printed no URL:\n' + output)), 20000);
-    child.stdout.on('data', (data) => {
-      output += data;
-      const found = /open (http:\/\/127\.0\.0\.1:\d+\/\?token=[0-9a-f]+)/.exec(output);
-      if (found) {
-        clearTimeout(timer);
-        resolve({child: child, url: found[1], output: () => output});
-      }
-    });
-    child.stderr.on('data', (data) => (output += data));
-    child.on('exit', (code) => reject(new Error('varen annotate exited ' + code + ':\n' + output)));
-  });
-}
-
-// Turns the view until the scan point drawn where `point` projects is at most `slack` (scan units)
-// farther from it than its nearest scan point, as a person rotates the scan until the landmark
-// shows, then clicks there with the mouse. Views are tried from outside the scan at the point,
-// then all around, from above and level.
-async function clickPoint(page, point, slack) {
-  const target = await page.evaluate((p, slack) => {
-    const viewer = window.annotate.viewer, points = window.annotate.points;
-    let nearest = Infinity;
-    for (let i = 0; i < points.length; i += 3)
-      nearest = Math.min(nearest, Math.hypot(points[i] - p[0], points[i + 1] - p[1], points[i + 2] - p[2]));
-    const tolerance = nearest + slack;
-    const rect = viewer.canvas.getBoundingClientRect();
-    const dx = p[0] - viewer.center[0], dz = p[2] - viewer.center[2];
-    const outward = Math.atan2(dx, dz);
-    for (const elevation of [0.5, 0.0, 1.0]) {
-      for (let turn = 0; turn < 12; ++turn) {
-        const azimuth = outward + (turn % 2 === 0 ? 1 : -1) * Math.ceil(turn / 2) * Math.PI / 6;
-        viewer.lookFrom([Math.sin(azimuth), elevation, Math.cos(azimuth)]);
-        // Whole pixels, where the mouse will click.
-        const projected = viewer.project(p), at = {x: Math.round(projected.x), y: Math.round(projected.y)};
-        if (at.x < 0 || at.y < 0 || at.x >= rect.width || at.y >= rect.height) continue;
-        const i = viewer.pick(at.x, at.y);
-        if (i >= 0 && Math.hypot(points[3 * i] - p[0], points[3 * i + 1] - p[1], points[3 * i + 2] - p[2]) < tolerance)
-          return at;
-      }
-    }
-    return null;
-  }, point, slack);
-  assert.ok(target, 'no view shows the scan point nearest to ' + point);
-  const box = await (await page.$('#canvas')).boundingBox();
-  await page.mouse.click(box.x + target.x, box.y + target.y);
 }
 
 async function checkRefusals(base, token, scan) {
@@ -113,7 +60,7 @@ async function main() {
   const shippedLandmarks = JSON.parse(fs.readFileSync(shippedFile, 'utf8'));
   const toMm = shippedLandmarks.units === 'mm' ? 1 : 1000;
 
-  const server = await startServer([scan]);
+  const server = await support.startAnnotate([scan]);
   const base = server.url.replace(/\/\?token=.*/, '');
   const token = server.url.replace(/.*token=/, '');
   const browser = await support.launchBrowser();
@@ -146,7 +93,7 @@ async function main() {
       return {point: [p[best], p[best + 1], p[best + 2]], spacing: spacing};
     });
     await page.click('tr[data-name="lear_tip"]');
-    await clickPoint(page, known.point, known.spacing);
+    await support.clickScanPoint(page, known.point, known.spacing);
     const placed = await page.evaluate(() => window.annotate.placed[0].lear_tip);
     const offset = Math.hypot(...placed.map((c, i) => c - known.point[i]));
     assert.ok(offset <= known.spacing, 'the click placed lear_tip ' + offset + ' mm from the clicked point (spacing ' +
@@ -156,7 +103,7 @@ async function main() {
     // Every shipped landmark, clicked where it is drawn.
     for (const [name, point] of Object.entries(shippedLandmarks.landmarks)) {
       await page.click('tr[data-name="' + name + '"]');
-      await clickPoint(page, point.map((c) => c * toMm), kClickSlackMm);
+      await support.clickScanPoint(page, point.map((c) => c * toMm), kClickSlackMm);
     }
     assert.equal(await page.$eval('#missing', (e) => e.textContent), 'All 13 landmarks placed.');
     await page.click('#save');

@@ -63,6 +63,39 @@ async function drawnPixels(page, element) {
   }, png);
 }
 
+// On the annotation page (window.annotate): turns the view until the scan point drawn where `point` projects is at most `slack` (scan units)
+// farther from it than its nearest scan point, as a person rotates the scan until the landmark
+// shows, then clicks there with the mouse. Views are tried from outside the scan at the point,
+// then all around, from above and level.
+async function clickScanPoint(page, point, slack) {
+  const target = await page.evaluate((p, slack) => {
+    const viewer = window.annotate.viewer, points = window.annotate.points;
+    let nearest = Infinity;
+    for (let i = 0; i < points.length; i += 3)
+      nearest = Math.min(nearest, Math.hypot(points[i] - p[0], points[i + 1] - p[1], points[i + 2] - p[2]));
+    const tolerance = nearest + slack;
+    const rect = viewer.canvas.getBoundingClientRect();
+    const dx = p[0] - viewer.center[0], dz = p[2] - viewer.center[2];
+    const outward = Math.atan2(dx, dz);
+    for (const elevation of [0.5, 0.0, 1.0]) {
+      for (let turn = 0; turn < 12; ++turn) {
+        const azimuth = outward + (turn % 2 === 0 ? 1 : -1) * Math.ceil(turn / 2) * Math.PI / 6;
+        viewer.lookFrom([Math.sin(azimuth), elevation, Math.cos(azimuth)]);
+        // Whole pixels, where the mouse will click.
+        const projected = viewer.project(p), at = {x: Math.round(projected.x), y: Math.round(projected.y)};
+        if (at.x < 0 || at.y < 0 || at.x >= rect.width || at.y >= rect.height) continue;
+        const i = viewer.pick(at.x, at.y);
+        if (i >= 0 && Math.hypot(points[3 * i] - p[0], points[3 * i + 1] - p[1], points[3 * i + 2] - p[2]) < tolerance)
+          return at;
+      }
+    }
+    return null;
+  }, point, slack);
+  assert.ok(target, 'no view shows the scan point nearest to ' + point);
+  const box = await (await page.$('#canvas')).boundingBox();
+  await page.mouse.click(box.x + target.x, box.y + target.y);
+}
+
 // Runs the varen CLI; throws with its output when it exits non-zero.
 function runVaren(args, options = {}) {
   const result = childProcess.spawnSync(varen, args, Object.assign({encoding: 'utf8'}, options));
@@ -70,6 +103,44 @@ function runVaren(args, options = {}) {
     throw new Error('varen ' + args.join(' ') + ' exited ' + result.status + ':\n' + result.stdout + result.stderr);
   }
   return result.stdout;
+}
+
+// Starts `varen annotate` and resolves with {child, url} once it prints its URL.
+function startAnnotate(args) {
+  return new Promise((resolve, reject) => {
+    const child = childProcess.spawn(varen, ['annotate', ...args, '--port', '0']);
+    let output = '';
+    const timer = setTimeout(() => reject(new Error('varen annotate printed no URL:\n' + output)), 20000);
+    child.stdout.on('data', (data) => {
+      output += data;
+      const found = /open (http:\/\/127\.0\.0\.1:\d+\/\?token=[0-9a-f]+)/.exec(output);
+      if (found) {
+        clearTimeout(timer);
+        resolve({child: child, url: found[1], output: () => output});
+      }
+    });
+    child.stderr.on('data', (data) => (output += data));
+    child.on('exit', (code) => reject(new Error('varen annotate exited ' + code + ':\n' + output)));
+  });
+}
+
+// A dataset of one horse in the batch layout, from the example data: its prototype (scan and
+// landmarks) and the first two frames of its sequence, under `folder`/dataset.
+function tinyDataset(folder) {
+  const horse = path.join(examples, 'horse_000');
+  const dataset = path.join(folder, 'dataset');
+  const prototype = path.join(dataset, 'horse_000', 'prototype');
+  const sequence = path.join(dataset, 'horse_000', 'sequences', 'walk');
+  fs.mkdirSync(prototype, {recursive: true});
+  fs.mkdirSync(sequence, {recursive: true});
+  for (const name of ['scan.ply', 'scan.landmarks.json']) {
+    fs.copyFileSync(path.join(horse, 'prototype', name), path.join(prototype, name));
+  }
+  const frames = path.join(horse, 'sequences', fs.readdirSync(path.join(horse, 'sequences'))[0]);
+  for (const name of ['frame_000000.ply', 'frame_000001.ply']) {
+    fs.copyFileSync(path.join(frames, name), path.join(sequence, name));
+  }
+  return dataset;
 }
 
 function temporaryFolder(name) {
@@ -86,5 +157,5 @@ function requireExampleData() {
             'no example data in ' + examples + ' (tools/scripts/make-example-data.sh ' + build + ')');
 }
 
-module.exports = {build, varen, examples, launchBrowser, offlinePage, drawnPixels, runVaren, temporaryFolder,
-                  seconds, requireExampleData};
+module.exports = {build, varen, examples, launchBrowser, offlinePage, drawnPixels, clickScanPoint, runVaren, startAnnotate,
+                  tinyDataset, temporaryFolder, seconds, requireExampleData};

@@ -9,29 +9,12 @@ const fs = require('node:fs');
 const path = require('node:path');
 const support = require('./browser_support');
 
-function tinyDataset(folder) {
-  const horse = path.join(support.examples, 'horse_000');
-  const dataset = path.join(folder, 'dataset');
-  const prototype = path.join(dataset, 'horse_000', 'prototype');
-  const sequence = path.join(dataset, 'horse_000', 'sequences', 'walk');
-  fs.mkdirSync(prototype, {recursive: true});
-  fs.mkdirSync(sequence, {recursive: true});
-  for (const name of ['scan.ply', 'scan.landmarks.json']) {
-    fs.copyFileSync(path.join(horse, 'prototype', name), path.join(prototype, name));
-  }
-  const frames = path.join(horse, 'sequences', fs.readdirSync(path.join(horse, 'sequences'))[0]);
-  for (const name of ['frame_000000.ply', 'frame_000001.ply']) {
-    fs.copyFileSync(path.join(frames, name), path.join(sequence, name));
-  }
-  return dataset;
-}
-
 async function main() {
   support.requireExampleData();
   const started = process.hrtime.bigint();
   const folder = support.temporaryFolder('varen-report-view');
   const out = path.join(folder, 'out');
-  support.runVaren(['register', tinyDataset(folder), '--out', out, '--jobs', '1', '--threads', '2']);
+  support.runVaren(['register', support.tinyDataset(folder), '--out', out, '--jobs', '1', '--threads', '2']);
   support.runVaren(['report', out]);
   const report = path.join(out, 'report.html');
   console.log('ok - tiny run reported in ' + support.seconds(started).toFixed(1) + ' s (' +
