@@ -29,8 +29,13 @@ async function main() {
     for (const [i, view] of views.entries()) {
       await view.scrollIntoView();
       await page.waitForFunction((v) => v.viewer, {}, view);
-      // The canvas is made anew whenever the view comes back on screen: look it up each time.
-      const drawn = async () => support.drawnPixels(page, await view.$('canvas'));
+      // The canvas is made anew whenever the view comes back on screen: look it up each time, once
+      // the view is open again.
+      const drawn = async () => {
+        await view.scrollIntoView();
+        await page.waitForFunction((v) => v.viewer, {}, view);
+        return support.drawnPixels(page, await view.$('canvas'));
+      };
       if (process.env.VAREN_VERBOSE) await (await view.$('canvas')).screenshot({path: '/tmp/varen-view-' + i + '.png'});
       const both = await drawn();
       assert.ok(both.drawn > 0.05 * both.total, 'view ' + i + ' is blank: ' + JSON.stringify(both));
