@@ -65,14 +65,21 @@ async function main() {
       const scan = performance.getEntriesByType('resource').find((e) => e.name.includes('/api/scan'));
       return {start: scan.startTime, duration: scan.duration, drawn: window.annotate.loadedMs};
     });
+    // Again in the same browser, whose GPU process (SwiftShader) is now running, as when a person
+    // opens the next scan.
+    const reopened = process.hrtime.bigint();
+    await page.reload();
+    await page.waitForFunction(() => window.annotate && window.annotate.loadedMs !== null, {timeout: 60000});
+    const reopenSeconds = support.seconds(reopened);
     const figures = await page.evaluate((frames) => {
       const viewer = window.annotate.viewer;
       viewer.measureRotation(5);  // shaders compiled, buffers resident
       const fps = viewer.measureRotation(frames);
+      const movingFps = viewer.measureRotation(frames, true);
       const rect = viewer.canvas.getBoundingClientRect();
       const pickStarted = performance.now();
       for (let i = 0; i < 10; ++i) viewer.pick(rect.width / 2, rect.height / 2);
-      return {fps: fps, pickMs: (performance.now() - pickStarted) / 10, width: viewer.canvas.width,
+      return {fps: fps, movingFps: movingFps, movingPoints: VarenSceneViewer.kMovingPoints, pickMs: (performance.now() - pickStarted) / 10, width: viewer.canvas.width,
               height: viewer.canvas.height};
     }, kRotationFrames);
     console.log('points: ' + count);
@@ -80,8 +87,10 @@ async function main() {
     console.log('page open to points drawn: ' + openSeconds.toFixed(2) + ' s (scan requested at ' +
                 (transfer.start / 1000).toFixed(2) + ' s, transferred in ' + (transfer.duration / 1000).toFixed(2) +
                 ' s, drawn at ' + (transfer.drawn / 1000).toFixed(2) + ' s after navigation)');
+    console.log('page opened again in the same browser: ' + reopenSeconds.toFixed(2) + ' s');
     console.log('rotation: ' + figures.fps.toFixed(1) + ' frames/s over ' + kRotationFrames + ' frames at ' +
-                figures.width + 'x' + figures.height);
+                figures.width + 'x' + figures.height + '; ' + figures.movingFps.toFixed(1) +
+                ' frames/s while dragging (' + figures.movingPoints + ' of the points)');
     console.log('pick (screen-space nearest point): ' + figures.pickMs.toFixed(1) + ' ms');
   } finally {
     await browser.close();

@@ -31,6 +31,7 @@ async function offlinePage(browser, allowed) {
   page.refusedRequests = [];
   page.pageErrors = [];
   page.on('pageerror', (error) => page.pageErrors.push(error.message));
+  page.on('console', (m) => process.env.VAREN_VERBOSE && console.log('page: ' + m.text()));
   await page.setRequestInterception(true);
   page.on('request', (request) => {
     // data: URLs are the page's own bytes (and how drawnPixels decodes a screenshot).

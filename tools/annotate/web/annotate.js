@@ -9,7 +9,7 @@ const element = (id) => document.getElementById(id);
 // State the browser test reads: the viewer, the session, and per item the landmarks placed
 // (name -> [x, y, z] in the scan's units).
 const annotate = {
-  viewer: new VarenSceneViewer(element('canvas')),
+  viewer: null,
   names: [],
   items: [],
   placed: [],
@@ -86,28 +86,39 @@ function updateLandmarks() {
   })));
 }
 
-async function openItem(index) {
+// Item `index`'s points and mesh as typed arrays: {points, mesh: {vertices, faces} or null}.
+async function fetchItem(index) {
+  const item = annotate.items[index];
+  const points = new Float32Array(await (await request('/api/scan', {scan: item.scan})).arrayBuffer());
+  if (!item.mesh) return {points: points, mesh: null};
+  const bytes = await (await request('/api/mesh', {scan: item.scan})).arrayBuffer();
+  const counts = new Uint32Array(bytes, 0, 2);
+  return {
+    points: points,
+    mesh: {vertices: new Float32Array(bytes, 8, 3 * counts[0]), faces: new Uint32Array(bytes, 8 + 12 * counts[0], 3 * counts[1])},
+  };
+}
+
+// Shows item `index`; `data` is its fetchItem() when already requested.
+async function openItem(index, data) {
   annotate.current = index;
   const item = annotate.items[index];
   element('scan').value = String(index);
   element('item-note').textContent = (item.frame ? 'frame ' + item.frame + '. ' : '') + (item.note || '');
   element('status').textContent = 'loading ' + item.scan + ' ...';
-  const scan = await (await request('/api/scan', {scan: item.scan})).arrayBuffer();
-  annotate.points = new Float32Array(scan);
+  const {points, mesh} = await (data || fetchItem(index));
+  annotate.points = points;
   annotate.viewer.mesh = null;
-  annotate.viewer.setPoints(annotate.points);
-  element('show-mesh').disabled = !item.mesh;
-  if (item.mesh) {
-    const bytes = await (await request('/api/mesh', {scan: item.scan})).arrayBuffer();
-    const counts = new Uint32Array(bytes, 0, 2);
-    const vertices = new Float32Array(bytes, 8, 3 * counts[0]);
-    annotate.viewer.setMesh(vertices, new Uint32Array(bytes, 8 + 12 * counts[0], 3 * counts[1]), null);
+  annotate.viewer.setPoints(points);
+  element('show-mesh').disabled = !mesh;
+  if (mesh) {
+    annotate.viewer.setMesh(mesh.vertices, mesh.faces, null);
     annotate.viewer.setVisible('mesh', element('show-mesh').checked);
   }
   if (!annotate.selected || annotate.placed[index][annotate.selected]) annotate.selected = nextMissing();
   updateLandmarks();
-  element('status').textContent = annotate.points.length / 3 + ' points, ' + item.units + ': ' + item.scan +
-      ' -> ' + item.landmarks_path;
+  element('status').textContent = points.length / 3 + ' points, ' + item.units + ': ' + item.scan + ' -> ' +
+      item.landmarks_path;
   if (annotate.loadedMs === null) annotate.loadedMs = performance.now();
 }
 
@@ -147,6 +158,10 @@ async function start() {
   annotate.names = session.landmarks;
   annotate.items = session.items;
   annotate.placed = session.items.map((item) => Object.assign({}, item.landmarks));
+  // The first scan travels while the WebGL context starts, which takes a second or more with
+  // software rendering.
+  const firstItem = fetchItem(0);
+  annotate.viewer = new VarenSceneViewer(element('canvas'));
   const select = element('scan');
   session.items.forEach((item, i) => {
     const option = document.createElement('option');
@@ -164,7 +179,7 @@ async function start() {
   element('show-mesh').onchange = (event) => annotate.viewer.setVisible('mesh', event.target.checked);
   annotate.viewer.onClick = place;
   window.addEventListener('resize', () => annotate.viewer.render());
-  await openItem(0);
+  await openItem(0, firstItem);
 }
 
 annotate.ready = start().catch((error) => {

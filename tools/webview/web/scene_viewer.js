@@ -5,6 +5,11 @@
 'use strict';
 
 class VarenSceneViewer {
+  // Points drawn at most while the view turns.
+  static get kMovingPoints() {
+    return 60000;
+  }
+
   // `canvas`: the canvas element to draw into. Throws when the browser has no WebGL.
   constructor(canvas) {
     this.canvas = canvas;
@@ -39,7 +44,16 @@ class VarenSceneViewer {
 
   // `positions`: Float32Array of x, y, z per point. Frames the camera on the points.
   setPoints(positions) {
-    this.points = {positions: positions, count: positions.length / 3, buffer: this.buffer_(positions)};
+    const count = positions.length / 3;
+    this.points = {positions: positions, count: count, buffer: this.buffer_(positions)};
+    // While the view turns, a large cloud is drawn from an even subset, so that dragging stays
+    // fluid with software rendering; the full cloud is drawn when the mouse is released.
+    const stride = Math.ceil(count / VarenSceneViewer.kMovingPoints);
+    if (stride > 1) {
+      const subset = new Float32Array(3 * Math.ceil(count / stride));
+      for (let i = 0, j = 0; i < count; i += stride, ++j) subset.set(positions.subarray(3 * i, 3 * i + 3), 3 * j);
+      this.points.moving = {buffer: this.buffer_(subset), count: subset.length / 3};
+    }
     this.frame_(positions);
     this.render();
   }
@@ -147,7 +161,8 @@ class VarenSceneViewer {
     return best;
   }
 
-  render() {
+  // Draws the scene; `moving`: the view is being turned (the point subset of setPoints).
+  render(moving = false) {
     const gl = this.gl;
     const width = Math.round(this.canvas.clientWidth * (window.devicePixelRatio || 1));
     const height = Math.round(this.canvas.clientHeight * (window.devicePixelRatio || 1));
@@ -175,10 +190,11 @@ class VarenSceneViewer {
     gl.useProgram(program);
     gl.uniformMatrix4fv(gl.getUniformLocation(program, 'mvp'), false, mvp);
     if (this.points && this.show.points) {
+      const drawn = moving && this.points.moving ? this.points.moving : this.points;
       gl.uniform1f(gl.getUniformLocation(program, 'size'), this.pointSize);
-      this.attribute_(program, 'position', this.points.buffer);
+      this.attribute_(program, 'position', drawn.buffer);
       this.constant_(program, 'color', this.pointColor);
-      gl.drawArrays(gl.POINTS, 0, this.points.count);
+      gl.drawArrays(gl.POINTS, 0, drawn.count);
     }
     if (this.markers && this.markers.count > 0) {
       gl.disable(gl.DEPTH_TEST);
@@ -190,12 +206,13 @@ class VarenSceneViewer {
   }
 
   // Frames per second of `frames` renders, each turning the view by one degree and waiting for
-  // the GPU (a one-pixel read), so the figure is what rotating the view achieves.
-  measureRotation(frames) {
+  // the GPU (a one-pixel read), so the figure is what rotating the view achieves; `moving` as in
+  // render (true: what dragging draws).
+  measureRotation(frames, moving = false) {
     const pixel = new Uint8Array(4), started = performance.now();
     for (let i = 0; i < frames; ++i) {
       this.yaw += Math.PI / 180;
-      this.render();
+      this.render(moving);
       this.gl.readPixels(0, 0, 1, 1, this.gl.RGBA, this.gl.UNSIGNED_BYTE, pixel);
     }
     return frames / ((performance.now() - started) / 1000);
@@ -321,13 +338,14 @@ class VarenSceneViewer {
       this.pitch = Math.max(-1.5, Math.min(1.5, this.pitch + dy * 0.01));
       drag.x = event.clientX;
       drag.y = event.clientY;
-      this.render();
+      this.render(true);
     });
     window.addEventListener('mouseup', (event) => {
       if (drag && !drag.moved && this.onClick) {
         const rect = this.canvas.getBoundingClientRect();
         this.onClick(event.clientX - rect.left, event.clientY - rect.top);
       }
+      if (drag && drag.moved) this.render();
       drag = null;
     });
     this.canvas.addEventListener('wheel', (event) => {
