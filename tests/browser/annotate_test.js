@@ -15,11 +15,33 @@ const support = require('./browser_support');
 const kFitAgreementMm = 1.0;
 // How much farther than the nearest scan point a clicked landmark may land from the shipped point
 // it aims at (mm): a click takes the scan point under the cursor, one of the points around it.
-const kClickSlackMm = 15;
+const kClickSlackMm = 6;
+// How much larger the clicked fit's vertex error against the true mesh may be than the shipped
+// fit's (mm): the foot and tail tips lie on surface the scanner did not see (the nearest scan
+// point is 24-29 mm away), so a click, which can only take a scan point, puts them that far off.
+const kVertexErrorAgreementMm = 2.0;
 
 function plyVertexCount(file) {
   const header = fs.readFileSync(file).subarray(0, 4096).toString('latin1');
   return Number(/element vertex (\d+)/.exec(header)[1]);
+}
+
+// The x, y, z of a binary PLY whose vertices are three floats (what `varen fit` and the simulator write).
+function plyVertices(file) {
+  const bytes = fs.readFileSync(file);
+  const end = bytes.indexOf('end_header\n') + 'end_header\n'.length;
+  const header = bytes.subarray(0, end).toString('latin1');
+  assert.ok(/element vertex \d+\nproperty float x\nproperty float y\nproperty float z\nelement/.test(header), file);
+  const count = Number(/element vertex (\d+)/.exec(header)[1]);
+  return new Float32Array(bytes.buffer.slice(bytes.byteOffset + end, bytes.byteOffset + end + 12 * count));
+}
+
+// Mean distance between corresponding vertices of two meshes of one topology, in mm (metres in the files).
+function meanVertexErrorMm(a, b) {
+  assert.equal(a.length, b.length);
+  let sum = 0;
+  for (let i = 0; i < a.length; i += 3) sum += Math.hypot(a[i] - b[i], a[i + 1] - b[i + 1], a[i + 2] - b[i + 2]);
+  return (1000 * sum) / (a.length / 3);
 }
 
 async function checkRefusals(base, token, scan) {
@@ -141,6 +163,15 @@ async function main() {
     console.log('ok - varen fit accepts the saved file: clicked ' + report(clicked) + '; shipped ' + report(reference));
     assert.ok(Math.abs(clicked.scan_to_mesh_mm.mean - reference.scan_to_mesh_mm.mean) < kFitAgreementMm);
     assert.ok(Math.abs(clicked.mesh_to_scan_mm.mean - reference.mesh_to_scan_mm.mean) < kFitAgreementMm);
+    // Both fits against the simulated horse's true mesh (the model's topology), and each other.
+    const truth = plyVertices(path.join(support.examples, 'ground-truth', 'horse_000', 'prototype', 'scan.mesh.ply'));
+    const clickedMesh = plyVertices(path.join(folder, 'fit-clicked', 'prototype.ply'));
+    const shippedMesh = plyVertices(path.join(folder, 'fit-shipped', 'prototype.ply'));
+    const clickedError = meanVertexErrorMm(clickedMesh, truth), shippedError = meanVertexErrorMm(shippedMesh, truth);
+    console.log('ok - vertex error against the true mesh: clicked ' + clickedError.toFixed(2) + ' mm, shipped ' +
+                shippedError.toFixed(2) + ' mm; between the two fits ' +
+                meanVertexErrorMm(clickedMesh, shippedMesh).toFixed(2) + ' mm');
+    assert.ok(clickedError < shippedError + kVertexErrorAgreementMm);
   } finally {
     await browser.close();
     server.child.kill();
