@@ -91,7 +91,8 @@ void write_sequence_landmarks(const std::string& path, const std::map<std::strin
   json document;
   document["units"] = units_text(units);
   document["frames"] = json::object();
-  for (const auto& [stem, landmarks] : frames) document["frames"][stem] = landmark_set_json(landmarks, units_per_metre(units));
+  for (const auto& [stem, landmarks] : frames)
+    document["frames"][stem] = landmark_set_json(landmarks, units_per_metre(units));
   write_file_atomically(path, document.dump(2) + "\n");
 }
 
