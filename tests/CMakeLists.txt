@@ -41,6 +41,7 @@ varen_module_tests(foreign varen_foreign)
 varen_module_tests(render varen_render)
 varen_module_tests(batch varen_batch)
 varen_module_tests(evaluation varen_evaluation)
+varen_module_tests(webview varen_webview)
 varen_module_tests(report varen_report)
 varen_module_tests(annotate varen_annotate)
 # The server tests talk to it with cpp-httplib's client.

@@ -128,8 +128,10 @@ async function main() {
       await support.clickScanPoint(page, point.map((c) => c * toMm), kClickSlackMm);
     }
     assert.equal(await page.$eval('#missing', (e) => e.textContent), 'All 13 landmarks placed.');
+    assert.deepEqual(await page.evaluate(() => [...window.annotate.unsaved]), [0]);
     await page.click('#save');
     await page.waitForFunction(() => document.getElementById('message').textContent.startsWith('Saved'));
+    assert.equal(await page.evaluate(() => window.annotate.unsaved.size), 0);
     const written = path.join(folder, 'scan.landmarks.json');
     const saved = JSON.parse(fs.readFileSync(written, 'utf8'));
     assert.equal(saved.units, 'mm');

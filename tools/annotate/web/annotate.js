@@ -17,6 +17,7 @@ const annotate = {
   selected: null,
   points: null,
   loadedMs: null,
+  unsaved: new Set(),  // Items whose landmarks changed since they were last saved.
 };
 window.annotate = annotate;
 
@@ -69,6 +70,7 @@ function updateLandmarks() {
     remove.onclick = (event) => {
       event.stopPropagation();
       delete placed[name];
+      annotate.unsaved.add(annotate.current);
       updateLandmarks();
     };
     row.insertCell().appendChild(remove);
@@ -136,6 +138,7 @@ function place(x, y) {
   }
   const p = annotate.points;
   annotate.placed[annotate.current][annotate.selected] = [p[3 * index], p[3 * index + 1], p[3 * index + 2]];
+  annotate.unsaved.add(annotate.current);
   showError('');
   annotate.selected = nextMissing();
   updateLandmarks();
@@ -147,6 +150,7 @@ async function save() {
   try {
     const response = await request('/api/landmarks', {scan: item.scan}, {method: 'POST', body: body});
     const written = (await response.json()).written;
+    annotate.unsaved.delete(annotate.current);
     showMessage('Saved ' + Object.keys(annotate.placed[annotate.current]).length + ' landmarks to ' + written);
   } catch (error) {
     showError('Not saved: ' + error.message);
@@ -179,6 +183,10 @@ async function start() {
   element('show-mesh').onchange = (event) => annotate.viewer.setVisible('mesh', event.target.checked);
   annotate.viewer.onClick = place;
   window.addEventListener('resize', () => annotate.viewer.render());
+  // Leaving with unsaved landmarks asks first.
+  window.addEventListener('beforeunload', (event) => {
+    if (annotate.unsaved.size > 0) event.preventDefault();
+  });
   await openItem(0, firstItem);
 }
 
