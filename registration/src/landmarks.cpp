@@ -1,6 +1,7 @@
 #include "varen/registration/landmarks.h"
 
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "varen/model/error.h"
@@ -86,13 +87,24 @@ void write_landmarks(const std::string& path, const Landmarks& landmarks, Landma
   write_file_atomically(path, document.dump(2) + "\n");
 }
 
-void write_sequence_landmarks(const std::string& path, const std::map<std::string, Landmarks>& frames,
-                              LandmarkUnits units) {
+void write_sequence_landmarks(const std::string& path, const std::map<std::string, Landmarks>& frames) {
   json document;
-  document["units"] = units_text(units);
+  document["units"] = "m";
   document["frames"] = json::object();
-  for (const auto& [stem, landmarks] : frames)
-    document["frames"][stem] = landmark_set_json(landmarks, units_per_metre(units));
+  for (const auto& [stem, landmarks] : frames) document["frames"][stem] = landmark_set_json(landmarks, 1.0);
+  write_file_atomically(path, document.dump(2) + "\n");
+}
+
+void set_sequence_frame_landmarks(const std::string& path, const std::string& stem, const Landmarks& landmarks,
+                                  LandmarkUnits units, const model::BodyModel* model) {
+  json document = {{"units", units_text(units)}, {"frames", json::object()}};
+  if (std::filesystem::exists(path)) {
+    read_sequence_landmarks(path, model);
+    // Edited as parsed JSON, not through metres, so the other entries keep their exact numbers.
+    document = model::read_json_file(path);
+  }
+  const bool millimetres = document.value("units", "m") == "mm";
+  document["frames"][stem] = landmark_set_json(landmarks, millimetres ? 1e3 : 1.0);
   write_file_atomically(path, document.dump(2) + "\n");
 }
 

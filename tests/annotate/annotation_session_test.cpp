@@ -110,6 +110,23 @@ TEST_F(AnnotationSessionTest, SequenceFrameAddsItsEntryAndKeepsTheOtherFrames) {
   EXPECT_NEAR(frames.at("frame_000001").at(landmark(0)).z(), 0.3, 1e-12);
 }
 
+TEST_F(AnnotationSessionTest, SavingAFrameLeavesTheOtherFramesNumbersAsTheyWere) {
+  const std::string frame = write_scan("horse/sequences/walk/frame_000002.ply");
+  const std::string file = (root_ / "horse/sequences/walk/landmarks.json").string();
+  // Numbers a metre round trip would change: 0.1 mm steps of a millimetre file.
+  std::ofstream(file) << R"({"units": "mm", "frames": {"frame_000000": {")" << landmark(1)
+                      << R"(": [1234.5678, 0.1, 987.6543]}}})";
+  const auto before = varen::registration::read_sequence_landmarks(file, &model_);
+  AnnotationSession session(model_, {varen::tools::scan_item(frame)});
+  session.save(0, {{"units", "m"}, {"landmarks", {{landmark(0), {1.0, 0.5, 0.25}}}}});
+  const json written = json::parse(varen::read_file(file));
+  EXPECT_EQ(written["units"], "mm");
+  EXPECT_EQ(written["frames"]["frame_000000"][landmark(1)], json::parse("[1234.5678, 0.1, 987.6543]"));
+  EXPECT_EQ(written["frames"]["frame_000002"][landmark(0)], json::parse("[1000.0, 500.0, 250.0]"));
+  const auto after = varen::registration::read_sequence_landmarks(file, &model_);
+  EXPECT_EQ(after.at("frame_000000").at(landmark(1)), before.at("frame_000000").at(landmark(1)));  // bit for bit
+}
+
 TEST_F(AnnotationSessionTest, OnlyTheAnnotatedScansAreFound) {
   const std::string scan = write_scan("a/scan.ply");
   write_scan("b/scan.ply");

@@ -1,6 +1,7 @@
 // `varen annotate --frames` in a real browser on a tiny `varen register` run: only the flagged
 // frame is offered, with its registration, a clicked landmark is saved as the frame's entry of the
-// dataset's sequence landmarks.json, and the command it prints re-runs exactly that frame.
+// dataset's sequence landmarks.json (the other frame's entry untouched, number for number), and the
+// command it prints re-runs exactly that frame.
 'use strict';
 
 const assert = require('node:assert/strict');
@@ -23,6 +24,8 @@ async function main() {
   metrics.flags.push({name: 'missing_part', reason: 'no head'});
   fs.writeFileSync(metricsFile, JSON.stringify(metrics));
 
+  const landmarksFile = path.join(dataset, 'horse_000', 'sequences', 'walk', 'landmarks.json');
+  const original = JSON.parse(fs.readFileSync(landmarksFile, 'utf8'));
   const server = await support.startAnnotate(['--frames', sequence]);
   const browser = await support.launchBrowser();
   try {
@@ -51,13 +54,15 @@ async function main() {
       for (let i = 0; i < p.length; i += 3) if (p[i + 1] > p[best + 1]) best = i;
       return [p[best], p[best + 1], p[best + 2]];
     });
+    // frame_000001 has no landmarks yet (frame_000000 has its 13).
+    assert.ok((await page.$eval('#missing', (e) => e.textContent)).startsWith('Missing (13)'));
     await page.click('tr[data-name="lear_tip"]');
     await support.clickScanPoint(page, top, 1e-3);
     await page.click('#save');
     await page.waitForFunction(() => document.getElementById('message').textContent.startsWith('Saved'));
-    const landmarksFile = path.join(dataset, 'horse_000', 'sequences', 'walk', 'landmarks.json');
     const saved = JSON.parse(fs.readFileSync(landmarksFile, 'utf8'));
-    assert.deepEqual(Object.keys(saved.frames), ['frame_000001']);
+    assert.deepEqual(Object.keys(saved.frames).sort(), ['frame_000000', 'frame_000001']);
+    assert.deepEqual(saved.frames.frame_000000, original.frames.frame_000000, 'another frame\'s entry changed');
     const unit = saved.units === 'mm' ? 1 : 1000;
     const ear = saved.frames.frame_000001.lear_tip.map((c) => c * unit);
     assert.ok(Math.hypot(...ear.map((c, i) => c - top[i])) < 1e-3, 'saved ' + ear + ' for ' + top);

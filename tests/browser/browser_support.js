@@ -126,7 +126,8 @@ function startAnnotate(args) {
 }
 
 // A dataset of one horse in the batch layout, from the example data: its prototype (scan and
-// landmarks) and the first two frames of its sequence, under `folder`/dataset.
+// landmarks) and the first two frames of its sequence with the first one's landmarks, under
+// `folder`/dataset.
 function tinyDataset(folder) {
   const horse = path.join(examples, 'horse_000');
   const dataset = path.join(folder, 'dataset');
@@ -141,6 +142,11 @@ function tinyDataset(folder) {
   for (const name of ['frame_000000.ply', 'frame_000001.ply']) {
     fs.copyFileSync(path.join(frames, name), path.join(sequence, name));
   }
+  // The sequence's landmarks of the first frame, the one the example annotates (JSON numbers
+  // survive the round trip exactly).
+  const landmarks = JSON.parse(fs.readFileSync(path.join(frames, 'landmarks.json'), 'utf8'));
+  fs.writeFileSync(path.join(sequence, 'landmarks.json'),
+                   JSON.stringify({units: landmarks.units, frames: {frame_000000: landmarks.frames.frame_000000}}));
   return dataset;
 }
 

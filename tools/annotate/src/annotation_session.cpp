@@ -152,10 +152,7 @@ std::string AnnotationSession::save(size_t index, const json& request) {
   if (item.frame_stem.empty()) {
     registration::write_landmarks(item.landmarks_path, landmarks, units);
   } else {
-    std::map<std::string, registration::Landmarks> frames;
-    if (fs::exists(item.landmarks_path)) frames = registration::read_sequence_landmarks(item.landmarks_path, &model_);
-    frames[item.frame_stem] = landmarks;
-    registration::write_sequence_landmarks(item.landmarks_path, frames, units);
+    registration::set_sequence_frame_landmarks(item.landmarks_path, item.frame_stem, landmarks, units, &model_);
   }
   return item.landmarks_path;
 }

@@ -37,8 +37,14 @@ enum class LandmarkUnits { Metres, Millimetres };
 // Writes a one-scan landmark file (temporary name, then rename).
 void write_landmarks(const std::string& path, const Landmarks& landmarks, LandmarkUnits units = LandmarkUnits::Metres);
 
-// Writes a per-sequence landmark file (frame stem -> landmarks), atomically.
-void write_sequence_landmarks(const std::string& path, const std::map<std::string, Landmarks>& frames,
-                              LandmarkUnits units = LandmarkUnits::Metres);
+// Writes a per-sequence landmark file (frame stem -> landmarks) in metres, atomically.
+void write_sequence_landmarks(const std::string& path, const std::map<std::string, Landmarks>& frames);
+
+// Sets frame `stem`'s entry of the per-sequence landmark file at `path` to `landmarks`, atomically,
+// leaving the file's unit and every other entry as they were (the same numbers, so a resumed
+// `varen register` sees no change to those frames); a missing file is created in `units`. Throws
+// what read_sequence_landmarks throws for an existing file that does not read.
+void set_sequence_frame_landmarks(const std::string& path, const std::string& stem, const Landmarks& landmarks,
+                                  LandmarkUnits units, const model::BodyModel* model = nullptr);
 
 }  // namespace varen::registration

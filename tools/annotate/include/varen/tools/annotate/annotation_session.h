@@ -3,8 +3,9 @@
 // server (annotate_server.h) hands to the page and checks before anything is written.
 //
 // Coordinates between the page and the session are in each scan's file units (mm for a
-// millimetre scan, as the page shows them); landmark files are written in those units too
-// ("units": "mm" or "m"), in the format `varen fit` and `varen register` read (landmarks.h).
+// millimetre scan, as the page shows them); a scan's landmark file is written in those units too
+// ("units": "mm" or "m"), a sequence's file keeps its own, both in the format `varen fit` and
+// `varen register` read (landmarks.h).
 
 #include <Eigen/Core>
 #include <mutex>
@@ -69,7 +70,7 @@ class AnnotationSession {
 
   // Checks `request` ({"units": "m" | "mm", "landmarks": {name: [x, y, z]}}, the landmark file's
   // own layout) and writes it as item `index`'s landmarks, replacing what was saved before for
-  // that scan (for a sequence frame: its entry; the other frames' entries are kept). Returns the
+  // that scan (for a sequence frame: its entry; the other frames' entries keep their numbers). Returns the
   // path written. Throws varen::Error, with nothing written, for: an unknown landmark name, a point
   // that is not three finite numbers, no landmarks, or a point outside the scan's bounding box
   // grown by a tenth of its diagonal (a point in the wrong unit, or not on this scan).
