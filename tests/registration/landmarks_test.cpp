@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 
 namespace varen::registration {
 namespace {
@@ -49,6 +50,31 @@ TEST_F(LandmarkFileTest, ReadsSequenceFramesAndRoundTrips) {
   const auto out = write("out.json", "");
   write_landmarks(out, frames.at("frame_000120"));
   EXPECT_NEAR(read_landmarks(out).at("lear_tip").z(), 0.09, 1e-12);
+}
+
+TEST_F(LandmarkFileTest, WritesMillimetresAndParsesADocumentInMemory) {
+  const auto out = write("written_mm.json", "");
+  write_landmarks(out, {{"lear_tip", {0.1, 1.7, 0.09}}}, LandmarkUnits::Millimetres);
+  const nlohmann::json document = nlohmann::json::parse(read_file(out));
+  EXPECT_EQ(document["units"], "mm");
+  EXPECT_NEAR(document["landmarks"]["lear_tip"][1].get<double>(), 1700.0, 1e-9);
+  EXPECT_NEAR(parse_landmarks(document, "request").at("lear_tip").y(), 1.7, 1e-12);
+  EXPECT_THROW(parse_landmarks(nlohmann::json::object(), "request"), Error);
+}
+
+TEST_F(LandmarkFileTest, SettingOneFrameKeepsTheFileUnitAndTheOtherFrames) {
+  const auto path =
+      write("seq_one_frame.json", R"({"units": "mm", "frames": {"a": {"lear_tip": [100.1, 1700.3, 90.7]}}})");
+  set_sequence_frame_landmarks(path, "b", {{"tail_tip", {1.0, 0.5, 0.25}}}, LandmarkUnits::Metres);
+  const nlohmann::json document = nlohmann::json::parse(read_file(path));
+  EXPECT_EQ(document["units"], "mm");
+  EXPECT_EQ(document["frames"]["a"]["lear_tip"], nlohmann::json::parse("[100.1, 1700.3, 90.7]"));
+  EXPECT_EQ(document["frames"]["b"]["tail_tip"], nlohmann::json::parse("[1000.0, 500.0, 250.0]"));
+  const auto created = write("seq_created.json", "");
+  std::filesystem::remove(created);
+  set_sequence_frame_landmarks(created, "a", {{"tail_tip", {1.0, 0.5, 0.25}}}, LandmarkUnits::Millimetres);
+  EXPECT_NEAR(read_sequence_landmarks(created).at("a").at("tail_tip").x(), 1.0, 1e-12);
+  EXPECT_EQ(nlohmann::json::parse(read_file(created))["units"], "mm");
 }
 
 TEST_F(LandmarkFileTest, UnknownNameIsAnErrorNamingFileKeyAndKnownNames) {
