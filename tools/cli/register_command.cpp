@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -55,20 +54,14 @@ void run_register(const RegisterFlags& flags) {
       " failed, " + std::to_string(summary.frames_exported) + " exported (" + std::to_string(summary.frames_withheld) +
       " withheld), " + std::to_string(summary.prototypes_failed) + " prototypes failed; " + summary.summary_path;
   progress.finish(line);
-  const bool nothing_succeeded = summary.frames_ok == 0 && (summary.frames > 0 || summary.prototypes_ok == 0);
+  // A shard with no sequence and no prototype of its own (more shards than sequences) has done its part.
+  const bool had_work = summary.frames > 0 || summary.horses > 0;
+  const bool nothing_succeeded =
+      had_work && summary.frames_ok == 0 && (summary.frames > 0 || summary.prototypes_ok == 0);
   if (nothing_succeeded) throw Error("nothing was registered (see " + summary.summary_path + ")");
   if (flags.strict && summary.any_failure())
     throw Error("--strict: " + std::to_string(summary.failures.size()) + " failures (see " + summary.summary_path +
                 ")");
-}
-
-// The process's own argument list, for summary.json (Linux: /proc/self/cmdline; empty elsewhere).
-std::vector<std::string> own_command_line() {
-  std::vector<std::string> arguments;
-  std::ifstream file("/proc/self/cmdline", std::ios::binary);
-  std::string argument;
-  while (std::getline(file, argument, '\0')) arguments.push_back(argument);
-  return arguments;
 }
 
 }  // namespace
