@@ -41,7 +41,11 @@ varen_module_tests(foreign varen_foreign)
 varen_module_tests(render varen_render)
 varen_module_tests(batch varen_batch)
 varen_module_tests(evaluation varen_evaluation)
+varen_module_tests(webview varen_webview)
 varen_module_tests(report varen_report)
+varen_module_tests(annotate varen_annotate)
+# The server tests talk to it with cpp-httplib's client.
+target_link_libraries(varen_annotate_tests PRIVATE PkgConfig::CPP_HTTPLIB)
 # The command line itself: exit codes, usage errors, output checks (tools/cli/).
 varen_module_tests(cli varen_tools)
 # Long end-to-end runs: tests/slow/*_test.cpp, label slow (tools/test.sh skips them; -L slow runs them).
@@ -54,6 +58,9 @@ add_test(NAME SlurmCluster.ShardedAndRequeuedRunsEqualOneProcess
                  ${CMAKE_CURRENT_BINARY_DIR}/cluster-test)
 set_tests_properties(SlurmCluster.ShardedAndRequeuedRunsEqualOneProcess PROPERTIES
                      LABELS cluster SKIP_RETURN_CODE 77 TIMEOUT 1200)
+
+# `varen annotate` and the report's 3D views in chromium headless (label browser).
+add_subdirectory(browser)
 
 # The model file readers under AddressSanitizer (label asan) and libFuzzer (label fuzz).
 add_subdirectory(asan)

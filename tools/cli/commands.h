@@ -47,5 +47,7 @@ void add_refine_command(CLI::App& app);
 void add_register_command(CLI::App& app);
 // `varen merge-shards OUT --shards N`: summary.json of a sharded run (merge_shards_command.cpp).
 void add_merge_shards_command(CLI::App& app);
+// `varen annotate SCAN`: the local landmark annotation page (annotate_command.cpp).
+void add_annotate_command(CLI::App& app);
 
 }  // namespace varen::cli

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "varen/model/body_model.h"
@@ -25,10 +26,25 @@ Landmarks read_landmarks(const std::string& path, const model::BodyModel* model 
 std::map<std::string, Landmarks> read_sequence_landmarks(const std::string& path,
                                                          const model::BodyModel* model = nullptr);
 
-// Writes a one-scan landmark file in metres (temporary name, then rename).
-void write_landmarks(const std::string& path, const Landmarks& landmarks);
+// Parses a one-scan landmark document already in memory (a request body, say) with read_landmarks'
+// checks; `source` names it in errors ("<source>: key 'landmarks.nose': ...").
+Landmarks parse_landmarks(const nlohmann::json& document, const std::string& source,
+                          const model::BodyModel* model = nullptr);
+
+// The unit a landmark file is written in: "units" "m" or "mm". Points are metres in memory either way.
+enum class LandmarkUnits { Metres, Millimetres };
+
+// Writes a one-scan landmark file (temporary name, then rename).
+void write_landmarks(const std::string& path, const Landmarks& landmarks, LandmarkUnits units = LandmarkUnits::Metres);
 
 // Writes a per-sequence landmark file (frame stem -> landmarks) in metres, atomically.
 void write_sequence_landmarks(const std::string& path, const std::map<std::string, Landmarks>& frames);
+
+// Sets frame `stem`'s entry of the per-sequence landmark file at `path` to `landmarks`, atomically,
+// leaving the file's unit and every other entry as they were (the same numbers, so a resumed
+// `varen register` sees no change to those frames); a missing file is created in `units`. Throws
+// what read_sequence_landmarks throws for an existing file that does not read.
+void set_sequence_frame_landmarks(const std::string& path, const std::string& stem, const Landmarks& landmarks,
+                                  LandmarkUnits units, const model::BodyModel* model = nullptr);
 
 }  // namespace varen::registration
