@@ -58,6 +58,12 @@ TEST(BatchShards, TheMergedSummaryCountsTheWholeRun) {
   EXPECT_EQ(merged["failures"], nlohmann::json::array());
   EXPECT_EQ(merged["model"], run.summary["model"]);
   EXPECT_EQ(merged["configs"], run.summary["configs"]);
+  // The whole run's process read the model and every item's outputs: tens of MiB at least.
+  EXPECT_GT(run.summary["timings"]["peak_memory_mb"].get<double>(), 20.0);
+  EXPECT_LT(run.summary["timings"]["peak_memory_mb"].get<double>(), 24576.0);
+  EXPECT_DOUBLE_EQ(merged["timings"]["peak_memory_mb"].get<double>(),
+                   std::max(run.shards[0]["timings"]["peak_memory_mb"].get<double>(),
+                            run.shards[1]["timings"]["peak_memory_mb"].get<double>()));
   EXPECT_DOUBLE_EQ(merged["timings"]["total_seconds"].get<double>(),
                    run.shards[0]["timings"]["total_seconds"].get<double>() +
                        run.shards[1]["timings"]["total_seconds"].get<double>());

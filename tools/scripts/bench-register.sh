@@ -37,7 +37,7 @@ jq -r '
   def f: . * 100 | round / 100 | tostring;
   def phase($p; $name): "\($name) \(.seconds_per_item[$p] // 0 | f) s wall / \(.cpu_seconds_per_item[$p] // 0 | f) s CPU";
   "run:      \(.counts.frames) frames (\(.counts.frames_ok) ok, \(.counts.frames_exported) exported), \(.threads) threads, \(.jobs) jobs",
-  "phases:   prototypes \(.timings.prototypes_seconds | f) s wall; sequences \(.timings.sequences_seconds | f) s wall; total \(.timings.total_seconds | f) s",
+  "phases:   prototypes \(.timings.prototypes_seconds | f) s wall; sequences \(.timings.sequences_seconds | f) s wall; total \(.timings.total_seconds | f) s\(if .timings.peak_memory_mb then "; peak memory \(.timings.peak_memory_mb | f) MiB" else "" end)",
   (.timings.prototype_phases | "prototype (mean of \(.items)): " +
      ([phase("clean"; "clean"), phase("fit"; "fit"), phase("postclean"; "postclean"), phase("total"; "total")] | join(", "))),
   (.timings.frame_phases | "frame (mean of \(.items)): " +

@@ -1,5 +1,7 @@
 #include "varen/tools/batch/register_dataset.h"
 
+#include <sys/resource.h>
+
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -20,6 +22,13 @@ namespace varen::tools {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The process's peak resident memory so far, in MiB (Linux reports ru_maxrss in KiB).
+double peak_memory_mb() {
+  struct rusage usage {};
+  if (::getrusage(RUSAGE_SELF, &usage) != 0) return 0.0;
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
 
 nlohmann::json summary_json(const BatchSummary& summary, const BatchOptions& options, const RegisterConfig& config,
                             const RunFingerprint& fingerprint, const DatasetLayout& layout, const std::string& out_dir,
@@ -77,6 +86,7 @@ nlohmann::json summary_json(const BatchSummary& summary, const BatchOptions& opt
           {"notes", summary.notes},
           {"timings",
            {{"total_seconds", summary.seconds},
+            {"peak_memory_mb", peak_memory_mb()},
             {"prototypes_seconds", prototype_seconds},
             {"sequences_seconds", sequence_seconds},
             {"frames_per_minute",

@@ -82,6 +82,7 @@ nlohmann::json merge_shard_summaries(const std::string& out_dir, int count,
   std::map<std::string, int> summed, withheld_by_flag;
   std::map<std::string, double> timings;
   PhaseTimes prototype_phases, frame_phases;
+  double peak_memory_mb = 0.0;
   bool resume = false;
   std::string started = first.at("started"), finished = first.at("finished");
   try {
@@ -106,6 +107,7 @@ nlohmann::json merge_shard_summaries(const std::string& out_dir, int count,
       const nlohmann::json& shard_timings = shard.at("timings");
       for (const char* key : {"total_seconds", "prototypes_seconds", "sequences_seconds"})
         timings[key] += shard_timings.at(key).get<double>();
+      peak_memory_mb = std::max(peak_memory_mb, shard_timings.value("peak_memory_mb", 0.0));
       prototype_phases.add(PhaseTimes::from_json(shard_timings.at("prototype_phases")));
       frame_phases.add(PhaseTimes::from_json(shard_timings.at("frame_phases")));
       resume = resume || shard.at("resume").get<bool>();
@@ -145,6 +147,7 @@ nlohmann::json merge_shard_summaries(const std::string& out_dir, int count,
   const int computed_frames = summed["frames"] - summed["frames_resumed"];
   merged_timings["frames_per_minute"] =
       timings["sequences_seconds"] > 0.0 ? 60.0 * computed_frames / timings["sequences_seconds"] : 0.0;
+  merged_timings["peak_memory_mb"] = peak_memory_mb;
   merged_timings["prototype_phases"] = prototype_phases.to_json();
   merged_timings["frame_phases"] = frame_phases.to_json();
   merged["merged_shards"] = shard_entries;

@@ -9,7 +9,8 @@
 // several shards needed is fitted by one and reused by the others); `prototypes` "fitted" when a
 // shard fitted it, else "reused" when one read it back, else "failed"; `failures` and `recomputed`
 // of every shard, each item once; `started` the earliest, `finished` the latest; `timings` the
-// sums of the shards' own (machine time, not the run's wall time); and `merged_shards`, one entry
+// sums of the shards' own (machine time, not the run's wall time) but `peak_memory_mb`, the
+// largest shard's; and `merged_shards`, one entry
 // per shard: {index, summary, command_line, started, finished, resume, total_seconds, counts}.
 
 #include <nlohmann/json.hpp>
