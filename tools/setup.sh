@@ -4,7 +4,8 @@
 # default horse model. Safe to run again; it then only rebuilds what changed.
 # --test-tools also installs what only tests use: Slurm and munge for the cluster test
 # (tests/cluster/; without them it is skipped), chromium, node and npm for the browser tests
-# (tests/browser/; without chromium they are skipped), whose npm packages it installs whenever npm is there.
+# (tests/browser/; without chromium they are skipped) and their npm packages. Without it, setup
+# fetches nothing from the npm registry.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${VAREN_BUILD_DIR:-$root/build}"
@@ -44,5 +45,5 @@ if [ -x "$root/tools/scripts/build-default-model.sh" ]; then
   "$root/tools/scripts/build-default-model.sh" "$build"
 fi
 if [ -f "$build/share/models/horse-default/model.npz" ]; then "$root/tools/scripts/make-example-data.sh" "$build"; fi
-if command -v npm >/dev/null; then "$root/tests/browser/install.sh" "$build"; fi
+if [ "$test_tools" -eq 1 ]; then "$root/tests/browser/install.sh" "$build"; fi
 echo "setup: done; the CLI is $build/varen"
