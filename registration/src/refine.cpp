@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "refine_ceres.h"
@@ -165,7 +166,9 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
     for (const RefineOptions& stage : options.coarse_stages) stages.push_back(&stage);
   result.coarse_stages_run = static_cast<int>(stages.size());
   stages.push_back(&options);
+  Eigen::MatrixX3d last_stage_start;
   for (const RefineOptions* stage : stages) {
+    if (stage == stages.back()) last_stage_start = current;
     StageResult refined = refine_stage(current, faces, fixed, index, *stage, threads);
     current = std::move(refined.vertices);
     result.has_data = std::move(refined.has_data);
@@ -173,6 +176,18 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
   }
   // A solve that diverged must not reach a writer or the metrics as if it were a surface.
   if (!current.allFinite()) throw Error("refinement diverged: the refined vertices are not finite");
+  std::optional<IntersectionRevertResult> revert;
+  if (options.intersection_revert_rings > 0) {
+    IntersectionRevertOptions revert_options;
+    revert_options.rings = options.intersection_revert_rings;
+    // After coarse stages, the fine stage's start is the smooth surface that already reached the
+    // scan: giving up only the fine stage's detail keeps what they gained.
+    revert = revert_new_self_intersections(model_vertices, current, faces, revert_options,
+                                           result.coarse_stages_run > 0 ? &last_stage_start : nullptr);
+    current = revert->vertices;
+    result.intersections_reverted = std::max(revert->new_self_intersections_before, 0);
+    result.reverted_vertices = revert->reverted_vertices;
+  }
   result.vertices = current;
   result.displacement = current - model_vertices;
   result.seconds = start.seconds();
@@ -185,7 +200,13 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
     for (size_t v = 0; v < distances.size(); ++v)
       if (result.has_data[static_cast<Eigen::Index>(v)]) with_data.push_back(distances[v]);
     result.mesh_to_scan_data = distance_stats_mm(std::move(with_data));
-    result.check = check_deformation(model_vertices, current, faces);
+    if (revert) {
+      result.check.flipped_faces = count_flipped_faces(model_vertices, current, faces);
+      result.check.reference_self_intersections = revert->reference_self_intersections;
+      result.check.new_self_intersections = revert->new_self_intersections;
+    } else {
+      result.check = check_deformation(model_vertices, current, faces);
+    }
   }
   return result;
 }

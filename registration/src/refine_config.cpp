@@ -37,11 +37,18 @@ void parse_refine_fields(const model::JsonField& root, RefineOptions& options, b
   const std::map<std::string, int*> counts = {{"outer_iterations", &options.outer_iterations},
                                               {"arap_iterations", &options.arap_iterations}};
   std::vector<std::string> known = {"description", "outer_iterations", "arap_iterations"};
+  if (stages_allowed) known.push_back("intersection_revert_rings");
   if (stages_allowed) known.push_back("coarse_stages");
   for (const auto& [name, unused] : fields) known.push_back(name);
   root.expect_keys(known);
   for (const auto& [key, value] : root.members()) {
     if (key == "description" || key == "coarse_stages") continue;
+    if (key == "intersection_revert_rings") {
+      const int rings = value.integer();
+      if (rings < 0) throw value.error("expected an integer >= 0 (0 keeps them), got " + value.value().dump());
+      options.intersection_revert_rings = rings;
+      continue;
+    }
     if (const auto count = counts.find(key); count != counts.end()) {
       const int n = value.integer();
       if (n < 1) throw value.error("expected an integer >= 1, got " + value.value().dump());

@@ -29,6 +29,12 @@
 // as without data and stay at the model while their neighbours follow the scan, and the surface
 // folds into lumps between them. Stiff stages with a wide reach first move whole regions smoothly
 // (non-rigid ICP with decreasing stiffness), and the fine stage then only has millimetres to go.
+//
+// Last, the refined surface is blended back around every self-intersection the refinement made
+// (intersection_revert.h): towards the fine stage's start when coarse stages ran (their smooth
+// result, which already reached the scan), else towards the model fit, and to the model fit
+// wherever that is not enough. So a refined mesh never passes through itself where the model fit
+// did not; RefineResult says how many pairs were undone and how many vertices gave up detail.
 
 #include <Eigen/Core>
 #include <vector>
@@ -37,6 +43,7 @@
 #include "varen/model/evaluate.h"
 #include "varen/model/point_cloud.h"
 #include "varen/registration/fit_metrics.h"
+#include "varen/registration/intersection_revert.h"
 #include "varen/registration/mesh_checks.h"
 
 namespace varen::registration {
@@ -94,6 +101,9 @@ struct RefineOptions {
   // no long reach, and the stiff stages' weak coupling would only let its vertices slide along
   // the surface.
   double coarse_stages_above = 0.004;
+  // First blend width (vertex rings) of the revert of new self-intersections
+  // (IntersectionRevertOptions::rings); 0 keeps them.
+  int intersection_revert_rings = 4;
   // Compute RefineResult::metrics, model_metrics and check (closest points of every scan point
   // twice, and CGAL's self-intersection test twice). Off for timing the solver alone.
   bool compute_metrics = true;
@@ -110,6 +120,10 @@ struct RefineResult {
   DeformationCheck check;           // Flipped faces and new self-intersections against the model mesh.
   int iterations = 0;               // Outer iterations run, over all stages.
   int coarse_stages_run = 0;        // 0, or all of RefineOptions::coarse_stages.
+  // New self-intersections the solve made and the revert undid, and the vertices it moved back
+  // towards the model fit (0 and 0 with intersection_revert_rings 0, or on a non-manifold mesh).
+  int intersections_reverted = 0;
+  int reverted_vertices = 0;
   double seconds = 0.0;             // Wall time of the solve (metrics excluded).
 };
 

@@ -8,6 +8,7 @@
 //                                     "model_fit": {"scan_to_mesh_mm", "mesh_to_scan_mm"},
 //                                     "displacement_mm": {...}, "vertices_with_data": n,
 //                                     "flipped_faces": n, "new_self_intersections": n,
+//                                     "intersections_reverted": n, "reverted_vertices": n,
 //                                     "iterations": n, "seconds": s,
 //                                     "quality": frame_quality_json(...) }   (when given)
 // Each file is written atomically; the folder is created when missing.
