@@ -35,6 +35,65 @@ void write_file_atomically(const std::string& path, const std::string& bytes) {
       path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
 }
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// Throws unless `directory` is absent, or a folder that holds only files `replaceable` accepts.
+void check_replaceable(const fs::path& directory, const std::function<bool(const std::string&)>& replaceable) {
+  std::error_code error;
+  const fs::file_status status = fs::symlink_status(directory, error);
+  if (!fs::exists(status)) return;
+  if (!fs::is_directory(status)) throw file_error(directory.string(), "exists and is not a folder");
+  for (const auto& entry : fs::directory_iterator(directory)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file() || !replaceable(name))
+      throw file_error(directory.string(), "the folder holds '" + name +
+                                               "', which this output would not rewrite; write into a new or "
+                                               "empty folder");
+  }
+}
+
+}  // namespace
+
+void write_directory_atomically(const std::string& directory,
+                                const std::function<void(const std::string& temporary)>& write,
+                                const std::function<bool(const std::string& file_name)>& replaceable) {
+  fs::path target = fs::path(directory);
+  if (target.filename().empty()) target = target.parent_path();  // "out/" names the folder "out".
+  check_replaceable(target, replaceable);
+  const std::string pid = std::to_string(::getpid());
+  const fs::path temporary = target.string() + ".tmp-" + pid;
+  const fs::path previous = target.string() + ".old-" + pid;
+  std::error_code error;
+  fs::remove_all(temporary, error);
+  if (!fs::create_directory(temporary, error))
+    throw file_error(target.string(), "cannot create the temporary folder " + temporary.string() + ": " +
+                                          (error ? error.message() : std::string("it exists")));
+  try {
+    write(temporary.string());
+    if (fs::exists(target)) {
+      fs::rename(target, previous);
+      try {
+        fs::rename(temporary, target);
+      } catch (...) {
+        fs::rename(previous, target, error);
+        throw;
+      }
+      fs::remove_all(previous, error);
+    } else {
+      fs::rename(temporary, target);
+    }
+  } catch (const fs::filesystem_error& failure) {
+    fs::remove_all(temporary, error);
+    throw file_error(target.string(), std::string("cannot move the written folder into place: ") +
+                                          failure.code().message());
+  } catch (...) {
+    fs::remove_all(temporary, error);
+    throw;
+  }
+}
+
 std::string read_file(const std::string& path) {
   std::error_code error;
   if (std::filesystem::is_directory(path, error)) throw file_error(path, "is a directory, expected a file");

@@ -1,5 +1,6 @@
 #include "varen/model/io/pickle_value.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "varen/model/error.h"
@@ -33,6 +34,39 @@ PickleValuePtr make_pickle_value(PickleKind kind) {
   auto value = std::make_shared<PickleValue>();
   value->kind = kind;
   return value;
+}
+
+PickleValuePtr make_pickle_int(std::int64_t value) {
+  auto result = make_pickle_value(PickleKind::Int);
+  result->integer = value;
+  return result;
+}
+
+PickleValuePtr make_pickle_string(const std::string& utf8) {
+  auto result = make_pickle_value(PickleKind::String);
+  result->text = utf8;
+  return result;
+}
+
+PickleValuePtr make_pickle_array(NdArray array) {
+  auto result = make_pickle_value(PickleKind::Array);
+  result->array = std::make_shared<NdArray>(std::move(array));
+  return result;
+}
+
+PickleValuePtr make_pickle_sparse(SparseMatrixData sparse) {
+  auto result = make_pickle_value(PickleKind::Sparse);
+  result->sparse = std::make_shared<SparseMatrixData>(std::move(sparse));
+  return result;
+}
+
+PickleValuePtr make_pickle_dict(const std::vector<std::pair<std::string, PickleValuePtr>>& entries) {
+  auto result = make_pickle_value(PickleKind::Dict);
+  for (const auto& [key, value] : entries) {
+    result->entries.emplace_back(make_pickle_string(key), value);
+    result->depth = std::max(result->depth, value->depth + 1);
+  }
+  return result;
 }
 
 std::string PickleValue::type_name() const {

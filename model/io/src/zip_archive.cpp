@@ -20,6 +20,8 @@ constexpr std::uint32_t kEndSignature = 0x06054b50;
 constexpr std::uint32_t kZip64EndSignature = 0x06064b50;
 constexpr std::uint32_t kZip64LocatorSignature = 0x07064b50;
 constexpr std::uint16_t kZip64ExtraId = 0x0001;
+constexpr std::uint16_t kPaddingExtraId = 0x4246;  // "FB"
+constexpr size_t kExtraHeaderSize = 4;
 constexpr size_t kLocalHeaderSize = 30;
 constexpr size_t kCentralHeaderSize = 46;
 constexpr size_t kEndSize = 22;
@@ -286,6 +288,18 @@ std::string ZipReader::read(const std::string& member) const {
 }
 
 void ZipWriter::add(const std::string& member, const std::string& bytes, bool deflate, double min_saving) {
+  append(member, bytes, deflate, min_saving, 1);
+}
+
+void ZipWriter::add_aligned(const std::string& member, const std::string& bytes, std::size_t alignment) {
+  if (alignment == 0 || (alignment & (alignment - 1)) != 0 || alignment > 0x8000)
+    throw Error("zip member '" + member + "': alignment " + std::to_string(alignment) +
+                " is not a power of two up to 32768");
+  append(member, bytes, false, 0.0, alignment);
+}
+
+void ZipWriter::append(const std::string& member, const std::string& bytes, bool deflate, double min_saving,
+                       std::size_t alignment) {
   if (member.empty() || member.size() > 0xFFFF) throw Error("zip member name must have 1..65535 bytes");
   if (!names_.insert(member).second) throw Error("zip member '" + member + "' added twice");
   if (count_ + 1 >= 0xFFFF || bytes.size() >= 0xFFFFFFFFu || out_.size() >= 0xFFFFFFFFu)
@@ -310,7 +324,7 @@ void ZipWriter::add(const std::string& member, const std::string& bytes, bool de
       deflate = false;
   }
   if (!deflate) payload = bytes;
-  if (payload.size() >= 0xFFFFFFFFu || out_.size() + kLocalHeaderSize + member.size() + payload.size() >= 0xFFFFFFFFu)
+  if (payload.size() >= 0xFFFFFFFFu || out_.size() + kLocalHeaderSize + member.size() + kExtraHeaderSize + alignment + payload.size() >= 0xFFFFFFFFu)
     throw Error("zip archive too large for the writer (needs Zip64): member '" + member + "'");
 
   const bool ascii =
@@ -319,6 +333,12 @@ void ZipWriter::add(const std::string& member, const std::string& bytes, bool de
   const std::uint16_t method = deflate ? kMethodDeflated : kMethodStored;
   const std::uint32_t crc = crc_of(bytes.data(), bytes.size());
   const std::uint64_t offset = out_.size();
+  // The padding extra field (id 'FB', as PyTorch's writer names it) needs 4 header bytes.
+  std::size_t padding = 0;
+  if (alignment > 1) {
+    const std::uint64_t data_at = offset + kLocalHeaderSize + member.size() + kExtraHeaderSize;
+    padding = kExtraHeaderSize + static_cast<std::size_t>((alignment - data_at % alignment) % alignment);
+  }
 
   put(out_, kLocalHeaderSignature, 4);
   put(out_, 20, 2);  // version needed: 2.0 (deflate)
@@ -330,8 +350,13 @@ void ZipWriter::add(const std::string& member, const std::string& bytes, bool de
   put(out_, payload.size(), 4);
   put(out_, bytes.size(), 4);
   put(out_, member.size(), 2);
-  put(out_, 0, 2);  // extra length
+  put(out_, padding, 2);  // extra length
   out_ += member;
+  if (padding > 0) {
+    put(out_, kPaddingExtraId, 2);
+    put(out_, padding - kExtraHeaderSize, 2);
+    out_.append(padding - kExtraHeaderSize, 'Z');
+  }
   out_ += payload;
 
   put(central_, kCentralHeaderSignature, 4);

@@ -93,4 +93,12 @@ struct PickleValue {
 
 PickleValuePtr make_pickle_value(PickleKind kind);
 
+// Builders of the values the model writers hand to serialize_pickle (pickle_writer.h).
+PickleValuePtr make_pickle_int(std::int64_t value);
+PickleValuePtr make_pickle_string(const std::string& utf8);
+PickleValuePtr make_pickle_array(NdArray array);
+PickleValuePtr make_pickle_sparse(SparseMatrixData sparse);
+// A dict with string keys, in the given order.
+PickleValuePtr make_pickle_dict(const std::vector<std::pair<std::string, PickleValuePtr>>& entries);
+
 }  // namespace varen::model

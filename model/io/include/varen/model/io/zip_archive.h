@@ -61,9 +61,16 @@ class ZipWriter {
   // it by at least the fraction `min_saving` (0: keep any deflate result; 0.25: keep it only when
   // it saves a quarter), which keeps near-incompressible float data cheap to read.
   void add(const std::string& member, const std::string& bytes, bool deflate = true, double min_saving = 0.0);
+  // Appends a stored member whose data starts at a multiple of `alignment` bytes (a power of two)
+  // from the start of the archive, padded by an extra field in its local header as torch.save
+  // pads its storages, so a reader may map the data in place.
+  void add_aligned(const std::string& member, const std::string& bytes, std::size_t alignment);
   std::string finish() const;
 
  private:
+  void append(const std::string& member, const std::string& bytes, bool deflate, double min_saving,
+              std::size_t alignment);
+
   std::string out_;
   std::string central_;
   std::uint64_t count_ = 0;
