@@ -70,4 +70,13 @@ void check_output_folder(const std::string& input, const std::string& out) {
   }
 }
 
+void check_input_outside_output_folder(const std::string& input, const std::string& out) {
+  const fs::path folder = canonical(out);
+  for (fs::path at = canonical(input); !at.empty(); at = at.parent_path()) {
+    if (at == folder || same_file(at.string(), out))
+      throw file_error(out, "would replace the folder holding the input " + input);
+    if (at == at.parent_path()) break;
+  }
+}
+
 }  // namespace varen::cli

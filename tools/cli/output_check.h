@@ -28,4 +28,9 @@ void check_outputs(const std::vector<std::string>& inputs, const std::vector<Out
 // run would read its own outputs as input.
 void check_output_folder(const std::string& input, const std::string& out);
 
+// Throws varen::Error when `input` is the output folder `out` or lies inside it ("<out>: would
+// replace the folder holding the input <input>"): a command that writes a whole folder at once
+// (varen model convert --layout varen) replaces what the folder held.
+void check_input_outside_output_folder(const std::string& input, const std::string& out);
+
 }  // namespace varen::cli
