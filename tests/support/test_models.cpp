@@ -5,6 +5,8 @@
 #include <numeric>
 #include <random>
 
+#include "varen/model/io/official_model.h"
+
 namespace varen::testing {
 namespace {
 
@@ -80,6 +82,21 @@ RandomModelSpec RandomModelSpec::varen_sized() {
   spec.with_pose_blend_shapes = false;
   spec.num_muscles = 76;
   spec.muscle_vertex_count = 10500;
+  return spec;
+}
+
+RandomModelSpec RandomModelSpec::varen_layout() {
+  RandomModelSpec spec;
+  spec.name = "random-varen-layout";
+  spec.joint_names = varen_joint_names();
+  spec.parents = varen_parents();
+  spec.num_vertices = 600;
+  spec.low_res_vertex_count = 600;
+  spec.num_betas = 8;
+  spec.with_pose_blend_shapes = false;
+  spec.num_muscles = 12;
+  spec.muscle_vertex_count = 400;
+  spec.muscle_parts = model::varen_muscle_parts();
   return spec;
 }
 
@@ -183,7 +200,14 @@ model::BodyModel make_random_model(const RandomModelSpec& spec) {
     std::vector<int> covered(V);
     std::iota(covered.begin(), covered.end(), 0);
     random.shuffle(covered);
-    covered.resize(std::min(spec.muscle_vertex_count, V));
+    if (!spec.muscle_parts.empty()) {
+      std::vector<bool> on_part(V, false);
+      for (const std::string& part : spec.muscle_parts)
+        for (const int v : model.parts.at(part)) on_part[v] = true;
+      covered.erase(std::remove_if(covered.begin(), covered.end(), [&](int v) { return !on_part[v]; }),
+                    covered.end());
+    }
+    covered.resize(std::min<std::size_t>(spec.muscle_vertex_count, covered.size()));
     const int first = M > 2 ? 1 : 0;  // Muscle 0 stays empty, as some real muscles do.
     muscles.vertex_lists.assign(M, {});
     for (size_t n = 0; n < covered.size(); ++n)

@@ -25,6 +25,9 @@ struct RandomModelSpec {
   bool with_muscles = true;
   int num_muscles = 3;            // Muscle 0 is left empty (0 x P decoder) when there are more than 2.
   int muscle_vertex_count = 120;  // Vertices covered by the muscles (scrambled order).
+  // When not empty, the muscles cover only vertices of these parts (part name = joint name), as
+  // VAREN's do (model::varen_muscle_parts()); at most muscle_vertex_count of them.
+  std::vector<std::string> muscle_parts;
   double shapedirs_scale = 0.01;  // Metres per unit beta.
   double posedirs_scale = 0.005;
   double decoder_scale = 0.002;
@@ -35,6 +38,9 @@ struct RandomModelSpec {
   // VAREN's sizes: 13873 vertices (prefix 3647), the 38 VAREN joints, 39 betas, 76 muscles over
   // 10500 vertices, no posedirs.
   static RandomModelSpec varen_sized();
+  // The 38 VAREN joints with 600 vertices, 8 betas, 12 muscles on VAREN's muscle parts (so the
+  // VAREN download layout can hold them), no posedirs.
+  static RandomModelSpec varen_layout();
 };
 
 // The model described by `spec`; the same spec always gives the same model. Validated.
