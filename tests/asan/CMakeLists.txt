@@ -1,17 +1,18 @@
-# The model file readers and their tests built a second time with AddressSanitizer and
-# UndefinedBehaviorSanitizer: every hostile-input test then also shows that the readers never
-# read or write memory they do not own. ctest runs it with the label `asan`.
+# The model file readers, the pickle and checkpoint writers, and their tests built a second time
+# with AddressSanitizer and UndefinedBehaviorSanitizer: every hostile-input test then also shows
+# that the readers never read or write memory they do not own. ctest runs it with the label `asan`.
 option(VAREN_ASAN_TESTS "Build the reader tests with AddressSanitizer" ON)
 if(NOT VAREN_ASAN_TESTS)
   return()
 endif()
 
 set(reader_sources pickle_value pickle_reader pickle_globals torch_checkpoint cpython_set_order
-    official_model ndarray zip_archive atomic_file)
+    official_model ndarray zip_archive atomic_file pickle_writer torch_checkpoint_writer)
 list(TRANSFORM reader_sources PREPEND ${PROJECT_SOURCE_DIR}/model/io/src/)
 list(TRANSFORM reader_sources APPEND .cpp)
 list(APPEND reader_sources ${PROJECT_SOURCE_DIR}/model/src/body_model.cpp)
-set(reader_tests pickle_reader_test torch_checkpoint_test cpython_set_order_test official_model_test)
+set(reader_tests pickle_reader_test torch_checkpoint_test cpython_set_order_test official_model_test
+    pickle_writer_test)
 list(TRANSFORM reader_tests PREPEND ${PROJECT_SOURCE_DIR}/tests/model/)
 list(TRANSFORM reader_tests APPEND .cpp)
 

@@ -90,16 +90,15 @@ TEST_F(ModelConvertCommandTest, WritesTheOfficialLayoutsThatReadBackTheSame) {
             1e-12);
 
   const model::BodyModel hsmal = model::load_model(kFixtures + "HSMAL.pkl");
-  ASSERT_EQ(run("model convert '" + kFixtures + "HSMAL.pkl' --layout pkl --out '" + path("copy.pkl") + "'"), 0)
-      << err_;
+  ASSERT_EQ(run("model convert '" + kFixtures + "HSMAL.pkl' --layout pkl --out '" + path("copy.pkl") + "'"), 0) << err_;
   EXPECT_NE(out_.find("not kept by this layout: the name 'HSMAL' (read back as 'copy')"), std::string::npos) << out_;
   params = model::Params::zero(hsmal);
   params.body_pose.setConstant(-0.3);
-  EXPECT_LT((model::evaluate(model::load_model(path("copy.pkl")), params).vertices -
-             model::evaluate(hsmal, params).vertices)
-                .cwiseAbs()
-                .maxCoeff(),
-            1e-12);
+  EXPECT_LT(
+      (model::evaluate(model::load_model(path("copy.pkl")), params).vertices - model::evaluate(hsmal, params).vertices)
+          .cwiseAbs()
+          .maxCoeff(),
+      1e-12);
 }
 
 TEST_F(ModelConvertCommandTest, OfficialLayoutsRefuseTheirInputsAndModelsTheyCannotHold) {

@@ -64,7 +64,8 @@ double max_forward_difference(const BodyModel& a, const BodyModel& b, int cases)
     const Params params = testing::make_random_params(a, 100 + static_cast<std::uint32_t>(seed));
     const ModelOutput x = evaluate(a, params);
     const ModelOutput y = evaluate(b, params);
-    worst = std::max({worst, (x.vertices - y.vertices).cwiseAbs().maxCoeff(), (x.joints - y.joints).cwiseAbs().maxCoeff()});
+    worst =
+        std::max({worst, (x.vertices - y.vertices).cwiseAbs().maxCoeff(), (x.joints - y.joints).cwiseAbs().maxCoeff()});
   }
   return worst;
 }
@@ -102,7 +103,8 @@ TEST(OfficialModelWriter, MuscleListsOutOfSetOrderArePermutedNotScrambled) {
 
   const MuscleDeformer ordered = varen_reference_order(model, "out");
   EXPECT_EQ(ordered.vertex_lists, reference);
-  for (int i = 0; i < ordered.num_muscles(); ++i) EXPECT_EQ(rows_by_vertex(ordered, i), rows_by_vertex(*model.muscles, i));
+  for (int i = 0; i < ordered.num_muscles(); ++i)
+    EXPECT_EQ(rows_by_vertex(ordered, i), rows_by_vertex(*model.muscles, i));
 
   // Written unpermuted, a reader would give each vertex another vertex's rows: the forward
   // pass would change. Written by save_varen_download, it does not.

@@ -44,9 +44,9 @@ void expect_same_array(const NdArray& a, const NdArray& b) {
 }
 
 TEST(PickleWriter, PlainValuesReadBackUnchanged) {
-  const std::vector<std::int64_t> integers = {0,      1,          255,         256,       65535,       65536, -1,
-                                              -129,   2147483647, -2147483648, 1LL << 31, -(1LL << 40), 1LL << 62,
-                                              INT64_MIN, INT64_MAX};
+  const std::vector<std::int64_t> integers = {0,         1,         255,        256,         65535,     65536,
+                                              -1,        -129,      2147483647, -2147483648, 1LL << 31, -(1LL << 40),
+                                              1LL << 62, INT64_MIN, INT64_MAX};
   std::vector<PickleValuePtr> items;
   for (const std::int64_t n : integers) items.push_back(make_pickle_int(n));
   auto yes = scalar(PickleKind::Bool);
@@ -84,8 +84,8 @@ TEST(PickleWriter, PlainValuesReadBackUnchanged) {
 
 TEST(PickleWriter, NumpyArraysAndSparseMatricesReadBackUnchanged) {
   std::vector<std::pair<std::string, PickleValuePtr>> entries;
-  const std::vector<DType> dtypes = {DType::Bool,    DType::UInt8,   DType::Int32,
-                                     DType::Int64,   DType::Float32, DType::Float64};
+  const std::vector<DType> dtypes = {DType::Bool,  DType::UInt8,   DType::Int32,
+                                     DType::Int64, DType::Float32, DType::Float64};
   for (std::size_t k = 0; k < dtypes.size(); ++k)
     entries.emplace_back("a" + std::to_string(k), make_pickle_array(matrix_array(3, 4, dtypes[k])));
   NdArray cube = matrix_array(6, 2, DType::Float64);

@@ -204,8 +204,7 @@ model::BodyModel make_random_model(const RandomModelSpec& spec) {
       std::vector<bool> on_part(V, false);
       for (const std::string& part : spec.muscle_parts)
         for (const int v : model.parts.at(part)) on_part[v] = true;
-      covered.erase(std::remove_if(covered.begin(), covered.end(), [&](int v) { return !on_part[v]; }),
-                    covered.end());
+      covered.erase(std::remove_if(covered.begin(), covered.end(), [&](int v) { return !on_part[v]; }), covered.end());
     }
     covered.resize(std::min<std::size_t>(spec.muscle_vertex_count, covered.size()));
     const int first = M > 2 ? 1 : 0;  // Muscle 0 stays empty, as some real muscles do.

@@ -70,7 +70,8 @@ void convert(const ConvertFlags& flags) {
 
 void add_model_convert_command(CLI::App& model_group) {
   CLI::App* command = model_group.add_subcommand(
-      "convert", "Convert a model (VAREN download folder, .pkl or .npz) to the toolkit's .npz archive or an official layout");
+      "convert",
+      "Convert a model (VAREN download folder, .pkl or .npz) to the toolkit's .npz archive or an official layout");
   auto flags = std::make_shared<ConvertFlags>();
   command->add_option("PATH", flags->path, "Model to read: a folder with VAREN.pkl + varen.pth, a .pkl or a .npz")
       ->required();

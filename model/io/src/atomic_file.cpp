@@ -86,8 +86,8 @@ void write_directory_atomically(const std::string& directory,
     }
   } catch (const fs::filesystem_error& failure) {
     fs::remove_all(temporary, error);
-    throw file_error(target.string(), std::string("cannot move the written folder into place: ") +
-                                          failure.code().message());
+    throw file_error(target.string(),
+                     std::string("cannot move the written folder into place: ") + failure.code().message());
   } catch (...) {
     fs::remove_all(temporary, error);
     throw;

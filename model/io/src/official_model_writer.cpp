@@ -47,8 +47,9 @@ SparseMatrixData csc_matrix(const SparseRowMatrix& matrix) {
   sparse.indptr = NdArray::from_ints(
       std::vector<std::int64_t>(columns.outerIndexPtr(), columns.outerIndexPtr() + columns.cols() + 1),
       {columns.cols() + 1}, DType::Int32);
-  sparse.indices = NdArray::from_ints(std::vector<std::int64_t>(columns.innerIndexPtr(), columns.innerIndexPtr() + stored),
-                                      {static_cast<std::int64_t>(stored)}, DType::Int32);
+  sparse.indices =
+      NdArray::from_ints(std::vector<std::int64_t>(columns.innerIndexPtr(), columns.innerIndexPtr() + stored),
+                         {static_cast<std::int64_t>(stored)}, DType::Int32);
   sparse.data = NdArray::from_matrix(Eigen::Map<const Eigen::VectorXd>(columns.valuePtr(), columns.nonZeros()));
   sparse.data.shape = {static_cast<std::int64_t>(stored)};
   return sparse;
@@ -99,7 +100,8 @@ MuscleDeformer varen_reference_order(const BodyModel& model, const std::string& 
   const std::vector<std::vector<int>> reference = varen_muscle_vertex_lists(model.parts, model.muscle_labels, target);
   if (static_cast<int>(reference.size()) != muscles.num_muscles())
     throw key_error(target, "muscle_labels",
-                    "name " + std::to_string(reference.size()) + " muscles (largest label + 1) but the muscle deformer has " +
+                    "name " + std::to_string(reference.size()) +
+                        " muscles (largest label + 1) but the muscle deformer has " +
                         std::to_string(muscles.num_muscles()));
 
   MuscleDeformer ordered;
@@ -111,8 +113,8 @@ MuscleDeformer varen_reference_order(const BodyModel& model, const std::string& 
     const std::vector<int>& wanted = reference[static_cast<std::size_t>(i)];
     const std::string muscle = "muscle " + std::to_string(i) + ": ";
     if (const int extra = first_missing(own, wanted); extra >= 0)
-      throw file_error(target, muscle + "vertex " + std::to_string(extra) +
-                                   " has decoder rows but is not labelled " + std::to_string(i) +
+      throw file_error(target, muscle + "vertex " + std::to_string(extra) + " has decoder rows but is not labelled " +
+                                   std::to_string(i) +
                                    " on one of VAREN's muscle parts, so the VAREN layout cannot hold this muscle");
     if (const int missing = first_missing(wanted, own); missing >= 0)
       throw file_error(target, muscle + "vertex " + std::to_string(missing) + " is labelled " + std::to_string(i) +
@@ -166,8 +168,9 @@ PickleValuePtr varen_checkpoint_dict(const MuscleDeformer& muscles) {
     if (decoder.rows() > 0)
       decoders.emplace_back(std::to_string(i) + ".0.weight", make_pickle_array(NdArray::from_matrix(decoder)));
   }
-  const PickleValuePtr predictor = make_pickle_dict({{"muscledef.weight", make_pickle_array(NdArray::from_matrix(muscles.W_m))},
-                                                     {"A", make_pickle_array(NdArray::from_matrix(muscles.A))}});
+  const PickleValuePtr predictor =
+      make_pickle_dict({{"muscledef.weight", make_pickle_array(NdArray::from_matrix(muscles.W_m))},
+                        {"A", make_pickle_array(NdArray::from_matrix(muscles.A))}});
   return make_pickle_dict({{"Bm", make_pickle_dict(decoders)}, {"betas_muscle_predictor", predictor}});
 }
 

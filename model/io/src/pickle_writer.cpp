@@ -109,7 +109,8 @@ class PickleWriter {
         return;
       case PickleKind::List:
         out_ += kEmptyList;
-        batched(v.items.size(), [&](std::size_t i) { value(*v.items[i], depth + 1); }, kAppends);
+        batched(
+            v.items.size(), [&](std::size_t i) { value(*v.items[i], depth + 1); }, kAppends);
         return;
       case PickleKind::Tuple:
         tuple(v.items.size(), [&](std::size_t i) { value(*v.items[i], depth + 1); });
@@ -208,7 +209,8 @@ class PickleWriter {
       } else if ((c == 0xC2 || c == 0xC3) && i + 1 < utf8.size()) {
         out += static_cast<char>(((c & 0x03) << 6) | (static_cast<unsigned char>(utf8[++i]) & 0x3F));
       } else {
-        throw Error("pickle writer: string '" + utf8 + "' has characters outside latin-1, which Python 2 str cannot hold");
+        throw Error("pickle writer: string '" + utf8 +
+                    "' has characters outside latin-1, which Python 2 str cannot hold");
       }
     }
     return out;

@@ -324,7 +324,8 @@ void ZipWriter::append(const std::string& member, const std::string& bytes, bool
       deflate = false;
   }
   if (!deflate) payload = bytes;
-  if (payload.size() >= 0xFFFFFFFFu || out_.size() + kLocalHeaderSize + member.size() + kExtraHeaderSize + alignment + payload.size() >= 0xFFFFFFFFu)
+  if (payload.size() >= 0xFFFFFFFFu ||
+      out_.size() + kLocalHeaderSize + member.size() + kExtraHeaderSize + alignment + payload.size() >= 0xFFFFFFFFu)
     throw Error("zip archive too large for the writer (needs Zip64): member '" + member + "'");
 
   const bool ascii =
