@@ -45,7 +45,9 @@ void check_replaceable(const fs::path& directory, const std::function<bool(const
   const fs::file_status status = fs::symlink_status(directory, error);
   if (!fs::exists(status)) return;
   if (!fs::is_directory(status)) throw file_error(directory.string(), "exists and is not a folder");
-  for (const auto& entry : fs::directory_iterator(directory)) {
+  fs::directory_iterator entries(directory, error);
+  if (error) throw file_error(directory.string(), "cannot list the folder: " + error.message());
+  for (const auto& entry : entries) {
     const std::string name = entry.path().filename().string();
     if (!entry.is_regular_file() || !replaceable(name))
       throw file_error(directory.string(), "the folder holds '" + name +
