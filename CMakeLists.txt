@@ -39,6 +39,7 @@ add_subdirectory(model)
 add_subdirectory(cleaning)
 add_subdirectory(registration)
 add_subdirectory(tools)
+add_subdirectory(learning)
 
 if(VAREN_BUILD_TESTS)
   enable_testing()

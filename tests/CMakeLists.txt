@@ -44,6 +44,7 @@ varen_module_tests(evaluation varen_evaluation)
 varen_module_tests(webview varen_webview)
 varen_module_tests(report varen_report)
 varen_module_tests(annotate varen_annotate)
+varen_module_tests(learning varen_learning)
 # The server tests talk to it with cpp-httplib's client.
 target_link_libraries(varen_annotate_tests PRIVATE PkgConfig::CPP_HTTPLIB)
 # The command line itself: exit codes, usage errors, output checks (tools/cli/).

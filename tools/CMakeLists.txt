@@ -13,7 +13,7 @@ add_subdirectory(annotate)
 
 # Everything the CLI, the tests and the benchmarks link.
 add_library(varen_tools INTERFACE)
-target_link_libraries(varen_tools INTERFACE varen_annotate varen_report varen_webview varen_evaluation varen_batch varen_render
+target_link_libraries(varen_tools INTERFACE varen_learning varen_annotate varen_report varen_webview varen_evaluation varen_batch varen_render
   varen_foreign varen_simulator varen_builder varen_geometry varen_registration varen_cleaning varen_model_io varen_model)
 
 file(GLOB VAREN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)

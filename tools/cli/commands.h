@@ -49,5 +49,7 @@ void add_register_command(CLI::App& app);
 void add_merge_shards_command(CLI::App& app);
 // `varen annotate SCAN`: the local landmark annotation page (annotate_command.cpp).
 void add_annotate_command(CLI::App& app);
+// `varen learn shape|deformations OUT`: a model learned from a run's registrations (learn_command.cpp).
+void add_learn_command(CLI::App& app);
 
 }  // namespace varen::cli

@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   varen::cli::add_register_command(app);
   varen::cli::add_merge_shards_command(app);
   varen::cli::add_annotate_command(app);
+  varen::cli::add_learn_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

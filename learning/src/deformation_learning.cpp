@@ -1,0 +1,141 @@
+#include "varen/learning/deformation_learning.h"
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "varen/learning/deformation_features.h"
+#include "varen/learning/deformation_statistics.h"
+#include "varen/model/error.h"
+#include "varen/model/evaluate.h"
+#include "varen/model/io/json_config.h"
+#include "varen/model/personal_shape.h"
+
+namespace varen::learning {
+namespace {
+
+using RowMatrix3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+Eigen::VectorXd stacked(const Eigen::MatrixX3d& vertices) {
+  const RowMatrix3 rows = vertices;
+  return Eigen::Map<const Eigen::VectorXd>(rows.data(), rows.size());
+}
+
+double rms_mm(const Eigen::MatrixX3d& offsets) { return 1e3 * std::sqrt(offsets.rowwise().squaredNorm().mean()); }
+
+Eigen::VectorXd features_of(DeformerKind kind, const model::Params& params, int num_joints) {
+  return kind == DeformerKind::Muscles ? muscle_features(params, num_joints) : pose_blend_features(params, num_joints);
+}
+
+// The rest-pose offsets `learned` gives a frame, as every command poses it.
+Eigen::MatrixX3d learned_offsets(const model::BodyModel& learned, const model::Params& params,
+                                 const Eigen::MatrixX3d& personal_shape) {
+  const model::BodyModel personal = model::with_personal_shape(learned, personal_shape);
+  const Eigen::MatrixX3d posed = model::evaluate(personal, params).vertices;
+  return model::rest_displacements(learned, params, posed, model::PoseCorrectives::None) - personal_shape;
+}
+
+}  // namespace
+
+std::string deformer_kind_name(DeformerKind kind) {
+  return kind == DeformerKind::Muscles ? "muscles" : "pose-blend-shapes";
+}
+
+DeformerKind parse_deformer_kind(const std::string& name) {
+  if (name == "muscles") return DeformerKind::Muscles;
+  if (name == "pose-blend-shapes") return DeformerKind::PoseBlendShapes;
+  throw Error("unknown deformer kind '" + name + "' (known: muscles, pose-blend-shapes)");
+}
+
+DeformationLearningResult learn_deformations(const tools::BatchOutputs& outputs, const model::BodyModel& run_model,
+                                             const DeformationLearningOptions& options) {
+  const std::vector<TrackedFrame> frames = list_tracked_frames(outputs, options.holdout);
+  const int J = run_model.num_joints();
+  std::map<std::string, Eigen::MatrixX3d> personal_shapes;
+  auto personal_shape = [&](const std::string& horse) -> const Eigen::MatrixX3d& {
+    auto found = personal_shapes.find(horse);
+    if (found == personal_shapes.end())
+      found = personal_shapes.emplace(horse, read_horse_personal_shape(outputs, horse, run_model)).first;
+    return found->second;
+  };
+
+  const int num_features = options.kind == DeformerKind::Muscles ? 4 * (J - 1) + 2 : 9 * (J - 1);
+  DeformationStatistics statistics(3 * run_model.num_vertices(), num_features);
+  for (const TrackedFrame& frame : frames) {
+    if (frame.role != FrameRole::Training) continue;
+    const DeformationSample sample = read_deformation_sample(frame, run_model, personal_shape(frame.horse));
+    statistics.add(features_of(options.kind, sample.params, J), stacked(sample.rest_offsets));
+  }
+  if (statistics.frames() == 0)
+    throw file_error(outputs.root, "no tracked frame to learn from (ok, not withheld, not held out)");
+
+  DeformationLearningResult result;
+  result.training_frames = statistics.frames();
+  result.model = run_model;
+  if (options.kind == DeformerKind::Muscles) {
+    MuscleLearningResult learned = learn_muscle_deformer(run_model, statistics, options.muscles);
+    result.model.muscles = std::move(learned.deformer);
+    result.model.posedirs.resize(3 * run_model.num_vertices(), 0);
+    result.training_rms_mm = learned.training_rms_mm;
+    result.training_target_rms_mm = learned.training_target_rms_mm;
+    result.boundary_vertices = learned.boundary_vertices;
+  } else {
+    PoseBlendShapeLearningResult learned = learn_pose_blend_shapes(statistics, options.pose_blend_shapes);
+    result.model.muscles.reset();
+    result.model.posedirs = std::move(learned.posedirs);
+    result.training_rms_mm = learned.training_rms_mm;
+    result.training_target_rms_mm = learned.training_target_rms_mm;
+  }
+  result.model.validate("learned model");
+
+  for (const TrackedFrame& frame : frames) {
+    if (frame.role == FrameRole::Training) continue;
+    const Eigen::MatrixX3d& shape = personal_shape(frame.horse);
+    const DeformationSample sample = read_deformation_sample(frame, run_model, shape);
+    HeldOutFrameError error;
+    error.horse = frame.horse;
+    error.sequence = frame.sequence;
+    error.frame = frame.frame;
+    error.role = frame.role;
+    error.target_rms_mm = rms_mm(sample.rest_offsets);
+    error.residual_rms_mm = rms_mm(sample.rest_offsets - learned_offsets(result.model, sample.params, shape));
+    result.held_out.push_back(error);
+  }
+  return result;
+}
+
+void read_deformation_learning_config(const std::string& path, DeformationLearningOptions& options) {
+  const nlohmann::json document = model::read_json_file(path);
+  const model::JsonField root(document, path);
+  root.expect_keys({"description", "muscles", "pose_blend_shapes"});
+  auto non_negative = [](const model::JsonField& field) {
+    const double value = field.number();
+    if (value < 0.0) throw field.error("expected a number >= 0");
+    return value;
+  };
+  if (root.has("muscles")) {
+    const model::JsonField muscles = root["muscles"];
+    muscles.expect_keys(
+        {"ridge", "boundary_edge_weight", "boundary_iterations", "penalised_parts", "penalised_part_weight"});
+    MuscleLearningOptions& m = options.muscles;
+    if (muscles.has("ridge")) m.ridge = non_negative(muscles["ridge"]);
+    if (muscles.has("boundary_edge_weight")) m.boundary_edge_weight = non_negative(muscles["boundary_edge_weight"]);
+    if (muscles.has("boundary_iterations")) {
+      m.boundary_iterations = muscles["boundary_iterations"].integer();
+      if (m.boundary_iterations < 0) throw muscles["boundary_iterations"].error("expected an integer >= 0");
+    }
+    if (muscles.has("penalised_parts")) m.penalised_parts = muscles["penalised_parts"].texts();
+    if (muscles.has("penalised_part_weight")) m.penalised_part_weight = non_negative(muscles["penalised_part_weight"]);
+  }
+  if (root.has("pose_blend_shapes")) {
+    const model::JsonField blend = root["pose_blend_shapes"];
+    blend.expect_keys({"ridge"});
+    if (blend.has("ridge")) options.pose_blend_shapes.ridge = non_negative(blend["ridge"]);
+  }
+}
+
+std::string default_deformation_learning_config_path() {
+  return (std::filesystem::path(VAREN_SOURCE_DIR) / "share" / "configs" / "learn_deformations.json").string();
+}
+
+}  // namespace varen::learning
