@@ -1,7 +1,8 @@
-// `varen learn shape OUT` and `varen learn deformations OUT --kind K`: a model learned from the
-// registrations of a `varen register` run (learning/): the prototypes' shape space, and the
-// tracked frames' pose-dependent deformer. Each writes a model archive that every --model loads
-// and a JSON report beside it (docs/FORMATS.md "Learned models").
+// `varen learn shape OUT`, `varen learn deformations OUT --kind K` and `varen learn evaluate OUT`:
+// a model learned from the registrations of a `varen register` run (learning/): the prototypes'
+// shape space, and the tracked frames' pose-dependent deformer, each a model archive that every
+// --model loads with a JSON report beside it; and the comparison of deformers on the held-out
+// frames, as Markdown and JSON (docs/FORMATS.md "Learned models").
 
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "varen/learning/deformation_learning.h"
+#include "varen/learning/deformer_evaluation.h"
 #include "varen/learning/learning_report.h"
 #include "varen/learning/shape_learning.h"
 #include "varen/learning/training_set.h"
@@ -18,6 +20,7 @@
 #include "varen/model/io/model_files.h"
 #include "varen/model/stopwatch.h"
 #include "varen/tools/batch/run_outputs.h"
+#include "varen/tools/evaluation/evaluation_subset.h"
 
 namespace varen::cli {
 namespace {
@@ -27,7 +30,10 @@ namespace fs = std::filesystem;
 struct LearnFlags {
   std::string run, out, model_path, config, kind = "muscles";
   int holdout_every = 0;
+  int threads = 0;
   std::vector<std::string> holdout_horses;
+  std::vector<std::string> rows;  // NAME=MODEL of `learn evaluate`.
+  std::string compare = "star,muscles";
 };
 
 // --model, else the model the run recorded in summary.json when that file exists, else the default.
@@ -132,6 +138,55 @@ void run_learn_deformations(const LearnFlags& flags) {
   std::cout << "wrote " << out << " and " << report_path(out) << "\n";
 }
 
+// The rows of `learn evaluate`: the baseline, then --row NAME=MODEL in order, or without any the
+// archives `learn deformations` writes by default that exist in the run folder.
+std::vector<learning::DeformerRow> evaluation_rows(const LearnFlags& flags, const model::BodyModel& run_model,
+                                                   const std::string& run_model_file) {
+  std::vector<learning::DeformerRow> rows;
+  rows.push_back({"baseline", run_model_file, run_model, model::PoseCorrectives::None});
+  std::vector<std::pair<std::string, std::string>> named;
+  for (const std::string& row : flags.rows) {
+    const size_t equals = row.find('=');
+    if (equals == std::string::npos || equals == 0 || equals + 1 == row.size())
+      throw UsageError("--row: expected NAME=MODEL, got '" + row + "'");
+    named.emplace_back(row.substr(0, equals), row.substr(equals + 1));
+  }
+  if (named.empty()) {
+    for (const auto& [name, kind] :
+         {std::make_pair("smpl", "pose-blend-shapes"), std::make_pair("muscles", "muscles")}) {
+      const fs::path path = fs::path(flags.run) / (std::string("learned-") + kind + ".npz");
+      if (fs::exists(path)) named.emplace_back(name, path.string());
+    }
+  }
+  for (const auto& [name, path] : named)
+    rows.push_back({name, path, model::load_model(model::resolve_model_path(path)), model::PoseCorrectives::Auto});
+  return rows;
+}
+
+void run_learn_evaluate(const LearnFlags& flags) {
+  learning::DeformerEvaluationOptions options;
+  if (flags.holdout_every < 0) throw UsageError("--holdout-every: expected a count >= 0");
+  options.holdout = holdout_of(flags);
+  const size_t comma = flags.compare.find(',');
+  if (comma == std::string::npos) throw UsageError("--compare: expected A,B, got '" + flags.compare + "'");
+  options.compared_a = flags.compare.substr(0, comma);
+  options.compared_b = flags.compare.substr(comma + 1);
+  options.threads = resolve_threads(flags.threads);
+  const tools::BatchOutputs outputs = tools::read_batch_outputs(flags.run);
+  const std::string run_model_file = run_model_path(outputs, flags.model_path);
+  const model::BodyModel run_model = model::load_model(run_model_file);
+  const std::vector<learning::DeformerRow> rows = evaluation_rows(flags, run_model, run_model_file);
+  const tools::EvaluationConfig subset =
+      tools::read_evaluation_config(flags.config.empty() ? tools::default_evaluation_config_path() : flags.config);
+  const learning::DeformerEvaluationResult result =
+      learning::evaluate_deformers(outputs, run_model, rows, subset, options);
+  const std::string out = flags.out.empty() ? (fs::path(flags.run) / "learn-evaluation").string() : flags.out;
+  const std::string markdown = learning::deformer_evaluation_markdown(result);
+  write_file_atomically(out + ".md", markdown);
+  write_report(out + ".json", learning::deformer_evaluation_json(result));
+  std::cout << markdown << "wrote " << out << ".md and " << out << ".json\n";
+}
+
 }  // namespace
 
 void add_learn_command(CLI::App& app) {
@@ -157,6 +212,31 @@ void add_learn_command(CLI::App& app) {
   deformations->add_option("--config", deformation_flags->config,
                            "Learner weights JSON (default: share/configs/learn_deformations.json)");
   deformations->callback([deformation_flags] { run_learn_deformations(*deformation_flags); });
+
+  auto evaluate_flags = std::make_shared<LearnFlags>();
+  CLI::App* evaluate = learn->add_subcommand(
+      "evaluate",
+      "The paper's Tables 1 and 2 on the held-out frames: Chamfer and mesh-to-scan of the baseline and each learned "
+      "deformer, in-shape and out-shape, with a Wilcoxon signed-rank test");
+  evaluate->add_option("out_dir", evaluate_flags->run, "Output folder of `varen register`")->required();
+  evaluate->add_option("--row", evaluate_flags->rows,
+                       "NAME=MODEL, a row after the baseline (repeatable, in order; default: smpl and muscles from "
+                       "OUT_DIR/learned-pose-blend-shapes.npz and learned-muscles.npz when they exist)");
+  evaluate
+      ->add_option("--holdout-every", evaluate_flags->holdout_every,
+                   "Every k-th frame of each sequence held out when the rows were learned")
+      ->capture_default_str();
+  evaluate->add_option("--holdout-horse", evaluate_flags->holdout_horses,
+                       "A horse held out when the rows were learned (repeatable)");
+  evaluate->add_option("--compare", evaluate_flags->compare, "The two rows of the Wilcoxon test, A,B")
+      ->capture_default_str();
+  evaluate->add_option("--config", evaluate_flags->config,
+                       "Evaluation subset JSON (default: share/configs/evaluation.json)");
+  evaluate->add_option("--out", evaluate_flags->out, "Output path without extension: writes .md and .json")
+      ->default_str("OUT_DIR/learn-evaluation");
+  add_model_flag(*evaluate, evaluate_flags->model_path);
+  add_threads_flag(*evaluate, evaluate_flags->threads);
+  evaluate->callback([evaluate_flags] { run_learn_evaluate(*evaluate_flags); });
 }
 
 }  // namespace varen::cli

@@ -1,0 +1,86 @@
+#pragma once
+// `varen learn evaluate` as one pipeline step: the paper's comparison of pose-dependent deformers
+// (section 4, Tables 1 and 2) on the held-out frames of a `varen register` run. Each row is a
+// model of the run's topology (the run's model without correctives as the baseline, then learned
+// archives); each held-out frame is posed by every row with the frame's params and the horse's
+// personal shape, and measured against the frame's scan (cleaned.ply) over the evaluation vertex
+// subset with the toolkit's evaluation (tools/evaluation/accuracy.h surface_errors: Chamfer as the
+// symmetric mean, mesh-to-scan point to point). The in-shape table holds the frames of horses
+// trained on, the out-shape table those of the held-out horses.
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "varen/learning/paired_statistics.h"
+#include "varen/learning/training_set.h"
+#include "varen/model/body_model.h"
+#include "varen/model/evaluate.h"
+#include "varen/tools/batch/run_outputs.h"
+#include "varen/tools/evaluation/evaluation_subset.h"
+
+namespace varen::learning {
+
+// One row of the tables.
+struct DeformerRow {
+  std::string name;    // "baseline", "smpl", "star", "muscles", ...
+  std::string source;  // The model file (for errors and the report).
+  model::BodyModel model;
+  // The correctives the row poses with: None for the baseline, Auto for a learned archive.
+  model::PoseCorrectives correctives = model::PoseCorrectives::Auto;
+};
+
+struct DeformerEvaluationOptions {
+  HoldoutOptions holdout;  // Must be the one the rows were learned with.
+  // The rows compared by the Wilcoxon signed-rank test, when both exist.
+  std::string compared_a = "star";
+  std::string compared_b = "muscles";
+  int threads = 1;  // Frames measured at once.
+};
+
+// One held-out frame's errors, one entry per row (mm).
+struct FrameDeformerErrors {
+  std::string horse, sequence, frame;
+  FrameRole role = FrameRole::HeldOutFrame;
+  std::vector<double> chamfer_mm, mesh_to_scan_mm;
+};
+
+struct RowSummary {
+  std::string name;
+  SampleSummary chamfer_mm, mesh_to_scan_mm;  // Over the table's frames.
+};
+
+struct DeformerTable {
+  std::string name;  // "in_shape" or "out_shape".
+  int frames = 0;
+  std::vector<RowSummary> rows;  // In row order.
+  // compared_a against compared_b, per measure, when both rows exist and the table has frames.
+  std::optional<WilcoxonTest> chamfer_test, mesh_to_scan_test;
+};
+
+struct DeformerEvaluationResult {
+  std::vector<std::string> rows;
+  std::vector<FrameDeformerErrors> frames;
+  DeformerTable in_shape, out_shape;
+  std::string compared_a, compared_b;
+  int subset_vertices = 0;
+};
+
+// Throws varen::Error naming the run folder when it has no held-out frame, naming a row's source
+// when its vertex count or joints differ from the run model's, and naming a frame's file when it
+// cannot be read.
+DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, const model::BodyModel& run_model,
+                                            const std::vector<DeformerRow>& rows, const tools::EvaluationConfig& subset,
+                                            const DeformerEvaluationOptions& options);
+
+// The two tables as Markdown (mean and std in mm per row and measure, the test's p-values under
+// each table) and as JSON: {"rows", "subset_vertices", "compared": [a, b], "in_shape": TABLE,
+// "out_shape": TABLE, "frames": [{"horse", "sequence", "frame", "set", "chamfer_mm": [per row],
+// "mesh_to_scan_mm": [per row]}]}, TABLE = {"frames", "rows": [{"name", "chamfer_mm": {"mean",
+// "std"}, "mesh_to_scan_mm": {"mean", "std"}}], "wilcoxon": null or {"chamfer": TEST,
+// "mesh_to_scan": TEST}}, TEST = {"pairs", "w_plus", "z", "p_value"}.
+std::string deformer_evaluation_markdown(const DeformerEvaluationResult& result);
+nlohmann::json deformer_evaluation_json(const DeformerEvaluationResult& result);
+
+}  // namespace varen::learning

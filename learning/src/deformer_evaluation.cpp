@@ -1,0 +1,173 @@
+#include "varen/learning/deformer_evaluation.h"
+
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include "varen/cleaning/point_cloud_io.h"
+#include "varen/model/error.h"
+#include "varen/model/io/params_io.h"
+#include "varen/model/parallel_for.h"
+#include "varen/model/personal_shape.h"
+#include "varen/tools/evaluation/accuracy.h"
+
+namespace varen::learning {
+namespace {
+
+void check_row(const DeformerRow& row, const model::BodyModel& run_model) {
+  if (row.model.num_vertices() != run_model.num_vertices())
+    throw file_error(row.source, std::to_string(row.model.num_vertices()) + " vertices, the run's model '" +
+                                     run_model.name + "' has " + std::to_string(run_model.num_vertices()));
+  if (row.model.parents != run_model.parents || row.model.num_betas() != run_model.num_betas())
+    throw file_error(row.source, "its joints or betas are not those of the run's model '" + run_model.name +
+                                     "': the run's params do not pose it");
+}
+
+DeformerTable summarize_table(const std::string& name, const DeformerEvaluationResult& result, FrameRole role) {
+  DeformerTable table;
+  table.name = name;
+  const size_t rows = result.rows.size();
+  std::vector<std::vector<double>> chamfer(rows), mesh_to_scan(rows);
+  for (const FrameDeformerErrors& frame : result.frames) {
+    if (frame.role != role) continue;
+    ++table.frames;
+    for (size_t r = 0; r < rows; ++r) {
+      chamfer[r].push_back(frame.chamfer_mm[r]);
+      mesh_to_scan[r].push_back(frame.mesh_to_scan_mm[r]);
+    }
+  }
+  int a = -1, b = -1;
+  for (size_t r = 0; r < rows; ++r) {
+    table.rows.push_back({result.rows[r], summarize_sample(chamfer[r]), summarize_sample(mesh_to_scan[r])});
+    if (result.rows[r] == result.compared_a) a = static_cast<int>(r);
+    if (result.rows[r] == result.compared_b) b = static_cast<int>(r);
+  }
+  if (a >= 0 && b >= 0 && table.frames > 0) {
+    table.chamfer_test = wilcoxon_signed_rank(chamfer[a], chamfer[b]);
+    table.mesh_to_scan_test = wilcoxon_signed_rank(mesh_to_scan[a], mesh_to_scan[b]);
+  }
+  return table;
+}
+
+nlohmann::json test_json(const WilcoxonTest& test) {
+  return {{"pairs", test.pairs}, {"w_plus", test.w_plus}, {"z", test.z}, {"p_value", test.p_value}};
+}
+
+nlohmann::json table_json(const DeformerTable& table) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const RowSummary& row : table.rows) {
+    rows.push_back({{"name", row.name},
+                    {"chamfer_mm", {{"mean", row.chamfer_mm.mean}, {"std", row.chamfer_mm.std}}},
+                    {"mesh_to_scan_mm", {{"mean", row.mesh_to_scan_mm.mean}, {"std", row.mesh_to_scan_mm.std}}}});
+  }
+  nlohmann::json wilcoxon = nullptr;
+  if (table.chamfer_test)
+    wilcoxon = {{"chamfer", test_json(*table.chamfer_test)}, {"mesh_to_scan", test_json(*table.mesh_to_scan_test)}};
+  return {{"frames", table.frames}, {"rows", rows}, {"wilcoxon", wilcoxon}};
+}
+
+void table_markdown(std::ostringstream& out, const std::string& title, const DeformerTable& table,
+                    const DeformerEvaluationResult& result) {
+  out << "### " << title << " (" << table.frames << " frames)\n\n";
+  if (table.frames == 0) {
+    out << "No held-out frame.\n\n";
+    return;
+  }
+  out << "| model | Chamfer mean (mm) | Chamfer std | mesh-to-scan mean (mm) | mesh-to-scan std |\n";
+  out << "|---|---|---|---|---|\n";
+  char line[256];
+  for (const RowSummary& row : table.rows) {
+    std::snprintf(line, sizeof(line), "| %s | %.2f | %.2f | %.2f | %.2f |\n", row.name.c_str(), row.chamfer_mm.mean,
+                  row.chamfer_mm.std, row.mesh_to_scan_mm.mean, row.mesh_to_scan_mm.std);
+    out << line;
+  }
+  out << "\n";
+  if (table.chamfer_test) {
+    std::snprintf(line, sizeof(line),
+                  "Wilcoxon signed-rank test, %s against %s (normal approximation, tie-corrected): p = %.3g "
+                  "(Chamfer), %.3g (mesh-to-scan).\n\n",
+                  result.compared_a.c_str(), result.compared_b.c_str(), table.chamfer_test->p_value,
+                  table.mesh_to_scan_test->p_value);
+    out << line;
+  }
+}
+
+}  // namespace
+
+DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, const model::BodyModel& run_model,
+                                            const std::vector<DeformerRow>& rows,
+                                            const tools::EvaluationConfig& subset_config,
+                                            const DeformerEvaluationOptions& options) {
+  for (const DeformerRow& row : rows) check_row(row, run_model);
+  std::vector<TrackedFrame> held_out;
+  for (TrackedFrame& frame : list_tracked_frames(outputs, options.holdout))
+    if (frame.role != FrameRole::Training) held_out.push_back(std::move(frame));
+  if (held_out.empty())
+    throw file_error(outputs.root, "no held-out frame to evaluate (give the holdout the deformers were learned with)");
+
+  const std::vector<int> subset = tools::evaluation_vertices(run_model, subset_config);
+  std::map<std::string, Eigen::MatrixX3d> personal_shapes;
+  for (const TrackedFrame& frame : held_out)
+    if (!personal_shapes.count(frame.horse))
+      personal_shapes[frame.horse] = read_horse_personal_shape(outputs, frame.horse, run_model);
+
+  DeformerEvaluationResult result;
+  result.compared_a = options.compared_a;
+  result.compared_b = options.compared_b;
+  result.subset_vertices = static_cast<int>(subset.size());
+  for (const DeformerRow& row : rows) result.rows.push_back(row.name);
+  result.frames.resize(held_out.size());
+  model::parallel_for_each_index(static_cast<int>(held_out.size()), options.threads, [&](int index) {
+    const TrackedFrame& frame = held_out[index];
+    FrameDeformerErrors& errors = result.frames[index];
+    errors.horse = frame.horse;
+    errors.sequence = frame.sequence;
+    errors.frame = frame.frame;
+    errors.role = frame.role;
+    const model::Params params = model::read_params(frame.dir + "/params.json", run_model);
+    const model::PointCloud scan = cleaning::read_point_cloud(frame.scan_path, model::Units::Metres);
+    const Eigen::MatrixX3d& shape = personal_shapes.at(frame.horse);
+    for (const DeformerRow& row : rows) {
+      model::EvaluateOptions evaluate;
+      evaluate.correctives = row.correctives;
+      model::TriangleMesh mesh;
+      mesh.vertices = model::evaluate(model::with_personal_shape(row.model, shape), params, evaluate).vertices;
+      mesh.faces = row.model.faces;
+      const tools::SurfaceErrors measured = tools::surface_errors(mesh, scan, subset);
+      errors.chamfer_mm.push_back(measured.chamfer_mm);
+      errors.mesh_to_scan_mm.push_back(measured.mesh_to_scan.mean);
+    }
+  });
+  result.in_shape = summarize_table("in_shape", result, FrameRole::HeldOutFrame);
+  result.out_shape = summarize_table("out_shape", result, FrameRole::HeldOutHorse);
+  return result;
+}
+
+std::string deformer_evaluation_markdown(const DeformerEvaluationResult& result) {
+  std::ostringstream out;
+  out << "Errors in mm over the evaluation vertex subset (" << result.subset_vertices
+      << " vertices) of the held-out frames: Chamfer is the symmetric mean of scan-to-mesh and mesh-to-scan.\n\n";
+  table_markdown(out, "In-shape (horses trained on, frames held out)", result.in_shape, result);
+  table_markdown(out, "Out-shape (horses held out)", result.out_shape, result);
+  return out.str();
+}
+
+nlohmann::json deformer_evaluation_json(const DeformerEvaluationResult& result) {
+  nlohmann::json frames = nlohmann::json::array();
+  for (const FrameDeformerErrors& frame : result.frames) {
+    frames.push_back({{"horse", frame.horse},
+                      {"sequence", frame.sequence},
+                      {"frame", frame.frame},
+                      {"set", frame.role == FrameRole::HeldOutHorse ? "out_shape" : "in_shape"},
+                      {"chamfer_mm", frame.chamfer_mm},
+                      {"mesh_to_scan_mm", frame.mesh_to_scan_mm}});
+  }
+  return {{"rows", result.rows},
+          {"subset_vertices", result.subset_vertices},
+          {"compared", {result.compared_a, result.compared_b}},
+          {"in_shape", table_json(result.in_shape)},
+          {"out_shape", table_json(result.out_shape)},
+          {"frames", frames}};
+}
+
+}  // namespace varen::learning
