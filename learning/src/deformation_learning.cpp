@@ -24,7 +24,8 @@ Eigen::VectorXd stacked(const Eigen::MatrixX3d& vertices) {
 double rms_mm(const Eigen::MatrixX3d& offsets) { return 1e3 * std::sqrt(offsets.rowwise().squaredNorm().mean()); }
 
 Eigen::VectorXd features_of(DeformerKind kind, const model::Params& params, int num_joints) {
-  return kind == DeformerKind::Muscles ? muscle_features(params, num_joints) : pose_blend_features(params, num_joints);
+  return kind == DeformerKind::PoseBlendShapes ? pose_blend_features(params, num_joints)
+                                               : muscle_features(params, num_joints);
 }
 
 // The rest-pose offsets `learned` gives a frame, as every command poses it.
@@ -38,13 +39,21 @@ Eigen::MatrixX3d learned_offsets(const model::BodyModel& learned, const model::P
 }  // namespace
 
 std::string deformer_kind_name(DeformerKind kind) {
-  return kind == DeformerKind::Muscles ? "muscles" : "pose-blend-shapes";
+  switch (kind) {
+    case DeformerKind::Muscles:
+      return "muscles";
+    case DeformerKind::PoseBlendShapes:
+      return "pose-blend-shapes";
+    case DeformerKind::Star:
+      return "star";
+  }
+  return "";
 }
 
 DeformerKind parse_deformer_kind(const std::string& name) {
-  if (name == "muscles") return DeformerKind::Muscles;
-  if (name == "pose-blend-shapes") return DeformerKind::PoseBlendShapes;
-  throw Error("unknown deformer kind '" + name + "' (known: muscles, pose-blend-shapes)");
+  for (DeformerKind kind : {DeformerKind::Muscles, DeformerKind::PoseBlendShapes, DeformerKind::Star})
+    if (name == deformer_kind_name(kind)) return kind;
+  throw Error("unknown deformer kind '" + name + "' (known: muscles, pose-blend-shapes, star)");
 }
 
 DeformationLearningResult learn_deformations(const tools::BatchOutputs& outputs, const model::BodyModel& run_model,
@@ -59,7 +68,7 @@ DeformationLearningResult learn_deformations(const tools::BatchOutputs& outputs,
     return found->second;
   };
 
-  const int num_features = options.kind == DeformerKind::Muscles ? 4 * (J - 1) + 2 : 9 * (J - 1);
+  const int num_features = options.kind == DeformerKind::PoseBlendShapes ? 9 * (J - 1) : 4 * (J - 1) + 2;
   DeformationStatistics statistics(3 * run_model.num_vertices(), num_features);
   for (const TrackedFrame& frame : frames) {
     if (frame.role != FrameRole::Training) continue;
@@ -72,8 +81,11 @@ DeformationLearningResult learn_deformations(const tools::BatchOutputs& outputs,
   DeformationLearningResult result;
   result.training_frames = statistics.frames();
   result.model = run_model;
-  if (options.kind == DeformerKind::Muscles) {
-    MuscleLearningResult learned = learn_muscle_deformer(run_model, statistics, options.muscles);
+  if (options.kind != DeformerKind::PoseBlendShapes) {
+    MuscleLearningResult learned = options.kind == DeformerKind::Muscles
+                                       ? learn_muscle_deformer(run_model, statistics, options.muscles)
+                                       : learn_star_deformer(run_model, statistics, options.star);
+    result.groups = learned.deformer.num_muscles();
     result.model.muscles = std::move(learned.deformer);
     result.model.posedirs.resize(3 * run_model.num_vertices(), 0);
     result.training_rms_mm = learned.training_rms_mm;
@@ -107,7 +119,7 @@ DeformationLearningResult learn_deformations(const tools::BatchOutputs& outputs,
 void read_deformation_learning_config(const std::string& path, DeformationLearningOptions& options) {
   const nlohmann::json document = model::read_json_file(path);
   const model::JsonField root(document, path);
-  root.expect_keys({"description", "muscles", "pose_blend_shapes"});
+  root.expect_keys({"description", "muscles", "pose_blend_shapes", "star"});
   auto non_negative = [](const model::JsonField& field) {
     const double value = field.number();
     if (value < 0.0) throw field.error("expected a number >= 0");
@@ -131,6 +143,21 @@ void read_deformation_learning_config(const std::string& path, DeformationLearni
     const model::JsonField blend = root["pose_blend_shapes"];
     blend.expect_keys({"ridge"});
     if (blend.has("ridge")) options.pose_blend_shapes.ridge = non_negative(blend["ridge"]);
+  }
+  if (root.has("star")) {
+    const model::JsonField star = root["star"];
+    star.expect_keys({"activation_radius", "ridge", "boundary_edge_weight", "boundary_iterations"});
+    StarLearningOptions& o = options.star;
+    if (star.has("activation_radius")) {
+      o.activation_radius = star["activation_radius"].number();
+      if (!(o.activation_radius > 0.0)) throw star["activation_radius"].error("expected a positive distance (metres)");
+    }
+    if (star.has("ridge")) o.fit.ridge = non_negative(star["ridge"]);
+    if (star.has("boundary_edge_weight")) o.fit.boundary_edge_weight = non_negative(star["boundary_edge_weight"]);
+    if (star.has("boundary_iterations")) {
+      o.fit.boundary_iterations = star["boundary_iterations"].integer();
+      if (o.fit.boundary_iterations < 0) throw star["boundary_iterations"].error("expected an integer >= 0");
+    }
   }
 }
 

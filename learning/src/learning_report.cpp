@@ -75,6 +75,7 @@ nlohmann::json deformation_learning_json(const DeformationLearningResult& result
           {"training_rms_mm", result.training_rms_mm},
           {"training_target_rms_mm", result.training_target_rms_mm},
           {"boundary_vertices", result.boundary_vertices},
+          {"groups", result.groups},
           {"holdout", {{"every_kth_frame", options.holdout.every_kth_frame}, {"horses", options.holdout.horses}}},
           {"in_shape", group_json(result.held_out, FrameRole::HeldOutFrame)},
           {"out_shape", group_json(result.held_out, FrameRole::HeldOutHorse)},

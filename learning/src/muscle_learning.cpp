@@ -102,7 +102,8 @@ Eigen::MatrixXd initial_muscle_selection(const model::BodyModel& model,
   return selection;
 }
 
-MuscleLearningResult learn_muscle_deformer(const model::BodyModel& model, const DeformationStatistics& statistics,
+MuscleLearningResult fit_selected_decoders(const model::BodyModel& model, const DeformationStatistics& statistics,
+                                           const std::vector<std::vector<int>>& lists, const Eigen::MatrixXd& selection,
                                            const MuscleLearningOptions& options) {
   const int V = model.num_vertices(), J = model.num_joints(), P = 4 * (J - 1) + 2;
   if (statistics.target_size() != 3 * V || statistics.num_features() != P)
@@ -113,9 +114,10 @@ MuscleLearningResult learn_muscle_deformer(const model::BodyModel& model, const 
       options.boundary_iterations < 0)
     throw Error("muscle learning: weights and iterations must be >= 0");
 
-  const std::vector<std::vector<int>> lists = muscle_vertex_lists(model);
-  const Eigen::MatrixXd selection = initial_muscle_selection(model, lists);
   const int M = static_cast<int>(lists.size());
+  if (selection.rows() != M || selection.cols() != P)
+    throw Error("muscle learning: a selection of " + std::to_string(selection.rows()) + " x " +
+                std::to_string(selection.cols()) + ", expected " + std::to_string(M) + " x " + std::to_string(P));
   Eigen::VectorXd penalty = Eigen::VectorXd::Constant(P, options.ridge);
   for (const std::string& part : options.penalised_parts) {
     const int joint = joint_of_part(model, part);
@@ -188,6 +190,12 @@ MuscleLearningResult learn_muscle_deformer(const model::BodyModel& model, const 
   result.training_rms_mm = 1e3 * std::sqrt(std::max(energy, 0.0) / V);
   result.training_target_rms_mm = 1e3 * std::sqrt(statistics.target_energy() / V);
   return result;
+}
+
+MuscleLearningResult learn_muscle_deformer(const model::BodyModel& model, const DeformationStatistics& statistics,
+                                           const MuscleLearningOptions& options) {
+  const std::vector<std::vector<int>> lists = muscle_vertex_lists(model);
+  return fit_selected_decoders(model, statistics, lists, initial_muscle_selection(model, lists), options);
 }
 
 }  // namespace varen::learning

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "support/test_models.h"
@@ -9,6 +10,7 @@
 #include "varen/learning/deformation_statistics.h"
 #include "varen/learning/muscle_learning.h"
 #include "varen/learning/pose_blend_shape_learning.h"
+#include "varen/learning/star_learning.h"
 #include "varen/model/error.h"
 
 namespace varen::learning {
@@ -128,6 +130,59 @@ TEST(MuscleLearning, RefusesStatisticsOfAnotherModel) {
   DeformationStatistics statistics(3 * (body.num_vertices() + 1), 4 * (body.num_joints() - 1) + 2);
   statistics.add(Eigen::VectorXd::Ones(statistics.num_features()), Eigen::VectorXd::Zero(statistics.target_size()));
   EXPECT_THROW(learn_muscle_deformer(body, statistics, {}), Error);
+}
+
+TEST(StarLearning, GroupsCoverEveryVertexOnceAndReadTheirJointsNeighbours) {
+  const model::BodyModel body = make_random_model(RandomModelSpec::small());
+  const Eigen::MatrixX3d joints = body.J_regressor * body.v_template;
+  const double radius = 0.5 * (joints.colwise().maxCoeff() - joints.colwise().minCoeff()).norm();
+  const StarGroups groups = star_vertex_groups(body, radius);
+  std::vector<int> seen(body.num_vertices(), 0);
+  for (const std::vector<int>& list : groups.vertex_lists)
+    for (int v : list) ++seen[v];
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), body.num_vertices());
+  // The vertex nearest to joint Neck reads Neck, its parent Spine and its child Head.
+  const int neck = body.joint_index("Neck");
+  Eigen::Index nearest = 0;
+  (body.v_template.rowwise() - joints.row(neck)).rowwise().norm().minCoeff(&nearest);
+  for (size_t i = 0; i < groups.vertex_lists.size(); ++i) {
+    if (std::find(groups.vertex_lists[i].begin(), groups.vertex_lists[i].end(), nearest) ==
+        groups.vertex_lists[i].end())
+      continue;
+    for (const char* joint : {"Spine", "Neck", "Head"})
+      EXPECT_EQ(groups.selection(i, 4 * (body.joint_index(joint) - 1)), 1.0) << joint;
+    EXPECT_EQ(groups.selection(i, groups.selection.cols() - 1), 1.0);
+  }
+  EXPECT_THROW(star_vertex_groups(body, 0.0), Error);
+}
+
+TEST(StarLearning, RecoversAKnownDeformerOfItsFormFromExactTargets) {
+  const model::BodyModel body = make_random_model(RandomModelSpec::small());
+  const StarGroups groups = star_vertex_groups(body, 0.3);
+  model::MuscleDeformer truth;
+  truth.vertex_lists = groups.vertex_lists;
+  truth.A = truth.W_m = groups.selection;
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> uniform(-0.01, 0.01);
+  for (size_t i = 0; i < groups.vertex_lists.size(); ++i) {
+    Eigen::MatrixXd decoder(3 * groups.vertex_lists[i].size(), groups.selection.cols());
+    for (Eigen::Index k = 0; k < decoder.size(); ++k)
+      decoder.data()[k] = groups.selection(i, k / decoder.rows()) * uniform(random);
+    truth.decoders.push_back(decoder);
+  }
+  DeformationStatistics statistics(3 * body.num_vertices(), truth.num_features());
+  for (std::uint32_t t = 0; t < 120; ++t) {
+    const Eigen::VectorXd b = muscle_features(make_random_params(body, 700 + t), body.num_joints());
+    statistics.add(b, muscle_offsets(truth, body.num_vertices(), b));
+  }
+  StarLearningOptions options;
+  options.activation_radius = 0.3;
+  options.fit.ridge = 0.0;
+  options.fit.boundary_edge_weight = 0.0;
+  const MuscleLearningResult learned = learn_star_deformer(body, statistics, options);
+  ASSERT_EQ(learned.deformer.num_muscles(), truth.num_muscles());
+  for (int i = 0; i < truth.num_muscles(); ++i)
+    EXPECT_LT((learned.deformer.decoders[i] - truth.decoders[i]).cwiseAbs().maxCoeff(), 1e-6) << "group " << i;
 }
 
 TEST(PoseBlendShapeLearning, RecoversKnownPosedirsFromExactTargets) {

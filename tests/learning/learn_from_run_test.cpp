@@ -220,7 +220,7 @@ TEST(LearnCommand, UnknownKindIsAUsageError) {
   BatchOutTree tree;
   const testing::CommandRun run = testing::run_varen("learn deformations " + tree.root().string() + " --kind skin");
   EXPECT_EQ(run.status, 2);
-  EXPECT_EQ(run.output, "error: unknown deformer kind 'skin' (known: muscles, pose-blend-shapes)\n");
+  EXPECT_EQ(run.output, "error: unknown deformer kind 'skin' (known: muscles, pose-blend-shapes, star)\n");
 }
 
 }  // namespace

@@ -152,8 +152,8 @@ std::vector<learning::DeformerRow> evaluation_rows(const LearnFlags& flags, cons
     named.emplace_back(row.substr(0, equals), row.substr(equals + 1));
   }
   if (named.empty()) {
-    for (const auto& [name, kind] :
-         {std::make_pair("smpl", "pose-blend-shapes"), std::make_pair("muscles", "muscles")}) {
+    for (const auto& [name, kind] : {std::make_pair("smpl", "pose-blend-shapes"), std::make_pair("star", "star"),
+                                     std::make_pair("muscles", "muscles")}) {
       const fs::path path = fs::path(flags.run) / (std::string("learned-") + kind + ".npz");
       if (fs::exists(path)) named.emplace_back(name, path.string());
     }
@@ -202,9 +202,11 @@ void add_learn_command(CLI::App& app) {
 
   auto deformation_flags = std::make_shared<LearnFlags>();
   CLI::App* deformations = learn->add_subcommand(
-      "deformations", "A pose-dependent deformer (muscles or SMPL pose blend shapes) from the run's tracked frames");
+      "deformations",
+      "A pose-dependent deformer (muscles, SMPL pose blend shapes or STAR) from the run's tracked frames");
   add_common_flags(*deformations, *deformation_flags, "learned-<kind>.npz");
-  deformations->add_option("--kind", deformation_flags->kind, "muscles or pose-blend-shapes")->capture_default_str();
+  deformations->add_option("--kind", deformation_flags->kind, "muscles, pose-blend-shapes or star")
+      ->capture_default_str();
   deformations
       ->add_option("--holdout-every", deformation_flags->holdout_every,
                    "Hold out every k-th frame of each sequence (0: none): in-shape test data")
@@ -220,8 +222,9 @@ void add_learn_command(CLI::App& app) {
       "deformer, in-shape and out-shape, with a Wilcoxon signed-rank test");
   evaluate->add_option("out_dir", evaluate_flags->run, "Output folder of `varen register`")->required();
   evaluate->add_option("--row", evaluate_flags->rows,
-                       "NAME=MODEL, a row after the baseline (repeatable, in order; default: smpl and muscles from "
-                       "OUT_DIR/learned-pose-blend-shapes.npz and learned-muscles.npz when they exist)");
+                       "NAME=MODEL, a row after the baseline (repeatable, in order; default: smpl, star and muscles "
+                       "from OUT_DIR/learned-pose-blend-shapes.npz, learned-star.npz and learned-muscles.npz when "
+                       "they exist)");
   evaluate
       ->add_option("--holdout-every", evaluate_flags->holdout_every,
                    "Every k-th frame of each sequence held out when the rows were learned")

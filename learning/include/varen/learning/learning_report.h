@@ -18,7 +18,7 @@ nlohmann::json shape_learning_json(const ShapeLearningResult& result, const std:
                                    const HoldoutOptions& holdout, const std::string& run, const std::string& model_out);
 
 // {"kind", "run", "model_out", "training_frames", "training_rms_mm", "training_target_rms_mm",
-//  "boundary_vertices", "holdout": {"every_kth_frame", "horses"},
+//  "boundary_vertices", "groups", "holdout": {"every_kth_frame", "horses"},
 //  "in_shape": GROUP, "out_shape": GROUP, "held_out": [{"horse", "sequence", "frame", "set":
 //  "in_shape"|"out_shape", "target_rms_mm", "residual_rms_mm"}], "seconds"}
 // GROUP = {"frames", "target_rms_mm", "residual_rms_mm"} (means over the frames; null when none).

@@ -68,4 +68,12 @@ Eigen::MatrixXd initial_muscle_selection(const model::BodyModel& model,
 MuscleLearningResult learn_muscle_deformer(const model::BodyModel& model, const DeformationStatistics& statistics,
                                            const MuscleLearningOptions& options);
 
+// The decoders of any disjoint vertex groups `lists` (the I_i) with a fixed 0/1 feature selection
+// (M x P), by the objective above: what learn_muscle_deformer and the STAR learner
+// (star_learning.h) solve. The deformer's A and W_m are `selection`. Throws as
+// learn_muscle_deformer, and when `selection` is not lists.size() x P.
+MuscleLearningResult fit_selected_decoders(const model::BodyModel& model, const DeformationStatistics& statistics,
+                                           const std::vector<std::vector<int>>& lists, const Eigen::MatrixXd& selection,
+                                           const MuscleLearningOptions& options);
+
 }  // namespace varen::learning
