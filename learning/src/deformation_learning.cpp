@@ -9,7 +9,6 @@
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/json_config.h"
-#include "varen/model/personal_shape.h"
 
 namespace varen::learning {
 namespace {
@@ -26,14 +25,6 @@ double rms_mm(const Eigen::MatrixX3d& offsets) { return 1e3 * std::sqrt(offsets.
 Eigen::VectorXd features_of(DeformerKind kind, const model::Params& params, int num_joints) {
   return kind == DeformerKind::PoseBlendShapes ? pose_blend_features(params, num_joints)
                                                : muscle_features(params, num_joints);
-}
-
-// The rest-pose offsets `learned` gives a frame, as every command poses it.
-Eigen::MatrixX3d learned_offsets(const model::BodyModel& learned, const model::Params& params,
-                                 const Eigen::MatrixX3d& personal_shape) {
-  const model::BodyModel personal = model::with_personal_shape(learned, personal_shape);
-  const Eigen::MatrixX3d posed = model::evaluate(personal, params).vertices;
-  return model::rest_displacements(learned, params, posed, model::PoseCorrectives::None) - personal_shape;
 }
 
 }  // namespace
@@ -110,7 +101,7 @@ DeformationLearningResult learn_deformations(const tools::BatchOutputs& outputs,
     error.frame = frame.frame;
     error.role = frame.role;
     error.target_rms_mm = rms_mm(sample.rest_offsets);
-    error.residual_rms_mm = rms_mm(sample.rest_offsets - learned_offsets(result.model, sample.params, shape));
+    error.residual_rms_mm = rms_mm(sample.rest_offsets - model_rest_offsets(result.model, sample.params, shape));
     result.held_out.push_back(error);
   }
   return result;

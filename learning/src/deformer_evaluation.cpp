@@ -1,5 +1,6 @@
 #include "varen/learning/deformer_evaluation.h"
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -27,18 +28,23 @@ DeformerTable summarize_table(const std::string& name, const DeformerEvaluationR
   DeformerTable table;
   table.name = name;
   const size_t rows = result.rows.size();
-  std::vector<std::vector<double>> chamfer(rows), mesh_to_scan(rows);
+  std::vector<std::vector<double>> chamfer(rows), mesh_to_scan(rows), offsets(rows);
+  std::vector<double> reference;
   for (const FrameDeformerErrors& frame : result.frames) {
     if (frame.role != role) continue;
     ++table.frames;
     for (size_t r = 0; r < rows; ++r) {
       chamfer[r].push_back(frame.chamfer_mm[r]);
       mesh_to_scan[r].push_back(frame.mesh_to_scan_mm[r]);
+      if (!frame.offset_error_rms_mm.empty()) offsets[r].push_back(frame.offset_error_rms_mm[r]);
     }
+    if (!frame.offset_error_rms_mm.empty()) reference.push_back(frame.reference_offsets_rms_mm);
   }
+  table.reference_offsets_rms_mm = summarize_sample(reference);
   int a = -1, b = -1;
   for (size_t r = 0; r < rows; ++r) {
-    table.rows.push_back({result.rows[r], summarize_sample(chamfer[r]), summarize_sample(mesh_to_scan[r])});
+    table.rows.push_back({result.rows[r], summarize_sample(chamfer[r]), summarize_sample(mesh_to_scan[r]),
+                          summarize_sample(offsets[r])});
     if (result.rows[r] == result.compared_a) a = static_cast<int>(r);
     if (result.rows[r] == result.compared_b) b = static_cast<int>(r);
   }
@@ -53,17 +59,26 @@ nlohmann::json test_json(const WilcoxonTest& test) {
   return {{"pairs", test.pairs}, {"w_plus", test.w_plus}, {"z", test.z}, {"p_value", test.p_value}};
 }
 
+nlohmann::json summary_json(const SampleSummary& summary) {
+  if (summary.count == 0) return nullptr;
+  return {{"mean", summary.mean}, {"std", summary.std}};
+}
+
 nlohmann::json table_json(const DeformerTable& table) {
   nlohmann::json rows = nlohmann::json::array();
   for (const RowSummary& row : table.rows) {
     rows.push_back({{"name", row.name},
                     {"chamfer_mm", {{"mean", row.chamfer_mm.mean}, {"std", row.chamfer_mm.std}}},
-                    {"mesh_to_scan_mm", {{"mean", row.mesh_to_scan_mm.mean}, {"std", row.mesh_to_scan_mm.std}}}});
+                    {"mesh_to_scan_mm", {{"mean", row.mesh_to_scan_mm.mean}, {"std", row.mesh_to_scan_mm.std}}},
+                    {"offset_error_rms_mm", summary_json(row.offset_error_rms_mm)}});
   }
   nlohmann::json wilcoxon = nullptr;
   if (table.chamfer_test)
     wilcoxon = {{"chamfer", test_json(*table.chamfer_test)}, {"mesh_to_scan", test_json(*table.mesh_to_scan_test)}};
-  return {{"frames", table.frames}, {"rows", rows}, {"wilcoxon", wilcoxon}};
+  return {{"frames", table.frames},
+          {"rows", rows},
+          {"reference_offsets_rms_mm", summary_json(table.reference_offsets_rms_mm)},
+          {"wilcoxon", wilcoxon}};
 }
 
 void table_markdown(std::ostringstream& out, const std::string& title, const DeformerTable& table,
@@ -73,15 +88,29 @@ void table_markdown(std::ostringstream& out, const std::string& title, const Def
     out << "No held-out frame.\n\n";
     return;
   }
-  out << "| model | Chamfer mean (mm) | Chamfer std | mesh-to-scan mean (mm) | mesh-to-scan std |\n";
-  out << "|---|---|---|---|---|\n";
+  const bool reference = table.reference_offsets_rms_mm.count > 0;
+  out << "| model | Chamfer mean (mm) | Chamfer std | mesh-to-scan mean (mm) | mesh-to-scan std |"
+      << (reference ? " offsets vs reference RMS (mm) |" : "") << "\n";
+  out << "|---|---|---|---|---|" << (reference ? "---|" : "") << "\n";
   char line[256];
   for (const RowSummary& row : table.rows) {
-    std::snprintf(line, sizeof(line), "| %s | %.2f | %.2f | %.2f | %.2f |\n", row.name.c_str(), row.chamfer_mm.mean,
+    std::snprintf(line, sizeof(line), "| %s | %.2f | %.2f | %.2f | %.2f |", row.name.c_str(), row.chamfer_mm.mean,
                   row.chamfer_mm.std, row.mesh_to_scan_mm.mean, row.mesh_to_scan_mm.std);
     out << line;
+    if (reference) {
+      std::snprintf(line, sizeof(line), " %.2f |", row.offset_error_rms_mm.mean);
+      out << line;
+    }
+    out << "\n";
   }
   out << "\n";
+  if (reference) {
+    std::snprintf(line, sizeof(line),
+                  "The reference deformer's own rest-pose offsets: RMS %.2f mm (mean over the frames); a row's "
+                  "offsets vs reference is the RMS of its offsets minus the reference's.\n\n",
+                  table.reference_offsets_rms_mm.mean);
+    out << line;
+  }
   if (table.chamfer_test) {
     std::snprintf(line, sizeof(line),
                   "Wilcoxon signed-rank test, %s against %s (normal approximation, tie-corrected): p = %.3g "
@@ -99,6 +128,7 @@ DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, 
                                             const tools::EvaluationConfig& subset_config,
                                             const DeformerEvaluationOptions& options) {
   for (const DeformerRow& row : rows) check_row(row, run_model);
+  if (options.reference) check_row({"reference", "reference model", *options.reference, {}}, run_model);
   std::vector<TrackedFrame> held_out;
   for (TrackedFrame& frame : list_tracked_frames(outputs, options.holdout))
     if (frame.role != FrameRole::Training) held_out.push_back(std::move(frame));
@@ -127,6 +157,11 @@ DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, 
     const model::Params params = model::read_params(frame.dir + "/params.json", run_model);
     const model::PointCloud scan = cleaning::read_point_cloud(frame.scan_path, model::Units::Metres);
     const Eigen::MatrixX3d& shape = personal_shapes.at(frame.horse);
+    Eigen::MatrixX3d reference_offsets;
+    if (options.reference) {
+      reference_offsets = model_rest_offsets(*options.reference, params, shape);
+      errors.reference_offsets_rms_mm = 1e3 * std::sqrt(reference_offsets.rowwise().squaredNorm().mean());
+    }
     for (const DeformerRow& row : rows) {
       model::EvaluateOptions evaluate;
       evaluate.correctives = row.correctives;
@@ -136,6 +171,11 @@ DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, 
       const tools::SurfaceErrors measured = tools::surface_errors(mesh, scan, subset);
       errors.chamfer_mm.push_back(measured.chamfer_mm);
       errors.mesh_to_scan_mm.push_back(measured.mesh_to_scan.mean);
+      if (options.reference) {
+        const Eigen::MatrixX3d difference =
+            model_rest_offsets(row.model, params, shape, row.correctives) - reference_offsets;
+        errors.offset_error_rms_mm.push_back(1e3 * std::sqrt(difference.rowwise().squaredNorm().mean()));
+      }
     }
   });
   result.in_shape = summarize_table("in_shape", result, FrameRole::HeldOutFrame);
@@ -155,12 +195,18 @@ std::string deformer_evaluation_markdown(const DeformerEvaluationResult& result)
 nlohmann::json deformer_evaluation_json(const DeformerEvaluationResult& result) {
   nlohmann::json frames = nlohmann::json::array();
   for (const FrameDeformerErrors& frame : result.frames) {
-    frames.push_back({{"horse", frame.horse},
-                      {"sequence", frame.sequence},
-                      {"frame", frame.frame},
-                      {"set", frame.role == FrameRole::HeldOutHorse ? "out_shape" : "in_shape"},
-                      {"chamfer_mm", frame.chamfer_mm},
-                      {"mesh_to_scan_mm", frame.mesh_to_scan_mm}});
+    frames.push_back(
+        {{"horse", frame.horse},
+         {"sequence", frame.sequence},
+         {"frame", frame.frame},
+         {"set", frame.role == FrameRole::HeldOutHorse ? "out_shape" : "in_shape"},
+         {"chamfer_mm", frame.chamfer_mm},
+         {"mesh_to_scan_mm", frame.mesh_to_scan_mm},
+         {"offset_error_rms_mm",
+          frame.offset_error_rms_mm.empty() ? nlohmann::json(nullptr) : nlohmann::json(frame.offset_error_rms_mm)},
+         {"reference_offsets_rms_mm", frame.offset_error_rms_mm.empty()
+                                          ? nlohmann::json(nullptr)
+                                          : nlohmann::json(frame.reference_offsets_rms_mm)}});
   }
   return {{"rows", result.rows},
           {"subset_vertices", result.subset_vertices},

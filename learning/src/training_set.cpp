@@ -124,4 +124,13 @@ DeformationSample read_deformation_sample(const TrackedFrame& frame, const model
   return sample;
 }
 
+Eigen::MatrixX3d model_rest_offsets(const model::BodyModel& model, const model::Params& params,
+                                    const Eigen::MatrixX3d& personal_shape, model::PoseCorrectives correctives) {
+  model::EvaluateOptions options;
+  options.correctives = correctives;
+  const Eigen::MatrixX3d posed =
+      model::evaluate(model::with_personal_shape(model, personal_shape), params, options).vertices;
+  return model::rest_displacements(model, params, posed, model::PoseCorrectives::None) - personal_shape;
+}
+
 }  // namespace varen::learning

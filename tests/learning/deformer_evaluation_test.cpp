@@ -79,6 +79,7 @@ TEST(DeformerEvaluation, TheDeformerTheScansWereMadeWithFitsThemAndTheBaselineDo
   options.holdout.every_kth_frame = 2;
   options.holdout.horses = {"horse_1"};
   options.compared_a = "baseline";
+  options.reference = truth;
   const DeformerEvaluationResult result =
       evaluate_deformers(tools::read_batch_outputs(tree.root().string()), fitted, rows, {}, options);
   EXPECT_EQ(result.in_shape.frames, 2);
@@ -87,6 +88,11 @@ TEST(DeformerEvaluation, TheDeformerTheScansWereMadeWithFitsThemAndTheBaselineDo
     ASSERT_EQ(table->rows.size(), 2u);
     EXPECT_GT(table->rows[0].mesh_to_scan_mm.mean, 1.0);
     EXPECT_LT(table->rows[1].mesh_to_scan_mm.mean, 1e-3);  // float32 scan coordinates.
+    // Against the deformer the data was made with: the baseline misses all of its offsets, the row
+    // that is that deformer none.
+    EXPECT_GT(table->reference_offsets_rms_mm.mean, 1.0);
+    EXPECT_NEAR(table->rows[0].offset_error_rms_mm.mean, table->reference_offsets_rms_mm.mean, 1e-9);
+    EXPECT_LT(table->rows[1].offset_error_rms_mm.mean, 1e-9);
     ASSERT_TRUE(table->mesh_to_scan_test.has_value());
     EXPECT_EQ(table->mesh_to_scan_test->pairs, table->frames);
   }

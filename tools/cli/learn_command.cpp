@@ -34,6 +34,7 @@ struct LearnFlags {
   std::vector<std::string> holdout_horses;
   std::vector<std::string> rows;  // NAME=MODEL of `learn evaluate`.
   std::string compare = "star,muscles";
+  std::string reference_model;
 };
 
 // --model, else the model the run recorded in summary.json when that file exists, else the default.
@@ -172,6 +173,8 @@ void run_learn_evaluate(const LearnFlags& flags) {
   options.compared_a = flags.compare.substr(0, comma);
   options.compared_b = flags.compare.substr(comma + 1);
   options.threads = resolve_threads(flags.threads);
+  if (!flags.reference_model.empty())
+    options.reference = model::load_model(model::resolve_model_path(flags.reference_model));
   const tools::BatchOutputs outputs = tools::read_batch_outputs(flags.run);
   const std::string run_model_file = run_model_path(outputs, flags.model_path);
   const model::BodyModel run_model = model::load_model(run_model_file);
@@ -237,6 +240,9 @@ void add_learn_command(CLI::App& app) {
                        "Evaluation subset JSON (default: share/configs/evaluation.json)");
   evaluate->add_option("--out", evaluate_flags->out, "Output path without extension: writes .md and .json")
       ->default_str("OUT_DIR/learn-evaluation");
+  evaluate->add_option("--reference-model", evaluate_flags->reference_model,
+                       "The model the data was made with (the simulator's): adds each row's rest-pose offsets "
+                       "against its");
   add_model_flag(*evaluate, evaluate_flags->model_path);
   add_threads_flag(*evaluate, evaluate_flags->threads);
   evaluate->callback([evaluate_flags] { run_learn_evaluate(*evaluate_flags); });

@@ -93,14 +93,26 @@ void add_eval_command(CLI::App& group) {
   });
 }
 
+struct ExportFlags {
+  std::string model_path, out_path;
+  bool no_muscles = false;
+};
+
 void add_export_command(CLI::App& group) {
-  auto flags = std::make_shared<std::pair<std::string, std::string>>();
+  auto flags = std::make_shared<ExportFlags>();
   CLI::App* exporter = group.add_subcommand("export", "Write the model as the toolkit's own .npz archive");
-  add_model_flag(*exporter, flags->first);
-  exporter->add_option("--out", flags->second, "Output archive (.npz)")->required();
+  add_model_flag(*exporter, flags->model_path);
+  exporter->add_option("--out", flags->out_path, "Output archive (.npz)")->required();
+  // A model that fits without pose-dependent deformations: the training registrations of `varen learn`
+  // then leave the deformation in the refined meshes, for the learner to find.
+  exporter->add_flag("--no-muscles", flags->no_muscles,
+                     "Leave the muscle deformer out (the muscle_labels stay): a model without pose-dependent "
+                     "deformations when it has no posedirs");
   exporter->callback([flags] {
-    check_outputs({flags->first}, {{flags->second, ""}});
-    model::save_model_npz(load_model_flag(flags->first), flags->second);
+    check_outputs({flags->model_path}, {{flags->out_path, ""}});
+    model::BodyModel body = load_model_flag(flags->model_path);
+    if (flags->no_muscles) body.muscles.reset();
+    model::save_model_npz(body, flags->out_path);
   });
 }
 

@@ -37,6 +37,9 @@ struct DeformerEvaluationOptions {
   std::string compared_a = "star";
   std::string compared_b = "muscles";
   int threads = 1;  // Frames measured at once.
+  // The deformer the data was made with (the simulator's model), when known: every row's rest-pose
+  // offsets (training_set.h model_rest_offsets) are then compared with its at each frame's params.
+  std::optional<model::BodyModel> reference;
 };
 
 // One held-out frame's errors, one entry per row (mm).
@@ -44,11 +47,16 @@ struct FrameDeformerErrors {
   std::string horse, sequence, frame;
   FrameRole role = FrameRole::HeldOutFrame;
   std::vector<double> chamfer_mm, mesh_to_scan_mm;
+  // With a reference: RMS over the vertices of the reference's offsets, and per row of the row's
+  // offsets minus the reference's (mm); empty without one.
+  double reference_offsets_rms_mm = 0.0;
+  std::vector<double> offset_error_rms_mm;
 };
 
 struct RowSummary {
   std::string name;
   SampleSummary chamfer_mm, mesh_to_scan_mm;  // Over the table's frames.
+  SampleSummary offset_error_rms_mm;          // With a reference; count 0 without.
 };
 
 struct DeformerTable {
@@ -57,6 +65,7 @@ struct DeformerTable {
   std::vector<RowSummary> rows;  // In row order.
   // compared_a against compared_b, per measure, when both rows exist and the table has frames.
   std::optional<WilcoxonTest> chamfer_test, mesh_to_scan_test;
+  SampleSummary reference_offsets_rms_mm;  // With a reference; count 0 without.
 };
 
 struct DeformerEvaluationResult {
@@ -77,8 +86,10 @@ DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, 
 // The two tables as Markdown (mean and std in mm per row and measure, the test's p-values under
 // each table) and as JSON: {"rows", "subset_vertices", "compared": [a, b], "in_shape": TABLE,
 // "out_shape": TABLE, "frames": [{"horse", "sequence", "frame", "set", "chamfer_mm": [per row],
-// "mesh_to_scan_mm": [per row]}]}, TABLE = {"frames", "rows": [{"name", "chamfer_mm": {"mean",
-// "std"}, "mesh_to_scan_mm": {"mean", "std"}}], "wilcoxon": null or {"chamfer": TEST,
+// "mesh_to_scan_mm": [per row], "offset_error_rms_mm": [per row] or null,
+// "reference_offsets_rms_mm": x or null}]}, TABLE = {"frames", "rows": [{"name", "chamfer_mm":
+// {"mean", "std"}, "mesh_to_scan_mm": {"mean", "std"}, "offset_error_rms_mm": {"mean", "std"} or
+// null}], "reference_offsets_rms_mm": {"mean", "std"} or null, "wilcoxon": null or {"chamfer": TEST,
 // "mesh_to_scan": TEST}}, TEST = {"pairs", "w_plus", "z", "p_value"}.
 std::string deformer_evaluation_markdown(const DeformerEvaluationResult& result);
 nlohmann::json deformer_evaluation_json(const DeformerEvaluationResult& result);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "varen/model/body_model.h"
+#include "varen/model/evaluate.h"
 #include "varen/tools/batch/run_outputs.h"
 
 namespace varen::learning {
@@ -76,6 +77,14 @@ struct DeformationSample {
 // when the params do not fit `model` or the mesh does not have its vertex count.
 DeformationSample read_deformation_sample(const TrackedFrame& frame, const model::BodyModel& model,
                                           const Eigen::MatrixX3d& personal_shape);
+
+// The rest-pose offsets `model`'s `correctives` give `params` with
+// `personal_shape`, found as for a registration: the model posed by the toolkit's evaluation,
+// carried back to the rest pose, minus the personal shape (V x 3, metres). What a learned
+// deformer predicts for a frame's target.
+Eigen::MatrixX3d model_rest_offsets(const model::BodyModel& model, const model::Params& params,
+                                    const Eigen::MatrixX3d& personal_shape,
+                                    model::PoseCorrectives correctives = model::PoseCorrectives::Auto);
 
 // The mesh at `path` as V x 3 vertices; throws varen::Error naming the file when its vertex count
 // is not the model's.

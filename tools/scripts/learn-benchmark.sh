@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The learning benchmark (docs/BENCHMARKS.md "Learning"): simulated horses posed by the default
+# model WITH its designed muscle deformer are the ground truth; they are registered with the same
+# model WITHOUT the deformer (`varen model export --no-muscles`), so the refined registrations carry
+# the muscle deformation; then `varen learn` learns the shape space and the three deformers from
+# them and compares the deformers on the held-out frames, against the designed deformer too.
+#   tools/scripts/learn-benchmark.sh [BUILD_DIR] [WORK_DIR]
+# WORK_DIR (default: a new temporary folder, kept) holds data/, out/ and the models; a stage whose
+# output exists there is not run again. $HORSES (8), $FRAMES per sequence (48), $HOLDOUT_EVERY (10),
+# $HOLDOUT_HORSE (the last horse) and $THREADS (2) set the run; the defaults train on 7 horses x 43
+# frames = 301 frames. Prints the wall time of every stage.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+build="${1:-${VAREN_BUILD_DIR:-$root/build}}"
+work="${2:-$(mktemp -d)}"
+cli="${VAREN_CLI:-$build/varen}"
+model="${VAREN_MODEL:-$build/share/models/horse-default/model.npz}"
+horses="${HORSES:-8}"
+frames="${FRAMES:-48}"
+every="${HOLDOUT_EVERY:-10}"
+threads="${THREADS:-2}"
+held_out="${HOLDOUT_HORSE:-$(printf 'horse_%03d' $((horses - 1)))}"
+[ -x "$cli" ] || { echo "error: $cli: no varen binary (build it, or set VAREN_CLI)" >&2; exit 1; }
+[ -f "$model" ] || { echo "error: $model: no model (tools/scripts/build-default-model.sh $build, or set VAREN_MODEL)" >&2; exit 1; }
+mkdir -p "$work"
+echo "date:    $(date -u '+%Y-%m-%d %H:%M UTC'); $(nproc) cores; load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "work:    $work ($horses horses x $frames frames, every ${every}th frame and $held_out held out, $threads threads)"
+
+stage() {  # stage NAME OUTPUT COMMAND...: runs COMMAND unless OUTPUT exists, prints its wall time.
+  local name="$1" output="$2"; shift 2
+  if [ -e "$output" ]; then echo "$name: kept $output"; return; fi
+  local start end
+  start="$(date +%s.%N)"
+  "$@" > "$work/$name.log" 2>&1 || { cat "$work/$name.log" >&2; exit 1; }
+  end="$(date +%s.%N)"
+  awk -v n="$name" -v s="$start" -v e="$end" 'BEGIN { printf "%-22s %8.1f s\n", n ":", e - s }'
+}
+
+holdout=(--holdout-every "$every" --holdout-horse "$held_out")
+stage fit-model "$work/fit-model.npz" "$cli" model export --model "$model" --no-muscles --out "$work/fit-model.npz"
+stage synth "$work/data/ground-truth" "$cli" synth dataset --model "$model" --out "$work/data" --horses "$horses" \
+  --frames "$frames" --threads "$threads"
+stage register "$work/out/summary.json" "$cli" register "$work/data" --out "$work/out" --model "$work/fit-model.npz" \
+  --threads "$threads" --quiet
+stage learn-shape "$work/out/learned-shape.npz" "$cli" learn shape "$work/out" --holdout-horse "$held_out"
+for kind in pose-blend-shapes star muscles; do
+  stage "learn-$kind" "$work/out/learned-$kind.npz" "$cli" learn deformations "$work/out" --kind "$kind" "${holdout[@]}"
+done
+stage learn-evaluate "$work/out/learn-evaluation.md" "$cli" learn evaluate "$work/out" "${holdout[@]}" \
+  --reference-model "$model" --threads "$threads"
+for kind in pose-blend-shapes star muscles; do grep -E "^(pose|star|muscles|held out|[0-9.]+ s)" "$work/learn-$kind.log" || true; done
+grep -E "^(  mean|[0-9]+ prototypes)" "$work/learn-shape.log" || true
+cat "$work/out/learn-evaluation.md"
