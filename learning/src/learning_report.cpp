@@ -1,5 +1,6 @@
 #include "varen/learning/learning_report.h"
 
+#include <cmath>
 #include <vector>
 
 namespace varen::learning {
@@ -31,7 +32,7 @@ nlohmann::json shape_learning_json(const ShapeLearningResult& result, const std:
     ratio.push_back(result.space.explained_variance_ratio[k]);
     sum += ratio.back();
     cumulative.push_back(sum);
-    deviations.push_back(1e3 * result.space.standard_deviations[k]);
+    deviations.push_back(1e3 * result.space.standard_deviations[k] / std::sqrt(result.model.num_vertices()));
   }
   nlohmann::json leave_one_out = nlohmann::json::array();
   double mean = 0.0;
@@ -51,7 +52,7 @@ nlohmann::json shape_learning_json(const ShapeLearningResult& result, const std:
           {"pca_components", result.space.num_components()},
           {"explained_variance_ratio", ratio},
           {"cumulative_explained_variance", cumulative},
-          {"standard_deviations_mm", deviations},
+          {"component_rms_mm", deviations},
           {"leave_one_out", leave_one_out},
           {"leave_one_out_mean_mm", result.leave_one_out.empty() ? nlohmann::json(nullptr) : nlohmann::json(mean)}};
 }

@@ -92,9 +92,9 @@ void run_learn_shape(const LearnFlags& flags) {
   double cumulative = 0.0;
   for (int k = 0; k < result.space.num_components(); ++k) {
     cumulative += result.space.explained_variance_ratio[k];
-    std::printf("  pca%d: %.1f %% of the variance (cumulative %.1f %%), sd %.1f mm\n", k,
+    std::printf("  pca%d: %.1f %% of the variance (cumulative %.1f %%), one sd moves the vertices by %.1f mm RMS\n", k,
                 100.0 * result.space.explained_variance_ratio[k], 100.0 * cumulative,
-                1e3 * result.space.standard_deviations[k]);
+                report["component_rms_mm"][k].get<double>());
   }
   if (!result.leave_one_out.empty()) {
     std::printf("leave-one-out reconstruction (mean / max per-vertex distance):\n");

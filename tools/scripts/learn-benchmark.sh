@@ -7,8 +7,11 @@
 #   tools/scripts/learn-benchmark.sh [BUILD_DIR] [WORK_DIR]
 # WORK_DIR (default: a new temporary folder, kept) holds data/, out/ and the models; a stage whose
 # output exists there is not run again. $HORSES (8), $FRAMES per sequence (48), $HOLDOUT_EVERY (10),
-# $HOLDOUT_HORSE (the last horse) and $THREADS (2) set the run; the defaults train on 7 horses x 43
-# frames = 301 frames. Prints the wall time of every stage.
+# $HOLDOUT_HORSE (the last horse), $POINTS per simulated frame (80000: a prototype cleaned to fewer
+# than the 20000 points registration resamples to fails, and 60000 left half of them short) and
+# $THREADS (2) set the run; the defaults train on 7 horses x 43 frames = 301 frames. The run uses
+# share/configs/learn_register.json: every prototype gets a personal shape. Prints the wall time of
+# every stage.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="${1:-${VAREN_BUILD_DIR:-$root/build}}"
@@ -19,6 +22,7 @@ horses="${HORSES:-8}"
 frames="${FRAMES:-48}"
 every="${HOLDOUT_EVERY:-10}"
 threads="${THREADS:-2}"
+points="${POINTS:-80000}"
 held_out="${HOLDOUT_HORSE:-$(printf 'horse_%03d' $((horses - 1)))}"
 [ -x "$cli" ] || { echo "error: $cli: no varen binary (build it, or set VAREN_CLI)" >&2; exit 1; }
 [ -f "$model" ] || { echo "error: $model: no model (tools/scripts/build-default-model.sh $build, or set VAREN_MODEL)" >&2; exit 1; }
@@ -39,9 +43,9 @@ stage() {  # stage NAME OUTPUT COMMAND...: runs COMMAND unless OUTPUT exists, pr
 holdout=(--holdout-every "$every" --holdout-horse "$held_out")
 stage fit-model "$work/fit-model.npz" "$cli" model export --model "$model" --no-muscles --out "$work/fit-model.npz"
 stage synth "$work/data/ground-truth" "$cli" synth dataset --model "$model" --out "$work/data" --horses "$horses" \
-  --frames "$frames" --threads "$threads"
+  --frames "$frames" --points-per-frame "$points" --threads "$threads"
 stage register "$work/out/summary.json" "$cli" register "$work/data" --out "$work/out" --model "$work/fit-model.npz" \
-  --threads "$threads" --quiet
+  --config "$root/share/configs/learn_register.json" --threads "$threads" --quiet
 stage learn-shape "$work/out/learned-shape.npz" "$cli" learn shape "$work/out" --holdout-horse "$held_out"
 for kind in pose-blend-shapes star muscles; do
   stage "learn-$kind" "$work/out/learned-$kind.npz" "$cli" learn deformations "$work/out" --kind "$kind" "${holdout[@]}"
