@@ -154,6 +154,17 @@ TEST_F(CliModelTest, ExportRoundTripsTheModel) {
   EXPECT_EQ(read_file(path("copy.npz")), read_file(path("model.npz")));
 }
 
+TEST_F(CliModelTest, ExportWithoutMusclesKeepsEverythingElse) {
+  const CliRun result =
+      run("model export --model " + quoted(path("model.npz")) + " --no-muscles --out " + quoted(path("plain.npz")));
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const model::BodyModel plain = model::load_model(path("plain.npz"));
+  EXPECT_FALSE(plain.has_muscles());
+  EXPECT_EQ(plain.muscle_labels, model_.muscle_labels);
+  EXPECT_EQ(plain.v_template, model_.v_template);
+  EXPECT_EQ(plain.shapedirs, model_.shapedirs);
+}
+
 TEST_F(CliModelTest, MissingModelFileIsOneErrorLine) {
   expect_one_error_line(run("model info --model " + quoted(path("absent.npz"))), path("absent.npz"));
   expect_one_error_line(run("model info", "VAREN_MODEL=" + quoted(path("absent.npz"))), path("absent.npz"));
