@@ -97,7 +97,17 @@ TEST_F(CliModelTest, InfoPrintsTheModelsCountsAndNames) {
       EXPECT_EQ(info["joints"][j]["parent"], model_.parents[j]);
     }
   }
-  EXPECT_EQ(info["landmarks"], nlohmann::json({"lear_tip", "lfront_foot_tip", "tail_tip"}));
+  // Each landmark with its vertex and where it came from; the random model's frame is only assumed
+  // (no horse skeleton), so the shipped rules did not apply and say why.
+  ASSERT_EQ(info["landmarks"].size(), 3u);
+  for (const auto& landmark : info["landmarks"]) {
+    EXPECT_EQ(landmark["vertex"], model_.landmarks.at(landmark["name"].get<std::string>())) << landmark;
+    EXPECT_EQ(landmark["origin"], "model") << landmark;
+  }
+  EXPECT_EQ(info["landmarks"][0]["name"], "lear_tip");
+  EXPECT_EQ(info["axes"]["own"], "x-forward,y-up");
+  EXPECT_EQ(info["axes"]["origin"], "assumed");
+  EXPECT_EQ(info["landmark_rules"]["skipped"].size(), 10u);
   ASSERT_EQ(info["parts"].size(), model_.parts.size());
   for (const auto& [part, vertices] : model_.parts) EXPECT_EQ(info["parts"][part], vertices.size()) << part;
 }

@@ -53,23 +53,27 @@ TEST_F(ModelConvertCommandTest, InfoEvalAndConvertWorkOnEveryOfficialLayout) {
   for (const std::string layout : {"varen_download", "varen_download/VAREN.pkl", "HSMAL.pkl", "SMAL.pkl"}) {
     SCOPED_TRACE(layout);
     const std::string source = kFixtures + layout;
-    const model::BodyModel model = model::load_model(source);
+    // The fixtures' skeletons are random: their frame is declared.
+    model::ModelPreparationOptions options;
+    options.axes = "x-forward,y-up";
+    const model::BodyModel model = model::load_prepared_model(source, options).model;
+    const std::string axes = " --model-axes x-forward,y-up";
 
-    ASSERT_EQ(run("model info --model '" + source + "'"), 0) << err_;
+    ASSERT_EQ(run("model info --model '" + source + "'" + axes), 0) << err_;
     EXPECT_EQ(nlohmann::json::parse(out_)["betas"], model.num_betas());
 
     model::Params params = model::Params::zero(model);
     params.body_pose.setConstant(0.15);
     params.betas.setLinSpaced(-0.5, 0.5);
     model::write_params(path("params.json"), params, model);
-    ASSERT_EQ(run("model eval --model '" + source + "' --params '" + path("params.json") + "' --out '" +
+    ASSERT_EQ(run("model eval --model '" + source + "'" + axes + " --params '" + path("params.json") + "' --out '" +
                   path("mesh.ply") + "'"),
               0)
         << err_;
     const Eigen::MatrixXd expected = model::evaluate(model, params).vertices;
     EXPECT_LE((model::read_mesh(path("mesh.ply")).vertices - expected).cwiseAbs().maxCoeff(), 2.4e-7);
 
-    ASSERT_EQ(run("model convert '" + source + "' --out '" + path("model.npz") + "'"), 0) << err_;
+    ASSERT_EQ(run("model convert '" + source + "'" + axes + " --out '" + path("model.npz") + "'"), 0) << err_;
     EXPECT_NE(out_.find("wrote " + path("model.npz")), std::string::npos) << out_;
     const model::BodyModel converted = model::load_model(path("model.npz"));
     EXPECT_LT((model::evaluate(converted, params).vertices - expected).cwiseAbs().maxCoeff(), 1e-12);

@@ -1,5 +1,7 @@
 // Converting every official layout to the toolkit's .npz archive keeps the model exactly,
-// including the muscle vertex order (stored explicitly in the archive).
+// including the muscle vertex order (stored explicitly in the archive) and a frame other than
+// the canonical one (stored as the file's, declared in meta "axes"). The fixtures' skeletons are
+// random, so their frame is declared.
 
 #include <gtest/gtest.h>
 
@@ -13,10 +15,14 @@ const std::string kFixtures = std::string(VAREN_SOURCE_DIR) + "/tests/fixtures/o
 
 TEST(OfficialConvert, NpzRoundTripKeepsEveryLayout) {
   for (const std::string name : {"varen_download", "varen_download/VAREN.pkl", "HSMAL.pkl", "SMAL.pkl"}) {
-    const BodyModel original = load_model(kFixtures + name);
+    ModelPreparationOptions options;
+    options.axes = "x-forward,z-up";
+    const BodyModel original = load_prepared_model(kFixtures + name, options).model;
+    EXPECT_FALSE(original.own_to_canonical.isIdentity()) << name;
     const std::string npz = testing::TempDir() + "converted.npz";
     save_model_npz(original, npz);
     const BodyModel converted = load_model(npz);
+    EXPECT_EQ(converted.own_to_canonical, original.own_to_canonical) << name;
     EXPECT_EQ(converted.has_muscles(), original.has_muscles()) << name;
     if (original.has_muscles()) {
       EXPECT_EQ(converted.muscles->vertex_lists, original.muscles->vertex_lists) << name;

@@ -15,7 +15,8 @@ namespace varen::cli {
 namespace {
 
 struct AnnotateFlags {
-  std::string scan, landmarks, model_path, frames;
+  ModelFlags model;
+  std::string scan, landmarks, frames;
   model::Units units = model::Units::Auto;
   int port = 0;
 };
@@ -38,7 +39,7 @@ void add_annotate_command(CLI::App& app) {
   annotate->add_option("--port", flags->port, "Port on 127.0.0.1 (0: a free one)")
       ->check(whole_number(0, 65535))
       ->capture_default_str();
-  add_model_flag(*annotate, flags->model_path);
+  add_model_flag(*annotate, flags->model);
   add_units_flag(*annotate, flags->units);
   annotate->callback([flags] {
     if (flags->scan.empty() == flags->frames.empty()) throw UsageError("annotate: give either SCAN or --frames");
@@ -59,7 +60,7 @@ void add_annotate_command(CLI::App& app) {
       items = std::move(flagged.items);
       resume_command = flagged.resume_command;
     }
-    const model::BodyModel body = load_model_flag(flags->model_path);
+    const model::BodyModel body = load_model_flag(flags->model, true);
     tools::AnnotationSession session(body, items, flags->units);
     tools::AnnotateServerOptions options;
     options.port = flags->port;

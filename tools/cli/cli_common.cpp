@@ -6,9 +6,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 
 #include "varen/model/error.h"
 #include "varen/model/io/model_files.h"
+#include "varen/model/model_frame.h"
 #include "varen/model/option_error.h"
 
 namespace varen::cli {
@@ -37,13 +39,47 @@ std::string error_line(const CLI::App& command, const std::exception& error) {
   return std::string("error: ") + error.what() + (option_error ? flag_hint(command, *option_error) : "");
 }
 
-void add_model_flag(CLI::App& command, std::string& path) {
-  command.add_option(
-      "--model", path,
-      "Model file (.npz, .pkl) or the official VAREN folder; default: $VAREN_MODEL, else the default horse model");
+void add_model_flag(CLI::App& command, ModelFlags& flags, const std::string& model_help) {
+  command.add_option("--model", flags.path,
+                     model_help.empty() ? "Model file (.npz, .pkl) or the official VAREN folder; default: "
+                                          "$VAREN_MODEL, else the default horse model"
+                                        : model_help);
+  add_model_preparation_flags(command, flags);
 }
 
-model::BodyModel load_model_flag(const std::string& path) { return model::load_model(model::resolve_model_path(path)); }
+void add_model_preparation_flags(CLI::App& command, ModelFlags& flags) {
+  command.add_option("--low-res-vertices", flags.low_res_vertices,
+                     "Size of the model's low-resolution vertex prefix (default: the file's, or 3647 for VAREN)")
+      ->check(whole_number(1));
+  command.add_option("--model-axes", flags.axes,
+                     "The model file's frame, e.g. x-forward,z-up (default: declared in the file, or detected from "
+                     "the skeleton)");
+  command.add_option("--landmark-definitions", flags.landmark_definitions,
+                     "Landmark definitions JSON (e.g. from `varen model landmarks`), replacing the model's own "
+                     "landmarks of the same names (default: share/configs/landmarks.json for the names it lacks)");
+}
+
+model::PreparedModel load_prepared_model_flag(const ModelFlags& flags, bool uses_landmarks) {
+  model::ModelPreparationOptions options;
+  options.low_res_vertices = flags.low_res_vertices;
+  options.axes = usage_checked([&] {
+    if (!flags.axes.empty()) model::parse_model_axes(flags.axes, "--model-axes");
+    return flags.axes;
+  });
+  options.landmark_definitions = flags.landmark_definitions;
+  model::PreparedModel prepared = model::load_prepared_model(model::resolve_model_path(flags.path), options);
+  if (uses_landmarks && !prepared.skipped_landmarks.empty()) {
+    std::string names;
+    for (const std::string& line : prepared.skipped_landmarks) names += (names.empty() ? "" : "; ") + line;
+    std::cerr << "warning: " << prepared.landmark_rules_path << ": landmark rules not applied to model '"
+              << prepared.model.name << "': " << names << "\n";
+  }
+  return prepared;
+}
+
+model::BodyModel load_model_flag(const ModelFlags& flags, bool uses_landmarks) {
+  return load_prepared_model_flag(flags, uses_landmarks).model;
+}
 
 void add_threads_flag(CLI::App& command, int& threads) {
   command.add_option("--threads", threads, "Worker threads (0: every core)")

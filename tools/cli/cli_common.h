@@ -9,16 +9,31 @@
 
 #include "varen/model/body_model.h"
 #include "varen/model/error.h"
+#include "varen/model/io/model_preparation.h"
 #include "varen/model/io/units.h"
 #include "varen/model/parallel_for.h"
 
 namespace varen::cli {
 
-// `--model PATH`: a model file or the official VAREN folder; absent means the default model.
-void add_model_flag(CLI::App& command, std::string& path);
-// The model `--model` names (varen::model::resolve_model_path), loaded and validated. Throws
+// The flags of every command that takes a model (docs/FORMATS.md "Model conventions").
+struct ModelFlags {
+  std::string path;                  // --model: a model file or the official VAREN folder; empty: the default.
+  int low_res_vertices = 0;          // --low-res-vertices N; 0: the file's or the known layout's prefix.
+  std::string axes;                  // --model-axes x-forward,z-up; empty: declared in the file or detected.
+  std::string landmark_definitions;  // --landmark-definitions L.json; empty: share/configs/landmarks.json.
+};
+
+// Adds --model (described by `model_help`, or the generic text when empty), --low-res-vertices,
+// --model-axes and --landmark-definitions.
+void add_model_flag(CLI::App& command, ModelFlags& flags, const std::string& model_help = "");
+// The same without --model, for a command that takes the model as its argument.
+void add_model_preparation_flags(CLI::App& command, ModelFlags& flags);
+// The model `flags.path` names (varen::model::resolve_model_path), loaded, prepared with the other
+// flags (model_preparation.h) and validated. For a command that reads landmarks
+// (`uses_landmarks`), the landmark rules that did not apply are one warning line on stderr. Throws
 // varen::Error naming the file, or saying how to build the default model when there is none.
-model::BodyModel load_model_flag(const std::string& path);
+model::BodyModel load_model_flag(const ModelFlags& flags, bool uses_landmarks = false);
+model::PreparedModel load_prepared_model_flag(const ModelFlags& flags, bool uses_landmarks = false);
 
 // `--threads N`: worker threads; 0 (the default) means every core. Read with resolve_threads.
 void add_threads_flag(CLI::App& command, int& threads);

@@ -26,7 +26,8 @@ namespace varen::cli {
 namespace {
 
 struct EvalFlags {
-  std::string out, ground_truth, config, quality_config, model_path;
+  ModelFlags model;
+  std::string out, ground_truth, config, quality_config;
   int threads = 0;
   double sample_area_mm2 = tools::SurfaceDistanceOptions().sample_area * 1e6;
 };
@@ -80,11 +81,11 @@ void add_batch_eval_command(CLI::App& app) {
   eval->add_option("--quality-config", flags->quality_config,
                    "Frame quality JSON whose coverage_radius_mm says where the scan has data (default: the run's, from "
                    "summary.json, else share/configs/quality.json)");
-  add_model_flag(*eval, flags->model_path);
+  add_model_flag(*eval, flags->model);
   add_threads_flag(*eval, flags->threads);
   eval->callback([flags] {
     const tools::BatchOutputs outputs = tools::read_batch_outputs(flags->out);
-    const model::BodyModel body = load_model_flag(flags->model_path);
+    const model::BodyModel body = load_model_flag(flags->model);
     const tools::EvaluationConfig config =
         tools::read_evaluation_config(flags->config.empty() ? tools::default_evaluation_config_path() : flags->config);
     tools::EvaluationOptions options;

@@ -23,7 +23,8 @@ namespace varen::cli {
 namespace {
 
 struct FitFlags {
-  std::string scan, landmarks, config, model_path, out, personal_shape_config;
+  ModelFlags model;
+  std::string scan, landmarks, config, out, personal_shape_config;
   bool personal_shape = false;
   model::Units units = model::Units::Auto;
   int threads = 0;
@@ -39,7 +40,7 @@ void check_fit_outputs(const FitFlags& flags) {
       outputs.push_back({path, ""});
     outputs.push_back({(std::filesystem::path(flags.out) / (stem + ".personal_shape.npy")).string(), ""});
   }
-  check_outputs({flags.scan, flags.landmarks, flags.config, flags.personal_shape_config, flags.model_path}, outputs);
+  check_outputs({flags.scan, flags.landmarks, flags.config, flags.personal_shape_config, flags.model.path}, outputs);
 }
 
 }  // namespace
@@ -61,12 +62,12 @@ void add_fit_command(CLI::App& app) {
                 "<stem>.refined.ply, <stem>.refined.metrics.json");
   fit->add_option("--personal-shape-config", flags->personal_shape_config,
                   "Refinement JSON of the personal shape (default: share/configs/personal_shape.json)");
-  add_model_flag(*fit, flags->model_path);
+  add_model_flag(*fit, flags->model);
   add_units_flag(*fit, flags->units);
   add_threads_flag(*fit, flags->threads);
   fit->callback([flags] {
     check_fit_outputs(*flags);
-    const model::BodyModel body = load_model_flag(flags->model_path);
+    const model::BodyModel body = load_model_flag(flags->model, true);
     const model::PointCloud scan = cleaning::read_point_cloud(flags->scan, flags->units);
     if (scan.empty()) throw file_error(flags->scan, "the scan has no points");
     const registration::Landmarks landmarks =
@@ -91,7 +92,7 @@ void add_fit_command(CLI::App& app) {
         registration::fit_personal_shape(body, result.params, scan, refine);
     registration::write_refine_outputs(flags->out, stem + ".refined", body.faces, personal.refinement);
     model::write_personal_shape((std::filesystem::path(flags->out) / (stem + ".personal_shape.npy")).string(),
-                                personal.displacements);
+                                personal.displacements, body);
     std::cout << stem << ": personal shape: refined scan-to-mesh mean " << personal.refinement.metrics.scan_to_mesh.mean
               << " mm, largest rest displacement " << 1e3 * personal.displacements.rowwise().norm().maxCoeff()
               << " mm\n";

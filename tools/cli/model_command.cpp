@@ -1,4 +1,5 @@
-// `varen model info | eval | export`: look at a body model, pose it, convert it.
+// `varen model info | eval | export | landmarks`: look at a body model, pose it, convert it, write
+// its landmark definitions.
 
 #include <iostream>
 #include <memory>
@@ -13,13 +14,15 @@
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/model_files.h"
 #include "varen/model/io/params_io.h"
+#include "varen/model/model_frame.h"
 
 namespace varen::cli {
 namespace {
 
 using nlohmann::json;
 
-json model_summary(const model::BodyModel& body, const std::string& path) {
+json model_summary(const model::PreparedModel& prepared, const std::string& path) {
+  const model::BodyModel& body = prepared.model;
   json joints = json::array();
   for (int j = 0; j < body.num_joints(); ++j) {
     const int parent = body.parents[static_cast<size_t>(j)];
@@ -30,34 +33,67 @@ json model_summary(const model::BodyModel& body, const std::string& path) {
   json parts = json::object();
   for (const auto& [name, vertices] : body.parts) parts[name] = vertices.size();
   json landmarks = json::array();
-  for (const auto& entry : body.landmarks) landmarks.push_back(entry.first);
+  for (const auto& [name, vertex] : body.landmarks) {
+    const auto origin = prepared.landmark_origins.find(name);
+    const bool by_rule = origin != prepared.landmark_origins.end() && origin->second == model::LandmarkOrigin::Rule;
+    landmarks.push_back({{"name", name}, {"vertex", vertex}, {"origin", by_rule ? "rule" : "model"}});
+  }
   return {
       {"name", body.name},
       {"path", path},
       {"vertices", body.num_vertices()},
       {"faces", body.faces.rows()},
       {"low_res", {{"vertices", body.low_res_vertex_count}, {"faces", body.faces_low.rows()}}},
+      {"axes", {{"own", model::model_axes_name(model::axes_of_rotation(body.own_to_canonical))},
+                {"origin", prepared.axes_origin}}},
       {"joints", joints},
       {"betas", body.num_betas()},
       {"landmarks", landmarks},
+      {"landmark_rules", {{"file", prepared.landmark_rules_path}, {"skipped", prepared.skipped_landmarks}}},
       {"parts", parts},
       {"muscles", body.has_muscles() ? body.muscles->num_muscles() : 0},
       {"correctives", {{"pose_blend_shapes", body.has_pose_blend_shapes()}, {"muscle_deformer", body.has_muscles()}}}};
 }
 
 void add_info_command(CLI::App& group) {
-  auto model_path = std::make_shared<std::string>();
-  CLI::App* info = group.add_subcommand(
-      "info", "Print a JSON summary of the model: counts, joints, betas, landmarks, parts, correctives");
-  add_model_flag(*info, *model_path);
-  info->callback([model_path] {
-    const std::string path = model::resolve_model_path(*model_path);
-    std::cout << model_summary(model::load_model(path), path).dump(2) << "\n";
+  auto flags = std::make_shared<ModelFlags>();
+  CLI::App* info = group.add_subcommand("info",
+                                        "Print a JSON summary of the model: counts, joints, betas, frame, landmarks "
+                                        "(vertex and origin: model or rule), parts, correctives");
+  add_model_flag(*info, *flags);
+  info->callback([flags] {
+    std::cout << model_summary(load_prepared_model_flag(*flags), model::resolve_model_path(flags->path)).dump(2)
+              << "\n";
+  });
+}
+
+struct LandmarksFlags {
+  ModelFlags model;
+  std::string positional_model, out;
+};
+
+void add_landmarks_command(CLI::App& group) {
+  auto flags = std::make_shared<LandmarksFlags>();
+  CLI::App* landmarks = group.add_subcommand(
+      "landmarks",
+      "Write the model's resolved landmarks as landmark definitions (one vertex per landmark), to edit and pass "
+      "back with --landmark-definitions");
+  landmarks->add_option("model_file", flags->positional_model, "Model (same as --model)");
+  add_model_flag(*landmarks, flags->model);
+  landmarks->add_option("--out", flags->out, "Output definitions (.json)")->required();
+  landmarks->callback([flags] {
+    if (!flags->positional_model.empty() && !flags->model.path.empty())
+      throw UsageError("give the model once: as the argument or with --model");
+    ModelFlags model = flags->model;
+    if (!flags->positional_model.empty()) model.path = flags->positional_model;
+    check_outputs({model.path, model.landmark_definitions}, {{flags->out, ""}});
+    model::write_landmark_definitions(flags->out, load_model_flag(model, true));
   });
 }
 
 struct EvalFlags {
-  std::string model_path, params_path, out_path;
+  ModelFlags model;
+  std::string params_path, out_path;
   bool low_res = false, no_muscles = false;
 };
 
@@ -65,7 +101,7 @@ void add_eval_command(CLI::App& group) {
   auto flags = std::make_shared<EvalFlags>();
   CLI::App* eval =
       group.add_subcommand("eval", "Pose and shape the model with a params.json and write the mesh (PLY, OBJ or OFF)");
-  add_model_flag(*eval, flags->model_path);
+  add_model_flag(*eval, flags->model);
   eval->add_option("--params", flags->params_path, "Parameters (JSON with betas, global_orient, transl, body_pose)")
       ->required();
   eval->add_option("--out", flags->out_path, "Output mesh: .ply (binary), .obj or .off")->required();
@@ -74,8 +110,8 @@ void add_eval_command(CLI::App& group) {
                  "Skip the muscle deformer (pose blend shapes are used instead when the model has them)");
   eval->callback([flags] {
     model::check_mesh_extension(flags->out_path);
-    check_outputs({flags->params_path, flags->model_path}, {{flags->out_path, ""}});
-    const model::BodyModel body = load_model_flag(flags->model_path);
+    check_outputs({flags->params_path, flags->model.path}, {{flags->out_path, ""}});
+    const model::BodyModel body = load_model_flag(flags->model);
     const model::Params params = model::read_params(flags->params_path, body);
     model::EvaluateOptions options;
     options.resolution = flags->low_res ? model::Resolution::Low : model::Resolution::Full;
@@ -94,12 +130,12 @@ void add_eval_command(CLI::App& group) {
 }
 
 void add_export_command(CLI::App& group) {
-  auto flags = std::make_shared<std::pair<std::string, std::string>>();
+  auto flags = std::make_shared<std::pair<ModelFlags, std::string>>();
   CLI::App* exporter = group.add_subcommand("export", "Write the model as the toolkit's own .npz archive");
   add_model_flag(*exporter, flags->first);
   exporter->add_option("--out", flags->second, "Output archive (.npz)")->required();
   exporter->callback([flags] {
-    check_outputs({flags->first}, {{flags->second, ""}});
+    check_outputs({flags->first.path}, {{flags->second, ""}});
     model::save_model_npz(load_model_flag(flags->first), flags->second);
   });
 }
@@ -112,6 +148,7 @@ CLI::App& add_model_command(CLI::App& app) {
   add_info_command(*group);
   add_eval_command(*group);
   add_export_command(*group);
+  add_landmarks_command(*group);
   return *group;
 }
 

@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "cli_common.h"
 #include "commands.h"
 #include "output_check.h"
 #include "varen/model/io/model_files.h"
@@ -16,14 +17,15 @@ namespace varen::cli {
 void add_model_convert_command(CLI::App& model_group) {
   CLI::App* command = model_group.add_subcommand(
       "convert", "Convert a model (VAREN download folder, .pkl or .npz) to the toolkit's .npz archive");
-  auto path = std::make_shared<std::string>();
+  auto flags = std::make_shared<ModelFlags>();
   auto out = std::make_shared<std::string>();
-  command->add_option("PATH", *path, "Model to read: a folder with VAREN.pkl + varen.pth, a .pkl or a .npz")
+  command->add_option("PATH", flags->path, "Model to read: a folder with VAREN.pkl + varen.pth, a .pkl or a .npz")
       ->required();
+  add_model_preparation_flags(*command, *flags);
   command->add_option("--out", *out, "Archive to write (.npz); written atomically")->required();
-  command->callback([path, out] {
-    check_outputs({*path}, {{*out, ""}});
-    const model::BodyModel body_model = model::load_model(*path);
+  command->callback([flags, out] {
+    check_outputs({flags->path, flags->landmark_definitions}, {{*out, ""}});
+    const model::BodyModel body_model = load_model_flag(*flags);
     model::save_model_npz(body_model, *out);
     std::cout << "wrote " << *out << ": " << body_model.name << ", " << body_model.num_vertices() << " vertices, "
               << body_model.num_joints() << " joints, " << body_model.num_betas() << " betas, ";

@@ -25,7 +25,7 @@ struct PostcleanFlags {
   std::string out;
   std::string report;
   std::string config;
-  std::string model_path;
+  ModelFlags model;
   model::Units units = model::Units::Auto;
   double margin = -1.0;
   double max_distance = -1.0;
@@ -41,7 +41,7 @@ std::string default_report_path(const std::string& out) {
 void run_postclean(const PostcleanFlags& flags) {
   const std::string report_path = flags.report.empty() ? default_report_path(flags.out) : flags.report;
   cleaning::check_point_cloud_extension(flags.out);
-  check_outputs({flags.scan, flags.registration, flags.config, flags.model_path}, {{flags.out, ""}, {report_path, ""}});
+  check_outputs({flags.scan, flags.registration, flags.config, flags.model.path}, {{flags.out, ""}, {report_path, ""}});
   cleaning::PostcleanOptions options =
       cleaning::read_postclean_config(flags.config.empty() ? cleaning::default_postclean_config_path() : flags.config);
   if (flags.margin >= 0.0) options.margin = flags.margin;
@@ -50,7 +50,7 @@ void run_postclean(const PostcleanFlags& flags) {
   options.threads = resolve_threads(flags.threads);
   options.source = flags.scan;
   options.registration_source = flags.registration;
-  const model::BodyModel body = load_model_flag(flags.model_path);
+  const model::BodyModel body = load_model_flag(flags.model);
   const model::PointCloud scan = cleaning::read_point_cloud(flags.scan, flags.units);
   const model::TriangleMesh registration = model::read_mesh(flags.registration, model::Units::Metres);
   const cleaning::PostcleanResult result = cleaning::postclean_scan(scan, registration, body, options);
@@ -100,7 +100,7 @@ void add_postclean_command(CLI::App& app) {
           "Drop the points inside the boxes farther than this from the mesh, metres (default: the config's, no cut; "
           "a cut also drops horse points a poor registration missed)")
       ->check(real_number(0.0));
-  add_model_flag(*command, flags->model_path);
+  add_model_flag(*command, flags->model);
   add_units_flag(*command, flags->units);
   add_threads_flag(*command, flags->threads);
   command->callback([flags] { run_postclean(*flags); });

@@ -20,7 +20,8 @@ namespace varen::cli {
 namespace {
 
 struct RefineFlags {
-  std::string scan, params, config, quality, model_path, out;
+  ModelFlags model;
+  std::string scan, params, config, quality, out;
   model::Units units = model::Units::Auto;
   int threads = 0;
 };
@@ -29,8 +30,8 @@ void run_refine(const RefineFlags& flags) {
   const std::string stem = std::filesystem::path(flags.scan).stem().string();
   std::vector<OutputFile> outputs;
   for (const std::string& path : registration::refine_output_paths(flags.out, stem)) outputs.push_back({path, ""});
-  check_outputs({flags.scan, flags.params, flags.config, flags.quality, flags.model_path}, outputs);
-  const model::BodyModel body = load_model_flag(flags.model_path);
+  check_outputs({flags.scan, flags.params, flags.config, flags.quality, flags.model.path}, outputs);
+  const model::BodyModel body = load_model_flag(flags.model);
   const model::Params params = model::read_params(flags.params, body);
   const model::PointCloud scan = cleaning::read_point_cloud(flags.scan, flags.units);
   if (scan.empty()) throw file_error(flags.scan, "the scan has no points");
@@ -65,7 +66,7 @@ void add_refine_command(CLI::App& app) {
   refine->add_option("--config", flags->config, "Refinement options JSON (default: share/configs/refine.json)");
   refine->add_option("--quality", flags->quality, "Frame quality config JSON (default: share/configs/quality.json)");
   refine->add_option("--out", flags->out, "Output folder")->required();
-  add_model_flag(*refine, flags->model_path);
+  add_model_flag(*refine, flags->model);
   add_units_flag(*refine, flags->units);
   add_threads_flag(*refine, flags->threads);
   refine->callback([flags] { run_refine(*flags); });

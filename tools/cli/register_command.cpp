@@ -9,6 +9,7 @@
 #include "commands.h"
 #include "output_check.h"
 #include "varen/model/error.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/model/io/model_files.h"
 #include "varen/tools/batch/dataset_layout.h"
 #include "varen/tools/batch/progress.h"
@@ -19,7 +20,8 @@ namespace varen::cli {
 namespace {
 
 struct RegisterFlags {
-  std::string dataset, out, model_path, config, shard = "0/1";
+  ModelFlags model;
+  std::string dataset, out, config, shard = "0/1";
   model::Units units = model::Units::Auto;
   int threads = 0;
   int jobs = 1;
@@ -36,9 +38,14 @@ void run_register(const RegisterFlags& flags) {
   options.threads = resolve_threads(flags.threads);
   options.resume = flags.resume;
   options.units = flags.units;
-  options.model_path = model::resolve_model_path(flags.model_path);
+  options.model_path = model::resolve_model_path(flags.model.path);
   options.command_line = flags.command_line;
-  const model::BodyModel body = load_model_flag(options.model_path);
+  if (flags.model.low_res_vertices > 0 || !flags.model.axes.empty() || !flags.model.landmark_definitions.empty())
+    options.model_preparation = std::to_string(flags.model.low_res_vertices) + "\n" + flags.model.axes + "\n" +
+                                (flags.model.landmark_definitions.empty()
+                                     ? std::string()
+                                     : read_file(flags.model.landmark_definitions));
+  const model::BodyModel body = load_model_flag(flags.model, true);
   tools::RegisterConfig config = tools::read_register_config(flags.config, body);
   if (flags.export_flagged) config.screening.export_flagged = true;
   const tools::DatasetLayout layout = tools::read_dataset_layout(flags.dataset);
@@ -94,7 +101,7 @@ void add_register_command(CLI::App& app) {
   command->add_flag("--strict", flags->strict, "Exit non-zero when any prototype or frame failed");
   command->add_flag("--quiet", flags->quiet, "No progress output, only the final line");
   command->add_flag("--log-json", flags->log_json, "Progress as one JSON object per line (stderr)");
-  add_model_flag(*command, flags->model_path);
+  add_model_flag(*command, flags->model);
   add_units_flag(*command, flags->units);
   add_threads_flag(*command, flags->threads);
   command->callback([flags] {

@@ -37,7 +37,7 @@ struct RenderFlags {
   int height = 600;
   int columns = 0;
   std::string colors = "none";
-  std::string model;
+  ModelFlags model;
   model::Units units = model::Units::Auto;
   std::vector<std::string> params;
   std::vector<std::string> betas;
@@ -124,7 +124,7 @@ void run_render(const RenderFlags& flags) {
   tools::check_png_extension(flags.out);
   std::vector<std::string> inputs = flags.meshes;
   inputs.insert(inputs.end(), flags.params.begin(), flags.params.end());
-  inputs.push_back(flags.model);
+  inputs.push_back(flags.model.path);
   check_outputs(inputs, {{flags.out, ""}});
   if (flags.colors != "none" && flags.colors != "parts" && flags.colors != "muscles") {
     throw UsageError("--colors: expected parts, muscles or none, got '" + flags.colors + "'");

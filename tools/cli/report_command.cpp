@@ -21,7 +21,8 @@ namespace varen::cli {
 namespace {
 
 struct ReportFlags {
-  std::string out, html, ground_truth, config, model_path, view = "side";
+  ModelFlags model;
+  std::string out, html, ground_truth, config, view = "side";
   double clip_mm = 40.0;
   int threads = 0;
 };
@@ -43,7 +44,7 @@ void add_report_command(CLI::App& app) {
       ->capture_default_str();
   report->add_option("--ground-truth", flags->ground_truth, "Ground-truth tree, when OUT/eval.json is absent");
   report->add_option("--config", flags->config, "Evaluation subset JSON, when OUT/eval.json is absent");
-  add_model_flag(*report, flags->model_path);
+  add_model_flag(*report, flags->model);
   add_threads_flag(*report, flags->threads);
   report->callback([flags] {
     const tools::BatchOutputs outputs = tools::read_batch_outputs(flags->out);
@@ -55,7 +56,7 @@ void add_report_command(CLI::App& app) {
     if (std::filesystem::is_regular_file(eval_json)) {
       evaluation = tools::read_evaluation_json(eval_json.string());
     } else {
-      const model::BodyModel body = load_model_flag(flags->model_path);
+      const model::BodyModel body = load_model_flag(flags->model);
       const tools::EvaluationConfig config = tools::read_evaluation_config(
           flags->config.empty() ? tools::default_evaluation_config_path() : flags->config);
       tools::EvaluationOptions evaluation_options;

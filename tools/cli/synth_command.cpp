@@ -27,7 +27,7 @@ struct CaptureFlags {
   std::string out;
   std::string units = "m";
   std::string mesh_units = "auto";
-  std::string model;
+  ModelFlags model;
   std::vector<std::string> remove_parts;
   bool no_handler = false;
   bool no_floor = false;
@@ -74,7 +74,7 @@ void run_capture(const CaptureFlags& flags) {
       outputs.push_back({*path, mesh});
   }
   std::vector<std::string> inputs = flags.meshes;
-  inputs.push_back(flags.model);
+  inputs.push_back(flags.model.path);
   check_outputs(inputs, outputs);
   tools::CaptureOptions options = flags.options;
   options.handler_enabled = !flags.no_handler;
@@ -94,9 +94,9 @@ void run_capture(const CaptureFlags& flags) {
   }
   // The model gives part names (for --remove-part and the handler's anchors) when the mesh is one of its instances.
   std::optional<model::BodyModel> body_model;
-  if (!flags.model.empty() || !flags.remove_parts.empty()) {
-    const std::string model_path = model::resolve_model_path(flags.model);
-    body_model = model::load_model(model_path);
+  if (!flags.model.path.empty() || !flags.remove_parts.empty()) {
+    const std::string model_path = model::resolve_model_path(flags.model.path);
+    body_model = load_model_flag(flags.model);
     if (body_model->num_vertices() != frames[0].vertices.rows()) {
       if (!flags.remove_parts.empty()) {
         throw file_error(flags.meshes[0], "--remove-part needs a mesh of model " + model_path + " (" +
@@ -146,9 +146,9 @@ void add_capture_command(CLI::App& synth) {
   command->add_option("--mesh-units", flags->mesh_units, "units of the input meshes: m, mm or auto")
       ->capture_default_str();
   command->add_option("--seed", flags->options.seed, "random seed (same seed, same bytes)")->capture_default_str();
-  command->add_option("--model", flags->model,
-                      "model whose instances the meshes are (part names for --remove-part and the handler); "
-                      "default: the default model when --remove-part is given");
+  add_model_flag(*command, flags->model,
+                 "model whose instances the meshes are (part names for --remove-part and the handler); "
+                 "default: the default model when --remove-part is given");
   command->add_option("--remove-part", flags->remove_parts,
                       "model parts (and their descendants) that return no points, e.g. Head or LFLeg1");
   command->add_flag("--no-handler", flags->no_handler, "no handler and no lead rope");
@@ -164,7 +164,7 @@ void add_capture_command(CLI::App& synth) {
 
 struct DatasetFlags {
   std::string out;
-  std::string model;
+  ModelFlags model;
   std::string motions_file;
   std::string units = "m";
   bool no_handler = false;
@@ -178,14 +178,13 @@ void run_dataset(DatasetFlags flags) {
   if (options.units == model::Units::Auto) throw UsageError("--units: expected m or mm for the output, got 'auto'");
   options.capture.handler_enabled = !flags.no_handler;
   if (flags.foreign.enabled) {
-    run_foreign_dataset(flags.foreign, options, flags.model, flags.out,
+    run_foreign_dataset(flags.foreign, options, flags.model.path, flags.out,
                         !options.motions.empty() || !flags.motions_file.empty());
     return;
   }
   if (!flags.foreign.gaits.empty() || !flags.foreign.gaits_file.empty())
     throw UsageError("--gait, --gaits-file: need --foreign");
-  const std::string model_path = model::resolve_model_path(flags.model);
-  const model::BodyModel body_model = model::load_model(model_path);
+  const model::BodyModel body_model = load_model_flag(flags.model);
   const std::string motions_path = flags.motions_file.empty() ? tools::default_motions_path() : flags.motions_file;
   const tools::MotionLibrary motions = tools::read_motions(motions_path);
   const tools::SynthDatasetSummary summary = tools::generate_synth_dataset(body_model, motions, flags.out, options);
@@ -202,7 +201,7 @@ void add_dataset_command(CLI::App& synth) {
       "simulate horses (random betas, offsets the model cannot express) with a prototype scan and motion sequences "
       "each, in the batch layout OUT/<horse>/{prototype,sequences/<motion>}/; ground truth under OUT/ground-truth/");
   command->add_option("--out", flags->out, "output directory")->required();
-  command->add_option("--model", flags->model, "body model (default: the default horse model)");
+  add_model_flag(*command, flags->model, "body model (default: the default horse model)");
   command->add_option("--horses", flags->options.horses, "number of horses")
       ->check(whole_number(1))
       ->capture_default_str();

@@ -23,7 +23,8 @@ namespace varen::cli {
 namespace {
 
 struct TrackFlags {
-  std::string sequence, prototype, landmarks, config, model_path, out, personal_shape;
+  ModelFlags model;
+  std::string sequence, prototype, landmarks, config, out, personal_shape;
   model::Units units = model::Units::Auto;
   int threads = 0;
 };
@@ -48,7 +49,7 @@ std::vector<std::filesystem::path> frame_files(const std::string& dir) {
 // --out seq`), or two frames of one stem (a.ply and a.pcd) writing the same files.
 void check_track_outputs(const TrackFlags& flags, const std::vector<std::filesystem::path>& files) {
   std::vector<std::string> inputs = {flags.prototype, flags.personal_shape, flags.landmarks, flags.config,
-                                     flags.model_path};
+                                     flags.model.path};
   std::vector<OutputFile> outputs;
   for (const std::filesystem::path& file : files) {
     inputs.push_back(file.string());
@@ -74,7 +75,7 @@ void add_track_command(CLI::App& app) {
   track->add_option("--landmarks", flags->landmarks, "Per-sequence landmarks JSON (frame stem -> landmarks)");
   track->add_option("--config", flags->config, "Annealing schedule JSON (default: share/configs/tracking.json)");
   track->add_option("--out", flags->out, "Output folder")->required();
-  add_model_flag(*track, flags->model_path);
+  add_model_flag(*track, flags->model);
   add_units_flag(*track, flags->units);
   add_threads_flag(*track, flags->threads);
   track->callback([flags] {
@@ -82,9 +83,9 @@ void add_track_command(CLI::App& app) {
     check_track_outputs(*flags, files);
     const model::BodyModel body =
         flags->personal_shape.empty()
-            ? load_model_flag(flags->model_path)
+            ? load_model_flag(flags->model, true)
             : [&] {
-                const model::BodyModel base = load_model_flag(flags->model_path);
+                const model::BodyModel base = load_model_flag(flags->model, true);
                 return model::with_personal_shape(base, model::read_personal_shape(flags->personal_shape, base),
                                                   flags->personal_shape);
               }();

@@ -36,12 +36,14 @@ const std::vector<ModelReader>& model_readers() {
 
 }  // namespace
 
-BodyModel load_model(const std::string& path) {
+PreparedModel load_prepared_model(const std::string& path, const ModelPreparationOptions& options) {
   for (const ModelReader& reader : model_readers())
-    if (reader.accepts(path)) return reader.read(path);
+    if (reader.accepts(path)) return prepare_model(reader.read(path), path, options);
   throw Error("unsupported model path " + path +
               ", expected a .npz archive, an SMPL-family .pkl or a VAREN download folder");
 }
+
+BodyModel load_model(const std::string& path) { return load_prepared_model(path, {}).model; }
 
 std::string find_in_parents(const std::string& start, const std::string& relative) {
   if (start.empty()) return "";

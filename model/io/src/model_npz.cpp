@@ -5,12 +5,14 @@
 #include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 
 #include "varen/model/error.h"
 #include "varen/model/io/json_config.h"
 #include "varen/model/io/model_files.h"
 #include "varen/model/io/npz.h"
+#include "varen/model/model_frame.h"
 
 namespace varen::model {
 namespace {
@@ -153,6 +155,7 @@ struct Meta {
   std::string name;
   std::vector<std::string> joint_names;
   int low_res_vertex_count = 0;
+  std::string axes;
 };
 
 Meta read_meta(const ArchiveReader& archive) {
@@ -176,6 +179,7 @@ Meta read_meta(const ArchiveReader& archive) {
   result.name = field("name", nlohmann::json::value_t::string, "a string").get<std::string>();
   result.low_res_vertex_count =
       field("low_res_vertex_count", nlohmann::json::value_t::number_unsigned, "a non-negative integer").get<int>();
+  if (meta.contains("axes")) result.axes = field("axes", nlohmann::json::value_t::string, "a string such as \"x-forward,z-up\"").get<std::string>();
   const nlohmann::json& names = field("joint_names", nlohmann::json::value_t::array, "an array of joint names");
   for (const auto& name : names) {
     if (!name.is_string()) throw archive.error("meta.joint_names", "expected strings, got " + name.dump());
@@ -193,7 +197,13 @@ void require_unique(const Names& names, const ArchiveReader& archive, const std:
 
 }  // namespace
 
-std::map<std::string, NdArray> model_to_npz_arrays(const BodyModel& model) {
+std::map<std::string, NdArray> model_to_npz_arrays(const BodyModel& canonical_model) {
+  // The archive holds the model in its own frame, declared in meta "axes", so that parameters
+  // mean the same with the archive as with the file it was converted from.
+  const bool rotated = !canonical_model.own_to_canonical.isIdentity(0.0);
+  std::optional<BodyModel> own_frame_model;
+  if (rotated) own_frame_model = rotate_model(canonical_model, canonical_model.own_to_canonical.transpose());
+  const BodyModel& model = rotated ? *own_frame_model : canonical_model;
   Arrays arrays;
   const int J = model.num_joints();
   arrays["v_template"] = NdArray::from_matrix(model.v_template);
@@ -254,12 +264,13 @@ std::map<std::string, NdArray> model_to_npz_arrays(const BodyModel& model) {
     arrays["W_m"] = NdArray::from_matrix(muscles.W_m);
   }
 
-  const nlohmann::json meta = {{"format", "varen-model"},
-                               {"format_version", kModelArchiveVersion},
-                               {"name", model.name},
-                               {"units", "m"},
-                               {"joint_names", model.joint_names},
-                               {"low_res_vertex_count", model.low_res_vertex_count}};
+  nlohmann::json meta = {{"format", "varen-model"},
+                         {"format_version", kModelArchiveVersion},
+                         {"name", model.name},
+                         {"units", "m"},
+                         {"joint_names", model.joint_names},
+                         {"low_res_vertex_count", model.low_res_vertex_count}};
+  if (rotated) meta["axes"] = model_axes_name(axes_of_rotation(canonical_model.own_to_canonical));
   arrays["meta"] = NdArray::from_string(meta.dump());
   return arrays;
 }
@@ -271,6 +282,7 @@ BodyModel model_from_npz_arrays(const std::map<std::string, NdArray>& arrays, co
   model.name = meta.name;
   model.joint_names = meta.joint_names;
   model.low_res_vertex_count = meta.low_res_vertex_count;
+  model.declared_axes = meta.axes;
 
   model.v_template = archive.matrix("v_template", {kAny, 3});
   const std::int64_t V = model.v_template.rows();

@@ -5,6 +5,7 @@
 #include "varen/model/error.h"
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/io/json_config.h"
+#include "varen/model/model_frame.h"
 
 namespace varen::model {
 namespace {
@@ -106,7 +107,7 @@ Params read_params(const std::string& path, const BodyModel& model) {
                           std::to_string(model.num_betas()) + " betas");
     for (size_t i = 0; i < betas.size(); ++i) params.betas[static_cast<Eigen::Index>(i)] = betas[i];
   }
-  return params;
+  return params_from_own_frame(model, params);
 }
 
 void write_params(const std::string& path, const Params& params, const BodyModel& model) {
@@ -124,16 +125,17 @@ void write_params(const std::string& path, const Params& params, const BodyModel
   if (!params.body_pose.allFinite()) throw key_error(path, "body_pose", "is not finite");
   if (!params.betas.allFinite()) throw key_error(path, "betas", "is not finite");
 
+  const Params own = params_in_own_frame(model, params);
   // Laid out by hand so a file reads like the smplx call it stands for: one key per line, one
   // joint per body_pose line. Numbers are nlohmann's shortest round-trip text.
   std::string out = "{\n";
   out += "  \"model\": " + json(model.name).dump() + ",\n";
-  out += "  \"betas\": " + numbers_text(params.betas) + ",\n";
-  out += "  \"global_orient\": " + numbers_text(params.global_orient) + ",\n";
-  out += "  \"transl\": " + numbers_text(params.transl) + ",\n";
+  out += "  \"betas\": " + numbers_text(own.betas) + ",\n";
+  out += "  \"global_orient\": " + numbers_text(own.global_orient) + ",\n";
+  out += "  \"transl\": " + numbers_text(own.transl) + ",\n";
   out += "  \"body_pose\": [";
   for (int r = 0; r < rows; ++r) {
-    const Eigen::Vector3d row = params.body_pose.row(r).transpose();
+    const Eigen::Vector3d row = own.body_pose.row(r).transpose();
     out += (r ? ",\n    " : "\n    ") + numbers_text(row);
   }
   out += rows ? "\n  ],\n" : "],\n";

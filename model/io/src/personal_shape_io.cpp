@@ -7,8 +7,11 @@
 
 namespace varen::model {
 
-void write_personal_shape(const std::string& path, const Eigen::MatrixX3d& displacements) {
-  write_file_atomically(path, serialize_npy(NdArray::from_matrix(displacements, DType::Float64)));
+void write_personal_shape(const std::string& path, const Eigen::MatrixX3d& displacements, const BodyModel& model) {
+  // Own frame, like params (model_frame.h): d_own = C^T d, row by row d^T C.
+  const Eigen::Matrix3d& C = model.own_to_canonical;
+  const Eigen::MatrixX3d own = C.isIdentity(0.0) ? displacements : Eigen::MatrixX3d(displacements * C);
+  write_file_atomically(path, serialize_npy(NdArray::from_matrix(own, DType::Float64)));
 }
 
 Eigen::MatrixX3d read_personal_shape(const std::string& path, const BodyModel& model) {
@@ -16,7 +19,9 @@ Eigen::MatrixX3d read_personal_shape(const std::string& path, const BodyModel& m
   if (array.shape.size() != 2 || array.shape[0] != model.num_vertices() || array.shape[1] != 3)
     throw file_error(path, "expected a personal shape of shape (" + std::to_string(model.num_vertices()) +
                                ", 3) (the model's vertices), got " + array.shape_text());
-  return array.to_matrix(path);
+  const Eigen::Matrix3d& C = model.own_to_canonical;
+  if (C.isIdentity(0.0)) return array.to_matrix(path);
+  return Eigen::MatrixX3d(array.to_matrix(path) * C.transpose());
 }
 
 }  // namespace varen::model

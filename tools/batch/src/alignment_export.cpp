@@ -10,6 +10,7 @@
 #include "varen/model/error.h"
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/io/npz.h"
+#include "varen/model/model_frame.h"
 
 namespace varen::tools {
 namespace {
@@ -64,10 +65,12 @@ void write_alignments_npz(const std::string& path, const std::vector<ExportFrame
     if (frame.params.betas.size() > B || frame.params.body_pose.rows() != J - 1)
       throw file_error(path, "frame '" + frame.name + "': params do not fit model '" + model.name + "'");
     names.push_back(frame.name);
-    betas.row(f).head(frame.params.betas.size()) = frame.params.betas.transpose();
-    global_orient.row(f) = frame.params.global_orient.transpose();
-    transl.row(f) = frame.params.transl.transpose();
-    for (int j = 0; j < J - 1; ++j) body_pose.block<1, 3>(f, 3 * j) = frame.params.body_pose.row(j);
+    // In the model's own frame, like params.json (model_frame.h).
+    const model::Params own = model::params_in_own_frame(model, frame.params);
+    betas.row(f).head(own.betas.size()) = own.betas.transpose();
+    global_orient.row(f) = own.global_orient.transpose();
+    transl.row(f) = own.transl.transpose();
+    for (int j = 0; j < J - 1; ++j) body_pose.block<1, 3>(f, 3 * j) = own.body_pose.row(j);
     int mask = 0;
     for (const std::string& flag : frame.flags)
       mask |= 1 << (std::find(flag_names.begin(), flag_names.end(), flag) - flag_names.begin());
@@ -87,8 +90,11 @@ void write_alignments_npz(const std::string& path, const std::vector<ExportFrame
   if (personal_shape && personal_shape->rows() != model.num_vertices())
     throw file_error(path, "the personal shape has " + std::to_string(personal_shape->rows()) +
                                " rows, expected the model's " + std::to_string(model.num_vertices()) + " vertices");
-  arrays["personal_shape"] = NdArray::from_matrix(
-      personal_shape ? Eigen::MatrixXd(*personal_shape) : Eigen::MatrixXd::Zero(model.num_vertices(), 3));
+  Eigen::MatrixXd own_personal_shape = Eigen::MatrixXd::Zero(model.num_vertices(), 3);
+  if (personal_shape)
+    own_personal_shape = model.own_to_canonical.isIdentity(0.0) ? Eigen::MatrixXd(*personal_shape)
+                                                                : Eigen::MatrixXd(*personal_shape * model.own_to_canonical);
+  arrays["personal_shape"] = NdArray::from_matrix(own_personal_shape);
   write_npz(path, arrays);
 }
 

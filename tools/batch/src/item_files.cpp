@@ -63,7 +63,7 @@ void write_item_files(const std::string& dir, const model::BodyModel& model, con
     mesh.vertices = *refined;
     model::write_mesh_ply((base / "refined.ply").string(), mesh);
   }
-  if (personal_shape) model::write_personal_shape((base / "personal_shape.npy").string(), *personal_shape);
+  if (personal_shape) model::write_personal_shape((base / "personal_shape.npy").string(), *personal_shape, model);
 }
 
 void write_item_metrics(const std::string& dir, const nlohmann::json& metrics) {

@@ -142,7 +142,10 @@ BatchSummary register_dataset(const model::BodyModel& model, const DatasetLayout
   const int threads = model::resolve_threads(options.threads);
   const int jobs = std::max(1, options.jobs);
   const int threads_per_job = std::max(1, threads / jobs);
-  const RunFingerprint fingerprint{path_crc32_hex(options.model_path), config.hash, threads_per_job};
+  const std::string model_crc32 = options.model_preparation.empty()
+                                      ? path_crc32_hex(options.model_path)
+                                      : crc32_hex(path_crc32_hex(options.model_path) + options.model_preparation);
+  const RunFingerprint fingerprint{model_crc32, config.hash, threads_per_job};
   const BatchContext context{
       model, config, options, out_dir, layout.root, fingerprint, step_options(config, threads_per_job), progress};
 

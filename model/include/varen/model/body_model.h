@@ -2,8 +2,9 @@
 // The SMPL-family articulated body model (VAREN, hSMAL, SMAL and the toolkit's default horse).
 //
 // Conventions, used by every module:
-//  - units are metres; the model frame is the one the file defines (the default horse: y up,
-//    x forward, standing on y = 0);
+//  - units are metres; the arrays are in the canonical frame, x forward, y up, the horse's left
+//    at -z (the default horse's frame, standing on y = 0): a model whose file uses another frame
+//    is rotated into it when it loads (model_frame.h), and own_to_canonical records how;
 //  - V vertices, J joints (joint 0 is the root), B shape coefficients (betas);
 //  - vertex-major stacking: row 3*v + c of any (3V x K) matrix is coordinate c of vertex v;
 //  - the low-resolution mesh is the vertex prefix [0, low_res_vertex_count).
@@ -62,6 +63,15 @@ struct BodyModel {
   // from or written to a model file.
   Eigen::MatrixX3d personal_shape;
   std::optional<MuscleDeformer> muscles;
+
+  // C with v_canonical = C v_own: how the arrays above were rotated from the file's own frame (a
+  // proper signed axis permutation; identity for a file in the canonical frame). Parameters are
+  // read and written in the own frame through it (model_frame.h).
+  Eigen::Matrix3d own_to_canonical = Eigen::Matrix3d::Identity();
+  // The frame a file declares for its arrays (the model archive's meta "axes", e.g.
+  // "x-forward,z-up"), set by the reader and consumed by prepare_model (model/io/model_preparation.h),
+  // which rotates the arrays and clears it; empty when the file declares none.
+  std::string declared_axes;
 
   int num_vertices() const { return static_cast<int>(v_template.rows()); }
   int num_joints() const { return static_cast<int>(parents.size()); }

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "varen/model/body_model.h"
+#include "varen/model/io/model_preparation.h"
 
 namespace varen::model {
 
@@ -11,8 +12,14 @@ namespace varen::model {
 //   a directory        the official VAREN download (VAREN.pkl + varen.pth);
 //   *.pkl              an SMPL-family pickle (VAREN, hSMAL, SMAL);
 //   *.npz              the toolkit's own model archive (FORMATS.md section 3).
-// The result has passed BodyModel::validate. Throws varen::Error naming the file and the key.
+// then prepares it with default options (model_preparation.h: low-resolution prefix, canonical
+// frame, landmark rules). The result has passed BodyModel::validate. Throws varen::Error naming
+// the file and the key.
 BodyModel load_model(const std::string& path);
+
+// load_model with `options` (the --model-axes, --low-res-vertices and --landmark-definitions
+// flags), keeping what the preparation found (where the frame and each landmark came from).
+PreparedModel load_prepared_model(const std::string& path, const ModelPreparationOptions& options);
 
 // Writes `model` as the toolkit's own .npz archive (atomically). Throws varen::Error on I/O failure.
 void save_model_npz(const BodyModel& model, const std::string& path);

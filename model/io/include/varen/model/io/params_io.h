@@ -13,6 +13,10 @@
 
 namespace varen::model {
 
+// Files hold the parameters in the model's OWN frame (the frame of its file, before prepare_model
+// rotated it; model_frame.h), so they work with the official code as they are; `Params` in memory
+// are in the canonical frame. For a model in the canonical frame the two are the same numbers.
+
 // Reads parameters for `model`. Absent keys among betas, global_orient, transl and body_pose are
 // zero. Each value may also be wrapped in a batch of one ([[...]]), as smplx tensors dump.
 // Throws varen::Error naming the file and the key: invalid JSON or a repeated key (json_config.h), an unknown key, a

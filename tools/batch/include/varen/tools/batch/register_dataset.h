@@ -47,6 +47,10 @@ struct BatchOptions {
   // The file (or official folder) `model` was loaded from: its CRC-32 goes into every output's
   // fingerprint and summary.json. Required.
   std::string model_path;
+  // What else made `model` from that file (the --low-res-vertices, --model-axes and
+  // --landmark-definitions flags and the definitions file's bytes); folded into the model's
+  // fingerprint when not empty, so a resumed run with other flags recomputes.
+  std::string model_preparation;
   // Written into summary.json to say how the run was started.
   std::vector<std::string> command_line;
 };
