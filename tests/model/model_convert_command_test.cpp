@@ -75,7 +75,7 @@ TEST_F(ModelConvertCommandTest, InfoEvalAndConvertWorkOnEveryOfficialLayout) {
 
     ASSERT_EQ(run("model convert '" + source + "'" + axes + " --out '" + path("model.npz") + "'"), 0) << err_;
     EXPECT_NE(out_.find("wrote " + path("model.npz")), std::string::npos) << out_;
-    const model::BodyModel converted = model::load_model(path("model.npz"));
+    const model::BodyModel converted = model::load_prepared_model(path("model.npz"), options).model;
     EXPECT_LT((model::evaluate(converted, params).vertices - expected).cwiseAbs().maxCoeff(), 1e-12);
   }
 }
