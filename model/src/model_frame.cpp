@@ -107,8 +107,8 @@ ModelAxes parse_model_axes(const std::string& text, const std::string& field) {
     if (at >= item.size() || item[at] < 'x' || item[at] > 'z') throw bad("an axis is x, y or z");
     const int axis = item[at] - 'x';
     const std::string role = item.substr(at + 1);
-    auto& slot = role == "-forward" ? forward : role == "-up" ? up : forward;
     if (role != "-forward" && role != "-up") throw bad("each axis is -forward or -up");
+    auto& slot = role == "-forward" ? forward : up;
     if (slot) throw bad("each role once");
     slot = std::make_pair(axis, sign);
   }

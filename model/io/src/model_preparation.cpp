@@ -1,7 +1,6 @@
 #include "varen/model/io/model_preparation.h"
 
 #include <nlohmann/json.hpp>
-#include <set>
 
 #include "varen/model/error.h"
 #include "varen/model/io/atomic_file.h"
