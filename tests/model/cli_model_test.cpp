@@ -98,7 +98,7 @@ TEST_F(CliModelTest, InfoPrintsTheModelsCountsAndNames) {
     }
   }
   // Each landmark with its vertex and where it came from; the random model's frame is only assumed
-  // (no horse skeleton), so the shipped rules did not apply and say why.
+  // (no horse skeleton), so the shipped direction rules were not tried.
   ASSERT_EQ(info["landmarks"].size(), 3u);
   for (const auto& landmark : info["landmarks"]) {
     EXPECT_EQ(landmark["vertex"], model_.landmarks.at(landmark["name"].get<std::string>())) << landmark;
@@ -107,7 +107,8 @@ TEST_F(CliModelTest, InfoPrintsTheModelsCountsAndNames) {
   EXPECT_EQ(info["landmarks"][0]["name"], "lear_tip");
   EXPECT_EQ(info["axes"]["own"], "x-forward,y-up");
   EXPECT_EQ(info["axes"]["origin"], "assumed");
-  EXPECT_EQ(info["landmark_rules"]["skipped"].size(), 10u);
+  EXPECT_EQ(info["landmark_rules"]["skipped"].size(), 0u);
+  EXPECT_EQ(info["landmark_rules"]["direction_rules_skipped"], true);
   ASSERT_EQ(info["parts"].size(), model_.parts.size());
   for (const auto& [part, vertices] : model_.parts) EXPECT_EQ(info["parts"][part], vertices.size()) << part;
 }

@@ -82,14 +82,14 @@ TEST(LandmarkRules, RulesAModelCannotUseAreSkippedAndListed) {
   const PreparedModel assumed = prepare_model(random, "random", {});
   EXPECT_EQ(assumed.axes_origin, "assumed");
   EXPECT_EQ(assumed.model.landmarks, random.landmarks);
-  ASSERT_EQ(assumed.skipped_landmarks.size(), 13u - 3u);
-  for (const std::string& line : assumed.skipped_landmarks)
-    EXPECT_NE(line.find("--model-axes"), std::string::npos) << line;
+  EXPECT_TRUE(assumed.direction_rules_skipped);
+  EXPECT_TRUE(assumed.skipped_landmarks.empty());
   // Its frame declared: the Head rules apply (it has a Head part and joint), the others name
   // what the model lacks, one line each.
   ModelPreparationOptions options;
   options.axes = "x-forward,y-up";
   const PreparedModel declared = prepare_model(random, "random", options);
+  EXPECT_FALSE(declared.direction_rules_skipped);
   EXPECT_EQ(declared.skipped_landmarks.size(), 13u - 3u - 3u);
   for (const std::string& line : declared.skipped_landmarks) EXPECT_NE(line.find("has no"), std::string::npos);
   for (const char* name : {"nose", "leye", "reye"})

@@ -49,7 +49,10 @@ json model_summary(const model::PreparedModel& prepared, const std::string& path
       {"joints", joints},
       {"betas", body.num_betas()},
       {"landmarks", landmarks},
-      {"landmark_rules", {{"file", prepared.landmark_rules_path}, {"skipped", prepared.skipped_landmarks}}},
+      {"landmark_rules",
+       {{"file", prepared.landmark_rules_path},
+        {"skipped", prepared.skipped_landmarks},
+        {"direction_rules_skipped", prepared.direction_rules_skipped}}},
       {"parts", parts},
       {"muscles", body.has_muscles() ? body.muscles->num_muscles() : 0},
       {"correctives", {{"pose_blend_shapes", body.has_pose_blend_shapes()}, {"muscle_deformer", body.has_muscles()}}}};

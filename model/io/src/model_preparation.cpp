@@ -164,10 +164,8 @@ PreparedModel prepare_model(BodyModel model, const std::string& source, const Mo
   // model whose frame was only assumed, so such a model gets the vertex rules alone.
   std::vector<LandmarkRule> rules;
   for (LandmarkRule& rule : read_landmark_rules(prepared.landmark_rules_path)) {
-    if (prepared.axes_origin == "assumed" && rule.kind != LandmarkRule::Kind::Vertex &&
-        !(options.landmark_definitions.empty() && model.landmarks.count(rule.name))) {
-      prepared.skipped_landmarks.push_back(rule.name + ": the model's frame is unknown (no skeleton to detect it "
-                                                       "from; declare it with --model-axes)");
+    if (prepared.axes_origin == "assumed" && rule.kind != LandmarkRule::Kind::Vertex) {
+      prepared.direction_rules_skipped = true;
       continue;
     }
     rules.push_back(std::move(rule));

@@ -33,7 +33,10 @@ struct PreparedModel {
   BodyModel model;
   std::string axes_origin;  // "option", "file" (meta "axes"), "detected" or "assumed".
   std::map<std::string, LandmarkOrigin> landmark_origins;
-  std::vector<std::string> skipped_landmarks;  // Rules that did not apply (landmark_rules.h), one line each.
+  std::vector<std::string> skipped_landmarks;  // Rules naming what the model lacks (landmark_rules.h), one line each.
+  // The frame was only assumed, so the extreme and near rules were not tried (not a warning: a
+  // model without a horse's skeleton has no use for them; --model-axes makes them apply).
+  bool direction_rules_skipped = false;
   std::string landmark_rules_path;             // The definitions file the rules came from.
 };
 
