@@ -9,19 +9,23 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "cli_common.h"
 #include "commands.h"
 #include "output_check.h"
 #include "varen/model/io/model_files.h"
 #include "varen/model/io/official_model_writer.h"
+#include "varen/model/model_frame.h"
 
 namespace varen::cli {
 namespace {
 
 struct ConvertFlags {
-  std::string path;
+  ModelFlags model;
   std::string out;
   std::string layout = "npz";
+  std::string out_axes;  // Empty: the input's own frame.
 };
 
 // What the official layouts have no key for, so the user knows what a round trip loses.
@@ -40,13 +44,17 @@ std::string not_carried(const model::BodyModel& model, const std::string& name_r
 
 void convert(const ConvertFlags& flags) {
   const bool folder = flags.layout == "varen";
+  const std::vector<std::string> inputs = {flags.model.path, flags.model.landmark_definitions};
   if (folder) {
-    check_outputs({flags.path}, {{flags.out, ""}, {flags.out + "/VAREN.pkl", ""}, {flags.out + "/varen.pth", ""}});
-    check_input_outside_output_folder(flags.path, flags.out);
+    check_outputs(inputs, {{flags.out, ""}, {flags.out + "/VAREN.pkl", ""}, {flags.out + "/varen.pth", ""}});
+    check_input_outside_output_folder(flags.model.path, flags.out);
   } else {
-    check_outputs({flags.path}, {{flags.out, ""}});
+    check_outputs(inputs, {{flags.out, ""}});
   }
-  const model::BodyModel body_model = model::load_model(flags.path);
+  model::BodyModel body_model = load_model_flag(flags.model);
+  // Every writer writes the model in its own frame, so naming another one is all it takes.
+  if (!flags.out_axes.empty())
+    body_model.own_to_canonical = model::canonical_rotation(model::parse_model_axes(flags.out_axes, "--out-axes"));
   if (flags.layout == "npz")
     model::save_model_npz(body_model, flags.out);
   else if (folder)
@@ -73,8 +81,9 @@ void add_model_convert_command(CLI::App& model_group) {
       "convert",
       "Convert a model (VAREN download folder, .pkl or .npz) to the toolkit's .npz archive or an official layout");
   auto flags = std::make_shared<ConvertFlags>();
-  command->add_option("PATH", flags->path, "Model to read: a folder with VAREN.pkl + varen.pth, a .pkl or a .npz")
+  command->add_option("PATH", flags->model.path, "Model to read: a folder with VAREN.pkl + varen.pth, a .pkl or a .npz")
       ->required();
+  add_model_preparation_flags(*command, flags->model);
   command
       ->add_option("--out", flags->out,
                    "What to write, atomically: the .npz archive, the VAREN download folder, or the .pkl")
@@ -85,6 +94,8 @@ void add_model_convert_command(CLI::App& model_group) {
                    "SMPL-family pickle without muscles")
       ->check(CLI::IsMember({"npz", "varen", "pkl"}))
       ->default_val("npz");
+  command->add_option("--out-axes", flags->out_axes,
+                      "Frame of the written model, e.g. x-forward,z-up (VAREN's); default: the input's own frame");
   command->callback([flags] { convert(*flags); });
 }
 

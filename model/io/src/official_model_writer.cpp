@@ -10,6 +10,7 @@
 #include "varen/model/io/official_model.h"
 #include "varen/model/io/pickle_writer.h"
 #include "varen/model/io/torch_checkpoint_writer.h"
+#include "varen/model/model_frame.h"
 
 namespace varen::model {
 namespace {
@@ -174,7 +175,18 @@ PickleValuePtr varen_checkpoint_dict(const MuscleDeformer& muscles) {
   return make_pickle_dict({{"Bm", make_pickle_dict(decoders)}, {"betas_muscle_predictor", predictor}});
 }
 
-void save_varen_download(const BodyModel& model, const std::string& directory) {
+namespace {
+
+// The official files have no key for a frame: they hold the model in its own (BodyModel::own_to_canonical).
+BodyModel in_own_frame(const BodyModel& model) {
+  if (model.own_to_canonical.isIdentity(0.0)) return model;
+  return rotate_model(model, model.own_to_canonical.transpose());
+}
+
+}  // namespace
+
+void save_varen_download(const BodyModel& canonical_model, const std::string& directory) {
+  const BodyModel model = in_own_frame(canonical_model);
   model.validate(directory);
   const MuscleDeformer muscles = varen_reference_order(model, directory);
   const std::string pickle = serialize_pickle(*smpl_pickle_dict(model));
@@ -193,7 +205,8 @@ void save_varen_download(const BodyModel& model, const std::string& directory) {
       [](const std::string& name) { return lower(name) == "varen.pkl" || lower(name) == "varen.pth"; });
 }
 
-void save_smpl_pickle(const BodyModel& model, const std::string& path) {
+void save_smpl_pickle(const BodyModel& canonical_model, const std::string& path) {
+  const BodyModel model = in_own_frame(canonical_model);
   if (lower_extension(path) != ".pkl")
     throw file_error(path, "an SMPL-family pickle needs the extension .pkl (the extension load_model reads it by)");
   if (model.has_muscles())

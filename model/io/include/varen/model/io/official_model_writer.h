@@ -44,6 +44,10 @@ PickleValuePtr smpl_pickle_dict(const BodyModel& model);
 // The object varen.pth holds for `muscles` (already in reference order; see above).
 PickleValuePtr varen_checkpoint_dict(const MuscleDeformer& muscles);
 
+// Both writers write the model in its own frame (rotated back by BodyModel::own_to_canonical,
+// model_frame.h), which the official files have no key for; a model in the canonical frame is
+// written as it is.
+//
 // Writes `model` as the VAREN download folder `directory` (VAREN.pkl + varen.pth), atomically as
 // one folder (write_directory_atomically: an existing folder is replaced only when it holds
 // nothing but those two files). Throws varen::Error naming the folder when varen_reference_order
