@@ -173,7 +173,7 @@ TEST(DeformationLearning, RecoversTheDeformerOfTheRegisteredFramesOnHeldOutFrame
   BatchOutTree tree;
   const Eigen::MatrixX3d personal = random_offsets(fitted.num_vertices(), 0.003, 4);
   std::filesystem::create_directories(tree.path("horse_0/prototype"));
-  model::write_personal_shape(tree.path("horse_0/prototype/personal_shape.npy"), personal);
+  model::write_personal_shape(tree.path("horse_0/prototype/personal_shape.npy"), personal, fitted);
   for (int h = 0; h < 2; ++h) {
     const std::string horse = "horse_" + std::to_string(h);
     const Eigen::MatrixX3d shape = h == 0 ? personal : Eigen::MatrixX3d::Zero(fitted.num_vertices(), 3);

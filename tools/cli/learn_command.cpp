@@ -243,7 +243,9 @@ void add_learn_command(CLI::App& app) {
   evaluate->add_option("--reference-model", evaluate_flags->reference_model,
                        "The model the data was made with (the simulator's): adds each row's rest-pose offsets "
                        "against its");
-  add_model_flag(*evaluate, evaluate_flags->model_path);
+  evaluate->add_option("--model", evaluate_flags->model_path,
+                       "Model the run registered with (default: summary.json's model when it exists, else the default "
+                       "horse)");
   add_threads_flag(*evaluate, evaluate_flags->threads);
   evaluate->callback([evaluate_flags] { run_learn_evaluate(*evaluate_flags); });
 }
