@@ -39,7 +39,7 @@ TEST_F(UsageErrors, UnknownCommandFarFromEveryKnownOneListsThem) {
   std::string error;
   expect_usage_error(run("frobnicate", &error), error,
                      "error: unknown command 'frobnicate' (commands: synth, model, render, fit, track, clean, eval, "
-                     "report, postclean, refine, register, merge-shards, annotate)");
+                     "report, postclean, refine, register, merge-shards, annotate, learn)");
 }
 
 TEST_F(UsageErrors, MissingCommandPrintsTheUsage) {

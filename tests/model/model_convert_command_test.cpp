@@ -80,46 +80,55 @@ TEST_F(ModelConvertCommandTest, InfoEvalAndConvertWorkOnEveryOfficialLayout) {
   }
 }
 
+// The fixtures' random skeletons point nowhere in particular, so their frame is declared.
+model::BodyModel load_canonical(const std::string& path) {
+  model::ModelPreparationOptions options;
+  options.axes = "x-forward,y-up";
+  return model::load_prepared_model(path, options).model;
+}
+
 TEST_F(ModelConvertCommandTest, WritesTheOfficialLayoutsThatReadBackTheSame) {
-  const model::BodyModel varen = model::load_model(kFixtures + "varen_download");
-  ASSERT_EQ(run("model convert '" + kFixtures + "varen_download' --layout varen --out '" + path("VAREN") + "'"), 0)
+  const model::BodyModel varen = load_canonical(kFixtures + "varen_download");
+  ASSERT_EQ(run("model convert '" + kFixtures + "varen_download' --model-axes x-forward,y-up --layout varen --out '" + path("VAREN") + "'"), 0)
       << err_;
   EXPECT_NE(out_.find("wrote " + path("VAREN") + " (VAREN.pkl, varen.pth)"), std::string::npos) << out_;
-  EXPECT_NE(out_.find("not kept by this layout: nothing"), std::string::npos) << out_;
+  // The landmarks the shipped rules give it are listed: the layout has no key for them (the rules
+  // give them again on reading).
+  EXPECT_NE(out_.find("not kept by this layout: 10 landmarks\n"), std::string::npos) << out_;
   model::Params params = model::Params::zero(varen);
   params.body_pose.setConstant(0.2);
   params.betas.setLinSpaced(-0.5, 0.5);
-  const model::BodyModel written = model::load_model(path("VAREN"));
+  const model::BodyModel written = load_canonical(path("VAREN"));
   EXPECT_LT((model::evaluate(written, params).vertices - model::evaluate(varen, params).vertices).cwiseAbs().maxCoeff(),
             1e-12);
 
-  const model::BodyModel hsmal = model::load_model(kFixtures + "HSMAL.pkl");
-  ASSERT_EQ(run("model convert '" + kFixtures + "HSMAL.pkl' --layout pkl --out '" + path("copy.pkl") + "'"), 0) << err_;
+  const model::BodyModel hsmal = load_canonical(kFixtures + "HSMAL.pkl");
+  ASSERT_EQ(run("model convert '" + kFixtures + "HSMAL.pkl' --model-axes x-forward,y-up --layout pkl --out '" + path("copy.pkl") + "'"), 0) << err_;
   EXPECT_NE(out_.find("not kept by this layout: the name 'HSMAL' (read back as 'copy')"), std::string::npos) << out_;
   params = model::Params::zero(hsmal);
   params.body_pose.setConstant(-0.3);
   EXPECT_LT(
-      (model::evaluate(model::load_model(path("copy.pkl")), params).vertices - model::evaluate(hsmal, params).vertices)
+      (model::evaluate(load_canonical(path("copy.pkl")), params).vertices - model::evaluate(hsmal, params).vertices)
           .cwiseAbs()
           .maxCoeff(),
       1e-12);
 }
 
 TEST_F(ModelConvertCommandTest, OfficialLayoutsRefuseTheirInputsAndModelsTheyCannotHold) {
-  ASSERT_EQ(run("model convert '" + kFixtures + "varen_download' --layout varen --out '" + path("VAREN") + "'"), 0)
+  ASSERT_EQ(run("model convert '" + kFixtures + "varen_download' --model-axes x-forward,y-up --layout varen --out '" + path("VAREN") + "'"), 0)
       << err_;
   const std::string before = read_file(path("VAREN/VAREN.pkl"));
   for (const std::string& input : {path("VAREN"), path("VAREN/VAREN.pkl")}) {
-    EXPECT_EQ(run("model convert '" + input + "' --layout varen --out '" + path("VAREN") + "'"), 1) << input;
+    EXPECT_EQ(run("model convert '" + input + "' --model-axes x-forward,y-up --layout varen --out '" + path("VAREN") + "'"), 1) << input;
     EXPECT_EQ(err_.rfind("error: " + path("VAREN"), 0), 0u) << err_;
     EXPECT_EQ(std::count(err_.begin(), err_.end(), '\n'), 1) << err_;
   }
   EXPECT_EQ(read_file(path("VAREN/VAREN.pkl")), before);
 
-  EXPECT_EQ(run("model convert '" + path("VAREN") + "' --layout pkl --out '" + path("one.pkl") + "'"), 1);
+  EXPECT_EQ(run("model convert '" + path("VAREN") + "' --model-axes x-forward,y-up --layout pkl --out '" + path("one.pkl") + "'"), 1);
   EXPECT_NE(err_.find("has a muscle deformer"), std::string::npos) << err_;
   EXPECT_FALSE(fs::exists(path("one.pkl")));
-  EXPECT_EQ(run("model convert '" + kFixtures + "HSMAL.pkl' --layout varen --out '" + path("HSMAL") + "'"), 1);
+  EXPECT_EQ(run("model convert '" + kFixtures + "HSMAL.pkl' --model-axes x-forward,y-up --layout varen --out '" + path("HSMAL") + "'"), 1);
   EXPECT_NE(err_.find("has no muscle deformer"), std::string::npos) << err_;
   EXPECT_FALSE(fs::exists(path("HSMAL")));
   EXPECT_EQ(run("model convert '" + kFixtures + "HSMAL.pkl' --layout obj --out '" + path("x.obj") + "'"), 2);

@@ -20,6 +20,13 @@
 namespace varen::model {
 namespace {
 
+// The random test models' skeletons point nowhere in particular, so their frame is declared.
+BodyModel load_canonical(const std::string& path) {
+  ModelPreparationOptions options;
+  options.axes = "x-forward,y-up";
+  return load_prepared_model(path, options).model;
+}
+
 namespace fs = std::filesystem;
 using testing::ScratchDir;
 
@@ -86,7 +93,7 @@ TEST(OfficialModelWriter, VarenLayoutRoundTripsArraysMusclesAndForward) {
   save_varen_download(model, folder);
   EXPECT_TRUE(fs::is_regular_file(folder + "/VAREN.pkl"));
   EXPECT_TRUE(fs::is_regular_file(folder + "/varen.pth"));
-  const BodyModel read = load_model(folder);
+  const BodyModel read = load_canonical(folder);
   EXPECT_EQ(read.name, "VAREN");
   expect_same_arrays(read, model);
   expect_same_muscles(read, model);
@@ -113,7 +120,7 @@ TEST(OfficialModelWriter, MuscleListsOutOfSetOrderArePermutedNotScrambled) {
   ASSERT_GT(max_forward_difference(scrambled, model, 1), 1e-4);
   ScratchDir scratch;
   save_varen_download(model, scratch.file("VAREN"));
-  EXPECT_LE(max_forward_difference(load_model(scratch.file("VAREN")), model, 4), 1e-12);
+  EXPECT_LE(max_forward_difference(load_canonical(scratch.file("VAREN")), model, 4), 1e-12);
 }
 
 TEST(OfficialModelWriter, PickleLayoutRoundTripsPoseBlendShapes) {
@@ -123,7 +130,7 @@ TEST(OfficialModelWriter, PickleLayoutRoundTripsPoseBlendShapes) {
   ASSERT_TRUE(model.has_pose_blend_shapes());
   ScratchDir scratch;
   save_smpl_pickle(model, scratch.file("HSMAL.pkl"));
-  const BodyModel read = load_model(scratch.file("HSMAL.pkl"));
+  const BodyModel read = load_canonical(scratch.file("HSMAL.pkl"));
   EXPECT_EQ(read.name, "HSMAL");
   expect_same_arrays(read, model);
   EXPECT_EQ(read.posedirs, model.posedirs);
@@ -216,7 +223,7 @@ TEST(OfficialModelWriter, DefaultHorseRoundTripsThroughTheVarenLayout) {
   const BodyModel& horse = testing::built_default_horse();
   ScratchDir scratch;
   save_varen_download(horse, scratch.file("VAREN"));
-  const BodyModel read = load_model(scratch.file("VAREN"));
+  const BodyModel read = load_canonical(scratch.file("VAREN"));
   expect_same_arrays(read, horse);
   expect_same_muscles(read, horse);
   EXPECT_LE(max_forward_difference(read, horse, 3), 1e-9);
