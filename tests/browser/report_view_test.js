@@ -31,10 +31,19 @@ async function main() {
       await page.waitForFunction((v) => v.viewer, {}, view);
       // The canvas is made anew whenever the view comes back on screen: look it up each time, once
       // the view is open again.
+      // A loaded machine may screenshot a view before its first frame is on the canvas: read it
+      // until two readings a quarter second apart agree.
       const drawn = async () => {
         await view.scrollIntoView();
         await page.waitForFunction((v) => v.viewer, {}, view);
-        return support.drawnPixels(page, await view.$('canvas'));
+        let last = await support.drawnPixels(page, await view.$('canvas'));
+        for (let attempt = 0; attempt < 20; ++attempt) {
+          await new Promise((resolve) => setTimeout(resolve, 250));
+          const now = await support.drawnPixels(page, await view.$('canvas'));
+          if (now.drawn === last.drawn) return now;
+          last = now;
+        }
+        return last;
       };
       if (process.env.VAREN_VERBOSE) await (await view.$('canvas')).screenshot({path: '/tmp/varen-view-' + i + '.png'});
       const both = await drawn();
