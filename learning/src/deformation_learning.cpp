@@ -6,19 +6,13 @@
 
 #include "varen/learning/deformation_features.h"
 #include "varen/learning/deformation_statistics.h"
+#include "stacked_vertices.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/json_config.h"
 
 namespace varen::learning {
 namespace {
-
-using RowMatrix3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
-
-Eigen::VectorXd stacked(const Eigen::MatrixX3d& vertices) {
-  const RowMatrix3 rows = vertices;
-  return Eigen::Map<const Eigen::VectorXd>(rows.data(), rows.size());
-}
 
 double rms_mm(const Eigen::MatrixX3d& offsets) { return 1e3 * std::sqrt(offsets.rowwise().squaredNorm().mean()); }
 
@@ -64,7 +58,7 @@ DeformationLearningResult learn_deformations(const tools::BatchOutputs& outputs,
   for (const TrackedFrame& frame : frames) {
     if (frame.role != FrameRole::Training) continue;
     const DeformationSample sample = read_deformation_sample(frame, run_model, personal_shape(frame.horse));
-    statistics.add(features_of(options.kind, sample.params, J), stacked(sample.rest_offsets));
+    statistics.add(features_of(options.kind, sample.params, J), detail::stacked_vertices(sample.rest_offsets));
   }
   if (statistics.frames() == 0)
     throw file_error(outputs.root, "no tracked frame to learn from (ok, not withheld, not held out)");

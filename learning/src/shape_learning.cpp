@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <filesystem>
 
+#include "stacked_vertices.h"
 #include "varen/model/error.h"
 #include "varen/model/io/json_config.h"
 
@@ -10,11 +11,6 @@ namespace varen::learning {
 namespace {
 
 using RowMatrix3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
-
-Eigen::VectorXd stacked(const Eigen::MatrixX3d& vertices) {
-  const RowMatrix3 rows = vertices;
-  return Eigen::Map<const Eigen::VectorXd>(rows.data(), rows.size());
-}
 
 // Mean, PCA and limb directions of `shapes` as a model's v_template and shapedirs.
 model::BodyModel shaped_model(const model::BodyModel& base, const std::vector<Eigen::MatrixX3d>& shapes,
@@ -35,7 +31,7 @@ model::BodyModel shaped_model(const model::BodyModel& base, const std::vector<Ei
 
 LeaveOneOutError reconstruction_error(const model::BodyModel& space, const RestPrototype& prototype,
                                       int pca_components) {
-  const Eigen::VectorXd residual = stacked(prototype.vertices) - stacked(space.v_template);
+  const Eigen::VectorXd residual = detail::stacked_vertices(prototype.vertices) - detail::stacked_vertices(space.v_template);
   const Eigen::MatrixXd& B = space.shapedirs;
   const Eigen::VectorXd betas = (B.transpose() * B).ldlt().solve(B.transpose() * residual);
   const Eigen::VectorXd error = residual - B * betas;

@@ -4,9 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 #include "support/batch_out_tree.h"
+#include "random_deformer.h"
 #include "support/test_models.h"
 #include "varen/learning/deformer_evaluation.h"
 #include "varen/learning/muscle_learning.h"
@@ -47,20 +47,7 @@ TEST(DeformerEvaluation, TheDeformerTheScansWereMadeWithFitsThemAndTheBaselineDo
   model::BodyModel fitted = testing::make_random_model(testing::RandomModelSpec::small());
   fitted.muscles.reset();
   model::BodyModel truth = fitted;
-  {
-    std::mt19937 random(2);
-    std::uniform_real_distribution<double> uniform(-0.02, 0.02);
-    model::MuscleDeformer deformer;
-    deformer.vertex_lists = muscle_vertex_lists(fitted);
-    deformer.A = initial_muscle_selection(fitted, deformer.vertex_lists);
-    deformer.W_m = deformer.A;
-    for (const std::vector<int>& list : deformer.vertex_lists) {
-      Eigen::MatrixXd decoder(3 * list.size(), deformer.A.cols());
-      for (Eigen::Index i = 0; i < decoder.size(); ++i) decoder.data()[i] = uniform(random);
-      deformer.decoders.push_back(decoder);
-    }
-    truth.muscles = deformer;
-  }
+  truth.muscles = random_selected_deformer(fitted, 2, 0.02);
   testing::BatchOutTree tree;
   for (int h = 0; h < 2; ++h) {
     for (int t = 0; t < 4; ++t) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <random>
 
+#include "random_deformer.h"
 #include "support/test_models.h"
 #include "varen/learning/deformation_features.h"
 #include "varen/learning/deformation_statistics.h"
@@ -19,23 +20,6 @@ namespace {
 using testing::make_random_model;
 using testing::make_random_params;
 using testing::RandomModelSpec;
-
-// Decoders with random entries on the learner's own selection: the deformer the learner can represent.
-model::MuscleDeformer random_selected_deformer(const model::BodyModel& model, std::uint32_t seed) {
-  std::mt19937 random(seed);
-  std::uniform_real_distribution<double> uniform(-0.01, 0.01);
-  model::MuscleDeformer deformer;
-  deformer.vertex_lists = muscle_vertex_lists(model);
-  deformer.A = initial_muscle_selection(model, deformer.vertex_lists);
-  deformer.W_m = deformer.A;
-  for (const std::vector<int>& list : deformer.vertex_lists) {
-    Eigen::MatrixXd decoder = Eigen::MatrixXd::Zero(3 * list.size(), deformer.A.cols());
-    for (Eigen::Index r = 0; r < decoder.rows(); ++r)
-      for (Eigen::Index c = 0; c < decoder.cols(); ++c) decoder(r, c) = uniform(random);
-    deformer.decoders.push_back(decoder);
-  }
-  return deformer;
-}
 
 // dv (3V, vertex-major) of `deformer` for features b.
 Eigen::VectorXd muscle_offsets(const model::MuscleDeformer& deformer, int num_vertices, const Eigen::VectorXd& b) {

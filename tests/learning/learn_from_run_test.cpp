@@ -8,6 +8,7 @@
 #include <random>
 
 #include "support/batch_out_tree.h"
+#include "random_deformer.h"
 #include "support/test_models.h"
 #include "varen/learning/deformation_learning.h"
 #include "varen/learning/muscle_learning.h"
@@ -156,20 +157,7 @@ TEST(DeformationLearning, RecoversTheDeformerOfTheRegisteredFramesOnHeldOutFrame
   model::BodyModel fitted = make_random_model(RandomModelSpec::small());
   fitted.muscles.reset();  // The run registered without a deformer.
   model::BodyModel truth = fitted;
-  {
-    std::mt19937 random(9);
-    std::uniform_real_distribution<double> uniform(-0.01, 0.01);
-    model::MuscleDeformer deformer;
-    deformer.vertex_lists = muscle_vertex_lists(fitted);
-    deformer.A = initial_muscle_selection(fitted, deformer.vertex_lists);
-    deformer.W_m = deformer.A;
-    for (const std::vector<int>& list : deformer.vertex_lists) {
-      Eigen::MatrixXd decoder(3 * list.size(), deformer.A.cols());
-      for (Eigen::Index i = 0; i < decoder.size(); ++i) decoder.data()[i] = uniform(random);
-      deformer.decoders.push_back(decoder);
-    }
-    truth.muscles = deformer;
-  }
+  truth.muscles = random_selected_deformer(fitted, 9);
   BatchOutTree tree;
   const Eigen::MatrixX3d personal = random_offsets(fitted.num_vertices(), 0.003, 4);
   std::filesystem::create_directories(tree.path("horse_0/prototype"));
