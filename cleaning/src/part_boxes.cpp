@@ -5,6 +5,7 @@
 
 #include "varen/cleaning/box_postclean.h"
 #include "varen/model/error.h"
+#include "varen/model/io/config_names.h"
 
 namespace varen::cleaning {
 
@@ -16,19 +17,15 @@ bool OrientedBox::contains(const Eigen::Vector3d& point) const {
 namespace {
 
 // The group's vertices present in a mesh of `vertex_count` vertices (the low-resolution mesh is
-// the vertex prefix, so a part keeps its ids below the count).
+// the vertex prefix, so a part keeps its ids below the count); a VAREN part the model lacks adds
+// none (config_names.h).
 std::vector<int> group_vertices(const BoxGroup& group, const model::BodyModel& model, int vertex_count,
                                 const std::string& source) {
   std::vector<int> vertices;
   for (const std::string& part : group.parts) {
-    const auto found = model.parts.find(part);
-    if (found == model.parts.end()) {
-      std::string known;
-      for (const auto& [name, ids] : model.parts) known += (known.empty() ? "" : ", ") + name;
-      throw key_error(source, "groups." + group.name,
-                      "part '" + part + "' is not a part of model '" + model.name + "' (parts: " + known + ")");
-    }
-    for (int v : found->second)
+    const std::vector<int>* ids = model::config_part(model, part, source, "groups." + group.name);
+    if (ids == nullptr) continue;
+    for (int v : *ids)
       if (v < vertex_count) vertices.push_back(v);
   }
   return vertices;
@@ -67,29 +64,29 @@ std::vector<OrientedBox> part_boxes(const model::TriangleMesh& registration, con
                                  " (full resolution) and " + std::to_string(model.low_res_vertex_count) +
                                  " (low resolution): is it a registration with this model?");
   if (options.groups.empty()) throw file_error(source, "no box groups given (see share/configs/postclean.json)");
-  std::vector<std::vector<int>> vertices;
+  const std::string& groups_source = options.groups_source.empty() ? source : options.groups_source;
+  std::vector<BoxGroup> groups;
   std::set<std::string> grouped;
   for (const BoxGroup& group : options.groups) {
-    vertices.push_back(group_vertices(group, model, vertex_count, source));
-    grouped.insert(group.parts.begin(), group.parts.end());
+    BoxGroup present{group.name, model::config_parts(model, group.parts, groups_source, "groups." + group.name)};
+    grouped.insert(present.parts.begin(), present.parts.end());
+    if (!present.parts.empty()) groups.push_back(std::move(present));
   }
   for (const auto& [part, ids] : model.parts)
-    if (!ids.empty() && grouped.count(part) == 0)
-      throw file_error(source, "part '" + part + "' of model '" + model.name +
-                                   "' is in no box group: its points would all be dropped");
+    if (!ids.empty() && grouped.count(part) == 0) groups.push_back({part, {part}});
 
   std::vector<OrientedBox> boxes;
-  boxes.reserve(options.groups.size());
-  for (std::size_t g = 0; g < options.groups.size(); ++g) {
-    const std::vector<int>& ids = vertices[g];
+  boxes.reserve(groups.size());
+  for (const BoxGroup& group : groups) {
+    const std::vector<int> ids = group_vertices(group, model, vertex_count, groups_source);
     if (ids.empty())
       throw key_error(
-          source, "groups." + options.groups[g].name,
+          groups_source, "groups." + group.name,
           "no vertex of the group's parts at this mesh's resolution (" + std::to_string(vertex_count) + " vertices)");
     Eigen::MatrixX3d points(static_cast<Eigen::Index>(ids.size()), 3);
     for (std::size_t i = 0; i < ids.size(); ++i)
       points.row(static_cast<Eigen::Index>(i)) = registration.vertices.row(ids[i]);
-    boxes.push_back(principal_box(options.groups[g].name, points, options.margin));
+    boxes.push_back(principal_box(group.name, points, options.margin));
   }
   return boxes;
 }

@@ -40,6 +40,7 @@ PostcleanOptions read_postclean_config(const std::string& path) {
   const JsonField root(document, path);
   root.expect_keys({"description", "margin", "max_distance_threshold", "max_point_distance", "groups"});
   PostcleanOptions options;
+  options.groups_source = path;
   options.margin = positive_metres(root, "margin", options.margin);
   options.max_distance_threshold = positive_metres(root, "max_distance_threshold", options.max_distance_threshold);
   // null: no distance cut (the default), so a config can say so explicitly.

@@ -3,9 +3,11 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <optional>
 #include <set>
 
 #include "varen/model/error.h"
+#include "varen/model/io/config_names.h"
 #include "varen/model/io/json_config.h"
 #include "varen/registration/correspondences.h"
 
@@ -14,19 +16,15 @@ namespace {
 
 using nlohmann::json;
 
-std::vector<std::string> part_names(const model::BodyModel& model) {
-  std::vector<std::string> names;
-  for (const auto& [name, ids] : model.parts) names.push_back(name);
-  return names;
-}
-
 double fraction(const model::JsonField& field) {
   const double x = field.number();
   if (!(x >= 0.0 && x <= 1.0)) throw field.error("expected a fraction in [0, 1], got " + field.value().dump());
   return x;
 }
 
-PartGroup parse_group(const model::JsonField& object, const model::BodyModel& model) {
+// The group `object` describes; nothing when every part it names is a VAREN part the model
+// lacks (config_names.h), since no coverage can be judged for it.
+std::optional<PartGroup> parse_group(const model::JsonField& object, const model::BodyModel& model) {
   object.expect_keys({"min_coverage", "name", "parts"});
   PartGroup group;
   group.name = object["name"].text();
@@ -34,13 +32,9 @@ PartGroup parse_group(const model::JsonField& object, const model::BodyModel& mo
   if (object.has("min_coverage")) group.min_coverage = fraction(object["min_coverage"]);
   const model::JsonField parts = object["parts"];
   if (!parts.value().is_array() || parts.value().empty()) throw parts.error("expected a non-empty list of part names");
-  for (const model::JsonField& part : parts.elements()) {
-    const std::string name = part.text();
-    if (!model.parts.count(name))
-      throw part.error("'" + name + "' is not a part of model " + model.name +
-                       " (known: " + model::known_names(part_names(model)) + ")");
-    group.parts.push_back(name);
-  }
+  for (const model::JsonField& part : parts.elements())
+    if (model::config_part(model, part.text(), part.source(), part.path())) group.parts.push_back(part.text());
+  if (group.parts.empty()) return std::nullopt;
   size_t vertices = 0;
   for (const std::string& name : group.parts) vertices += model.parts.at(name).size();
   if (vertices == 0) throw parts.error("these parts have no vertices in model " + model.name);
@@ -67,7 +61,8 @@ QualityConfig parse_quality_config(const json& document, const std::string& sour
     config.coverage_radius = 1e-3 * x;
   }
   if (root.has("groups"))
-    for (const model::JsonField& group : root["groups"].elements()) config.groups.push_back(parse_group(group, model));
+    for (const model::JsonField& object : root["groups"].elements())
+      if (std::optional<PartGroup> group = parse_group(object, model)) config.groups.push_back(std::move(*group));
   return config;
 }
 

@@ -6,6 +6,7 @@
 
 #include "varen/model/error.h"
 #include "varen/model/io/atomic_file.h"
+#include "varen/model/io/config_names.h"
 #include "varen/model/io/json_config.h"
 
 namespace varen::registration {
@@ -23,13 +24,7 @@ Landmarks parse_landmark_set(const JsonField& entries, double scale, const model
   if (!entries.value().is_object()) throw entries.error("expected an object of name -> [x, y, z]");
   Landmarks landmarks;
   for (const auto& [name, value] : entries.members()) {
-    if (model && !model->landmarks.count(name)) {
-      try {
-        model->landmark_vertex(name);  // Throws the message that lists the known names.
-      } catch (const Error& error) {
-        throw value.error(error.what());
-      }
-    }
+    const bool placed = model == nullptr || model::config_landmark(*model, name, value.source(), value.path());
     if (!value.value().is_array() || value.value().size() != 3)
       throw value.error("expected [x, y, z], got " + value.value().dump());
     Eigen::Vector3d point;
@@ -37,7 +32,7 @@ Landmarks parse_landmark_set(const JsonField& entries, double scale, const model
       point[c] = value[static_cast<size_t>(c)].number() * scale;
       if (!std::isfinite(point[c])) throw value.error("coordinate is not finite");
     }
-    landmarks[name] = point;
+    if (placed) landmarks[name] = point;
   }
   return landmarks;
 }

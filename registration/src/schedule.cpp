@@ -6,6 +6,7 @@
 #include <set>
 
 #include "varen/model/error.h"
+#include "varen/model/io/config_names.h"
 #include "varen/model/io/json_config.h"
 #include "varen/model/io/model_files.h"
 
@@ -27,10 +28,12 @@ int integer_at_least(const JsonField& field, int min) {
   return n;
 }
 
+// The body joint (not the root) `name` names at `field`; -1 for a VAREN joint the model lacks
+// (config_names.h).
 int body_joint(const model::BodyModel& model, const std::string& name, const JsonField& field) {
-  for (int j = 1; j < model.num_joints(); ++j)
-    if (model.joint_names[static_cast<size_t>(j)] == name) return j;
-  throw field.error("unknown joint '" + name + "' (not a body joint of model " + model.name + ")");
+  const int j = model::config_joint(model, name, field.source(), field.path());
+  if (j == 0) throw field.error("joint '" + name + "' is the root of model " + model.name + ", not a body joint");
+  return j;
 }
 
 TermWeights parse_weights(const JsonField& object) {
@@ -67,8 +70,8 @@ Stage parse_stage(const JsonField& object, const model::BodyModel& model) {
       stage.free_betas = true;
     else if (name == "body_pose")
       for (int j = 1; j < model.num_joints(); ++j) joints.insert(j);
-    else
-      joints.insert(body_joint(model, name, free));
+    else if (const int j = body_joint(model, name, free); j > 0)
+      joints.insert(j);
   }
   stage.free_joints.assign(joints.begin(), joints.end());
   if (!stage.free_global_orient && !stage.free_transl && !stage.free_betas && joints.empty())
@@ -137,8 +140,10 @@ Schedule parse_schedule(const json& document, const std::string& source, const m
   if (root.has("joint_prior_weights")) {
     const JsonField weights = root["joint_prior_weights"];
     if (!weights.value().is_object()) throw weights.error("expected an object of joint name -> weight");
-    for (const auto& [name, weight] : weights.members())
-      schedule.joint_prior_weights[static_cast<size_t>(body_joint(model, name, weight))] = number_at_least(weight, 0.0);
+    for (const auto& [name, weight] : weights.members()) {
+      const double value = number_at_least(weight, 0.0);
+      if (const int j = body_joint(model, name, weight); j > 0) schedule.joint_prior_weights[static_cast<size_t>(j)] = value;
+    }
   }
   if (root.has("robust_loss"))
     schedule.robust_loss = root["robust_loss"].name_of<RobustLoss>({{"none", RobustLoss::None},

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "varen/model/error.h"
+#include "varen/model/io/config_names.h"
 #include "varen/model/io/json_config.h"
 
 namespace varen::registration {
@@ -14,16 +15,8 @@ VertexErrorConfig read_vertex_error_config(const std::string& path, const model:
   VertexErrorConfig config;
   config.source = path;
   if (!root.has("excluded_parts")) return config;
-  for (const model::JsonField& part : root["excluded_parts"].elements()) {
-    const std::string name = part.text();
-    if (!model.parts.count(name)) {
-      std::vector<std::string> known;
-      for (const auto& entry : model.parts) known.push_back(entry.first);
-      throw part.error("'" + name + "' is not a part of model " + model.name + " (known: " + model::known_names(known) +
-                       ")");
-    }
-    config.excluded_parts.push_back(name);
-  }
+  for (const model::JsonField& part : root["excluded_parts"].elements())
+    if (model::config_part(model, part.text(), path, part.path())) config.excluded_parts.push_back(part.text());
   return config;
 }
 

@@ -203,11 +203,27 @@ TEST(PartBoxes, RejectMeshesAndGroupsThatDoNotFitTheModel) {
             "fit.ply: the registration has 10 vertices; model 'cuboids' has 16 (full resolution) and 8 (low "
             "resolution): is it a registration with this model?");
   options.groups = {{"trunk", {"Trunk"}}, {"leg", {"Lge"}}};
+  options.groups_source = "postclean.json";
   EXPECT_EQ(message_of([&] { part_boxes(scene.mesh, scene.model, options); }),
-            "fit.ply: key 'groups.leg': part 'Lge' is not a part of model 'cuboids' (parts: Empty, Leg, Trunk)");
-  options.groups = {{"trunk", {"Trunk"}}};
-  EXPECT_EQ(message_of([&] { part_boxes(scene.mesh, scene.model, options); }),
-            "fit.ply: part 'Leg' of model 'cuboids' is in no box group: its points would all be dropped");
+            "postclean.json: key 'groups.leg': unknown part 'Lge' of model 'cuboids' (known: Empty, Leg, Trunk)");
+}
+
+TEST(PartBoxes, SkipVarenPartsTheModelLacksAndBoxUngroupedParts) {
+  const Scene scene = two_part_scene();
+  PostcleanOptions options = two_group_options();
+  const std::vector<OrientedBox> grouped = part_boxes(scene.mesh, scene.model, options);
+  // A VAREN part the model lacks leaves its group; the group left empty is dropped.
+  options.groups = {{"trunk", {"Trunk", "LScapula"}}, {"head", {"Head"}}};
+  const std::vector<OrientedBox> boxes = part_boxes(scene.mesh, scene.model, options);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_EQ(boxes[0].name, "trunk");
+  // The ungrouped part gets a box of its own, the box its one-part group had.
+  EXPECT_EQ(boxes[1].name, "Leg");
+  for (const OrientedBox& box : grouped) {
+    const OrientedBox& same = box.name == "trunk" ? boxes[0] : boxes[1];
+    EXPECT_TRUE(same.center.isApprox(box.center, 1e-12)) << box.name;
+    EXPECT_TRUE(same.half_extents.isApprox(box.half_extents, 1e-12)) << box.name;
+  }
 }
 
 TEST(PostcleanScan, RejectsEmptyAndNonFiniteScansAndFacelessRegistrations) {

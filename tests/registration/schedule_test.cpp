@@ -55,8 +55,12 @@ TEST(Schedule, UnknownJointTermOrKeyFailsNamingFileAndKey) {
   const model::BodyModel model = varen_named_model();
   json doc = minimal();
   doc["joint_prior_weights"]["Trunk"] = 1;
-  EXPECT_EQ(error_of(doc, model),
-            "s.json: key 'joint_prior_weights.Trunk': unknown joint 'Trunk' (not a body joint of model random-small)");
+  EXPECT_EQ(error_of(doc, model).rfind(
+                "s.json: key 'joint_prior_weights.Trunk': unknown joint 'Trunk' of model 'random-small' (known: Pelvis, "
+                "Spine,",
+                0),
+            0u)
+      << error_of(doc, model);
   doc = minimal();
   doc["stages"][1]["free"].push_back("LHorn");
   EXPECT_NE(error_of(doc, model).find("key 'stages[1].free': unknown joint 'LHorn'"), std::string::npos);

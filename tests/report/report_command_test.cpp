@@ -117,7 +117,7 @@ TEST_F(EvalReportCommands, UnknownPartNameIsOneErrorAndNoOutput) {
                                tree_.path("eval-config.json"));
     EXPECT_EQ(run.status, 1) << command;
     EXPECT_EQ(run.output.rfind("error: ", 0), 0u) << run.output;
-    EXPECT_NE(run.output.find("'Hooves' is not a part"), std::string::npos) << run.output;
+    EXPECT_NE(run.output.find("unknown part 'Hooves' of model"), std::string::npos) << run.output;
     EXPECT_FALSE(fs::exists(fs::path(out_) / "eval.json"));
     EXPECT_FALSE(fs::exists(fs::path(out_) / "eval.csv"));
     EXPECT_FALSE(fs::exists(fs::path(out_) / "report.html"));

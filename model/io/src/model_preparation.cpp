@@ -26,7 +26,8 @@ struct ModelConventions {
 ModelConventions read_conventions(const std::string& path) {
   const nlohmann::json document = read_json_file(path);
   const JsonField root(document, path);
-  root.expect_keys({"axes", "low_res_prefix"});
+  root.expect_keys({"varen_names", "axes", "low_res_prefix"});
+  if (root.has("varen_names")) root["varen_names"].texts();
   ModelConventions conventions;
   const JsonField axes = root["axes"];
   axes.expect_keys({"up", "forward", "max_axis_angle_deg"});

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "varen/model/error.h"
+#include "varen/model/io/config_names.h"
 #include "varen/model/io/json_config.h"
 #include "varen/registration/vertex_error.h"
 
@@ -24,17 +25,11 @@ EvaluationConfig read_evaluation_config(const std::string& path) {
 }
 
 std::vector<int> evaluation_vertices(const model::BodyModel& model, const EvaluationConfig& config) {
-  for (size_t i = 0; i < config.exclude_parts.size(); ++i) {
-    const std::string& name = config.exclude_parts[i];
-    if (model.parts.count(name) == 0) {
-      std::vector<std::string> known;
-      for (const auto& [other, ids] : model.parts) known.push_back(other);
-      throw key_error(
-          config.source, "exclude_parts[" + std::to_string(i) + "]",
-          "'" + name + "' is not a part of model '" + model.name + "' (known: " + model::known_names(known) + ")");
-    }
-  }
-  std::vector<int> kept = registration::vertices_outside_parts(model, config.exclude_parts);
+  std::vector<std::string> excluded;
+  for (size_t i = 0; i < config.exclude_parts.size(); ++i)
+    if (model::config_part(model, config.exclude_parts[i], config.source, "exclude_parts[" + std::to_string(i) + "]"))
+      excluded.push_back(config.exclude_parts[i]);
+  std::vector<int> kept = registration::vertices_outside_parts(model, excluded);
   if (kept.empty()) throw key_error(config.source, "exclude_parts", "leaves no vertex of model '" + model.name + "'");
   return kept;
 }

@@ -33,9 +33,12 @@ struct BoxGroup {
 
 struct PostcleanOptions {
   // The boxes. The shipped set (share/configs/postclean.json, read_postclean_config) covers
-  // every part of the VAREN joint tree in 13 groups. Every non-empty part of the model must be
-  // in a group: a part without a box would lose all its points.
+  // every part of the VAREN joint tree in 13 groups. A VAREN part the model lacks is left out of
+  // its group (model/io/config_names.h), a group left with no part is dropped, and a non-empty
+  // part of the model in no group gets a box of its own, so no part loses its points.
   std::vector<BoxGroup> groups;
+  // The config file the groups came from, named when one of their parts is skipped or unknown.
+  std::string groups_source;
   // Distance (metres) each box grows by on every side. Covers the scan noise, the registration
   // error and the surface between neighbouring groups; larger keeps more of what stands close to
   // the horse (a rope by the head).
@@ -92,10 +95,11 @@ struct PostcleanResult {
   double seconds = 0.0;
 };
 
-// The boxes of `registration` for `groups`, inflated by `margin`. Throws varen::Error naming
-// options.registration_source when the mesh has neither the model's V nor its low-resolution
-// vertex count, a group names a part the model lacks, a non-empty part is in no group, or a group
-// has no vertex at the mesh's resolution.
+// The boxes of `registration` for `groups` (and one per ungrouped part, see PostcleanOptions),
+// inflated by `margin`. Throws varen::Error naming options.registration_source when the mesh has
+// neither the model's V nor its low-resolution vertex count, and naming options.groups_source
+// when a group names a part that is neither the model's nor VAREN's, or has no vertex at the
+// mesh's resolution.
 std::vector<OrientedBox> part_boxes(const model::TriangleMesh& registration, const model::BodyModel& model,
                                     const PostcleanOptions& options);
 

@@ -34,9 +34,11 @@ struct QualityConfig {
   std::vector<PartGroup> groups;
 };
 
-// Reads and checks a config for `model`. Throws varen::Error naming `path` and the key (e.g.
-// "groups[2].parts[0]") on invalid JSON or a repeated key (json_config.h), an unknown key, a part the model lacks
-// (listing the known ones), a group without vertices, a wrong type, or a value out of range.
+// Reads and checks a config for `model`. A VAREN part the model lacks is left out of its group,
+// and a group left with no part is dropped (model/io/config_names.h). Throws varen::Error naming
+// `path` and the key (e.g. "groups[2].parts[0]") on invalid JSON or a repeated key (json_config.h), an
+// unknown key, a part that is neither the model's nor VAREN's (listing the model's), a group
+// without vertices, a wrong type, or a value out of range.
 QualityConfig read_quality_config(const std::string& path, const model::BodyModel& model);
 QualityConfig parse_quality_config(const nlohmann::json& document, const std::string& source,
                                    const model::BodyModel& model);

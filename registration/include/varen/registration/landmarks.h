@@ -17,7 +17,9 @@ namespace varen::registration {
 
 using Landmarks = std::map<std::string, Eigen::Vector3d>;  // Name -> point (metres).
 
-// Reads a one-scan landmark file. When `model` is given, every name must be one of its landmarks.
+// Reads a one-scan landmark file. When `model` is given, every name must be one of its landmarks,
+// except a landmark of share/configs/landmarks.json the model cannot place, which is left out and
+// reported once (model/io/config_names.h).
 // Throws varen::Error naming the file and the key on: a missing file, invalid JSON or a repeated key (json_config.h),
 // an unknown unit or landmark name, a coordinate list that is not three finite numbers.
 Landmarks read_landmarks(const std::string& path, const model::BodyModel* model = nullptr);

@@ -20,8 +20,9 @@ struct VertexErrorConfig {
 };
 
 // Reads { "excluded_parts": ["LEar", ...], "description": "..." }. Throws varen::Error naming `path`
-// and the key for invalid JSON or a repeated key (json_config.h), an unknown key, or a name that is not a part of
-// `model`.
+// and the key for invalid JSON or a repeated key (json_config.h), an unknown key, or a name that is
+// neither a part of `model` nor VAREN's; a VAREN part the model lacks is left out
+// (model/io/config_names.h).
 VertexErrorConfig read_vertex_error_config(const std::string& path, const model::BodyModel& model);
 
 // share/configs/vertex_error.json in the source tree.

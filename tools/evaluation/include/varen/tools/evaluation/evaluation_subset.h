@@ -27,8 +27,9 @@ std::string default_evaluation_config_path();
 EvaluationConfig read_evaluation_config(const std::string& path);
 
 // Ascending ids of the vertices of `model` that lie in none of the excluded parts (vertices in no
-// part are kept). Throws varen::Error naming the config file and the key `exclude_parts[i]` and
-// listing the model's parts when a name is not a part of `model`, or when nothing is left.
+// part are kept); a VAREN part the model lacks excludes nothing (model/io/config_names.h). Throws
+// varen::Error naming the config file and the key `exclude_parts[i]` and listing the model's parts
+// when a name is neither a part of `model` nor VAREN's, or when nothing is left.
 std::vector<int> evaluation_vertices(const model::BodyModel& model, const EvaluationConfig& config);
 
 }  // namespace varen::tools
