@@ -93,7 +93,7 @@ CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options
                                  -result.floor.band_height
                              ? PointFate::BelowFloor
                              : PointFate::Floor;
-    if (static_cast<int>(alive.size()) < options.resample.points)
+    if (static_cast<int>(alive.size()) < options.resample.points && !options.resample.allow_fewer)
       throw file_error(source, "only " + std::to_string(alive.size()) + " of " + std::to_string(raw.size()) +
                                    " points lie above the floor, fewer than the " +
                                    std::to_string(options.resample.points) + " requested: an all-floor scan?");

@@ -19,12 +19,12 @@ ResampleResult resample_evenly(const model::PointCloud& cloud, const ResampleOpt
   const int n = static_cast<int>(cloud.size());
   if (options.points <= 0)
     throw Error("resampling: the number of points must be positive, got " + std::to_string(options.points));
-  if (n < options.points)
+  if (n < options.points && !options.allow_fewer)
     throw OptionError(Error("only " + std::to_string(n) + " points are left after cleaning, fewer than the " +
                             std::to_string(options.points) + " requested"),
                       "points");
   ResampleResult result;
-  if (n == options.points) {
+  if (n <= options.points) {
     result.kept.resize(static_cast<std::size_t>(n));
     std::iota(result.kept.begin(), result.kept.end(), 0);
     result.occupied_voxels = n;

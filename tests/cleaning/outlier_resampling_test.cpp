@@ -55,6 +55,11 @@ TEST(Resampling, ExactCountEvenlySpreadAndDeterministic) {
   EXPECT_NE(resample_evenly(cloud, options).kept, a.kept);
   options.points = static_cast<int>(cloud.size()) + 1;
   EXPECT_THROW(resample_evenly(cloud, options), Error);
+  // A batch run keeps every point of a cloud short of the count instead.
+  options.allow_fewer = true;
+  const ResampleResult all = resample_evenly(cloud, options);
+  ASSERT_EQ(all.kept.size(), cloud.size());
+  for (size_t i = 0; i < all.kept.size(); ++i) EXPECT_EQ(all.kept[i], static_cast<int>(i));
 }
 
 TEST(NormalEstimation, CapsuleNormalsPointOutwards) {

@@ -180,6 +180,13 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     const cleaning::CleanResult clean = cleaning::clean_scan(raw, clean_options);
     clock.stop("clean");
     out.metrics["clean"] = cleaning::clean_report(clean);
+    const bool short_scan = static_cast<int>(clean.cloud.size()) < context.config.scan_points;
+    if (short_scan)
+      out.metrics["flags"].push_back(
+          {{"name", kTooFewPointsFlag},
+           {"reason", "the cleaning kept " + std::to_string(clean.cloud.size()) +
+                          " horse points, fewer than scan_points " + std::to_string(context.config.scan_points) +
+                          ": cleaned.ply and scan.ply hold them all"}});
     clock.start();
     const FitAttempt attempt = fit(clean.cloud);
     clock.stop("fit");
@@ -229,7 +236,7 @@ ItemResult register_scan(const BatchContext& context, const std::string& scan_pa
     out.metrics["postclean"] = post.report;
     if (!post.flag_reason.empty())
       out.metrics["flags"].push_back({{"name", "scan_far_from_mesh"}, {"reason", post.flag_reason}});
-    if (!post.too_few_reason.empty())
+    if (!post.too_few_reason.empty() && !short_scan)
       out.metrics["flags"].push_back({{"name", kTooFewPointsFlag}, {"reason", post.too_few_reason}});
     out.ok = true;
     out.params = attempt.result.params;
@@ -329,6 +336,8 @@ StepOptions step_options(const RegisterConfig& config, int threads_per_job) {
   StepOptions steps;
   steps.clean.resample.points = config.scan_points;
   steps.clean.resample.seed = config.clean_seed;
+  // A scan whose horse is a few points short is registered and flagged too_few_points.
+  steps.clean.resample.allow_fewer = true;
   steps.refine = config.refine;
   if (config.personal_shape) steps.personal_shape = *config.personal_shape;
   steps.postclean = config.postclean;

@@ -63,7 +63,7 @@ enum class PointFate : std::uint8_t {
 const char* point_fate_name(PointFate fate);
 
 struct CleanResult {
-  model::PointCloud cloud;          // Exactly options.resample.points points, with normals.
+  model::PointCloud cloud;          // options.resample.points points (fewer only with allow_fewer), with normals.
   std::vector<int> source_indices;  // Raw index of each point of `cloud`.
   std::vector<PointFate> fate;      // Per raw point.
   FloorResult floor;
@@ -84,8 +84,8 @@ struct CleanResult {
 // Cleans one raw frame. Throws varen::Error naming options.source when: the scan is empty; a
 // coordinate is NaN or infinite; its extent is implausible (varen::OptionError on "units" when
 // options.units could be the cause, see CleanOptions::units); fewer points than
-// requested lie above the floor (an all-floor scan); no cluster has a horse's size; or fewer
-// points than requested remain. A scan without a floor is cleaned without that step and carries a "no_floor" warning.
+// requested lie above the floor (an all-floor scan) or remain at the end, unless
+// options.resample.allow_fewer; or no cluster has a horse's size. A scan without a floor is cleaned without that step and carries a "no_floor" warning.
 CleanResult clean_scan(const model::PointCloud& raw, const CleanOptions& options = {});
 
 }  // namespace varen::cleaning

@@ -21,17 +21,21 @@ struct ResampleOptions {
   // Stop the voxel search when the occupied count is within this fraction above `points`.
   double tolerance = 0.05;
   int max_iterations = 12;
+  // A cloud of fewer than `points` points: false throws, true keeps every point (a batch run
+  // registers such a scan and flags it, rather than losing the frame).
+  bool allow_fewer = false;
 };
 
 struct ResampleResult {
-  std::vector<int> kept;    // Indices of the input points chosen, ascending; exactly `points`.
+  std::vector<int> kept;    // Indices of the input points chosen, ascending; exactly `points`
+                            // (every point when allow_fewer and the cloud has fewer).
   double voxel_size = 0.0;  // Voxel edge used (metres).
   int occupied_voxels = 0;  // Voxels occupied at that edge (>= points).
   double seconds = 0.0;
 };
 
 // Throws varen::Error when the cloud has fewer than `points` points (no way to produce N
-// distinct points) or `points` is not positive.
+// distinct points) unless options.allow_fewer, or when `points` is not positive.
 ResampleResult resample_evenly(const model::PointCloud& cloud, const ResampleOptions& options = {});
 
 }  // namespace varen::cleaning
