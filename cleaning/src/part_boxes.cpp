@@ -75,6 +75,9 @@ std::vector<OrientedBox> part_boxes(const model::TriangleMesh& registration, con
   for (const auto& [part, ids] : model.parts)
     if (!ids.empty() && grouped.count(part) == 0) groups.push_back({part, {part}});
 
+  // A model without parts (an SMPL-family pickle with none): one box around the whole mesh.
+  if (groups.empty()) return {principal_box("whole", registration.vertices, options.margin)};
+
   std::vector<OrientedBox> boxes;
   boxes.reserve(groups.size());
   for (const BoxGroup& group : groups) {

@@ -208,6 +208,20 @@ TEST(PartBoxes, RejectMeshesAndGroupsThatDoNotFitTheModel) {
             "postclean.json: key 'groups.leg': unknown part 'Lge' of model 'cuboids' (known: Empty, Leg, Trunk)");
 }
 
+TEST(PartBoxes, AModelWithoutPartsGetsOneBoxAroundTheWholeMesh) {
+  Scene scene = two_part_scene();
+  scene.model.parts.clear();
+  PostcleanOptions options = two_group_options();
+  options.groups = {{"trunk", {"Pelvis", "Spine"}}};
+  ::testing::internal::CaptureStderr();
+  const std::vector<OrientedBox> boxes = part_boxes(scene.mesh, scene.model, options);
+  ::testing::internal::GetCapturedStderr();
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].name, "whole");
+  for (Eigen::Index v = 0; v < scene.mesh.vertices.rows(); ++v)
+    EXPECT_TRUE(boxes[0].contains(scene.mesh.vertices.row(v).transpose())) << v;
+}
+
 TEST(PartBoxes, SkipVarenPartsTheModelLacksAndBoxUngroupedParts) {
   const Scene scene = two_part_scene();
   PostcleanOptions options = two_group_options();

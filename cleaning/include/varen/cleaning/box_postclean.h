@@ -35,7 +35,8 @@ struct PostcleanOptions {
   // The boxes. The shipped set (share/configs/postclean.json, read_postclean_config) covers
   // every part of the VAREN joint tree in 13 groups. A VAREN part the model lacks is left out of
   // its group (model/io/config_names.h), a group left with no part is dropped, and a non-empty
-  // part of the model in no group gets a box of its own, so no part loses its points.
+  // part of the model in no group gets a box of its own, so no part loses its points; a model
+  // with no part at all gets one box around the whole mesh.
   std::vector<BoxGroup> groups;
   // The config file the groups came from, named when one of their parts is skipped or unknown.
   std::string groups_source;
