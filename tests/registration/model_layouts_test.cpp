@@ -8,12 +8,14 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "model/scratch_dir.h"
 #include "support/cli_run.h"
 #include "support/default_horse.h"
 #include "support/hsmal_layout.h"
+#include "varen/model/io/atomic_file.h"
 #include "varen/cleaning/box_postclean.h"
 #include "varen/model/error.h"
 #include "varen/model/io/config_names.h"
@@ -130,10 +132,20 @@ TEST(ModelLayouts, ShippedConfigsSkipTheScapulaeOfAnHsmalPickleOnceEach) {
   const model::BodyModel hsmal = load_with_prefix(path);
   EXPECT_EQ(hsmal.num_joints(), 36);
   EXPECT_FALSE(hsmal.has_muscles());
+  const std::vector<std::string> scapulae = {"LScapula", "RScapula"};
+  EXPECT_EQ(model::missing_varen_joints(hsmal), scapulae);
+  EXPECT_EQ(model::missing_varen_parts(hsmal), scapulae);
+  EXPECT_TRUE(model::missing_varen_joints(testing::built_default_horse()).empty());
+  EXPECT_TRUE(model::missing_varen_parts(testing::built_default_horse()).empty());
   expect_configs_resolve_as_on_the_default(hsmal, {"LScapula", "RScapula"}, {"withers"});
   // Read again, as a run does for every frame: nothing more is reported.
   expect_configs_resolve_as_on_the_default(hsmal, {"LScapula", "RScapula"}, {"withers"});
   const std::string warnings = ::testing::internal::GetCapturedStderr();
+  // `varen model info` lists what the configs will skip.
+  ASSERT_EQ(testing::run_varen("model info --model " + path + " --low-res-vertices 3596", scratch.path()), 0);
+  const nlohmann::json info = nlohmann::json::parse(read_file(scratch.file("stdout.txt")));
+  EXPECT_EQ(info["varen_names_missing"]["joints"], nlohmann::json(scapulae));
+  EXPECT_EQ(info["varen_names_missing"]["parts"], nlohmann::json(scapulae));
   for (const std::string config : {"tracking.json", "prototype.json", "postclean.json"}) {
     const std::string kind = config == "postclean.json" ? "part" : "joint";
     for (const std::string joint : {"LScapula", "RScapula"}) {

@@ -10,6 +10,7 @@
 #include "output_check.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/config_names.h"
 #include "varen/model/io/float_range.h"
 #include "varen/model/io/mesh_io.h"
 #include "varen/model/io/model_files.h"
@@ -54,6 +55,8 @@ json model_summary(const model::PreparedModel& prepared, const std::string& path
         {"skipped", prepared.skipped_landmarks},
         {"direction_rules_skipped", prepared.direction_rules_skipped}}},
       {"parts", parts},
+      {"varen_names_missing",
+       {{"joints", model::missing_varen_joints(body)}, {"parts", model::missing_varen_parts(body)}}},
       {"muscles", body.has_muscles() ? body.muscles->num_muscles() : 0},
       {"correctives", {{"pose_blend_shapes", body.has_pose_blend_shapes()}, {"muscle_deformer", body.has_muscles()}}}};
 }

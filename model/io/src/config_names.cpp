@@ -12,13 +12,18 @@
 namespace varen::model {
 namespace {
 
-const std::set<std::string>& varen_names() {
-  static const std::set<std::string> names = [] {
+// In the conventions file's order.
+const std::vector<std::string>& varen_name_list() {
+  static const std::vector<std::string> names = [] {
     const std::string path = shipped_model_conventions_path();
     const nlohmann::json document = read_json_file(path);
-    const std::vector<std::string> list = JsonField(document, path)["varen_names"].texts();
-    return std::set<std::string>(list.begin(), list.end());
+    return JsonField(document, path)["varen_names"].texts();
   }();
+  return names;
+}
+
+const std::set<std::string>& varen_names() {
+  static const std::set<std::string> names(varen_name_list().begin(), varen_name_list().end());
   return names;
 }
 
@@ -52,6 +57,21 @@ std::string unknown_name(const std::string& kind, const std::string& name, const
 }  // namespace
 
 bool is_varen_name(const std::string& name) { return varen_names().count(name) > 0; }
+
+std::vector<std::string> missing_varen_joints(const BodyModel& model) {
+  const std::set<std::string> joints(model.joint_names.begin(), model.joint_names.end());
+  std::vector<std::string> missing;
+  for (const std::string& name : varen_name_list())
+    if (!joints.count(name)) missing.push_back(name);
+  return missing;
+}
+
+std::vector<std::string> missing_varen_parts(const BodyModel& model) {
+  std::vector<std::string> missing;
+  for (const std::string& name : varen_name_list())
+    if (!model.parts.count(name)) missing.push_back(name);
+  return missing;
+}
 
 int config_joint(const BodyModel& model, const std::string& name, const std::string& source, const std::string& key) {
   for (size_t j = 0; j < model.joint_names.size(); ++j)

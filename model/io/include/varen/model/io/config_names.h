@@ -24,6 +24,11 @@ namespace varen::model {
 // conventions file when it cannot be read.
 bool is_varen_name(const std::string& name);
 
+// VAREN's joint names that `model` has no joint for, and VAREN's part names it has no part for,
+// in VAREN's order: what the configs will skip on this model (`varen model info`).
+std::vector<std::string> missing_varen_joints(const BodyModel& model);
+std::vector<std::string> missing_varen_parts(const BodyModel& model);
+
 // The index of joint `name` in `model` for the config entry at `key` of file `source`; -1 when
 // the model lacks it and it is a VAREN name (reported once, see above). Throws varen::Error
 // naming `source` and `key`, and listing the model's joints, for any other name the model lacks.
