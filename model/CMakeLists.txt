@@ -3,6 +3,7 @@
 # queries that of model/spatial/.
 varen_module(varen_model
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE_DEPS Threads::Threads)
+  PRIVATE_DEPS Threads::Threads
+  PRECOMPILE_HEADERS ${VAREN_MODEL_HEADERS})
 add_subdirectory(io)
 add_subdirectory(spatial)

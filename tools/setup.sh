@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One-command setup on a fresh Debian 12 machine: installs the Debian packages the toolkit
-# needs (only those missing), configures and builds into build/ (Release), and builds the
-# default horse model. Safe to run again; it then only rebuilds what changed.
+# needs (only those missing), configures build/ (Release), builds the `varen` CLI and what it links
+# (the tests and benchmarks are left to tools/test.sh), the default horse model and the example
+# dataset. Safe to run again; it then only rebuilds what changed.
 # --test-tools also installs what only tests use: Slurm and munge for the cluster test
 # (tests/cluster/; without them it is skipped), chromium, node and npm for the browser tests
 # (tests/browser/; without chromium they are skipped) and their npm packages. Without it, setup
@@ -40,7 +41,7 @@ fi
 
 jobs="$(nproc)"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build" -j "$jobs"
+cmake --build "$build" -j "$jobs" --target varen
 if [ -x "$root/tools/scripts/build-default-model.sh" ]; then
   "$root/tools/scripts/build-default-model.sh" "$build"
 fi

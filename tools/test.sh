@@ -1,14 +1,20 @@
 #!/usr/bin/env bash
-# Runs the test suite of the build in build/ (tools/setup.sh makes it). Extra arguments go to
-# ctest, e.g. `tools/test.sh -R Jacobian` or `tools/test.sh -L slow` for the long runs that are
+# Builds the tests and benchmarks of the build in build/ (tools/setup.sh makes it and builds only
+# the CLI; this is a no-op when they are up to date), then runs the test suite. Extra arguments go
+# to ctest, e.g. `tools/test.sh -R Jacobian` or `tools/test.sh -L slow` for the long runs that are
 # excluded by default.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${VAREN_BUILD_DIR:-$root/build}"
-if [ ! -f "$build/CTestTestfile.cmake" ]; then
+if [ ! -f "$build/CMakeCache.txt" ]; then
   echo "test: no build in $build; run tools/setup.sh first" >&2
   exit 1
 fi
+if [ ! -f "$build/CTestTestfile.cmake" ]; then
+  echo "test: $build is configured with VAREN_BUILD_TESTS=OFF; no tests to run" >&2
+  exit 1
+fi
+cmake --build "$build" -j "$(nproc)"
 label_filter=(-LE 'slow|fuzz')
 for argument in "$@"; do
   case "$argument" in -L|-LE|--label-regex|--label-exclude) label_filter=() ;; esac
