@@ -32,7 +32,6 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
-include(VarenPrecompiledHeaders)
 include(VarenModule)
 include(VarenEmbed)
 

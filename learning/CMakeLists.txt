@@ -5,5 +5,4 @@
 # distances (tools/evaluation).
 varen_module(varen_learning
   PUBLIC_DEPS varen_evaluation varen_batch varen_builder varen_cleaning varen_model_io varen_model
-  PRIVATE_DEPS Threads::Threads
-  PRECOMPILE_HEADERS ${VAREN_MODEL_HEADERS})
+  PRIVATE_DEPS Threads::Threads)

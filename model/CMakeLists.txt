@@ -3,7 +3,6 @@
 # queries that of model/spatial/.
 varen_module(varen_model
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE_DEPS Threads::Threads
-  PRECOMPILE_HEADERS ${VAREN_MODEL_HEADERS})
+  PRIVATE_DEPS Threads::Threads)
 add_subdirectory(io)
 add_subdirectory(spatial)

@@ -9,12 +9,10 @@ if(support_sources)
   target_link_libraries(varen_test_support PUBLIC varen_tools GTest::gtest)
   target_compile_definitions(varen_test_support PUBLIC
     VAREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VAREN_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  varen_precompile_headers(varen_test_support ${VAREN_MODEL_HEADERS})
   set(VAREN_TEST_SUPPORT varen_test_support)
 endif()
 
 # One GoogleTest binary per module folder; a new *_test.cpp file joins its binary without edits here.
-# A binary of a few files is not worth a precompiled header: making it costs about what it saves.
 function(varen_module_tests folder)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   if(NOT sources)
@@ -27,10 +25,6 @@ function(varen_module_tests folder)
   target_compile_definitions(${target} PRIVATE
     VAREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VAREN_BINARY_DIR="${PROJECT_BINARY_DIR}"
     VAREN_CLI="$<TARGET_FILE:varen>")
-  list(LENGTH sources source_count)
-  if(source_count GREATER_EQUAL 5)
-    varen_precompile_headers(${target} <gtest/gtest.h> ${VAREN_MODEL_HEADERS} ${VAREN_JSON_HEADERS})
-  endif()
   add_dependencies(${target} varen)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
 endfunction()

@@ -19,6 +19,5 @@ target_link_libraries(varen_tools INTERFACE varen_learning varen_annotate varen_
 file(GLOB VAREN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(varen ${VAREN_CLI_SOURCES})
 target_link_libraries(varen PRIVATE varen_tools CLI11::CLI11 Threads::Threads)
-varen_precompile_headers(varen ${VAREN_MODEL_HEADERS} ${VAREN_JSON_HEADERS} <CLI/CLI.hpp>)
 # The CLI sits at the top of the build tree so README commands read `build/varen ...`.
 set_target_properties(varen PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

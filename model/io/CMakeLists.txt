@@ -2,5 +2,4 @@
 # meshes, params JSON, the toolkit's model archive and the default-model lookup.
 varen_module(varen_model_io
   PUBLIC_DEPS varen_model
-  PRIVATE_DEPS ZLIB::ZLIB OpenMeshCore OpenMeshTools Threads::Threads
-  PRECOMPILE_HEADERS ${VAREN_MODEL_HEADERS})
+  PRIVATE_DEPS ZLIB::ZLIB OpenMeshCore OpenMeshTools Threads::Threads)

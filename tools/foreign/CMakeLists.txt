@@ -3,5 +3,4 @@
 # layout scanned by the capture simulator (`varen synth dataset --foreign`).
 varen_module(varen_foreign
   PUBLIC_DEPS varen_simulator varen_builder varen_geometry varen_registration varen_model_io varen_model
-  PRIVATE_DEPS Threads::Threads
-  PRECOMPILE_HEADERS ${VAREN_MODEL_HEADERS} ${VAREN_JSON_HEADERS})
+  PRIVATE_DEPS Threads::Threads)

@@ -2,5 +2,4 @@
 # motions, and whole simulated datasets with their ground truth.
 varen_module(varen_simulator
   PUBLIC_DEPS varen_geometry varen_registration varen_model_io varen_model
-  PRIVATE_DEPS Threads::Threads
-  PRECOMPILE_HEADERS ${VAREN_MODEL_HEADERS})
+  PRIVATE_DEPS Threads::Threads)
