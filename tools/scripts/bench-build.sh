@@ -4,6 +4,7 @@
 # "Building"). BUILD_DIR must not exist (a fresh build is the point). Extra arguments go to
 # `cmake --build`, e.g. `--target varen` for what tools/setup.sh builds.
 #   tools/scripts/bench-build.sh BUILD_DIR [--target T ...]
+# Needs GNU time (/usr/bin/time, Debian package `time`).
 # Prints the configure and build wall and CPU (user + sys) times and the 15 costliest calls;
 # the per-call log (user sys wall, comma-separated, then the command) is BUILD_DIR/compile-times.log.
 set -euo pipefail
