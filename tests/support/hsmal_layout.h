@@ -12,8 +12,9 @@ namespace varen::testing {
 
 // `model` without the joints `removed` (names of non-root joints): each one's skinning weights go
 // to its parent, its part's vertices join its parent's part, its children hang from its parent
-// and its regressor row is dropped. The muscle deformer and muscle labels are dropped too. The
-// rest surface is unchanged, and so is every other joint's rest position. Throws varen::Error
+// and its regressor row is dropped. The pose correctives (muscle deformer and labels, pose blend
+// shapes) are dropped too, since they are features of the removed joints' rotations. The rest
+// surface is unchanged, and so is every other joint's rest position. Throws varen::Error
 // for a name that is not a non-root joint of `model`.
 model::BodyModel without_joints(const model::BodyModel& model, const std::vector<std::string>& removed);
 
