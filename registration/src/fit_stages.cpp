@@ -161,10 +161,10 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
     problem.AddResidualBlock(new ShapePriorCost(blocks.num_betas(), stage.weights.shape_prior), nullptr,
                              blocks.betas());
   for (int j : stage.free_joints) {
-    const double weight = stage.weights.pose_prior * fit.schedule.joint_prior_weights[static_cast<size_t>(j)];
-    if (weight > 0.0)
+    const Eigen::Vector3d weights = stage.weights.pose_prior * fit.schedule.joint_prior_weights[static_cast<size_t>(j)];
+    if (weights.maxCoeff() > 0.0)
       problem.AddResidualBlock(
-          new PosePriorCost(fit.reference_pose.row(j - 1).transpose(), weight, fit.schedule.pose_prior_epsilon),
+          new PosePriorCost(fit.reference_pose.row(j - 1).transpose(), weights, fit.schedule.pose_prior_epsilon),
           nullptr, blocks.joint(j));
   }
   if (problem.NumResidualBlocks() == 0) return 0;

@@ -20,16 +20,16 @@ class ShapePriorCost : public ceres::CostFunction {
   double scale_;
 };
 
-// r_c = sqrt(weight) * r(x_c - reference_c), c = 0..2, on one joint's 3-vector block.
+// r_c = sqrt(weight_c) * r(x_c - reference_c), c = 0..2, on one joint's 3-vector block.
 class PosePriorCost : public ceres::CostFunction {
  public:
   // `epsilon` (radians) is where the penalty turns from quadratic to linear; must be > 0.
-  PosePriorCost(const Eigen::Vector3d& reference, double weight, double epsilon);
+  PosePriorCost(const Eigen::Vector3d& reference, const Eigen::Vector3d& weights, double epsilon);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
   Eigen::Vector3d reference_;
-  double scale_;
+  Eigen::Vector3d scale_;
   double epsilon_;
 };
 

@@ -31,10 +31,10 @@ bool ShapePriorCost::Evaluate(double const* const* parameters, double* residuals
   return true;
 }
 
-PosePriorCost::PosePriorCost(const Eigen::Vector3d& reference, double weight, double epsilon)
-    : reference_(reference), scale_(std::sqrt(weight)), epsilon_(epsilon) {
+PosePriorCost::PosePriorCost(const Eigen::Vector3d& reference, const Eigen::Vector3d& weights, double epsilon)
+    : reference_(reference), scale_(weights.cwiseMax(0.0).cwiseSqrt()), epsilon_(epsilon) {
   if (!(epsilon > 0.0)) throw Error("PosePriorCost: epsilon must be > 0");
-  if (!(weight >= 0.0)) throw Error("PosePriorCost: weight must be >= 0");
+  if (!(weights.array() >= 0.0).all()) throw Error("PosePriorCost: weights must be >= 0");
   mutable_parameter_block_sizes()->push_back(3);
   set_num_residuals(3);
 }
@@ -42,10 +42,10 @@ PosePriorCost::PosePriorCost(const Eigen::Vector3d& reference, double weight, do
 bool PosePriorCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
   for (int c = 0; c < 3; ++c) {
     const double d = parameters[0][c] - reference_[c];
-    residuals[c] = scale_ * smooth_l1_residual(d, epsilon_);
+    residuals[c] = scale_[c] * smooth_l1_residual(d, epsilon_);
     if (jacobians && jacobians[0]) {
       for (int k = 0; k < 3; ++k) jacobians[0][3 * c + k] = 0.0;
-      jacobians[0][3 * c + c] = scale_ * smooth_l1_residual_derivative(d, epsilon_);
+      jacobians[0][3 * c + c] = scale_[c] * smooth_l1_residual_derivative(d, epsilon_);
     }
   }
   return true;

@@ -132,16 +132,24 @@ Schedule parse_schedule(const json& document, const std::string& source, const m
        "acceptance"});
   Schedule schedule;
   schedule.source = source;
-  schedule.joint_prior_weights.assign(static_cast<size_t>(model.num_joints()), 1.0);
+  schedule.joint_prior_weights.assign(static_cast<size_t>(model.num_joints()), Eigen::Vector3d::Ones());
   if (root.has("pose_prior_epsilon")) {
     schedule.pose_prior_epsilon = number_at_least(root["pose_prior_epsilon"], 0.0);
     if (schedule.pose_prior_epsilon == 0.0) throw root["pose_prior_epsilon"].error("must be > 0");
   }
   if (root.has("joint_prior_weights")) {
     const JsonField weights = root["joint_prior_weights"];
-    if (!weights.value().is_object()) throw weights.error("expected an object of joint name -> weight");
+    if (!weights.value().is_object())
+      throw weights.error("expected an object of joint name -> weight or [x, y, z] weights");
     for (const auto& [name, weight] : weights.members()) {
-      const double value = number_at_least(weight, 0.0);
+      Eigen::Vector3d value;
+      if (weight.value().is_array()) {
+        const std::vector<JsonField> axes = weight.elements();
+        if (axes.size() != 3) throw weight.error("expected a number or [x, y, z], got " + weight.value().dump());
+        for (int c = 0; c < 3; ++c) value[c] = number_at_least(axes[static_cast<size_t>(c)], 0.0);
+      } else {
+        value.setConstant(number_at_least(weight, 0.0));
+      }
       if (const int j = body_joint(model, name, weight); j > 0) schedule.joint_prior_weights[static_cast<size_t>(j)] = value;
     }
   }

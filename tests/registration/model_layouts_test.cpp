@@ -41,9 +41,9 @@ model::BodyModel load_with_prefix(const std::string& path) {
   return model::load_prepared_model(path, options).model;
 }
 
-std::map<std::string, double> prior_weights_by_name(const registration::Schedule& schedule,
-                                                    const model::BodyModel& model) {
-  std::map<std::string, double> weights;
+std::map<std::string, Eigen::Vector3d> prior_weights_by_name(const registration::Schedule& schedule,
+                                                             const model::BodyModel& model) {
+  std::map<std::string, Eigen::Vector3d> weights;
   for (int j = 1; j < model.num_joints(); ++j)
     weights[model.joint_names[static_cast<size_t>(j)]] = schedule.joint_prior_weights[static_cast<size_t>(j)];
   return weights;

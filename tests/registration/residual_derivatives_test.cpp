@@ -11,6 +11,7 @@
 #include "prior_costs.h"
 #include "support/test_models.h"
 #include "tube_model.h"
+#include "varen/model/error.h"
 #include "varen/registration/parameter_blocks.h"
 
 namespace varen::registration {
@@ -79,7 +80,7 @@ TEST(ModelPointCost, ResidualIsScaledProjectedDifference) {
 TEST(PosePriorCost, SquaredResidualIsSmoothL1AndJacobianMatches) {
   const double epsilon = 0.05, weight = 4.0;
   const Eigen::Vector3d reference(0.1, -0.2, 0.0);
-  const PosePriorCost cost(reference, weight, epsilon);
+  const PosePriorCost cost(reference, Eigen::Vector3d::Constant(weight), epsilon);
   for (const Eigen::Vector3d& x :
        {Eigen::Vector3d(0.1, -0.2, 0.0), Eigen::Vector3d(0.5, -0.21, 1e-4), Eigen::Vector3d(-2.0, 0.3, 0.04)}) {
     Eigen::Vector3d x_copy = x;
@@ -92,6 +93,20 @@ TEST(PosePriorCost, SquaredResidualIsSmoothL1AndJacobianMatches) {
     }
     expect_matches_numeric(cost, parameters);
   }
+}
+
+TEST(PosePriorCost, WeighsEachAxisOnItsOwn) {
+  const double epsilon = 0.05;
+  const Eigen::Vector3d weights(9.0, 4.0, 0.25), reference(0.0, 0.1, -0.3);
+  const PosePriorCost cost(reference, weights, epsilon);
+  Eigen::Vector3d x(0.4, -0.5, 0.9);
+  std::vector<double*> parameters = {x.data()};
+  Eigen::Vector3d residual;
+  ASSERT_TRUE(cost.Evaluate(parameters.data(), residual.data(), nullptr));
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(residual[c], std::sqrt(weights[c]) * smooth_l1_residual(x[c] - reference[c], epsilon), 1e-12);
+  expect_matches_numeric(cost, parameters);
+  EXPECT_THROW(PosePriorCost(reference, Eigen::Vector3d(1.0, -1.0, 1.0), epsilon), Error);
 }
 
 TEST(PosePriorCost, GrowsLinearlyFarFromTheReference) {

@@ -22,7 +22,7 @@ model::BodyModel varen_named_model() {
 }
 
 json minimal() {
-  return json::parse(R"({"joint_prior_weights": {"Tail1": 5, "LEar": 0.2},
+  return json::parse(R"({"joint_prior_weights": {"Tail1": 5, "LEar": 0.2, "LFLeg2": [3, 2, 0.5]},
     "stages": [{"name": "rigid", "free": ["global_orient", "transl"], "weights": {"scan_to_mesh": 1}},
                {"name": "pose", "free": ["body_pose", "betas"], "resolution": "full", "max_distance_mm": 20,
                 "weights": {"mesh_to_scan": 2, "pose_prior": 3}}]})");
@@ -47,8 +47,9 @@ TEST(Schedule, ParsesStagesWeightsAndJointNames) {
   EXPECT_EQ(s.stages[1].resolution, model::Resolution::Full);
   EXPECT_DOUBLE_EQ(s.stages[1].max_distance, 0.02);
   EXPECT_DOUBLE_EQ(s.stages[1].weights.pose_prior, 3.0);
-  EXPECT_DOUBLE_EQ(s.joint_prior_weights[static_cast<size_t>(model.joint_index("Tail1"))], 5.0);
-  EXPECT_DOUBLE_EQ(s.joint_prior_weights[static_cast<size_t>(model.joint_index("Spine"))], 1.0);
+  EXPECT_EQ(s.joint_prior_weights[static_cast<size_t>(model.joint_index("Tail1"))], Eigen::Vector3d::Constant(5.0));
+  EXPECT_EQ(s.joint_prior_weights[static_cast<size_t>(model.joint_index("Spine"))], Eigen::Vector3d::Ones());
+  EXPECT_EQ(s.joint_prior_weights[static_cast<size_t>(model.joint_index("LFLeg2"))], Eigen::Vector3d(3.0, 2.0, 0.5));
 }
 
 TEST(Schedule, UnknownJointTermOrKeyFailsNamingFileAndKey) {
@@ -60,6 +61,16 @@ TEST(Schedule, UnknownJointTermOrKeyFailsNamingFileAndKey) {
                 "Spine,",
                 0),
             0u)
+      << error_of(doc, model);
+  doc = minimal();
+  doc["joint_prior_weights"]["LFLeg2"] = json::array({1, 2});
+  EXPECT_NE(error_of(doc, model).find("key 'joint_prior_weights.LFLeg2': expected a number or [x, y, z]"),
+            std::string::npos)
+      << error_of(doc, model);
+  doc = minimal();
+  doc["joint_prior_weights"]["LFLeg2"] = json::array({1, -2, 1});
+  EXPECT_NE(error_of(doc, model).find("key 'joint_prior_weights.LFLeg2[1]': expected a number >= 0"),
+            std::string::npos)
       << error_of(doc, model);
   doc = minimal();
   doc["stages"][1]["free"].push_back("LHorn");

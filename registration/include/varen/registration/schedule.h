@@ -4,7 +4,8 @@
 // "Registration schedules"). Joints are named, never numbered.
 //
 //   { "pose_prior_epsilon": 0.05,                       radians, smooth-L1 knee (priors.h)
-//     "joint_prior_weights": { "Tail1": 10, "LEar": 0.1 },  multiplies pose_prior per joint; others 1
+//     "joint_prior_weights": { "Tail1": 10, "LFLeg2": [3, 3, 0.3] },  multiplies pose_prior per joint
+//                         (one number, or one per axis-angle component x, y, z); others 1
 //     "robust_loss": "none" | "huber" | "cauchy" | "soft_l1",  "robust_scale_mm": 10,
 //     "stages": [ { "name": "rigid",
 //                   "free": ["global_orient", "transl", "body_pose", "betas", "<joint name>", ...],
@@ -25,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
 
 #include "varen/model/body_model.h"
@@ -86,7 +88,11 @@ double robust_weight(RobustLoss loss, double distance, double scale);
 struct Schedule {
   std::string source;  // File it came from (for messages).
   std::vector<Stage> stages;
-  std::vector<double> joint_prior_weights;      // J entries (index 0 unused), default 1.
+  // J entries (index 0 unused), default (1, 1, 1): the pose prior's weight of each axis-angle
+  // component of the joint, in the canonical frame (x forward, y up, z to the horse's left). A
+  // hanging leg flexes about z and twists about y, so [3, 3, 0.3] lets it swing and holds its
+  // twist and sideways turn.
+  std::vector<Eigen::Vector3d> joint_prior_weights;
   double pose_prior_epsilon = 0.05;             // Radians.
   RobustLoss robust_loss = RobustLoss::Cauchy;  // Of the data terms.
   double robust_scale = 0.01;                   // Metres.
