@@ -65,6 +65,19 @@ TEST_F(ForeignDatasetCli, OneHorseTwoFramesWritesTheLayoutRegisterReads) {
   EXPECT_EQ(frame0.vertices.rows(), prototype.vertices.rows());
   EXPECT_EQ(frame0.faces, frame1.faces);
   EXPECT_GT((frame0.vertices - frame1.vertices).cwiseAbs().maxCoeff(), 0.05);  // The gallop moves.
+  // One height for the sequence: its lowest point over both frames is on the floor, and the
+  // frame whose hooves are higher floats instead of dropping onto it.
+  std::vector<double> lowest;
+  for (const model::TriangleMesh* frame : {&frame0, &frame1}) {
+    const std::string stem = frame == &frame0 ? "frame_000000" : "frame_000001";
+    const nlohmann::json floor = nlohmann::json::parse(
+        read_file((truth / "sequences/gallop" / (stem + ".capture.json")).string()))["floor"];
+    const Eigen::Vector3d normal(floor["normal"][0], floor["normal"][1], floor["normal"][2]);
+    const Eigen::Vector3d centre(floor["center"][0], floor["center"][1], floor["center"][2]);
+    lowest.push_back(((frame->vertices.rowwise() - centre.transpose()) * normal).minCoeff());
+  }
+  EXPECT_NEAR(std::min(lowest[0], lowest[1]), 0.0, 1e-4);
+  EXPECT_GT(std::max(lowest[0], lowest[1]), 0.005);
   for (const char* file : {"sequences/gallop/frame_000001.landmarks.json", "sequences/gallop/frame_000001.pose.json",
                            "prototype/scan.labels.npy", "horse.json", "rest.mesh.ply"}) {
     EXPECT_TRUE(fs::exists(truth / file)) << file;

@@ -5,8 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
-#include <optional>
+#include <vector>
 
 #include "varen/model/error.h"
 #include "varen/model/io/atomic_file.h"
@@ -44,18 +45,30 @@ Placement random_placement(const ForeignDatasetOptions& options, std::uint64_t c
   return placement;
 }
 
-// Turns the posed skin into the capture's world; the footprint centre is taken from the first
-// frame (`anchor`, set when empty) and every frame stands on the floor through its lowest point,
-// so a gait's hooves never sink below the floor the capture planned from the first frame.
-model::TriangleMesh placed(model::TriangleMesh mesh, const Placement& placement, Eigen::Vector3d* anchor) {
+// The posed skin turned into the capture's world (without its footprint shift).
+model::TriangleMesh turned(model::TriangleMesh mesh, const Placement& placement) {
   mesh.vertices = mesh.vertices * placement.rotation.transpose();
-  const Eigen::VectorXd height = mesh.vertices * placement.floor_normal;
+  return mesh;
+}
+
+// How far a capture lifts its turned frames so that its lowest point over all frames touches the
+// floor: one height for the whole sequence, as a horse's body carries on through a stride. Lifting
+// each frame by its own lowest point would drop a galloping horse by up to 0.1 m between frames,
+// whenever another hoof happens to be lowest, and no tracker should be judged on that.
+double sequence_lift(const std::vector<model::TriangleMesh>& frames, const Placement& placement) {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const model::TriangleMesh& mesh : frames) lowest = std::min(lowest, (mesh.vertices * placement.floor_normal).minCoeff());
+  return -lowest / placement.floor_normal.y();
+}
+
+// A turned frame placed on the floor by `lift`; the footprint centre is the first frame's
+// (`anchor`, set when empty), so the horse gallops on the spot the capture planned.
+model::TriangleMesh placed(model::TriangleMesh mesh, double lift, const Placement& placement, Eigen::Vector3d* anchor) {
   if (anchor->hasNaN()) {
     const Eigen::MatrixX3d& v = mesh.vertices;
     *anchor = Eigen::Vector3d(placement.position.x() - 0.5 * (v.col(0).maxCoeff() + v.col(0).minCoeff()), 0.0,
                               placement.position.y() - 0.5 * (v.col(2).maxCoeff() + v.col(2).minCoeff()));
   }
-  const double lift = -height.minCoeff() / placement.floor_normal.y();
   mesh.vertices.rowwise() += (*anchor + Eigen::Vector3d(0.0, lift, 0.0)).transpose();
   return mesh;
 }
@@ -194,16 +207,28 @@ ForeignDatasetSummary generate_foreign_dataset(const ForeignGaitLibrary& gaits, 
         any |= (annotated[static_cast<size_t>(f)] = landmark_random.uniform() < options.landmark_frame_fraction);
       if (!any) annotated[static_cast<size_t>(landmark_random.below(static_cast<std::uint64_t>(frames)))] = true;
 
+      std::vector<Eigen::MatrixX3d> frame_rotations;
+      std::vector<model::TriangleMesh> turned_frames;
+      for (int f = 0; f < frames; ++f) {
+        frame_rotations.push_back(pose_offset);
+        if (gait != nullptr) frame_rotations.back() += foreign_gait_frame(*gait, horse.skeleton, f, frames);
+        turned_frames.push_back(turned(pose_foreign_horse(horse, frame_rotations.back()), placement));
+      }
+      const double lift = sequence_lift(turned_frames, placement);
       Eigen::Vector3d anchor = Eigen::Vector3d::Constant(std::nan(""));
-      std::optional<CaptureLayout> layout;
+      std::vector<model::TriangleMesh> meshes;
+      for (model::TriangleMesh& frame : turned_frames) meshes.push_back(placed(std::move(frame), lift, placement, &anchor));
+      // The capture plans its floor under the frame that stands on it.
+      const model::TriangleMesh& grounded = *std::min_element(
+          meshes.begin(), meshes.end(), [&](const model::TriangleMesh& a, const model::TriangleMesh& b) {
+            return (a.vertices * placement.floor_normal).minCoeff() < (b.vertices * placement.floor_normal).minCoeff();
+          });
+      const CaptureLayout layout =
+          plan_capture(grounded, find_horse_anchors(grounded, Eigen::Vector3d::UnitY(), &parts, anchor_parts), capture);
       std::map<std::string, registration::Landmarks> sequence_landmarks;
       for (int f = 0; f < frames; ++f) {
-        Eigen::MatrixX3d rotations = pose_offset;
-        if (gait != nullptr) rotations += foreign_gait_frame(*gait, horse.skeleton, f, frames);
-        const model::TriangleMesh mesh = placed(pose_foreign_horse(horse, rotations), placement, &anchor);
-        if (!layout)
-          layout =
-              plan_capture(mesh, find_horse_anchors(mesh, Eigen::Vector3d::UnitY(), &parts, anchor_parts), capture);
+        const Eigen::MatrixX3d& rotations = frame_rotations[static_cast<size_t>(f)];
+        const model::TriangleMesh& mesh = meshes[static_cast<size_t>(f)];
         const std::string stem = prototype ? "scan" : numbered_name("frame_", f, 6);
         const registration::Landmarks exact = landmarks_of(horse, mesh, landmark_names);
         // Ground truth first, the scan last: a scan never exists without its truth.
@@ -211,13 +236,13 @@ ForeignDatasetSummary generate_foreign_dataset(const ForeignGaitLibrary& gaits, 
         registration::write_landmarks((truth_dir / (stem + ".landmarks.json")).string(), exact);
         write_file_atomically((truth_dir / (stem + ".pose.json")).string(),
                               pose_json(horse, rotations, sequence, f).dump(2) + "\n");
-        const ScanCapture scan = capture_frame(mesh, *layout, f);
+        const ScanCapture scan = capture_frame(mesh, layout, f);
         const nlohmann::json extra = {{"horse", horse_name},
                                       {"sequence", sequence},
                                       {"frame_index", f},
                                       {"generator", "foreign"},
                                       {"gait", gait ? gait->name : "prototype"}};
-        write_capture_frame(capture_frame_paths(scan_dir.string(), truth_dir.string(), stem), scan, mesh, *layout,
+        write_capture_frame(capture_frame_paths(scan_dir.string(), truth_dir.string(), stem), scan, mesh, layout,
                             options.units, extra);
         summary.points += scan.size();
         if (!annotated[static_cast<size_t>(f)]) continue;
