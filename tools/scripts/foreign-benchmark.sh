@@ -4,6 +4,9 @@
 # prints the model fit's surface distance to the true (foreign-topology) surface, both ways, per
 # horse prototype, then the registration's (personal shapes, tracked and refined frames, drift).
 #   tools/scripts/foreign-benchmark.sh BUILD_DIR OUT_DIR [--set dev|heldout] [--frames N] [--prototypes-only]
+#                                      [--dataset DIR] [--config register.json]
+# --dataset registers an existing set instead of generating one into OUT_DIR/dataset (two configs
+# compared on one set); --config is `varen register --config`.
 # OUT_DIR/dataset holds the scans and OUT_DIR/dataset/ground-truth the truth, OUT_DIR/run the
 # registration, OUT_DIR/surface-distance.csv the table. An existing dataset is kept (delete
 # OUT_DIR to regenerate). Needs jq. The surface distance is measured by the foreign test binary
@@ -11,15 +14,19 @@
 # that `varen register` failed, from their clean + fit steps.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-[ $# -ge 2 ] || { echo "usage: $0 BUILD_DIR OUT_DIR [--set dev|heldout] [--frames N] [--prototypes-only]" >&2; exit 2; }
+usage="usage: $0 BUILD_DIR OUT_DIR [--set dev|heldout] [--frames N] [--prototypes-only] [--dataset DIR] [--config FILE]"
+[ $# -ge 2 ] || { echo "$usage" >&2; exit 2; }
 build="$(cd "$1" && pwd)"; out="$2"; shift 2
-set_name=dev; frames=""; prototypes_only=0
+set_name=dev; frames=""; prototypes_only=0; dataset=""; register_config=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --set) set_name="$2"; shift 2 ;;
     --frames) frames="$2"; shift 2 ;;
     --prototypes-only) prototypes_only=1; shift ;;
-    *) echo "error: $1: unknown option (expected --set, --frames or --prototypes-only)" >&2; exit 2 ;;
+    --dataset) dataset="$2"; shift 2 ;;
+    --config) [ -f "$2" ] || { echo "error: --config: $2: no such file" >&2; exit 1; }
+      register_config=(--config "$2"); shift 2 ;;
+    *) echo "error: $1: unknown option (expected --set, --frames, --prototypes-only, --dataset or --config)" >&2; exit 2 ;;
   esac
 done
 config="$root/share/configs/foreign_benchmark.json"
@@ -40,13 +47,16 @@ gait_flags=()
 for gait in $(jq -r --arg s "$set_name" '.sets[$s].gaits[]' "$config"); do gait_flags+=(--gait "$gait"); done
 
 mkdir -p "$out"
-dataset="$out/dataset"
+if [ -n "$dataset" ]; then
+  [ -f "$dataset/ground-truth/dataset.json" ] || { echo "error: --dataset: $dataset/ground-truth/dataset.json: no such file" >&2; exit 1; }
+fi
+dataset="${dataset:-$out/dataset}"
 if [ ! -f "$dataset/ground-truth/dataset.json" ]; then
   "$cli" synth dataset --foreign --model "$model" --out "$dataset" --horses "$(get horses)" --frames "$frames" \
     --sequences-per-horse "$sequences" --seed "$(get seed)" --points-per-frame "$(get points_per_frame)" \
     --vertices "$(get vertices)" "${gait_flags[@]}"
 fi
-"$cli" register "$dataset" --out "$out/run" --model "$model" --resume --quiet ||
+"$cli" register "$dataset" --out "$out/run" --model "$model" "${register_config[@]}" --resume --quiet ||
   echo "note: varen register failed some items (listed in $out/run/summary.json)"
 # Vertex errors need the model's topology; on foreign truth eval reports the scan distances only.
 "$cli" eval "$out/run" > "$out/eval.log" 2>&1 || echo "note: varen eval: $(tail -n 1 "$out/eval.log")"
