@@ -46,10 +46,10 @@ sequences="$(get sequences_per_horse)"
 gait_flags=()
 for gait in $(jq -r --arg s "$set_name" '.sets[$s].gaits[]' "$config"); do gait_flags+=(--gait "$gait"); done
 
-mkdir -p "$out"
 if [ -n "$dataset" ]; then
   [ -f "$dataset/ground-truth/dataset.json" ] || { echo "error: --dataset: $dataset/ground-truth/dataset.json: no such file" >&2; exit 1; }
 fi
+mkdir -p "$out"
 dataset="${dataset:-$out/dataset}"
 if [ ! -f "$dataset/ground-truth/dataset.json" ]; then
   "$cli" synth dataset --foreign --model "$model" --out "$dataset" --horses "$(get horses)" --frames "$frames" \
