@@ -89,7 +89,7 @@ struct Schedule {
   std::string source;  // File it came from (for messages).
   std::vector<Stage> stages;
   // J entries (index 0 unused), default (1, 1, 1): the pose prior's weight of each axis-angle
-  // component of the joint, in the canonical frame (x forward, y up, z to the horse's left). A
+  // component of the joint, in the canonical frame (x forward, y up, z to the horse's right). A
   // hanging leg flexes about z and twists about y, so [3, 3, 0.3] lets it swing and holds its
   // twist and sideways turn.
   std::vector<Eigen::Vector3d> joint_prior_weights;
