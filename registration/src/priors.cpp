@@ -32,7 +32,7 @@ bool ShapePriorCost::Evaluate(double const* const* parameters, double* residuals
 }
 
 PosePriorCost::PosePriorCost(const Eigen::Vector3d& reference, const Eigen::Vector3d& weights, double epsilon)
-    : reference_(reference), scale_(weights.cwiseMax(0.0).cwiseSqrt()), epsilon_(epsilon) {
+    : reference_(reference), scale_(weights.cwiseSqrt()), epsilon_(epsilon) {
   if (!(epsilon > 0.0)) throw Error("PosePriorCost: epsilon must be > 0");
   if (!(weights.array() >= 0.0).all()) throw Error("PosePriorCost: weights must be >= 0");
   mutable_parameter_block_sizes()->push_back(3);

@@ -70,8 +70,8 @@ TEST_F(ForeignDatasetCli, OneHorseTwoFramesWritesTheLayoutRegisterReads) {
   std::vector<double> lowest;
   for (const model::TriangleMesh* frame : {&frame0, &frame1}) {
     const std::string stem = frame == &frame0 ? "frame_000000" : "frame_000001";
-    const nlohmann::json floor = nlohmann::json::parse(
-        read_file((truth / "sequences/gallop" / (stem + ".capture.json")).string()))["floor"];
+    const nlohmann::json floor =
+        nlohmann::json::parse(read_file((truth / "sequences/gallop" / (stem + ".capture.json")).string()))["floor"];
     const Eigen::Vector3d normal(floor["normal"][0], floor["normal"][1], floor["normal"][2]);
     const Eigen::Vector3d centre(floor["center"][0], floor["center"][1], floor["center"][2]);
     lowest.push_back(((frame->vertices.rowwise() - centre.transpose()) * normal).minCoeff());

@@ -69,8 +69,7 @@ TEST(Schedule, UnknownJointTermOrKeyFailsNamingFileAndKey) {
       << error_of(doc, model);
   doc = minimal();
   doc["joint_prior_weights"]["LFLeg2"] = json::array({1, -2, 1});
-  EXPECT_NE(error_of(doc, model).find("key 'joint_prior_weights.LFLeg2[1]': expected a number >= 0"),
-            std::string::npos)
+  EXPECT_NE(error_of(doc, model).find("key 'joint_prior_weights.LFLeg2[1]': expected a number >= 0"), std::string::npos)
       << error_of(doc, model);
   doc = minimal();
   doc["stages"][1]["free"].push_back("LHorn");

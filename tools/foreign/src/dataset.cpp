@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <limits>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -51,14 +50,14 @@ model::TriangleMesh turned(model::TriangleMesh mesh, const Placement& placement)
   return mesh;
 }
 
-// How far a capture lifts its turned frames so that its lowest point over all frames touches the
-// floor: one height for the whole sequence, as a horse's body carries on through a stride. Lifting
-// each frame by its own lowest point would drop a galloping horse by up to 0.1 m between frames,
-// whenever another hoof happens to be lowest, and no tracker should be judged on that.
-double sequence_lift(const std::vector<model::TriangleMesh>& frames, const Placement& placement) {
-  double lowest = std::numeric_limits<double>::infinity();
-  for (const model::TriangleMesh& mesh : frames) lowest = std::min(lowest, (mesh.vertices * placement.floor_normal).minCoeff());
-  return -lowest / placement.floor_normal.y();
+// Each turned frame's lowest point along the floor normal. A capture lifts all its frames by one
+// height, so that the lowest of these touches the floor: a horse's body carries on through a
+// stride. Lifting each frame by its own lowest point would drop a galloping horse by up to 0.2 m
+// between frames, whenever another hoof happens to be lowest, and no tracker should be judged on that.
+std::vector<double> lowest_heights(const std::vector<model::TriangleMesh>& frames, const Placement& placement) {
+  std::vector<double> lowest;
+  for (const model::TriangleMesh& mesh : frames) lowest.push_back((mesh.vertices * placement.floor_normal).minCoeff());
+  return lowest;
 }
 
 // A turned frame placed on the floor by `lift`; the footprint centre is the first frame's
@@ -214,17 +213,17 @@ ForeignDatasetSummary generate_foreign_dataset(const ForeignGaitLibrary& gaits, 
         if (gait != nullptr) frame_rotations.back() += foreign_gait_frame(*gait, horse.skeleton, f, frames);
         turned_frames.push_back(turned(pose_foreign_horse(horse, frame_rotations.back()), placement));
       }
-      const double lift = sequence_lift(turned_frames, placement);
+      const std::vector<double> lowest = lowest_heights(turned_frames, placement);
+      const auto grounded = std::min_element(lowest.begin(), lowest.end()) - lowest.begin();
+      const double lift = -lowest[static_cast<size_t>(grounded)] / placement.floor_normal.y();
       Eigen::Vector3d anchor = Eigen::Vector3d::Constant(std::nan(""));
       std::vector<model::TriangleMesh> meshes;
-      for (model::TriangleMesh& frame : turned_frames) meshes.push_back(placed(std::move(frame), lift, placement, &anchor));
+      for (model::TriangleMesh& frame : turned_frames)
+        meshes.push_back(placed(std::move(frame), lift, placement, &anchor));
       // The capture plans its floor under the frame that stands on it.
-      const model::TriangleMesh& grounded = *std::min_element(
-          meshes.begin(), meshes.end(), [&](const model::TriangleMesh& a, const model::TriangleMesh& b) {
-            return (a.vertices * placement.floor_normal).minCoeff() < (b.vertices * placement.floor_normal).minCoeff();
-          });
+      const model::TriangleMesh& standing = meshes[static_cast<size_t>(grounded)];
       const CaptureLayout layout =
-          plan_capture(grounded, find_horse_anchors(grounded, Eigen::Vector3d::UnitY(), &parts, anchor_parts), capture);
+          plan_capture(standing, find_horse_anchors(standing, Eigen::Vector3d::UnitY(), &parts, anchor_parts), capture);
       std::map<std::string, registration::Landmarks> sequence_landmarks;
       for (int f = 0; f < frames; ++f) {
         const Eigen::MatrixX3d& rotations = frame_rotations[static_cast<size_t>(f)];
