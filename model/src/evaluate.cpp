@@ -155,11 +155,18 @@ ModelOutput evaluate(const BodyModel& model, const Params& params, const Evaluat
   const PoseCorrectives correctives = resolve_correctives(model, options.correctives);
   const detail::VertexSelection selection = detail::select_vertices(model, options);
 
-  const Eigen::MatrixX3d rest_joints = detail::regress_joints(model, betas);
+  const ShapedRest* shaped = detail::checked_shaped_rest(model, options, betas);
+
+  const Eigen::MatrixX3d rest_joints = shaped ? shaped->joints : detail::regress_joints(model, betas);
   const detail::Kinematics kinematics = detail::pose_chain(model, params, rest_joints);
 
-  const detail::VertexRows shapedir_rows(model.shapedirs, selection);
-  Eigen::VectorXd rest = detail::shaped_vertices(model, selection, shapedir_rows.get(), betas);
+  Eigen::VectorXd rest;
+  if (shaped) {
+    rest = detail::selected_rest_vertices(*shaped, selection);
+  } else {
+    const detail::VertexRows shapedir_rows(model.shapedirs, selection);
+    rest = detail::shaped_vertices(model, selection, shapedir_rows.get(), betas);
+  }
   if (correctives == PoseCorrectives::PoseBlendShapes) {
     const detail::VertexRows posedir_rows(model.posedirs, selection);
     rest.noalias() += posedir_rows.get() * detail::pose_feature(kinematics);

@@ -53,6 +53,13 @@ struct Kinematics {
 };
 Kinematics pose_chain(const BodyModel& model, const Params& params, const Eigen::MatrixX3d& rest_joints);
 
+// options.shaped_rest, after checking it is for `model` and for `betas` (all B, as checked_betas
+// returns them); nullptr when the options give none. Throws varen::Error on a mismatch.
+const ShapedRest* checked_shaped_rest(const BodyModel& model, const EvaluateOptions& options,
+                                      const Eigen::VectorXd& betas);
+// 3U vector (vertex-major) of the selected rows of shaped.vertices.
+Eigen::VectorXd selected_rest_vertices(const ShapedRest& shaped, const VertexSelection& selection);
+
 // 3U vector (vertex-major) of the selected vertices of v_template + shapedirs * betas.
 Eigen::VectorXd shaped_vertices(const BodyModel& model, const VertexSelection& selection,
                                 const Eigen::Ref<const Eigen::MatrixXd>& shapedir_rows, const Eigen::VectorXd& betas);

@@ -22,29 +22,32 @@ using RowMatrix3Xd = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>;
 // Derivatives of the chain with respect to the betas (through the rest joints) and the world axes.
 struct ChainDerivatives {
   std::vector<Eigen::Matrix3d> world_axes;  // Omega_k: column a is the world axis of d theta_k[a].
-  std::vector<Matrix3Xd> d_world_t;         // d world_t_j / d betas, 3 x B.
-  std::vector<RowMatrix3Xd> d_skin_t;       // d skin_t_j / d betas, 3 x B.
+  std::vector<Matrix3Xd> d_world_t;         // d world_t_j / d betas, 3 x B; empty without betas columns.
+  std::vector<RowMatrix3Xd> d_skin_t;       // d skin_t_j / d betas, 3 x B; empty without betas columns.
 };
 
-ChainDerivatives chain_derivatives(const BodyModel& model, const Params& params, const detail::Kinematics& kinematics) {
+ChainDerivatives chain_derivatives(const BodyModel& model, const Params& params, const detail::Kinematics& kinematics,
+                                   bool betas_columns) {
   const int J = model.num_joints();
-  const RowMatrixXd joint_shapedirs = detail::regress_joint_shapedirs(model);
   ChainDerivatives d;
   d.world_axes.resize(J);
+  for (int j = 0; j < J; ++j) {
+    const int parent = model.parents[j];
+    const Eigen::Matrix3d spatial = rotation_spatial_jacobian(detail::joint_axis_angle(params, j));
+    d.world_axes[j] = parent < 0 ? spatial : Eigen::Matrix3d(kinematics.world_R[parent] * spatial);
+  }
+  if (!betas_columns) return d;
+  const RowMatrixXd joint_shapedirs = detail::regress_joint_shapedirs(model);
   d.d_world_t.resize(J);
   d.d_skin_t.resize(J);
   for (int j = 0; j < J; ++j) {
     const int parent = model.parents[j];
-    const Eigen::Matrix3d spatial = rotation_spatial_jacobian(detail::joint_axis_angle(params, j));
     const auto d_rest = joint_shapedirs.middleRows<3>(3 * j);
-    if (parent < 0) {
-      d.world_axes[j] = spatial;
+    if (parent < 0)
       d.d_world_t[j] = d_rest;
-    } else {
-      d.world_axes[j] = kinematics.world_R[parent] * spatial;
+    else
       d.d_world_t[j] =
           d.d_world_t[parent] + kinematics.world_R[parent] * (d_rest - joint_shapedirs.middleRows<3>(3 * parent));
-    }
     d.d_skin_t[j] = d.d_world_t[j] - kinematics.world_R[j] * d_rest;
   }
   return d;
@@ -57,7 +60,7 @@ void fill_joint_jacobian(const BodyModel& model, const detail::Kinematics& kinem
   for (int j = 0; j < J; ++j) {
     auto rows = out.middleRows<3>(3 * j);
     rows.middleCols<3>(layout.transl()).setIdentity();
-    rows.middleCols(layout.betas(), layout.num_betas) = d.d_world_t[j];
+    if (layout.num_betas > 0) rows.middleCols(layout.betas(), layout.num_betas) = d.d_world_t[j];
     for (int k = model.parents[j]; k >= 0; k = model.parents[k])
       rows.middleCols<3>(layout.rotation(k)).noalias() =
           -skew(kinematics.world_t[j] - kinematics.world_t[k]) * d.world_axes[k];
@@ -199,20 +202,25 @@ ModelOutput evaluate_with_jacobian(const BodyModel& model, const Params& params,
   const Eigen::VectorXd betas = detail::checked_betas(model, params);
   const PoseCorrectives correctives = resolve_correctives(model, options.correctives);
   const detail::VertexSelection selection = detail::select_vertices(model, options);
-  const ParameterLayout layout = ParameterLayout::of(model);
+  const ShapedRest* shaped = detail::checked_shaped_rest(model, options, betas);
+  const bool betas_columns = options.betas_jacobian && model.num_betas() > 0;
+  const ParameterLayout layout{model.num_joints(), betas_columns ? model.num_betas() : 0};
   const Eigen::Index U = static_cast<Eigen::Index>(selection.ids.size());
 
-  const Eigen::MatrixX3d rest_joints = detail::regress_joints(model, betas);
+  const Eigen::MatrixX3d rest_joints = shaped ? shaped->joints : detail::regress_joints(model, betas);
   const detail::Kinematics kinematics = detail::pose_chain(model, params, rest_joints);
-  const ChainDerivatives chain = chain_derivatives(model, params, kinematics);
+  const ChainDerivatives chain = chain_derivatives(model, params, kinematics, betas_columns);
 
   // Without duplicate rows the Jacobian is built in place; otherwise per distinct vertex, then copied out.
   RowMatrixXd distinct;
   RowMatrixXd& rest_jacobian = selection.output_rows.empty() ? jacobian.vertices : distinct;
   rest_jacobian.resize(3 * U, layout.size());  // Every entry is written below; no clearing pass.
 
-  const detail::VertexRows shapedir_rows(model.shapedirs, selection);
-  Eigen::VectorXd rest = detail::shaped_vertices(model, selection, shapedir_rows.get(), betas);
+  // The shapedirs rows are read for the betas columns, and for the rest shape when none is given.
+  std::optional<detail::VertexRows> shapedir_rows;
+  if (betas_columns || !shaped) shapedir_rows.emplace(model.shapedirs, selection);
+  Eigen::VectorXd rest = shaped ? detail::selected_rest_vertices(*shaped, selection)
+                                : detail::shaped_vertices(model, selection, shapedir_rows->get(), betas);
   if (correctives == PoseCorrectives::Muscles)
     detail::add_muscle_offsets(*model.muscles, selection, detail::muscle_feature(params, betas, model.num_joints()),
                                rest);
@@ -243,7 +251,7 @@ ModelOutput evaluate_with_jacobian(const BodyModel& model, const Params& params,
     for (Eigen::Index u = 0; u < U; ++u)
       if (!done[u]) skinning.pose_columns(static_cast<int>(u), nullptr, false);
   }
-  skinning.beta_columns(shapedir_rows.get());
+  if (betas_columns) skinning.beta_columns(shapedir_rows->get());
 
   if (!selection.output_rows.empty()) {
     jacobian.vertices.resize(3 * static_cast<Eigen::Index>(selection.output_rows.size()), layout.size());

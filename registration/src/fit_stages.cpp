@@ -67,8 +67,7 @@ std::vector<PointTarget> data_targets(const FitContext& fit, const Stage& stage,
     const double base = stage.weights.scan_to_mesh / static_cast<double>(closest.size());
     for (const SurfacePoint& p : closest) {
       const std::optional<Eigen::Vector3d> normal = face_normal(vertices, p.corners);
-      if (check_normals && normal && normal->dot(fit.scan.normals.row(p.scan_point).transpose()) < min_cosine)
-        continue;
+      if (check_normals && normal && normal->dot(fit.scan.normals.row(p.scan_point).transpose()) < min_cosine) continue;
       PointTarget t;
       t.corners = p.corners;
       t.barycentric = p.barycentric;
@@ -127,6 +126,11 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
   for (int j : stage.free_joints) block_free[static_cast<size_t>(1 + j)] = true;
   if (blocks.betas()) block_free.back() = betas_free;
 
+  const model::Params params = blocks.params();
+  // With the betas held, every data cost poses the same rest shape: computed once here, not per
+  // cost and call. Declared before the problem, whose costs point to it.
+  const std::optional<model::ShapedRest> shaped =
+      betas_free ? std::nullopt : std::optional<model::ShapedRest>(model::shaped_rest(model, params.betas));
   // Declared before the problem, which holds a pointer to it and owns the costs it prepares.
   PosedPointsCallback evaluation(model::resolve_threads(fit.options.threads));
   ceres::Problem::Options problem_options;
@@ -137,7 +141,7 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
   model::EvaluateOptions data_options;
   data_options.resolution = stage.resolution;
   data_options.correctives = fit.options.correctives;
-  const model::Params params = blocks.params();
+  data_options.shaped_rest = shaped ? &*shaped : nullptr;
   // Each group of targets becomes a cost over the blocks it depends on; the rest are held at
   // `params`, which they do not affect.
   auto add_point_costs = [&](std::vector<PointTarget> targets, const model::EvaluateOptions& options) {
@@ -156,6 +160,7 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
   add_point_costs(data_targets(fit, stage, params), data_options);
   model::EvaluateOptions landmark_options;
   landmark_options.correctives = fit.options.correctives;
+  landmark_options.shaped_rest = data_options.shaped_rest;
   add_point_costs(landmark_targets(fit, stage), landmark_options);
   if (betas_free && stage.weights.shape_prior > 0.0)
     problem.AddResidualBlock(new ShapePriorCost(blocks.num_betas(), stage.weights.shape_prior), nullptr,

@@ -44,6 +44,9 @@ ModelPointCost::ModelPointCost(const model::BodyModel& model, std::vector<PointT
     rows += t.num_residuals();
   }
   options_.vertex_subset = std::move(ids);
+  options_.betas_jacobian = true;
+  options_without_betas_jacobian_ = options_;
+  options_without_betas_jacobian_.betas_jacobian = false;
 
   const std::vector<int> sizes = held_.block_sizes();
   for (size_t i = 0; i < blocks_.size(); ++i) {
@@ -51,6 +54,7 @@ ModelPointCost::ModelPointCost(const model::BodyModel& model, std::vector<PointT
       throw Error("ModelPointCost: parameter block indices must ascend within [0, " + std::to_string(sizes.size()) +
                   ")");
     mutable_parameter_block_sizes()->push_back(sizes[static_cast<size_t>(blocks_[i])]);
+    if (model.num_betas() > 0 && blocks_[i] == model.num_joints() + 1) betas_slot_ = static_cast<int>(i);
   }
   set_num_residuals(rows);
 }
@@ -112,9 +116,13 @@ void ModelPointCost::compute(double const* const* parameters, double* residuals,
   bool any_jacobian = false;
   for (size_t i = 0; jacobians && i < num_blocks; ++i) any_jacobian |= jacobians[i] != nullptr;
 
-  const model::ModelOutput output = any_jacobian ? model::evaluate_with_jacobian(model_, params, options_, jacobian_)
-                                                 : model::evaluate(model_, params, options_);
-  const model::ParameterLayout layout = model::ParameterLayout::of(model_);
+  // The betas columns are the widest block (B of them); a fit holding the betas does not want them.
+  const bool betas_wanted = any_jacobian && betas_slot_ >= 0 && jacobians[betas_slot_];
+  const model::ModelOutput output =
+      any_jacobian ? model::evaluate_with_jacobian(model_, params,
+                                                   betas_wanted ? options_ : options_without_betas_jacobian_, jacobian_)
+                   : model::evaluate(model_, params, options_);
+  const model::ParameterLayout& layout = jacobian_.layout;
   for (size_t t = 0; t < targets_.size(); ++t) {
     const PointTarget& target = targets_[t];
     const Eigen::Vector3i& rows = local_corners_[t];

@@ -24,8 +24,10 @@ namespace varen::registration {
 
 class ModelPointCost : public ceres::CostFunction {
  public:
-  // A cost over every parameter block. `model` must outlive the cost. `options.vertex_subset`
-  // is ignored: the targets decide it. Throws varen::Error when `targets` is empty.
+  // A cost over every parameter block. `model` must outlive the cost, and so must
+  // `options.shaped_rest` when given. `options.vertex_subset` is ignored: the targets decide it;
+  // so is `options.betas_jacobian`: each call computes the betas columns only when Ceres asks. Throws varen::Error when
+  // `targets` is empty.
   ModelPointCost(const model::BodyModel& model, std::vector<PointTarget> targets,
                  const model::EvaluateOptions& options);
   // A cost over the parameter blocks `blocks` only (ascending indices into ParameterBlocks'
@@ -51,8 +53,10 @@ class ModelPointCost : public ceres::CostFunction {
  private:
   const model::BodyModel& model_;
   std::vector<PointTarget> targets_;
-  model::EvaluateOptions options_;
+  model::EvaluateOptions options_;                         // With the betas Jacobian.
+  model::EvaluateOptions options_without_betas_jacobian_;  // The same, for calls that do not ask for it.
   std::vector<int> blocks_;
+  int betas_slot_ = -1;  // Position of the betas block in blocks_, or -1.
   ParameterBlocks held_;
   std::vector<Eigen::Vector3i> local_corners_;  // Corner ids as rows of the evaluated subset.
   std::vector<int> first_residual_;             // Row of each target's first residual.

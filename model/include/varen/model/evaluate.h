@@ -12,12 +12,14 @@
 //
 // Thrown: varen::Error when `params` do not fit the model (body_pose not (J-1) x 3, more betas
 // than the model has, a non-finite value), when a vertex of `vertex_subset` is outside the
-// chosen resolution, or when the requested correctives are absent from the model.
+// chosen resolution, when the requested correctives are absent from the model, or when
+// `shaped_rest` was computed for other betas or another model.
 
 #include <Eigen/Core>
 #include <vector>
 
 #include "varen/model/body_model.h"
+#include "varen/model/shaped_rest.h"
 
 namespace varen::model {
 
@@ -45,6 +47,14 @@ struct EvaluateOptions {
   // a muscle when a quarter or more of its vertices are in the subset (a column-major product
   // is cheaper than scattered rows then).
   std::vector<int> vertex_subset;
+  // The rest shape at the params' betas (shaped_rest.h), computed once by a caller that
+  // evaluates many times at fixed betas; nullptr: computed per call. It must be for this model
+  // and for betas bitwise equal to the params' (zero-padded), else evaluation throws: a stale
+  // shape would silently pose another horse. Not owned; it must outlive the calls.
+  const ShapedRest* shaped_rest = nullptr;
+  // evaluate_with_jacobian() only. false: the Jacobian has no betas columns
+  // (ModelJacobian::layout.num_betas = 0) and their cost is saved, for fits that hold the betas.
+  bool betas_jacobian = true;
 };
 
 struct ModelOutput {
@@ -89,6 +99,8 @@ using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen:
 // Row-major, so the 3 rows of one vertex are one contiguous 3 x P block; a Ceres cost function
 // per vertex copies its parameter blocks out of it with the accessors below.
 struct ModelJacobian {
+  // ParameterLayout::of(model), with num_betas = 0 when EvaluateOptions::betas_jacobian is false
+  // (the rotation and transl columns are the same either way).
   ParameterLayout layout;
   // (3 N) x P: row 3 r + c = coordinate c of ModelOutput::vertices row r; columns per `layout`.
   RowMatrixXd vertices;
@@ -116,7 +128,8 @@ struct ModelJacobian {
 // overwritten; its storage is reused when the shapes match, so a fit can keep one across
 // iterations without reallocating. It includes every dependence: skinning on every joint's
 // rotation, the muscle deformer on every joint's rotation and on betas 0..1, the pose blend
-// shapes on every joint's rotation, the joints (and so the skinning) on the betas.
+// shapes on every joint's rotation, the joints (and so the skinning) on the betas; without the
+// betas columns when options.betas_jacobian is false.
 ModelOutput evaluate_with_jacobian(const BodyModel& model, const Params& params, const EvaluateOptions& options,
                                    ModelJacobian& jacobian);
 
