@@ -5,6 +5,7 @@
 #include <cmath>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "refine_ceres.h"
 #include "refine_system.h"
@@ -108,6 +109,17 @@ void check_inputs(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i
                   " vertices");
 }
 
+// The 95th percentile of how far the vertices moved. Not the largest move: a few vertices whose
+// closest scan point switches between two near points keep moving by millimetres long after the
+// surface has settled.
+double move_p95(const Eigen::MatrixX3d& after, const Eigen::MatrixX3d& before) {
+  const Eigen::VectorXd moves = (after - before).rowwise().norm();
+  std::vector<double> sorted(moves.data(), moves.data() + moves.size());
+  const auto p95 = sorted.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(sorted.size() - 1));
+  std::nth_element(sorted.begin(), p95, sorted.end());
+  return *p95;
+}
+
 struct StageResult {
   Eigen::MatrixX3d vertices;
   Eigen::VectorXi has_data;
@@ -138,7 +150,7 @@ StageResult refine_stage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& f
     }
     stage.has_data = pairing.has_data;
     ++stage.iterations;
-    if ((current - before).rowwise().norm().maxCoeff() < options.tolerance) break;
+    if (move_p95(current, before) < options.tolerance) break;
   }
   stage.vertices = std::move(current);
   return stage;

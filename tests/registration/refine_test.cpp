@@ -123,6 +123,24 @@ TEST(Refine, RecoversASmoothOffsetTheModelCannotExpress) {
   EXPECT_LT((result.displacement - (result.vertices - s.model_vertices)).norm(), 1e-12);
 }
 
+TEST(Refine, StopsOnceMostVerticesHaveSettled) {
+  const Scene s = make_scene();
+  const model::PointCloud scan = scan_of(s, 40000);
+  RefineOptions options;
+  options.compute_metrics = false;
+  options.tolerance = 0.0;
+  const RefineResult every = refine_mesh(s.model_vertices, s.model.faces, {}, scan, options);
+  EXPECT_EQ(every.iterations, options.outer_iterations);
+  options.tolerance = 1.0;  // Any first update moves less than a metre.
+  EXPECT_EQ(refine_mesh(s.model_vertices, s.model.faces, {}, scan, options).iterations, 1);
+  options.tolerance = 1e-4;
+  const RefineResult settled = refine_mesh(s.model_vertices, s.model.faces, {}, scan, options);
+  EXPECT_GT(settled.iterations, 1);
+  EXPECT_LT(settled.iterations, options.outer_iterations);
+  // What the skipped updates would have moved is below the tolerance for most vertices.
+  EXPECT_LT(mean_error(settled.vertices, s.truth), 1.05 * mean_error(every.vertices, s.truth));
+}
+
 TEST(Refine, HolesFallBackToTheModel) {
   const Scene s = make_scene();
   Eigen::Index peak = 0;

@@ -87,7 +87,7 @@ struct RefineOptions {
   // iterations per update, 3 x this).
   int arap_iterations = 3;
   RefineSolver solver = RefineSolver::LocalGlobal;
-  // Stop early when no vertex moved more than this in an outer iteration (metres).
+  // Stop early when 95 % of the vertices moved less than this in an outer iteration (metres).
   double tolerance = 1e-5;
   // Worker threads for the correspondences and the local step; 0 = every core.
   int threads = 0;
