@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "varen/model/error.h"
+#include "varen/model/parallel_for.h"
 #include "varen/model/spatial/triangle_tree.h"
 
 namespace varen::registration {
@@ -30,23 +31,27 @@ Eigen::Vector3d barycentric_of(const Eigen::Vector3d& p, const Eigen::Vector3d& 
 }  // namespace
 
 std::vector<SurfacePoint> closest_surface_points(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
-                                                 const Eigen::MatrixX3d& scan, const std::vector<int>& scan_rows) {
+                                                 const Eigen::MatrixX3d& scan, const std::vector<int>& scan_rows,
+                                                 int threads) {
   if (faces.rows() == 0) throw Error("closest_surface_points: the mesh has no faces");
   const model::TriangleTree tree(vertices, faces);
 
   const Eigen::Index count = scan_rows.empty() ? scan.rows() : static_cast<Eigen::Index>(scan_rows.size());
   std::vector<SurfacePoint> result(static_cast<size_t>(count));
-  for (Eigen::Index i = 0; i < count; ++i) {
-    const int row = scan_rows.empty() ? static_cast<int>(i) : scan_rows[static_cast<size_t>(i)];
-    const auto [p, face] = tree.closest_point(scan.row(row).transpose());
-    SurfacePoint& out = result[static_cast<size_t>(i)];
-    out.scan_point = row;
-    out.corners = faces.row(face).transpose();
-    out.barycentric =
-        barycentric_of(p, vertices.row(out.corners[0]).transpose(), vertices.row(out.corners[1]).transpose(),
-                       vertices.row(out.corners[2]).transpose());
-    out.distance = (scan.row(row).transpose() - p).norm();
-  }
+  model::parallel_for(
+      count, threads,
+      [&](long long i) {
+        const int row = scan_rows.empty() ? static_cast<int>(i) : scan_rows[static_cast<size_t>(i)];
+        const auto [p, face] = tree.closest_point(scan.row(row).transpose());
+        SurfacePoint& out = result[static_cast<size_t>(i)];
+        out.scan_point = row;
+        out.corners = faces.row(face).transpose();
+        out.barycentric =
+            barycentric_of(p, vertices.row(out.corners[0]).transpose(), vertices.row(out.corners[1]).transpose(),
+                           vertices.row(out.corners[2]).transpose());
+        out.distance = (scan.row(row).transpose() - p).norm();
+      },
+      1000);
   return result;
 }
 

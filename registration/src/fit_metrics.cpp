@@ -28,22 +28,23 @@ DistanceStats distance_stats_mm(std::vector<double> metres) {
 }
 
 FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const model::PointCloud& scan,
-                       const Landmarks& landmarks, model::PoseCorrectives correctives) {
+                       const Landmarks& landmarks, model::PoseCorrectives correctives, int threads) {
   model::EvaluateOptions options;
   options.correctives = correctives;
   const Eigen::MatrixX3d vertices = model::evaluate(model, params, options).vertices;
-  FitMetrics metrics = surface_metrics(vertices, model.faces, scan);
+  FitMetrics metrics = surface_metrics(vertices, model.faces, scan, threads);
   for (const auto& [name, point] : landmarks)
     metrics.landmark_distance_mm[name] = 1e3 * (vertices.row(model.landmark_vertex(name)).transpose() - point).norm();
   return metrics;
 }
 
 FitMetrics surface_metrics(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
-                           const model::PointCloud& scan) {
+                           const model::PointCloud& scan, int threads) {
   FitMetrics metrics;
   if (scan.empty()) return metrics;
   std::vector<double> distances;
-  for (const SurfacePoint& p : closest_surface_points(vertices, faces, scan.points)) distances.push_back(p.distance);
+  for (const SurfacePoint& p : closest_surface_points(vertices, faces, scan.points, {}, threads))
+    distances.push_back(p.distance);
   metrics.scan_to_mesh = distance_stats_mm(std::move(distances));
   std::vector<int> rows;
   ScanIndex(scan.points, Eigen::MatrixX3d()).nearest(vertices, rows, distances);

@@ -59,7 +59,8 @@ std::vector<PointTarget> data_targets(const FitContext& fit, const Stage& stage,
 
   if (stage.weights.scan_to_mesh > 0.0) {
     const std::vector<SurfacePoint> closest =
-        closest_surface_points(vertices, faces, fit.scan.points, strided_rows(fit.scan.size(), stage.scan_samples));
+        closest_surface_points(vertices, faces, fit.scan.points, strided_rows(fit.scan.size(), stage.scan_samples),
+                               model::resolve_threads(fit.options.threads));
     // A scan point whose closest face faces another way lies on another part (the far leg when
     // the legs cross, the other side of a thin tail): it is dropped, as in mesh-to-scan.
     const bool check_normals = fit.scan.has_normals();
@@ -215,7 +216,8 @@ FitResult run_stages(const FitContext& fit, const model::Params& start, const mo
   }
   result.params = blocks.params();
   if (fit.options.compute_metrics)
-    result.metrics = fit_metrics(fit.model, result.params, fit.scan, fit.landmarks, fit.options.correctives);
+    result.metrics = fit_metrics(fit.model, result.params, fit.scan, fit.landmarks, fit.options.correctives,
+                                 model::resolve_threads(fit.options.threads));
   result.seconds = started.seconds();
   return result;
 }

@@ -22,22 +22,6 @@ using detail::PointTerm;
 
 double cauchy_weight(double distance, double scale) { return 1.0 / (1.0 + distance * distance / (scale * scale)); }
 
-// Closest surface points of every scan point, the scan split over `threads` (one AABB tree each).
-std::vector<SurfacePoint> closest_points(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
-                                         const Eigen::MatrixX3d& scan, int threads) {
-  std::vector<SurfacePoint> all(static_cast<size_t>(scan.rows()));
-  model::parallel_for_chunks(
-      scan.rows(), threads,
-      [&](long long begin, long long end) {
-        std::vector<int> rows;
-        for (long long r = begin; r < end; ++r) rows.push_back(static_cast<int>(r));
-        const std::vector<SurfacePoint> part = closest_surface_points(vertices, faces, scan, rows);
-        std::copy(part.begin(), part.end(), all.begin() + begin);
-      },
-      4000);
-  return all;
-}
-
 struct Pairing {
   std::vector<PointTerm> terms;
   Eigen::VectorXi has_data;
@@ -54,7 +38,7 @@ Pairing pair_with_scan(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i&
   pairing.has_data = Eigen::VectorXi::Zero(V);
 
   const double s2m_scale = options.scan_to_mesh_weight * static_cast<double>(V) / static_cast<double>(scan.rows());
-  for (const SurfacePoint& p : closest_points(vertices, faces, scan, threads)) {
+  for (const SurfacePoint& p : closest_surface_points(vertices, faces, scan, {}, threads)) {
     if (p.distance > options.max_distance) continue;
     if (scan_normals) {
       const Eigen::Vector3d a = vertices.row(p.corners[0]), b = vertices.row(p.corners[1]),
@@ -165,7 +149,7 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
   // The start's distances decide the coarse stages and are reported as model_metrics (outside the
   // solve's seconds).
   if (options.compute_metrics || !options.coarse_stages.empty())
-    result.model_metrics = surface_metrics(model_vertices, faces, scan);
+    result.model_metrics = surface_metrics(model_vertices, faces, scan, model::resolve_threads(options.threads));
   const model::Stopwatch start;
   const int threads = model::resolve_threads(options.threads);
   const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
@@ -205,7 +189,7 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
   result.seconds = start.seconds();
 
   if (options.compute_metrics) {
-    result.metrics = surface_metrics(current, faces, scan);
+    result.metrics = surface_metrics(current, faces, scan, threads);
     std::vector<int> rows;
     std::vector<double> distances, with_data;
     index.nearest(current, rows, distances);

@@ -33,6 +33,33 @@ TEST(ClosestSurfacePoints, BarycentricBlendReproducesTheClosestPoint) {
   }
 }
 
+TEST(ClosestSurfacePoints, AnswersDoNotDependOnTheThreadCount) {
+  const model::BodyModel tube = testing::make_tube_model(60, 40);
+  // Enough points for several chunks, listed rows in a scrambled order with a repeat.
+  Eigen::MatrixX3d scan(3 * tube.v_template.rows(), 3);
+  scan << tube.v_template * 1.1, tube.v_template * 0.9, tube.v_template.array() + 0.003;
+  std::vector<int> rows;
+  for (Eigen::Index r = scan.rows() - 1; r >= 0; r -= 3) rows.push_back(static_cast<int>(r));
+  rows.push_back(rows.front());
+  for (const std::vector<int>& listed : {std::vector<int>{}, rows}) {
+    const std::vector<SurfacePoint> one = closest_surface_points(tube.v_template, tube.faces, scan, listed, 1);
+    for (int threads : {2, 3}) {
+      const std::vector<SurfacePoint> many = closest_surface_points(tube.v_template, tube.faces, scan, listed, threads);
+      ASSERT_EQ(many.size(), one.size());
+      for (size_t i = 0; i < one.size(); ++i) {
+        EXPECT_EQ(many[i].scan_point, one[i].scan_point);
+        EXPECT_EQ(many[i].corners, one[i].corners);
+        EXPECT_EQ(many[i].barycentric, one[i].barycentric);
+        EXPECT_EQ(many[i].distance, one[i].distance);
+      }
+    }
+    ASSERT_EQ(one.size(), listed.empty() ? static_cast<size_t>(scan.rows()) : listed.size());
+    if (!listed.empty()) {
+      EXPECT_EQ(one.back().scan_point, listed.back());
+    }
+  }
+}
+
 TEST(ScanIndex, NearestMatchesBruteForceAndFiltersDistanceAndNormals) {
   const model::BodyModel tube = testing::make_tube_model();
   const Eigen::MatrixX3d normals = vertex_normals(tube.v_template, tube.faces);

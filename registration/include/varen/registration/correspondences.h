@@ -24,9 +24,12 @@ struct SurfacePoint {
 };
 
 // Closest points on the triangle mesh (vertices V x 3, faces F x 3) for the scan rows listed in
-// `scan_rows` (all rows when empty). Throws varen::Error when the mesh has no faces.
+// `scan_rows` (all rows when empty), in that order. One tree, queried on `threads` threads
+// (model::resolve_threads; 0 = every core); the answers do not depend on the thread count.
+// Throws varen::Error when the mesh has no faces.
 std::vector<SurfacePoint> closest_surface_points(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
-                                                 const Eigen::MatrixX3d& scan, const std::vector<int>& scan_rows = {});
+                                                 const Eigen::MatrixX3d& scan, const std::vector<int>& scan_rows = {},
+                                                 int threads = 1);
 
 // Area-weighted per-vertex unit normals of a triangle mesh (right-hand rule on the face order);
 // vertices without faces get a zero normal.

@@ -35,11 +35,12 @@ struct FitMetrics {
 // Scan-to-mesh and mesh-to-scan distances of `params` on the full-resolution mesh, and the
 // distance of each of `landmarks` from its landmark vertex. Throws varen::Error for a landmark
 // name that is not one of the model's.
+// The closest points run on `threads` threads (model::resolve_threads); the metrics do not depend on it.
 FitMetrics fit_metrics(const model::BodyModel& model, const model::Params& params, const model::PointCloud& scan,
                        const Landmarks& landmarks = {},
-                       model::PoseCorrectives correctives = model::PoseCorrectives::Auto);
+                       model::PoseCorrectives correctives = model::PoseCorrectives::Auto, int threads = 1);
 // The same distances for any mesh (`vertices` V x 3, `faces` F x 3), e.g. a refined registration.
 FitMetrics surface_metrics(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
-                           const model::PointCloud& scan);
+                           const model::PointCloud& scan, int threads = 1);
 
 }  // namespace varen::registration
