@@ -49,8 +49,8 @@ struct EvaluateOptions {
   std::vector<int> vertex_subset;
   // The rest shape at the params' betas (shaped_rest.h), computed once by a caller that
   // evaluates many times at fixed betas; nullptr: computed per call. It must be for this model
-  // and for betas bitwise equal to the params' (zero-padded), else evaluation throws: a stale
-  // shape would silently pose another horse. Not owned; it must outlive the calls.
+  // and for betas equal to the params' (zero-padded), else evaluation throws: a stale shape
+  // would silently pose another horse. Not owned; it must outlive the calls.
   const ShapedRest* shaped_rest = nullptr;
   // evaluate_with_jacobian() only. false: the Jacobian has no betas columns
   // (ModelJacobian::layout.num_betas = 0) and their cost is saved, for fits that hold the betas.
