@@ -5,7 +5,6 @@
 #include <cmath>
 #include <optional>
 #include <string>
-#include <vector>
 
 #include "refine_ceres.h"
 #include "refine_system.h"
@@ -93,17 +92,6 @@ void check_inputs(const Eigen::MatrixX3d& model_vertices, const Eigen::MatrixX3i
                   " vertices");
 }
 
-// The 95th percentile of how far the vertices moved. Not the largest move: a few vertices whose
-// closest scan point switches between two near points keep moving by millimetres long after the
-// surface has settled.
-double move_p95(const Eigen::MatrixX3d& after, const Eigen::MatrixX3d& before) {
-  const Eigen::VectorXd moves = (after - before).rowwise().norm();
-  std::vector<double> sorted(moves.data(), moves.data() + moves.size());
-  const auto p95 = sorted.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(sorted.size() - 1));
-  std::nth_element(sorted.begin(), p95, sorted.end());
-  return *p95;
-}
-
 struct StageResult {
   Eigen::MatrixX3d vertices;
   Eigen::VectorXi has_data;
@@ -134,7 +122,9 @@ StageResult refine_stage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& f
     }
     stage.has_data = pairing.has_data;
     ++stage.iterations;
-    if (move_p95(current, before) < options.tolerance) break;
+    // The 95th percentile, not the largest move: a few vertices whose closest scan point switches
+    // between two near points keep moving by millimetres long after the surface has settled.
+    if (1e-3 * displacement_stats_mm(current - before).p95 < options.tolerance) break;
   }
   stage.vertices = std::move(current);
   return stage;
@@ -148,10 +138,10 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
   RefineResult result;
   // The start's distances decide the coarse stages and are reported as model_metrics (outside the
   // solve's seconds).
-  if (options.compute_metrics || !options.coarse_stages.empty())
-    result.model_metrics = surface_metrics(model_vertices, faces, scan, model::resolve_threads(options.threads));
-  const model::Stopwatch start;
   const int threads = model::resolve_threads(options.threads);
+  if (options.compute_metrics || !options.coarse_stages.empty())
+    result.model_metrics = surface_metrics(model_vertices, faces, scan, threads);
+  const model::Stopwatch start;
   const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
 
   result.model_vertices = model_vertices;
