@@ -30,6 +30,8 @@ function(varen_module_tests folder)
 endfunction()
 
 varen_module_tests(model varen_model_io varen_model varen_model_spatial)
+# The model tests compare the two builds of its dense kernel, which is private to the library.
+target_include_directories(varen_model_tests PRIVATE ${PROJECT_SOURCE_DIR}/model/src)
 varen_module_tests(cleaning varen_cleaning)
 varen_module_tests(registration varen_registration)
 # The registration tests check the Ceres terms too, which are private to the library.

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "evaluation.h"
+#include "weighted_columns.h"
 #include "varen/model/error.h"
 
 namespace varen::model {
@@ -78,7 +79,8 @@ VertexRows::VertexRows(const Eigen::MatrixXd& matrix, const VertexSelection& sel
 
 Eigen::VectorXd shaped_vertices(const BodyModel& model, const VertexSelection& selection,
                                 const Eigen::Ref<const Eigen::MatrixXd>& shapedir_rows, const Eigen::VectorXd& betas) {
-  Eigen::VectorXd rest = shapedir_rows * betas;
+  Eigen::VectorXd rest = Eigen::VectorXd::Zero(shapedir_rows.rows());
+  add_matrix_vector_product(shapedir_rows, betas, rest);
   for (size_t u = 0; u < selection.ids.size(); ++u)
     rest.segment<3>(3 * u) += model.v_template.row(selection.ids[u]).transpose();
   if (model.personal_shape.rows() > 0)
@@ -169,7 +171,7 @@ ModelOutput evaluate(const BodyModel& model, const Params& params, const Evaluat
   }
   if (correctives == PoseCorrectives::PoseBlendShapes) {
     const detail::VertexRows posedir_rows(model.posedirs, selection);
-    rest.noalias() += posedir_rows.get() * detail::pose_feature(kinematics);
+    detail::add_matrix_vector_product(posedir_rows.get(), detail::pose_feature(kinematics), rest);
   } else if (correctives == PoseCorrectives::Muscles) {
     detail::add_muscle_offsets(*model.muscles, selection, detail::muscle_feature(params, betas, model.num_joints()),
                                rest);

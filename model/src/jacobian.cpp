@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "evaluation.h"
+#include "weighted_columns.h"
 #include "varen/model/rotation.h"
 
 namespace varen::model {
@@ -227,7 +228,7 @@ ModelOutput evaluate_with_jacobian(const BodyModel& model, const Params& params,
   std::optional<detail::VertexRows> posedir_rows;
   if (correctives == PoseCorrectives::PoseBlendShapes) {
     posedir_rows.emplace(model.posedirs, selection);
-    rest.noalias() += posedir_rows->get() * detail::pose_feature(kinematics);
+    detail::add_matrix_vector_product(posedir_rows->get(), detail::pose_feature(kinematics), rest);
   }
 
   SkinningChain skinning(model, selection, kinematics, chain, rest, layout, rest_jacobian);

@@ -2,6 +2,7 @@
 #include <algorithm>
 
 #include "evaluation.h"
+#include "weighted_columns.h"
 #include "varen/model/rotation.h"
 
 namespace varen::model::detail {
@@ -14,44 +15,31 @@ Eigen::VectorXd muscle_feature(const Params& params, const Eigen::VectorXd& beta
   return b;
 }
 
-namespace {
-
-// dv = D_i w restricted to the nonzero entries of w: M = A o W_m is sparse when a muscle reads a
-// few joints (the default horse's reads ~3 of 37), and then most decoder columns are skipped.
-// Dense products when most entries are nonzero (a trained VAREN's A is dense).
-template <class Rows>
-Eigen::VectorXd decode(const Rows& decoder, const Eigen::VectorXd& weights, const std::vector<int>& nonzero) {
-  if (2 * nonzero.size() >= static_cast<size_t>(weights.size())) return decoder * weights;
-  Eigen::VectorXd dv = Eigen::VectorXd::Zero(decoder.rows());
-  for (int f : nonzero) dv += weights[f] * decoder.col(f);
-  return dv;
-}
-
-}  // namespace
-
 void add_muscle_offsets(const MuscleDeformer& muscles, const VertexSelection& selection, const Eigen::VectorXd& feature,
                         Eigen::VectorXd& rest) {
   std::vector<int> needed;  // Decoder rows r (vertex vertex_lists[i][r]) the selection uses.
-  std::vector<int> nonzero;
+  // dv = D_i w over the nonzero entries of w only: M = A o W_m is sparse when a muscle reads a few
+  // joints (the default horse's read ~3 of 37), and then most decoder columns are skipped.
+  NonzeroEntries weights;
+  Eigen::VectorXd dv;
   for (int i = 0; i < muscles.num_muscles(); ++i) {
     const std::vector<int>& list = muscles.vertex_lists[i];
     needed.clear();
     for (size_t r = 0; r < list.size(); ++r)
       if (selection.slot[list[r]] >= 0) needed.push_back(static_cast<int>(r));
     if (needed.empty()) continue;
-    const Eigen::VectorXd weights = muscles.A.row(i).cwiseProduct(muscles.W_m.row(i)).transpose().cwiseProduct(feature);
-    nonzero.clear();
-    for (Eigen::Index f = 0; f < weights.size(); ++f)
-      if (weights[f] != 0.0) nonzero.push_back(static_cast<int>(f));
+    weights.assign(muscles.A.row(i).cwiseProduct(muscles.W_m.row(i)).transpose().cwiseProduct(feature));
     const Eigen::MatrixXd& decoder = muscles.decoders[i];
     // The decoder is column-major: one product over all its rows streams memory; a few
     // scattered rows are cheaper one by one.
     if (4 * needed.size() >= list.size()) {
-      const Eigen::VectorXd dv = decode(decoder, weights, nonzero);
+      dv.setZero(decoder.rows());
+      add_weighted_columns(decoder.data(), decoder.rows(), decoder.rows(), weights, dv.data());
       for (int r : needed) rest.segment<3>(3 * selection.slot[list[r]]) += dv.segment<3>(3 * r);
     } else {
       for (int r : needed)
-        rest.segment<3>(3 * selection.slot[list[r]]) += decode(decoder.middleRows<3>(3 * r), weights, nonzero);
+        add_weighted_columns(decoder.data() + 3 * r, 3, decoder.rows(), weights,
+                             rest.data() + 3 * selection.slot[list[r]]);
     }
   }
 }

@@ -1,5 +1,5 @@
 // Body model forward evaluation and Jacobian on a random model of VAREN's size (one thread).
-// Targets: forward with muscles <= 3 ms, without <= 1.5 ms, low resolution <= 0.8 ms,
+// Targets: forward with muscles <= 2.5 ms, without <= 1 ms, low resolution <= 0.8 ms,
 // forward + Jacobian of all vertices w.r.t. all 156 parameters <= 40 ms. Results: docs/BENCHMARKS.md.
 #include <benchmark/benchmark.h>
 
