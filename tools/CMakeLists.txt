@@ -19,5 +19,8 @@ target_link_libraries(varen_tools INTERFACE varen_learning varen_annotate varen_
 file(GLOB VAREN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(varen ${VAREN_CLI_SOURCES})
 target_link_libraries(varen PRIVATE varen_tools CLI11::CLI11 Threads::Threads)
+# Every command file includes the header-only CLI11, whose code each compiles again: built as two
+# unity files (one per core of a small machine) the CLI compiles in a fraction of the time.
+set_target_properties(varen PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 11)
 # The CLI sits at the top of the build tree so README commands read `build/varen ...`.
 set_target_properties(varen PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -97,14 +97,14 @@ void add_landmarks_command(CLI::App& group) {
   });
 }
 
-struct EvalFlags {
+struct ModelEvalFlags {
   ModelFlags model;
   std::string params_path, out_path;
   bool low_res = false, no_muscles = false;
 };
 
-void add_eval_command(CLI::App& group) {
-  auto flags = std::make_shared<EvalFlags>();
+void add_model_eval_command(CLI::App& group) {
+  auto flags = std::make_shared<ModelEvalFlags>();
   CLI::App* eval =
       group.add_subcommand("eval", "Pose and shape the model with a params.json and write the mesh (PLY, OBJ or OFF)");
   add_model_flag(*eval, flags->model);
@@ -165,7 +165,7 @@ CLI::App& add_model_command(CLI::App& app) {
   CLI::App* group = app.add_subcommand("model", "Inspect, evaluate and export body models");
   group->require_subcommand(1);
   add_info_command(*group);
-  add_eval_command(*group);
+  add_model_eval_command(*group);
   add_export_command(*group);
   add_landmarks_command(*group);
   return *group;
