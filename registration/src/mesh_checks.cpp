@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <array>
 #include <iterator>
+#include <memory>
+#include <mutex>
 
 #include "varen/model/error.h"
 
@@ -21,6 +23,34 @@ using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
 Eigen::Vector3d face_normal(const Eigen::MatrixX3d& v, const Eigen::MatrixX3i& faces, Eigen::Index f) {
   const Eigen::Vector3d a = v.row(faces(f, 0)), b = v.row(faces(f, 1)), c = v.row(faces(f, 2));
   return (b - a).cross(c - a);
+}
+
+// The CGAL mesh of a connectivity, its points not set. Checking that the faces form a polygon
+// mesh and converting them is most of the cost of one self-intersection query, and the queries
+// of a run are about one model's faces: the last connectivity is kept for the next query.
+std::shared_ptr<const Mesh> mesh_of_connectivity(const Eigen::MatrixX3i& faces, Eigen::Index vertex_count) {
+  static std::mutex mutex;
+  static std::shared_ptr<const Mesh> last_mesh;
+  static Eigen::MatrixX3i last_faces;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (last_mesh && static_cast<Eigen::Index>(last_mesh->number_of_vertices()) == vertex_count &&
+      last_faces.rows() == faces.rows() && last_faces == faces)
+    return last_mesh;
+  std::vector<std::array<std::size_t, 3>> polygons;
+  polygons.reserve(static_cast<size_t>(faces.rows()));
+  for (Eigen::Index f = 0; f < faces.rows(); ++f)
+    polygons.push_back({static_cast<std::size_t>(faces(f, 0)), static_cast<std::size_t>(faces(f, 1)),
+                        static_cast<std::size_t>(faces(f, 2))});
+  if (!CGAL::Polygon_mesh_processing::is_polygon_soup_a_polygon_mesh(polygons))
+    throw Error("self-intersection check: the faces do not form a manifold polygon mesh");
+  auto mesh = std::make_shared<Mesh>();
+  const std::vector<Kernel::Point_3> points(static_cast<size_t>(vertex_count), Kernel::Point_3(0, 0, 0));
+  // Adds vertices and faces in input order: vertex index v is input vertex v and face index i
+  // input face i, so the caller sets points and reads face pairs by index.
+  CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(points, polygons, *mesh);
+  last_mesh = std::move(mesh);
+  last_faces = faces;
+  return last_mesh;
 }
 
 }  // namespace
@@ -37,22 +67,12 @@ int count_flipped_faces(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3
 
 std::vector<std::pair<int, int>> self_intersecting_face_pairs(const Eigen::MatrixX3d& vertices,
                                                               const Eigen::MatrixX3i& faces) {
-  std::vector<Kernel::Point_3> points;
-  points.reserve(static_cast<size_t>(vertices.rows()));
+  Mesh mesh = *mesh_of_connectivity(faces, vertices.rows());
   for (Eigen::Index v = 0; v < vertices.rows(); ++v)
-    points.emplace_back(vertices(v, 0), vertices(v, 1), vertices(v, 2));
-  std::vector<std::array<std::size_t, 3>> polygons;
-  polygons.reserve(static_cast<size_t>(faces.rows()));
-  for (Eigen::Index f = 0; f < faces.rows(); ++f)
-    polygons.push_back({static_cast<std::size_t>(faces(f, 0)), static_cast<std::size_t>(faces(f, 1)),
-                        static_cast<std::size_t>(faces(f, 2))});
-  if (!CGAL::Polygon_mesh_processing::is_polygon_soup_a_polygon_mesh(polygons))
-    throw Error("self-intersection check: the faces do not form a manifold polygon mesh");
-  Mesh mesh;
-  CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(points, polygons, mesh);
+    mesh.point(Mesh::Vertex_index(static_cast<Mesh::size_type>(v))) =
+        Kernel::Point_3(vertices(v, 0), vertices(v, 1), vertices(v, 2));
   std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> found;
   CGAL::Polygon_mesh_processing::self_intersections(mesh, std::back_inserter(found));
-  // polygon_soup_to_polygon_mesh adds faces in input order, so face index i is input face i.
   std::vector<std::pair<int, int>> pairs;
   pairs.reserve(found.size());
   for (const auto& [f, g] : found) {
