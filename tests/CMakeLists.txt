@@ -13,20 +13,31 @@ if(support_sources)
 endif()
 
 # One GoogleTest binary per module folder; a new *_test.cpp file joins its binary without edits here.
+# Each binary is one ctest test, labelled with its folder: its tests share what they build once
+# per process (models, simulated datasets, reference runs), which a process per test would build
+# again for every test (the suite took 2.5 times as long). `build/tests/varen_<folder>_tests
+# --gtest_filter=...` runs some of a binary's tests. With EACH_TEST every test is its own ctest
+# test, for long independent runs that one selects by name (`tools/test.sh -L slow -R Name`).
 function(varen_module_tests folder)
+  cmake_parse_arguments(ARG "EACH_TEST" "" "" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   if(NOT sources)
     return()
   endif()
   set(target varen_${folder}_tests)
   add_executable(${target} ${sources})
-  target_link_libraries(${target} PRIVATE ${ARGN} ${VAREN_TEST_SUPPORT} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${target} PRIVATE ${ARG_UNPARSED_ARGUMENTS} ${VAREN_TEST_SUPPORT} GTest::gtest GTest::gtest_main)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE
     VAREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VAREN_BINARY_DIR="${PROJECT_BINARY_DIR}"
     VAREN_CLI="$<TARGET_FILE:varen>")
   add_dependencies(${target} varen)
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
+  if(ARG_EACH_TEST)
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
+  else()
+    add_test(NAME ${folder} COMMAND ${target} --gtest_brief=1)
+    set_tests_properties(${folder} PROPERTIES LABELS ${folder})
+  endif()
 endfunction()
 
 varen_module_tests(model varen_model_io varen_model varen_model_spatial)
@@ -52,7 +63,7 @@ target_link_libraries(varen_annotate_tests PRIVATE PkgConfig::CPP_HTTPLIB)
 # The command line itself: exit codes, usage errors, output checks (tools/cli/).
 varen_module_tests(cli varen_tools)
 # Long end-to-end runs: tests/slow/*_test.cpp, label slow (tools/test.sh skips them; -L slow runs them).
-varen_module_tests(slow varen_tools)
+varen_module_tests(slow varen_tools EACH_TEST)
 
 # Sharded runs under a real single-node Slurm started by the test (label cluster; skipped when
 # Slurm or munge is not installed: tools/setup.sh --test-tools installs them).

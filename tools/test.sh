@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Builds the tests and benchmarks of the build in build/ (tools/setup.sh makes it and builds only
-# the CLI; this is a no-op when they are up to date), then runs the test suite. Extra arguments go
-# to ctest, e.g. `tools/test.sh -R Jacobian` or `tools/test.sh -L slow` for the long runs that are
-# excluded by default.
+# the CLI; this is a no-op when they are up to date), then runs the test suite: one ctest test per
+# module's test binary. Extra arguments go to ctest, e.g. `tools/test.sh -R registration` for one
+# binary or `tools/test.sh -L slow` for the long runs that are excluded by default (each of those
+# is its own ctest test). `build/tests/varen_model_tests --gtest_filter='Jacobian*'` runs some tests
+# of one binary.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${VAREN_BUILD_DIR:-$root/build}"
