@@ -25,7 +25,8 @@ struct NonzeroEntries {
 void add_weighted_columns(const double* a, Eigen::Index rows, Eigen::Index column_stride,
                           const NonzeroEntries& entries, double* y);
 
-// y (rows, 3U or a decoder's rows) += matrix * vector, the zero entries of vector skipped.
+// y += matrix * vector for a column-major matrix or a view of its rows (any outer stride), the
+// zero entries of vector skipped. y has matrix.rows() entries.
 void add_matrix_vector_product(const Eigen::Ref<const Eigen::MatrixXd>& matrix,
                                const Eigen::Ref<const Eigen::VectorXd>& vector, Eigen::VectorXd& y);
 
