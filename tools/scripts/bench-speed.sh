@@ -48,8 +48,8 @@ export CCACHE_DISABLE=1
 TIMEFORMAT='%R %U %S'
 labels=(old new)
 
-# seconds WALL_FILE: the wall time `time` wrote.
-seconds() { cut -d' ' -f1 "$1"; }
+# seconds TIME_FILE: the wall time `time` wrote, its last line (a command's own stderr may precede it).
+seconds() { tail -n 1 "$1" | cut -d' ' -f1; }
 
 for i in 0 1; do
   label="${labels[$i]}"
@@ -115,7 +115,7 @@ summary() {
 }
 setup_seconds() {
   local dir="$work/$1"
-  awk '{ s += $1 } END { printf "%.0f", s }' "$dir/configure.time" "$dir/build.time" "$dir/data.time"
+  for file in configure build data; do seconds "$dir/$file.time"; done | awk '{ s += $1 } END { printf "%.0f", s }'
 }
 
 echo "date:      $(date -u '+%Y-%m-%d %H:%M UTC'); $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
@@ -136,5 +136,6 @@ row "forward with muscles (model_bench, CPU ms)" "<= 2.5" forward_muscles_ms
 row "forward without correctives (model_bench, CPU ms)" "<= 1" forward_no_correctives_ms
 echo "| setup.sh without packages, wall s (configure, varen, model, data) | <= 12 min with packages | $(setup_seconds old) | $(setup_seconds new) |"
 if [ "$with_tests" -eq 1 ]; then
-  echo "| tools/test.sh after setup, wall s (build the tests, run the suite) | <= 180 | $(seconds "$work/old/test.time") | $(seconds "$work/new/test.time") |"
+  printf '| tools/test.sh after setup, wall s (build the tests, run the suite) | <= 180 | %.0f | %.0f |\n' \
+    "$(seconds "$work/old/test.time")" "$(seconds "$work/new/test.time")"
 fi
