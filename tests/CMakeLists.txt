@@ -15,7 +15,7 @@ endif()
 # One GoogleTest binary per module folder; a new *_test.cpp file joins its binary without edits here.
 # Each binary is one ctest test, labelled with its folder: its tests share what they build once
 # per process (models, simulated datasets, reference runs), which a process per test would build
-# again for every test (the suite took 2.5 times as long). `build/tests/varen_<folder>_tests
+# again for every test (docs/BENCHMARKS.md, "Building"). `build/tests/varen_<folder>_tests
 # --gtest_filter=...` runs some of a binary's tests. With EACH_TEST every test is its own ctest
 # test, for long independent runs that one selects by name (`tools/test.sh -L slow -R Name`).
 function(varen_module_tests folder)

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <random>
 
 #include "tube_model.h"
@@ -231,6 +232,34 @@ TEST(MeshChecks, FlipsAndSelfIntersectionsAreFound) {
   fan << 0, 1, 2, 0, 1, 3, 0, 1, 4;
   EXPECT_THROW(self_intersecting_face_pairs(tube.v_template, fan), Error);
   EXPECT_EQ(check_deformation(tube.v_template, tube.v_template, fan).new_self_intersections, -1);
+}
+
+// The checks keep the CGAL mesh of the last faces they saw: answers must follow the faces asked
+// about, also when another connectivity of the same size comes between.
+TEST(MeshChecks, SelfIntersectionsFollowTheFacesAskedAbout) {
+  const model::BodyModel tube = testing::make_tube_model(12, 10);
+  Eigen::MatrixX3d dented = tube.v_template;
+  const int v = 5 * 10;
+  const Eigen::RowVector3d axis_point(dented(v, 0), 0.0, 0.0);
+  dented.row(v) = axis_point + 3.0 * (axis_point - dented.row(v));
+  const std::vector<std::pair<int, int>> pairs = self_intersecting_face_pairs(dented, tube.faces);
+  ASSERT_FALSE(pairs.empty());
+
+  // The same triangles listed in reverse order: face f becomes face F - 1 - f.
+  const Eigen::Index F = tube.faces.rows();
+  const Eigen::MatrixX3i reversed = tube.faces.colwise().reverse();
+  std::vector<std::pair<int, int>> mapped;
+  for (const auto& [f, g] : pairs)
+    mapped.emplace_back(static_cast<int>(F - 1 - g), static_cast<int>(F - 1 - f));
+  std::sort(mapped.begin(), mapped.end());
+  EXPECT_EQ(self_intersecting_face_pairs(dented, reversed), mapped);
+  EXPECT_EQ(self_intersecting_face_pairs(dented, tube.faces), pairs);
+
+  // Another tube in between, then the first one's undented surface.
+  const model::BodyModel other = testing::make_tube_model(8, 6);
+  EXPECT_TRUE(self_intersecting_face_pairs(other.v_template, other.faces).empty());
+  EXPECT_TRUE(self_intersecting_face_pairs(tube.v_template, tube.faces).empty());
+  EXPECT_EQ(self_intersecting_face_pairs(dented, tube.faces), pairs);
 }
 
 }  // namespace

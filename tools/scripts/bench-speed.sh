@@ -10,8 +10,8 @@
 # benchmarks (median of 5 repetitions, CPU time, one thread).
 # Prints one table, figure | target | old | new, with the median over the runs and their range.
 # The sources and builds go to a temporary folder, removed at the end unless --keep DIR names one.
-# Needs git, jq and the build's packages (tools/setup.sh installs them). Takes about 30 minutes
-# on 2 cores without --with-tests, most of it the two builds.
+# Needs git, jq and the build's packages (tools/setup.sh installs them). On 2 cores it took 47
+# minutes with --with-tests and 3 runs, the two builds and their tests nearly all of it.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 usage="usage: tools/scripts/bench-speed.sh OLD_REV [NEW_REV] [--runs N] [--with-tests] [--keep DIR]"
