@@ -149,6 +149,10 @@ TEST(HorseRig, UnknownRecipeKeyNamesTheKeyPath) {
   recipe = default_horse_recipe();
   recipe["version"] = 2;
   EXPECT_EQ(message_for(recipe), "bad.json: key 'version': expected recipe version 1, got 2");
+  recipe = default_horse_recipe();
+  recipe["skeleton"]["joints"][3]["skin_reach"] = 0.0;
+  EXPECT_EQ(message_for(recipe),
+            "bad.json: key 'skeleton.joints[3].skin_reach': expected a positive distance (metres)");
 }
 
 }  // namespace

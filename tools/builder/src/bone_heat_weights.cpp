@@ -63,16 +63,24 @@ model::SparseRowMatrix bone_heat_weights(const Eigen::MatrixX3d& vertices, const
 
   const model::TriangleTree tree(vertices, faces);
 
-  // Nearest visible bone of each vertex: bones in order of distance, the first whose connecting
-  // segment (started 1 mm off the skin) does not cross the surface; the nearest one if none is visible.
+  // Nearest visible bone of each vertex: among the bones that reach it (all of them when none
+  // does), in order of distance, the first whose connecting segment (started 1 mm off the skin)
+  // does not cross the surface; the nearest one if none is visible.
   std::vector<int> nearest(V);
   Eigen::VectorXd heat(V);
-  std::vector<int> order(J);
+  std::vector<int> order;
   std::vector<double> distance(J);
   for (Eigen::Index i = 0; i < V; ++i) {
     const Eigen::Vector3d p = vertices.row(i);
-    for (int j = 0; j < J; ++j) distance[j] = (closest_on_segment(bones[j], p) - p).norm();
-    std::iota(order.begin(), order.end(), 0);
+    order.clear();
+    for (int j = 0; j < J; ++j) {
+      distance[j] = (closest_on_segment(bones[j], p) - p).norm();
+      if (distance[j] <= bones[j].reach) order.push_back(j);
+    }
+    if (order.empty()) {
+      order.resize(J);
+      std::iota(order.begin(), order.end(), 0);
+    }
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return distance[a] < distance[b]; });
     nearest[i] = order[0];
     for (int j : order) {
@@ -106,6 +114,17 @@ model::SparseRowMatrix bone_heat_weights(const Eigen::MatrixX3d& vertices, const
     for (Eigen::Index i = 0; i < V; ++i)
       if (nearest[i] == j) rhs[i] = area[i] * heat[i];
     weights.col(j) = solver.solve(rhs);
+  }
+
+  // A bone's weights fade out between its reach and twice it: diffusion alone would carry a short
+  // bone's weight along the skin to vertices that other bones took.
+  for (int j = 0; j < J; ++j) {
+    if (!std::isfinite(bones[j].reach)) continue;
+    for (Eigen::Index i = 0; i < V; ++i) {
+      const Eigen::Vector3d p = vertices.row(i);
+      const double excess = (closest_on_segment(bones[j], p) - p).norm() / bones[j].reach - 1.0;
+      if (excess > 0.0) weights(i, j) *= std::max(0.0, 1.0 - excess);
+    }
   }
 
   std::vector<Eigen::Triplet<double>> entries;

@@ -44,7 +44,7 @@ void parse_joints(const JsonField& skeleton, HorseRecipe& recipe) {
   const std::vector<JsonField> entries = joints.elements();
   for (size_t j = 0; j < entries.size(); ++j) {
     const JsonField& entry = entries[j];
-    entry.expect_keys({"name", "parent", "position", "bone_to", "mirror_of"});
+    entry.expect_keys({"name", "parent", "position", "bone_to", "mirror_of", "skin_reach"});
     RecipeJoint joint;
     joint.name = entry["name"].text();
     if (recipe.joint_index(joint.name) >= 0) throw entry["name"].error("duplicate joint '" + joint.name + "'");
@@ -56,6 +56,7 @@ void parse_joints(const JsonField& skeleton, HorseRecipe& recipe) {
       const int original = recipe.joint_index(of);
       if (original < 0) throw mirror_of.error("expected the name of an earlier joint, got '" + of + "'");
       joint.position = mirrored(recipe.joints[original].position);
+      joint.skin_reach = recipe.joints[original].skin_reach;
       const int original_parent = recipe.joints[original].parent;
       if (original_parent >= 0) {
         joint.parent = recipe.joint_index(mirror_joint_name(recipe.joints[original_parent].name, recipe));
@@ -81,6 +82,10 @@ void parse_joints(const JsonField& skeleton, HorseRecipe& recipe) {
       joint.parent = p;
     }
     joint.position = vector3(entry["position"]);
+    if (entry.has("skin_reach")) {
+      joint.skin_reach = entry["skin_reach"].number();
+      if (!(joint.skin_reach > 0.0)) throw entry["skin_reach"].error("expected a positive distance (metres)");
+    }
     recipe.joints.push_back(joint);
     bone_targets.push_back(entry["bone_to"].value());
   }

@@ -119,7 +119,7 @@ model::BodyModel build_horse_rig(const nlohmann::json& recipe_json, HorseRigRepo
 
   step = model::Stopwatch();
   std::vector<BoneSegment> bones;
-  for (const auto& joint : recipe.joints) bones.push_back({joint.position, joint.bone_end});
+  for (const auto& joint : recipe.joints) bones.push_back({joint.position, joint.bone_end, joint.skin_reach});
   BoneHeatOptions heat;
   heat.max_influences = recipe.skinning.max_influences;
   heat.heat_constant = recipe.skinning.heat_constant;

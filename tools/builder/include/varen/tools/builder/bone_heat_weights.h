@@ -4,10 +4,12 @@
 //   (L + M H) w_j = M H p_j
 // on the mesh, where L is the cotangent Laplacian, M the lumped (barycentric) vertex areas,
 // H_ii = c / d_i^2 with d_i the distance from vertex i to the nearest bone it can see (the
-// segment to the bone stays inside the surface), and p_j(i) = 1 when that bone is j.
+// segment to the bone stays inside the surface) among the bones that reach it (BoneSegment::reach),
+// and p_j(i) = 1 when that bone is j; a bone's weights then fade out beyond its reach.
 // One sparse Cholesky factorisation serves every bone.
 
 #include <Eigen/Core>
+#include <limits>
 #include <vector>
 
 #include "varen/model/body_model.h"
@@ -17,6 +19,11 @@ namespace varen::tools {
 struct BoneSegment {
   Eigen::Vector3d from;  // Joint position (metres).
   Eigen::Vector3d to;    // Distal end of the bone (metres).
+  // Farthest a vertex may be from this bone and still take it as its nearest bone (metres); the
+  // bone's weights fade linearly to zero between `reach` and twice it. A short bone beside a larger
+  // mass (an ear beside the crest of the neck) otherwise moves skin whose own bone runs deeper
+  // inside it. A vertex that no bone reaches takes the nearest one.
+  double reach = std::numeric_limits<double>::infinity();
 };
 
 struct BoneHeatOptions {

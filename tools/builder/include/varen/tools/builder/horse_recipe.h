@@ -6,6 +6,7 @@
 // muscle builders read) are left alone.
 
 #include <Eigen/Core>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -19,6 +20,10 @@ struct RecipeJoint {
   int parent = -1;           // Index of the parent joint; -1 for the root.
   Eigen::Vector3d position;  // Rest position (metres).
   Eigen::Vector3d bone_end;  // Distal end of the bone (a child joint or an explicit point).
+  // Farthest skin that takes this bone as its nearest bone in the skinning weights; the bone moves
+  // no skin beyond twice it (metres, BoneSegment::reach). Infinite: any. A mirrored joint has its
+  // original's.
+  double skin_reach = std::numeric_limits<double>::infinity();
 };
 
 enum class PrimitiveOperation { kUnion, kSubtract };
