@@ -98,9 +98,19 @@ model::BodyModel build_horse_rig(const nlohmann::json& recipe_json, HorseRigRepo
   const MeshedSurface low = mesh_implicit_surface(body, meshing);
   Subdivision full = subdivide_midpoints(low.vertices, low.faces);
   const Eigen::Index V_low = low.vertices.rows();
-  for (Eigen::Index v = V_low; v < full.vertices.rows(); ++v)
-    full.vertices.row(v) =
-        body.project(full.vertices.row(v).transpose(), recipe.mesh.projection_iterations).transpose();
+  // The midpoint of an edge across a thin part (an ear's rim) can be projected onto the part's far
+  // side, folding the skin; a move is held to a quarter of the edge's length (on the default horse
+  // a few dozen midpoints, at the ears, hocks and hooves, would move farther).
+  for (Eigen::Index v = V_low; v < full.vertices.rows(); ++v) {
+    const Eigen::Vector3d midpoint = full.vertices.row(v).transpose();
+    const Eigen::Vector3d projected = body.project(midpoint, recipe.mesh.projection_iterations);
+    const double edge =
+        (low.vertices.row(full.edge_endpoints(v - V_low, 0)) - low.vertices.row(full.edge_endpoints(v - V_low, 1)))
+            .norm();
+    const double move = (projected - midpoint).norm();
+    const double limit = 0.25 * edge;
+    full.vertices.row(v) = (move > limit ? midpoint + (limit / move) * (projected - midpoint) : projected).transpose();
+  }
   out.seconds_meshing = step.seconds();
 
   model::BodyModel model;
