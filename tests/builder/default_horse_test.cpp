@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/model_files.h"
+#include "varen/tools/builder/horse_recipe.h"
 #include "varen/tools/geometry/mesh_topology.h"
 
 namespace varen::tools {
@@ -131,6 +133,31 @@ TEST_F(DefaultHorse, EveryVertexIsInExactlyOnePartNamedForItsDominantJoint) {
   EXPECT_LT(part_min_y("LFToe"), 0.01);
   EXPECT_LT(part_min_y("RBToe"), 0.01);
   EXPECT_GT(part_min_y("LEar"), 1.65);  // Above the eyes.
+}
+
+// The ears' bones sit beside the crest, nearer to its top than the neck's own bones, which run
+// low in the neck: without their skin reach the ears took the crest as part of them, and the
+// crest flapped with the ears.
+TEST_F(DefaultHorse, TheEarsMoveNoSkinOfTheCrest) {
+  const model::BodyModel& model = horse();
+  const HorseRecipe recipe = parse_horse_recipe(default_horse_recipe(), "recipe.json");
+  for (const char* ear : {"LEar", "REar"}) {
+    const RecipeJoint& bone = recipe.joints[recipe.joint_index(ear)];
+    ASSERT_TRUE(std::isfinite(bone.skin_reach)) << ear;
+    const Eigen::Vector3d axis = bone.bone_end - bone.position;
+    for (int v : model.parts.at(ear)) {
+      const Eigen::Vector3d p = model.v_template.row(v).transpose();
+      const double t = std::clamp((p - bone.position).dot(axis) / axis.squaredNorm(), 0.0, 1.0);
+      EXPECT_LE((bone.position + t * axis - p).norm(), 2.0 * bone.skin_reach) << "vertex " << v << " of " << ear;
+    }
+  }
+  const int left = model.joint_index("LEar"), right = model.joint_index("REar");
+  for (const char* part : {"Neck", "Neck1"}) {
+    for (int v : model.parts.at(part)) {
+      ASSERT_EQ(model.lbs_weights.coeff(v, left) + model.lbs_weights.coeff(v, right), 0.0)
+          << "vertex " << v << " of " << part;
+    }
+  }
 }
 
 TEST_F(DefaultHorse, MeetsTheRecipeSizeTargetsAndStandsOnTheGround) {

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -125,6 +126,15 @@ TEST_F(HorseRigBuild, InProcessBuildIsByteIdenticalToTheScriptBuild) {
   std::filesystem::remove_all(directory);
   EXPECT_GT(library_bytes.size(), 100000u);
   EXPECT_TRUE(library_bytes == script_bytes);
+}
+
+TEST(HorseRig, AMirroredJointHasItsOriginalsSkinReach) {
+  const HorseRecipe recipe = parse_horse_recipe(default_horse_recipe(), "recipe.json");
+  const RecipeJoint& left = recipe.joints[recipe.joint_index("LEar")];
+  const RecipeJoint& right = recipe.joints[recipe.joint_index("REar")];
+  EXPECT_TRUE(std::isfinite(left.skin_reach));
+  EXPECT_EQ(right.skin_reach, left.skin_reach);
+  EXPECT_FALSE(std::isfinite(recipe.joints[recipe.joint_index("Neck1")].skin_reach));
 }
 
 TEST(HorseRig, UnknownRecipeKeyNamesTheKeyPath) {

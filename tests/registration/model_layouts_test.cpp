@@ -33,11 +33,11 @@ namespace {
 namespace fs = std::filesystem;
 
 // The default model's low-resolution prefix, which the official layouts do not record.
-constexpr int kDefaultLowRes = 3596;
+int default_low_res() { return testing::built_default_horse().low_res_vertex_count; }
 
 model::BodyModel load_with_prefix(const std::string& path) {
   model::ModelPreparationOptions options;
-  options.low_res_vertices = kDefaultLowRes;
+  options.low_res_vertices = default_low_res();
   return model::load_prepared_model(path, options).model;
 }
 
@@ -118,7 +118,7 @@ TEST(ModelLayouts, ShippedConfigsResolveOnTheDefaultModelInVarensLayoutInBothFra
   for (const char* folder : {"y-up", "z-up"}) {
     const model::PreparedModel prepared = [&] {
       model::ModelPreparationOptions options;
-      options.low_res_vertices = kDefaultLowRes;
+      options.low_res_vertices = default_low_res();
       return model::load_prepared_model(scratch.file(folder), options);
     }();
     EXPECT_EQ(prepared.axes_origin, "detected") << folder;
@@ -144,7 +144,10 @@ TEST(ModelLayouts, ShippedConfigsSkipTheScapulaeOfAnHsmalPickleOnceEach) {
   expect_configs_resolve_as_on_the_default(hsmal, {"LScapula", "RScapula"}, {"withers"});
   const std::string warnings = ::testing::internal::GetCapturedStderr();
   // `varen model info` lists what the configs will skip.
-  ASSERT_EQ(testing::run_varen("model info --model " + path + " --low-res-vertices 3596", scratch.path()), 0);
+  ASSERT_EQ(
+      testing::run_varen("model info --model " + path + " --low-res-vertices " + std::to_string(default_low_res()),
+                         scratch.path()),
+      0);
   const nlohmann::json info = nlohmann::json::parse(read_file(scratch.file("stdout.txt")));
   EXPECT_EQ(info["varen_names_missing"]["joints"], nlohmann::json(scapulae));
   EXPECT_EQ(info["varen_names_missing"]["parts"], nlohmann::json(scapulae));

@@ -82,6 +82,11 @@ class SlowModelLayouts : public ::testing::Test {
   fs::path dataset_, scratch_;
 };
 
+// The layouts have no key for the low-resolution prefix, so the user names the default horse's.
+std::string default_low_res_flag() {
+  return " --low-res-vertices " + std::to_string(testing::built_default_horse().low_res_vertex_count);
+}
+
 void expect_within_five_percent(const nlohmann::json& run, const nlohmann::json& reference, const std::string& name) {
   auto near = [&](double value, double expected, const char* what) {
     EXPECT_NEAR(value, expected, 0.05 * expected) << name << ": " << what;
@@ -105,8 +110,7 @@ TEST_F(SlowModelLayouts, VarensLayoutInEitherFrameRegistersTheExampleAsTheDefaul
                                  scratch_, &error),
               0)
         << error;
-    // The layout has no key for the low-resolution prefix, so the user names it.
-    const nlohmann::json run = register_and_evaluate(name, "--model " + folder.string() + " --low-res-vertices 3596");
+    const nlohmann::json run = register_and_evaluate(name, "--model " + folder.string() + default_low_res_flag());
     expect_within_five_percent(run, reference, name);
     EXPECT_EQ(refined_vertices(name), testing::built_default_horse().num_vertices()) << name;
   }
@@ -116,7 +120,7 @@ TEST_F(SlowModelLayouts, AnHsmalPickleRegistersTheExampleWithTheScapulaeSkippedO
   const std::string pickle = (scratch_ / "HSMAL.pkl").string();
   model::save_smpl_pickle(testing::hsmal_layout(testing::built_default_horse()), pickle);
   std::string warnings;
-  const nlohmann::json run = register_and_evaluate("hsmal", "--model " + pickle + " --low-res-vertices 3596", &warnings);
+  const nlohmann::json run = register_and_evaluate("hsmal", "--model " + pickle + default_low_res_flag(), &warnings);
   for (const std::string config : {"prototype.json", "tracking.json", "postclean.json", "landmarks.json"}) {
     for (const std::string joint : {"LScapula", "RScapula"}) {
       size_t count = 0;
