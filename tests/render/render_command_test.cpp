@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 
+#include "render/png_decoder.h"
 #include "support/test_models.h"
 #include "varen/model/io/atomic_file.h"
 #include "varen/model/io/mesh_io.h"
@@ -82,6 +83,40 @@ TEST_F(RenderCommand, DrawsModelInstancesColouredByParts) {
               "=0,0,30 --colors parts --out " + path("parts.png") + " --width 40 --height 30");
   ASSERT_EQ(run.status, 0) << run.output;
   EXPECT_EQ(png_size(path("parts.png")), std::make_pair(40, 30 * 2 + 4));  // one row per instance
+}
+
+// Pixels that are not the white background in tile `column` of a row of tiles `width` wide, 4
+// pixels apart.
+int drawn_pixels(const varen::tools::RgbImage& image, int column, int width) {
+  int count = 0;
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = column * (width + 4); x < column * (width + 4) + width; ++x) {
+      const std::uint8_t* rgb = image.pixel(x, y);
+      if (rgb[0] != 255 || rgb[1] != 255 || rgb[2] != 255) ++count;
+    }
+  }
+  return count;
+}
+
+// A model whose first beta scales the whole template about the origin: beta 1 is twice the size.
+// Drawn at betas 0 and 1 in one row, each tile framed on its own horse shows two pictures of one
+// size; --same-scale shows the second four times the area of the first.
+TEST_F(RenderCommand, SameScaleKeepsTheSizesOfTheInstances) {
+  varen::model::BodyModel model = varen::testing::make_random_model(varen::testing::RandomModelSpec::small());
+  model.shapedirs.setZero();
+  for (int v = 0; v < model.num_vertices(); ++v)
+    for (int k = 0; k < 3; ++k) model.shapedirs(3 * v + k, 0) = model.v_template(v, k);
+  varen::model::save_model_npz(model, path("model.npz"));
+  const std::string instances =
+      "--model " + path("model.npz") + " --betas 0 --betas 1 --columns 2 --width 120 --height 90";
+  ASSERT_EQ(run_cli(instances + " --out " + path("own.png")).status, 0);
+  const CliRun run = run_cli(instances + " --same-scale --out " + path("same.png"));
+  ASSERT_EQ(run.status, 0) << run.output;
+  const varen::tools::RgbImage own = varen::testing::decode_png(varen::read_file(path("own.png")));
+  const varen::tools::RgbImage same = varen::testing::decode_png(varen::read_file(path("same.png")));
+  ASSERT_EQ(same.width, 2 * 120 + 4);
+  EXPECT_NEAR(static_cast<double>(drawn_pixels(own, 1, 120)) / drawn_pixels(own, 0, 120), 1.0, 0.1);
+  EXPECT_NEAR(static_cast<double>(drawn_pixels(same, 1, 120)) / drawn_pixels(same, 0, 120), 4.0, 0.6);
 }
 
 TEST_F(RenderCommand, BadInputGivesOneErrorLineAndNoImage) {

@@ -11,6 +11,8 @@
 // --params file, once per --betas, and --random-shapes times with betas drawn from N(0, 1);
 // --pose sets joint rotations on top of all of them. Every view
 // of --view is a tile; the tiles of one instance form a row unless --columns says otherwise.
+// Each tile is framed on its own instance, unless --same-scale frames every tile of a view with
+// one camera fitted to all instances, so that their sizes compare.
 
 #include <cmath>
 #include <random>
@@ -47,6 +49,7 @@ struct RenderFlags {
   unsigned seed = 1;
   bool low_res = false;
   bool no_muscles = false;
+  bool same_scale = false;
 };
 
 std::vector<std::string> split(const std::string& text, char separator) {
@@ -198,10 +201,18 @@ void run_render(const RenderFlags& flags) {
   tools::RenderOptions options;
   options.width = flags.width;
   options.height = flags.height;
+  Eigen::AlignedBox3d all_scenes;
+  for (const auto& scene : scenes)
+    for (const tools::RenderMesh& mesh : scene)
+      for (Eigen::Index v = 0; v < mesh.vertices.rows(); ++v) all_scenes.extend(mesh.vertices.row(v).transpose());
   std::vector<tools::RgbImage> tiles;
   for (const auto& scene : scenes) {
     for (tools::ViewName view : views) {
       options.view = view;
+      if (flags.same_scale) {
+        options.camera =
+            tools::camera_for_view(view, all_scenes, static_cast<double>(flags.width) / flags.height, options.margin);
+      }
       tiles.push_back(tools::render_meshes(scene, options));
     }
   }
@@ -234,6 +245,9 @@ void add_render_command(CLI::App& app) {
   command->add_option("--seed", flags->seed, "Seed of --random-shapes (default 1)");
   command->add_flag("--low-res", flags->low_res, "Draw model instances at the low resolution");
   command->add_flag("--no-muscles", flags->no_muscles, "Draw model instances without pose correctives");
+  command->add_flag("--same-scale", flags->same_scale,
+                    "Frame every tile of a view with one camera fitted to all instances, so sizes compare (default: "
+                    "each tile fitted to its own instance)");
   command->callback([flags] { run_render(*flags); });
 }
 

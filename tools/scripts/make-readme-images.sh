@@ -41,7 +41,7 @@ render() { "$cli" render --model "$model" "$@"; }
 render --view side,front --out "$images/rest.png"
 render --view side,front --colors parts --out "$images/rest-parts.png"
 render --view side,three-quarter --colors muscles --out "$images/muscles.png"
-render --view side --columns 3 --width 600 --height 450 \
+render --view side --columns 3 --width 600 --height 450 --same-scale \
   --betas=-2 --betas=2 --betas=0,-2 --betas=0,2 --betas=1.5,1.5,0,0,0,0,0,0,0,0,0,1,1,1,1 --betas=-1.5,-1,1,0,0,0,0,0,0,0,2,0,0,0,0,2 \
   --out "$images/shapes.png"
 pose_params Neck=0,0,-30 Neck1=0,0,-25 Neck2=0,0,-20 Head=0,0,10 > "$work/neck-down.json"
