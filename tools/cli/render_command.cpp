@@ -202,9 +202,11 @@ void run_render(const RenderFlags& flags) {
   options.width = flags.width;
   options.height = flags.height;
   Eigen::AlignedBox3d all_scenes;
-  for (const auto& scene : scenes)
-    for (const tools::RenderMesh& mesh : scene)
-      for (Eigen::Index v = 0; v < mesh.vertices.rows(); ++v) all_scenes.extend(mesh.vertices.row(v).transpose());
+  if (flags.same_scale) {
+    for (const auto& scene : scenes)
+      for (const tools::RenderMesh& mesh : scene)
+        for (Eigen::Index v = 0; v < mesh.vertices.rows(); ++v) all_scenes.extend(mesh.vertices.row(v).transpose());
+  }
   std::vector<tools::RgbImage> tiles;
   for (const auto& scene : scenes) {
     for (tools::ViewName view : views) {
