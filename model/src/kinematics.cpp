@@ -14,7 +14,8 @@ Eigen::MatrixX3d regress_joints(const BodyModel& model, const Eigen::VectorXd& b
   for (int j = 0; j < J; ++j) {
     for (SparseRowMatrix::InnerIterator it(model.J_regressor, j); it; ++it) {
       const Eigen::Index v = it.col();
-      const Eigen::Vector3d shaped = model.v_template.row(v).transpose() + model.shapedirs.middleRows<3>(3 * v) * betas;
+      Eigen::Vector3d shaped = model.v_template.row(v).transpose() + model.shapedirs.middleRows<3>(3 * v) * betas;
+      if (model.personal_shape.rows() > 0) shaped += model.personal_shape.row(v).transpose();
       joints.row(j) += it.value() * shaped.transpose();
     }
   }

@@ -1,6 +1,10 @@
 #include "varen/model/personal_shape.h"
 
+#include <vector>
+
 #include <Eigen/LU>
+
+#include "varen/model/shaped_rest.h"
 
 #include "varen/model/error.h"
 
@@ -24,17 +28,57 @@ Eigen::MatrixX3d rest_displacements(const BodyModel& model, const Params& params
                 " posed vertices (the model's), got " + std::to_string(posed.rows()));
   if (!posed.allFinite()) throw Error("rest displacements: the posed vertices hold a NaN or infinite value");
   if (model.personal_shape.rows() != 0) throw Error("rest displacements: the model already has a personal shape");
+  // For fixed joints skinning is affine in the rest position: posed_v = A_v u_v + t_v, with
+  // A_v = sum_j w_vj R_j. The posed translations are linear in the rest joints too, and the joints
+  // are regressed from the displaced surface: with z = J_regressor * D (the joints' shift),
+  //   posed_v = A_v (u_v + D_v) + t_v + (L z)_v,
+  // L the response of the posed mesh to a shift of the rest joints. So D = D0 - A^-1 L z with
+  // D0 = A^-1 (posed - mesh) the displacements at the shape space's joints, and
+  //   (I + J_regressor A^-1 L) z = J_regressor D0,
+  // one 3J x 3J system (iterating D = D0 - A^-1 L J_regressor D instead diverges where the
+  // pose turns the skin far from its joints, a hanging tail).
+  const int V = model.num_vertices(), J = model.num_joints();
   EvaluateOptions options;
   options.correctives = correctives;
   const ModelOutput output = evaluate(model, params, options);
-  // Skinning is affine in the rest position for fixed joints: posed = (sum_j w_vj R_j) u + t_v.
-  Eigen::MatrixX3d displacements(posed.rows(), 3);
-  for (Eigen::Index v = 0; v < posed.rows(); ++v) {
-    Eigen::Matrix3d blended = Eigen::Matrix3d::Zero();
+  std::vector<Eigen::PartialPivLU<Eigen::Matrix3d>> blended(static_cast<size_t>(V));
+  for (Eigen::Index v = 0; v < V; ++v) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
     for (SparseRowMatrix::InnerIterator it(model.lbs_weights, v); it; ++it)
-      blended += it.value() * output.joint_transforms[static_cast<size_t>(it.col())].topLeftCorner<3, 3>();
-    displacements.row(v) = blended.lu().solve((posed.row(v) - output.vertices.row(v)).transpose()).transpose();
+      A += it.value() * output.joint_transforms[static_cast<size_t>(it.col())].topLeftCorner<3, 3>();
+    blended[static_cast<size_t>(v)].compute(A);
   }
+  const auto unskin = [&](const Eigen::MatrixX3d& offsets) {
+    Eigen::MatrixX3d rest(V, 3);
+    for (Eigen::Index v = 0; v < V; ++v)
+      rest.row(v) = blended[static_cast<size_t>(v)].solve(offsets.row(v).transpose()).transpose();
+    return rest;
+  };
+  const auto flat = [](const Eigen::MatrixX3d& joints) {
+    return Eigen::VectorXd(
+        Eigen::Map<const Eigen::VectorXd>(Eigen::MatrixXd(joints.transpose()).data(), joints.size()));
+  };
+  const Eigen::MatrixX3d d0 = unskin(posed - output.vertices);
+
+  // Columns of A^-1 L, one per joint coordinate: the posed mesh with that rest joint moved by
+  // 1 m, exact because the mesh is affine in the rest joints.
+  ShapedRest shaped = shaped_rest(model, params.betas);
+  const Eigen::MatrixX3d rest_joints = shaped.joints;
+  options.shaped_rest = &shaped;
+  std::vector<Eigen::MatrixX3d> responses(static_cast<size_t>(3 * J));
+  Eigen::MatrixXd system = Eigen::MatrixXd::Identity(3 * J, 3 * J);
+  for (int k = 0; k < 3 * J; ++k) {
+    shaped.joints = rest_joints;
+    shaped.joints(k / 3, k % 3) += 1.0;
+    responses[static_cast<size_t>(k)] = unskin(evaluate(model, params, options).vertices - output.vertices);
+    system.col(k) += flat(model.J_regressor * responses[static_cast<size_t>(k)]);
+  }
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(system);
+  if (!lu.isInvertible())
+    throw Error("rest displacements: the joints regressed from the displaced surface are not determined at this pose");
+  const Eigen::VectorXd z = lu.solve(flat(model.J_regressor * d0));
+  Eigen::MatrixX3d displacements = d0;
+  for (int k = 0; k < 3 * J; ++k) displacements -= z[k] * responses[static_cast<size_t>(k)];
   return displacements;
 }
 

@@ -43,8 +43,9 @@ TEST(ShapedRest, HoldsTheShapedTemplateAndTheRestJointsOfEvaluate) {
                                      model.personal_shape.row(v).transpose();
     EXPECT_LT((shaped.vertices.row(v).transpose() - expected).norm(), 1e-14) << "vertex " << v;
   }
-  // The joints come from the shape space alone, as evaluate() regresses them.
+  // The joints come from the shaped vertices, personal shape included, as evaluate() regresses them.
   EXPECT_EQ(shaped.joints, evaluate(model, params).rest_joints);
+  EXPECT_LT((shaped.joints - model.J_regressor * shaped.vertices).norm(), 1e-12);
 }
 
 TEST(ShapedRest, EvaluationsWithItMatchThoseWithout) {

@@ -90,17 +90,39 @@ double mean_surface_distance(const Eigen::MatrixX3d& mesh, const Eigen::MatrixX3
   return sum / static_cast<double>(rows.size());
 }
 
+// At a mild pose and at one that folds the tail and neck back on themselves, where the joints'
+// shift moves the skin most.
 TEST(PersonalShape, RestDisplacementsRecoverTheTrueOffsetFromAPosedMesh) {
   const Body b = make_body();
-  const model::Params params = pose_a(b.model);
-  const Eigen::MatrixX3d posed = model::evaluate(model::with_personal_shape(b.model, b.rest_offset), params).vertices;
-  const Eigen::MatrixX3d recovered = model::rest_displacements(b.model, params, posed);
-  EXPECT_LT((recovered - b.rest_offset).rowwise().norm().maxCoeff(), 1e-12);
-  // The skeleton is the shape space's: the personal shape moves the surface only.
-  const model::ModelOutput personal = model::evaluate(model::with_personal_shape(b.model, recovered), params);
-  const model::ModelOutput plain = model::evaluate(b.model, params);
-  EXPECT_LT((personal.joints - plain.joints).norm(), 1e-12);
-  EXPECT_LT((personal.vertices - posed).rowwise().norm().maxCoeff(), 1e-12);
+  model::Params folded = pose_a(b.model);
+  folded.body_pose.row(0) << 0.0, 0.4, 2.6;  // Tail.
+  folded.body_pose.row(2) << 0.0, 0.3, 1.8;  // Neck.
+  for (const model::Params& params : {pose_a(b.model), folded}) {
+    const Eigen::MatrixX3d posed = model::evaluate(model::with_personal_shape(b.model, b.rest_offset), params).vertices;
+    const Eigen::MatrixX3d recovered = model::rest_displacements(b.model, params, posed);
+    EXPECT_LT((recovered - b.rest_offset).rowwise().norm().maxCoeff(), 1e-10);
+    const model::ModelOutput personal = model::evaluate(model::with_personal_shape(b.model, recovered), params);
+    EXPECT_LT((personal.vertices - posed).rowwise().norm().maxCoeff(), 1e-10);
+    // The skeleton is regressed from the personal surface.
+    const model::ModelOutput plain = model::evaluate(b.model, params);
+    const Eigen::MatrixX3d regressed_offset = b.model.J_regressor * recovered;
+    EXPECT_LT((personal.rest_joints - plain.rest_joints - regressed_offset).norm(), 1e-12);
+    EXPECT_GT(regressed_offset.norm(), 1e-3) << "the offset moves the joints: the test would not see them stay";
+  }
+}
+
+// A personal shape that moves the whole rest surface by d moves its skeleton with it, so at any
+// pose the horse is the plain model's moved by d (the regressor's rows sum to one).
+TEST(PersonalShape, MovesTheJointsWithTheSurface) {
+  const Body b = make_body();
+  const Eigen::Vector3d d(0.02, -0.01, 0.03);
+  const Eigen::MatrixX3d shift = d.transpose().replicate(b.model.num_vertices(), 1);
+  for (const model::Params& params : {pose_a(b.model), pose_b(b.model)}) {
+    const model::ModelOutput moved = model::evaluate(model::with_personal_shape(b.model, shift), params);
+    const model::ModelOutput plain = model::evaluate(b.model, params);
+    EXPECT_LT((moved.vertices - plain.vertices - shift).rowwise().norm().maxCoeff(), 1e-12);
+    EXPECT_LT((moved.rest_joints - plain.rest_joints - d.transpose().replicate(b.model.num_joints(), 1)).norm(), 1e-12);
+  }
 }
 
 TEST(PersonalShape, BadDisplacementsGiveOneClearError) {

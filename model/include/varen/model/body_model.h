@@ -47,7 +47,8 @@ struct BodyModel {
   int low_res_vertex_count = 0;  // Size of the low-resolution vertex prefix (== V when there is none).
 
   Eigen::MatrixXd shapedirs;             // (3V) x B linear shape space.
-  SparseRowMatrix J_regressor;           // J x V; joints = J_regressor * (v_template + shapedirs * betas).
+  // J x V; joints = J_regressor * (v_template + shapedirs * betas + personal_shape).
+  SparseRowMatrix J_regressor;
   SparseRowMatrix lbs_weights;           // V x J skinning weights; rows sum to one.
   std::vector<int> parents;              // J entries; parents[0] == -1 and 0 <= parents[j] < j (checked by validate).
   std::vector<std::string> joint_names;  // J names (VAREN: Pelvis, Spine, ..., REar).
@@ -59,7 +60,7 @@ struct BodyModel {
 
   Eigen::MatrixXd posedirs;  // (3V) x 9(J-1) SMPL pose blend shapes; 0 columns when absent.
   // V x 3 rest-pose displacements of one horse (its personal shape, model/personal_shape.h),
-  // added to the shaped template after the joints are regressed; 0 rows when absent. Never read
+  // added to the shaped template before the joints are regressed; 0 rows when absent. Never read
   // from or written to a model file.
   Eigen::MatrixX3d personal_shape;
   std::optional<MuscleDeformer> muscles;

@@ -1,7 +1,7 @@
 #pragma once
 // Forward evaluation of the body model and its analytic Jacobian.
 //
-//   v_shaped = v_template + shapedirs * betas                          (V x 3, rest pose)
+//   v_shaped = v_template + shapedirs * betas [+ personal_shape]       (V x 3, rest pose)
 //   rest_joints = J_regressor * v_shaped                               (J x 3, no correctives)
 //   u = v_shaped + correctives(pose, betas)                            (muscle dv or posedirs * (R - I))
 //   v = sum_j lbs_weights(v, j) * T_j * [u; 1] + transl                (linear blend skinning)

@@ -3,7 +3,7 @@
 //
 // Everything before posing depends on the betas alone: the shaped vertices
 // v_template + shapedirs * betas (+ the model's personal shape) and the rest joints regressed
-// from the shape space. A fit that holds the betas (tracking a sequence) evaluates the model
+// from them. A fit that holds the betas (tracking a sequence) evaluates the model
 // thousands of times at the same betas; passing a ShapedRest through
 // EvaluateOptions::shaped_rest makes each evaluation start from these instead of recomputing
 // them per call and per vertex subset.
@@ -21,8 +21,7 @@ struct ShapedRest {
   Eigen::VectorXd betas;
   // V x 3 rest vertices (metres): v_template + shapedirs * betas + personal_shape.
   Eigen::MatrixX3d vertices;
-  // J x 3 rest joints (metres): J_regressor * (v_template + shapedirs * betas), without the
-  // personal shape, exactly as evaluate() regresses them.
+  // J x 3 rest joints (metres): J_regressor * vertices, exactly as evaluate() regresses them.
   Eigen::MatrixX3d joints;
 };
 
