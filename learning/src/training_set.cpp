@@ -119,8 +119,8 @@ DeformationSample read_deformation_sample(const TrackedFrame& frame, const model
   DeformationSample sample;
   sample.params = read_frame_params(frame.dir, model);
   const Eigen::MatrixX3d posed = read_model_mesh_vertices(frame.mesh_path, model);
-  sample.rest_offsets =
-      model::rest_displacements(model, sample.params, posed, model::PoseCorrectives::None) - personal_shape;
+  sample.rest_offsets = model::rest_pose_offsets(model::with_personal_shape(model, personal_shape), sample.params,
+                                                 posed, model::PoseCorrectives::None);
   return sample;
 }
 
@@ -128,9 +128,9 @@ Eigen::MatrixX3d model_rest_offsets(const model::BodyModel& model, const model::
                                     const Eigen::MatrixX3d& personal_shape, model::PoseCorrectives correctives) {
   model::EvaluateOptions options;
   options.correctives = correctives;
-  const Eigen::MatrixX3d posed =
-      model::evaluate(model::with_personal_shape(model, personal_shape), params, options).vertices;
-  return model::rest_displacements(model, params, posed, model::PoseCorrectives::None) - personal_shape;
+  const model::BodyModel personal = model::with_personal_shape(model, personal_shape);
+  const Eigen::MatrixX3d posed = model::evaluate(personal, params, options).vertices;
+  return model::rest_pose_offsets(personal, params, posed, model::PoseCorrectives::None);
 }
 
 }  // namespace varen::learning

@@ -1,12 +1,12 @@
 #include "varen/model/personal_shape.h"
 
+#include <string>
 #include <vector>
 
 #include <Eigen/LU>
 
-#include "varen/model/shaped_rest.h"
-
 #include "varen/model/error.h"
+#include "varen/model/shaped_rest.h"
 
 namespace varen::model {
 
@@ -21,12 +21,52 @@ BodyModel with_personal_shape(const BodyModel& model, const Eigen::MatrixX3d& di
   return personal;
 }
 
+namespace {
+
+void check_posed(const BodyModel& model, const Eigen::MatrixX3d& posed, const std::string& what) {
+  if (posed.rows() != model.num_vertices())
+    throw Error(what + ": expected " + std::to_string(model.num_vertices()) + " posed vertices (the model's), got " +
+                std::to_string(posed.rows()));
+  if (!posed.allFinite()) throw Error(what + ": the posed vertices hold a NaN or infinite value");
+}
+
+// Per vertex, the inverse of the linear part of the blended skinning of `output`'s joints.
+class SkinningInverse {
+ public:
+  SkinningInverse(const BodyModel& model, const ModelOutput& output) : blended_(model.lbs_weights.rows()) {
+    for (Eigen::Index v = 0; v < model.lbs_weights.rows(); ++v) {
+      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+      for (SparseRowMatrix::InnerIterator it(model.lbs_weights, v); it; ++it)
+        A += it.value() * output.joint_transforms[static_cast<size_t>(it.col())].topLeftCorner<3, 3>();
+      blended_[static_cast<size_t>(v)].compute(A);
+    }
+  }
+  // Posed-space offsets (V x 3) to rest-pose ones.
+  Eigen::MatrixX3d unskin(const Eigen::MatrixX3d& offsets) const {
+    Eigen::MatrixX3d rest(offsets.rows(), 3);
+    for (Eigen::Index v = 0; v < offsets.rows(); ++v)
+      rest.row(v) = blended_[static_cast<size_t>(v)].solve(offsets.row(v).transpose()).transpose();
+    return rest;
+  }
+
+ private:
+  std::vector<Eigen::PartialPivLU<Eigen::Matrix3d>> blended_;
+};
+
+}  // namespace
+
+Eigen::MatrixX3d rest_pose_offsets(const BodyModel& model, const Params& params, const Eigen::MatrixX3d& posed,
+                                   PoseCorrectives correctives) {
+  check_posed(model, posed, "rest-pose offsets");
+  EvaluateOptions options;
+  options.correctives = correctives;
+  const ModelOutput output = evaluate(model, params, options);
+  return SkinningInverse(model, output).unskin(posed - output.vertices);
+}
+
 Eigen::MatrixX3d rest_displacements(const BodyModel& model, const Params& params, const Eigen::MatrixX3d& posed,
                                     PoseCorrectives correctives) {
-  if (posed.rows() != model.num_vertices())
-    throw Error("rest displacements: expected " + std::to_string(model.num_vertices()) +
-                " posed vertices (the model's), got " + std::to_string(posed.rows()));
-  if (!posed.allFinite()) throw Error("rest displacements: the posed vertices hold a NaN or infinite value");
+  check_posed(model, posed, "rest displacements");
   if (model.personal_shape.rows() != 0) throw Error("rest displacements: the model already has a personal shape");
   // For fixed joints skinning is affine in the rest position: posed_v = A_v u_v + t_v, with
   // A_v = sum_j w_vj R_j. The posed translations are linear in the rest joints too, and the joints
@@ -37,28 +77,16 @@ Eigen::MatrixX3d rest_displacements(const BodyModel& model, const Params& params
   //   (I + J_regressor A^-1 L) z = J_regressor D0,
   // one 3J x 3J system (iterating D = D0 - A^-1 L J_regressor D instead diverges where the
   // pose turns the skin far from its joints, a hanging tail).
-  const int V = model.num_vertices(), J = model.num_joints();
+  const int J = model.num_joints();
   EvaluateOptions options;
   options.correctives = correctives;
   const ModelOutput output = evaluate(model, params, options);
-  std::vector<Eigen::PartialPivLU<Eigen::Matrix3d>> blended(static_cast<size_t>(V));
-  for (Eigen::Index v = 0; v < V; ++v) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    for (SparseRowMatrix::InnerIterator it(model.lbs_weights, v); it; ++it)
-      A += it.value() * output.joint_transforms[static_cast<size_t>(it.col())].topLeftCorner<3, 3>();
-    blended[static_cast<size_t>(v)].compute(A);
-  }
-  const auto unskin = [&](const Eigen::MatrixX3d& offsets) {
-    Eigen::MatrixX3d rest(V, 3);
-    for (Eigen::Index v = 0; v < V; ++v)
-      rest.row(v) = blended[static_cast<size_t>(v)].solve(offsets.row(v).transpose()).transpose();
-    return rest;
-  };
+  const SkinningInverse inverse(model, output);
   const auto flat = [](const Eigen::MatrixX3d& joints) {
     return Eigen::VectorXd(
         Eigen::Map<const Eigen::VectorXd>(Eigen::MatrixXd(joints.transpose()).data(), joints.size()));
   };
-  const Eigen::MatrixX3d d0 = unskin(posed - output.vertices);
+  const Eigen::MatrixX3d d0 = inverse.unskin(posed - output.vertices);
 
   // Columns of A^-1 L, one per joint coordinate: the posed mesh with that rest joint moved by
   // 1 m, exact because the mesh is affine in the rest joints.
@@ -70,7 +98,7 @@ Eigen::MatrixX3d rest_displacements(const BodyModel& model, const Params& params
   for (int k = 0; k < 3 * J; ++k) {
     shaped.joints = rest_joints;
     shaped.joints(k / 3, k % 3) += 1.0;
-    responses[static_cast<size_t>(k)] = unskin(evaluate(model, params, options).vertices - output.vertices);
+    responses[static_cast<size_t>(k)] = inverse.unskin(evaluate(model, params, options).vertices - output.vertices);
     system.col(k) += flat(model.J_regressor * responses[static_cast<size_t>(k)]);
   }
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(system);

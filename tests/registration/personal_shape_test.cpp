@@ -14,6 +14,7 @@
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/personal_shape.h"
+#include "varen/model/shaped_rest.h"
 #include "varen/registration/correspondences.h"
 #include "varen/registration/personal_shape_fit.h"
 #include "varen/registration/refine.h"
@@ -109,6 +110,22 @@ TEST(PersonalShape, RestDisplacementsRecoverTheTrueOffsetFromAPosedMesh) {
     EXPECT_LT((personal.rest_joints - plain.rest_joints - regressed_offset).norm(), 1e-12);
     EXPECT_GT(regressed_offset.norm(), 1e-3) << "the offset moves the joints: the test would not see them stay";
   }
+}
+
+// Offsets added in the rest pose with the joints held (what a pose-dependent deformer adds) are
+// recovered with those joints: rest_pose_offsets moves no joint.
+TEST(PersonalShape, RestPoseOffsetsHoldThePersonalModelsJoints) {
+  const Body b = make_body();
+  const model::BodyModel personal = model::with_personal_shape(b.model, b.rest_offset);
+  const model::Params params = pose_a(b.model);
+  const Eigen::MatrixX3d offsets = 0.5 * b.rest_offset.rowwise().reverse();
+  model::ShapedRest shaped = model::shaped_rest(personal, params.betas);
+  shaped.vertices += offsets;
+  model::EvaluateOptions held;
+  held.shaped_rest = &shaped;
+  const Eigen::MatrixX3d posed = model::evaluate(personal, params, held).vertices;
+  EXPECT_LT((model::rest_pose_offsets(personal, params, posed) - offsets).rowwise().norm().maxCoeff(), 1e-12);
+  EXPECT_THROW(model::rest_pose_offsets(personal, params, Eigen::MatrixX3d::Zero(4, 3)), Error);
 }
 
 // A personal shape that moves the whole rest surface by d moves its skeleton with it, so at any

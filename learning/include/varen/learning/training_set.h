@@ -5,9 +5,10 @@
 //  - a prototype gives its rest-pose shape, v_template + shapedirs betas + D, with D the
 //    displacements that carry the posed model (its correctives included) onto the prototype's
 //    refined registration (refined.ply, else model.ply);
-//  - a tracked frame gives the rest-pose offsets its pose must explain: the displacements that
-//    carry plain skinning of v_shaped onto the frame's refined registration, minus the horse's
-//    personal shape. A pose-dependent deformer fitted to them reproduces the registration.
+//  - a tracked frame gives the rest-pose offsets its pose must explain: the offsets that carry
+//    plain skinning of the horse's personal model (v_shaped + D, its joints held) onto the
+//    frame's refined registration (personal_shape.h, rest_pose_offsets). A pose-dependent
+//    deformer fitted to them reproduces the registration.
 // Meshes are in metres and the model's vertex order.
 
 #include <Eigen/Core>
@@ -80,7 +81,7 @@ DeformationSample read_deformation_sample(const TrackedFrame& frame, const model
 
 // The rest-pose offsets `model`'s `correctives` give `params` with
 // `personal_shape`, found as for a registration: the model posed by the toolkit's evaluation,
-// carried back to the rest pose, minus the personal shape (V x 3, metres). What a learned
+// carried back to the rest pose of the plain personal model (V x 3, metres). What a learned
 // deformer predicts for a frame's target.
 Eigen::MatrixX3d model_rest_offsets(const model::BodyModel& model, const model::Params& params,
                                     const Eigen::MatrixX3d& personal_shape,

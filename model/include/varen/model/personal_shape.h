@@ -36,4 +36,13 @@ BodyModel with_personal_shape(const BodyModel& model, const Eigen::MatrixX3d& di
 Eigen::MatrixX3d rest_displacements(const BodyModel& model, const Params& params, const Eigen::MatrixX3d& posed,
                                     PoseCorrectives correctives = PoseCorrectives::Auto);
 
+// The rest-pose offsets U that carry the mesh of `params` onto `posed` (V x 3, metres) with the
+// model's joints held where they are: posed = LBS(v_shaped + correctives + U) with the joints of
+// `model` (its personal shape included, if any). What a pose-dependent deformer would have to
+// add in the rest pose to explain a registered frame; unlike rest_displacements, U moves no
+// joint, as correctives do not. Throws varen::Error when `posed` is not V x 3 or not finite, or
+// when `params` do not fit the model (evaluate's checks).
+Eigen::MatrixX3d rest_pose_offsets(const BodyModel& model, const Params& params, const Eigen::MatrixX3d& posed,
+                                   PoseCorrectives correctives = PoseCorrectives::Auto);
+
 }  // namespace varen::model
