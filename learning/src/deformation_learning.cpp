@@ -2,14 +2,16 @@
 
 #include <cmath>
 #include <filesystem>
-#include <map>
+#include <optional>
+#include <string>
 
+#include "stacked_vertices.h"
 #include "varen/learning/deformation_features.h"
 #include "varen/learning/deformation_statistics.h"
-#include "stacked_vertices.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
 #include "varen/model/io/json_config.h"
+#include "varen/model/personal_shape.h"
 
 namespace varen::learning {
 namespace {
@@ -45,19 +47,24 @@ DeformationLearningResult learn_deformations(const tools::BatchOutputs& outputs,
                                              const DeformationLearningOptions& options) {
   const std::vector<TrackedFrame> frames = list_tracked_frames(outputs, options.holdout);
   const int J = run_model.num_joints();
-  std::map<std::string, Eigen::MatrixX3d> personal_shapes;
-  auto personal_shape = [&](const std::string& horse) -> const Eigen::MatrixX3d& {
-    auto found = personal_shapes.find(horse);
-    if (found == personal_shapes.end())
-      found = personal_shapes.emplace(horse, read_horse_personal_shape(outputs, horse, run_model)).first;
-    return found->second;
+  // One horse's personal model at a time: frames come horse by horse, and a model per horse of a
+  // large run would hold a copy of the whole model each.
+  std::string personal_horse;
+  std::optional<model::BodyModel> personal_cache;
+  auto personal_model = [&](const std::string& horse) -> const model::BodyModel& {
+    if (!personal_cache || personal_horse != horse) {
+      personal_cache = model::with_personal_shape(run_model, read_horse_personal_shape(outputs, horse, run_model),
+                                                  horse + " personal shape");
+      personal_horse = horse;
+    }
+    return *personal_cache;
   };
 
   const int num_features = options.kind == DeformerKind::PoseBlendShapes ? 9 * (J - 1) : 4 * (J - 1) + 2;
   DeformationStatistics statistics(3 * run_model.num_vertices(), num_features);
   for (const TrackedFrame& frame : frames) {
     if (frame.role != FrameRole::Training) continue;
-    const DeformationSample sample = read_deformation_sample(frame, run_model, personal_shape(frame.horse));
+    const DeformationSample sample = read_deformation_sample(frame, personal_model(frame.horse));
     statistics.add(features_of(options.kind, sample.params, J), detail::stacked_vertices(sample.rest_offsets));
   }
   if (statistics.frames() == 0)
@@ -87,15 +94,16 @@ DeformationLearningResult learn_deformations(const tools::BatchOutputs& outputs,
 
   for (const TrackedFrame& frame : frames) {
     if (frame.role == FrameRole::Training) continue;
-    const Eigen::MatrixX3d& shape = personal_shape(frame.horse);
-    const DeformationSample sample = read_deformation_sample(frame, run_model, shape);
+    const model::BodyModel& personal = personal_model(frame.horse);
+    const DeformationSample sample = read_deformation_sample(frame, personal);
     HeldOutFrameError error;
     error.horse = frame.horse;
     error.sequence = frame.sequence;
     error.frame = frame.frame;
     error.role = frame.role;
     error.target_rms_mm = rms_mm(sample.rest_offsets);
-    error.residual_rms_mm = rms_mm(sample.rest_offsets - model_rest_offsets(result.model, sample.params, shape));
+    error.residual_rms_mm =
+        rms_mm(sample.rest_offsets - model_rest_offsets(result.model, sample.params, personal.personal_shape));
     result.held_out.push_back(error);
   }
   return result;

@@ -114,13 +114,11 @@ Eigen::MatrixX3d read_horse_personal_shape(const tools::BatchOutputs& outputs, c
   return model::read_personal_shape(path.string(), model);
 }
 
-DeformationSample read_deformation_sample(const TrackedFrame& frame, const model::BodyModel& model,
-                                          const Eigen::MatrixX3d& personal_shape) {
+DeformationSample read_deformation_sample(const TrackedFrame& frame, const model::BodyModel& personal_model) {
   DeformationSample sample;
-  sample.params = read_frame_params(frame.dir, model);
-  const Eigen::MatrixX3d posed = read_model_mesh_vertices(frame.mesh_path, model);
-  sample.rest_offsets = model::rest_pose_offsets(model::with_personal_shape(model, personal_shape), sample.params,
-                                                 posed, model::PoseCorrectives::None);
+  sample.params = read_frame_params(frame.dir, personal_model);
+  const Eigen::MatrixX3d posed = read_model_mesh_vertices(frame.mesh_path, personal_model);
+  sample.rest_offsets = model::rest_pose_offsets(personal_model, sample.params, posed, model::PoseCorrectives::None);
   return sample;
 }
 

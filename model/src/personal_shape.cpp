@@ -89,16 +89,20 @@ Eigen::MatrixX3d rest_displacements(const BodyModel& model, const Params& params
   const Eigen::MatrixX3d d0 = inverse.unskin(posed - output.vertices);
 
   // Columns of A^-1 L, one per joint coordinate: the posed mesh with that rest joint moved by
-  // 1 m, exact because the mesh is affine in the rest joints.
+  // 1 m, exact because the mesh is affine in the rest joints. The correctives depend on pose and
+  // betas only and cancel in the difference, so these evaluations leave them out.
   ShapedRest shaped = shaped_rest(model, params.betas);
   const Eigen::MatrixX3d rest_joints = shaped.joints;
-  options.shaped_rest = &shaped;
+  EvaluateOptions skinning_only;
+  skinning_only.correctives = PoseCorrectives::None;
+  skinning_only.shaped_rest = &shaped;
+  const Eigen::MatrixX3d skinned = evaluate(model, params, skinning_only).vertices;
   std::vector<Eigen::MatrixX3d> responses(static_cast<size_t>(3 * J));
   Eigen::MatrixXd system = Eigen::MatrixXd::Identity(3 * J, 3 * J);
   for (int k = 0; k < 3 * J; ++k) {
     shaped.joints = rest_joints;
     shaped.joints(k / 3, k % 3) += 1.0;
-    responses[static_cast<size_t>(k)] = inverse.unskin(evaluate(model, params, options).vertices - output.vertices);
+    responses[static_cast<size_t>(k)] = inverse.unskin(evaluate(model, params, skinning_only).vertices - skinned);
     system.col(k) += flat(model.J_regressor * responses[static_cast<size_t>(k)]);
   }
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(system);

@@ -74,10 +74,10 @@ struct DeformationSample {
 };
 
 // Reads `frame`'s params.json and registration and carries it to the rest pose (above), with
-// `personal_shape` the horse's (read_horse_personal_shape). Throws varen::Error naming the file
-// when the params do not fit `model` or the mesh does not have its vertex count.
-DeformationSample read_deformation_sample(const TrackedFrame& frame, const model::BodyModel& model,
-                                          const Eigen::MatrixX3d& personal_shape);
+// `personal_model` the run's model with the horse's personal shape (model::with_personal_shape
+// of read_horse_personal_shape; made once per horse, not per frame). Throws varen::Error naming
+// the file when the params do not fit the model or the mesh does not have its vertex count.
+DeformationSample read_deformation_sample(const TrackedFrame& frame, const model::BodyModel& personal_model);
 
 // The rest-pose offsets `model`'s `correctives` give `params` with
 // `personal_shape`, found as for a registration: the model posed by the toolkit's evaluation,
