@@ -13,6 +13,7 @@
 #include "varen/model/stopwatch.h"
 #include "varen/registration/arap.h"
 #include "varen/registration/correspondences.h"
+#include "varen/registration/displacement_extension.h"
 
 namespace varen::registration {
 namespace {
@@ -162,6 +163,20 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
   }
   // A solve that diverged must not reach a writer or the metrics as if it were a surface.
   if (!current.allFinite()) throw Error("refinement diverged: the refined vertices are not finite");
+  if (options.extend_without_data) {
+    Eigen::VectorXi known = result.has_data;
+    for (int v : fixed) known[v] = 1;
+    const Eigen::MatrixX3d extended =
+        model_vertices + extend_displacement(model_vertices, faces, current - model_vertices, known);
+    // An unseen inner thigh carried along with the outer one can pass through the other leg: the
+    // extension gives way wherever it makes a pair the solve did not, whatever the solve's own
+    // rule for its intersections.
+    const IntersectionRevertResult undone = revert_new_self_intersections(current, extended, faces);
+    current = undone.vertices;
+    result.extended_vertices = static_cast<int>(known.size() - known.sum());
+    result.intersections_reverted += std::max(undone.new_self_intersections_before, 0);
+    result.reverted_vertices += undone.reverted_vertices;
+  }
   std::optional<IntersectionRevertResult> revert;
   if (options.intersection_revert_rings > 0) {
     IntersectionRevertOptions revert_options;
@@ -171,8 +186,8 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
     revert = revert_new_self_intersections(model_vertices, current, faces, revert_options,
                                            result.coarse_stages_run > 0 ? &last_stage_start : nullptr);
     current = revert->vertices;
-    result.intersections_reverted = std::max(revert->new_self_intersections_before, 0);
-    result.reverted_vertices = revert->reverted_vertices;
+    result.intersections_reverted += std::max(revert->new_self_intersections_before, 0);
+    result.reverted_vertices += revert->reverted_vertices;
   }
   result.vertices = current;
   result.displacement = current - model_vertices;

@@ -39,10 +39,15 @@ void parse_refine_fields(const model::JsonField& root, RefineOptions& options, b
   std::vector<std::string> known = {"description", "outer_iterations", "arap_iterations"};
   if (stages_allowed) known.push_back("intersection_revert_rings");
   if (stages_allowed) known.push_back("coarse_stages");
+  if (stages_allowed) known.push_back("extend_without_data");
   for (const auto& [name, unused] : fields) known.push_back(name);
   root.expect_keys(known);
   for (const auto& [key, value] : root.members()) {
     if (key == "description" || key == "coarse_stages") continue;
+    if (key == "extend_without_data") {
+      options.extend_without_data = value.boolean();
+      continue;
+    }
     if (key == "intersection_revert_rings") {
       const int rings = value.integer();
       if (rings < 0) throw value.error("expected an integer >= 0 (0 keeps them), got " + value.value().dump());

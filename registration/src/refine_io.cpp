@@ -29,6 +29,7 @@ nlohmann::json refine_metrics_json(const RefineResult& result, const FrameQualit
   out["new_self_intersections"] = result.check.new_self_intersections;
   out["intersections_reverted"] = result.intersections_reverted;
   out["reverted_vertices"] = result.reverted_vertices;
+  out["extended_vertices"] = result.extended_vertices;
   out["iterations"] = result.iterations;
   out["coarse_stages"] = result.coarse_stages_run;
   out["seconds"] = result.seconds;

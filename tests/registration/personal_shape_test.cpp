@@ -242,6 +242,11 @@ TEST(RefineStages, ConfigStagesOverrideTheTopLevelKeysAndRejectNesting) {
   }
   EXPECT_THROW(parse_refine_options({{"coarse_stages", {{{"arap_weight", -1.0}}}}}, "refine.json"), Error);
   EXPECT_THROW(parse_refine_options({{"coarse_stages", 3}}, "refine.json"), Error);
+  EXPECT_FALSE(options.extend_without_data);
+  EXPECT_TRUE(parse_refine_options({{"extend_without_data", true}}, "refine.json").extend_without_data);
+  EXPECT_THROW(parse_refine_options({{"extend_without_data", 1}}, "refine.json"), Error);
+  EXPECT_THROW(parse_refine_options({{"coarse_stages", {{{"extend_without_data", true}}}}}, "refine.json"), Error);
+  EXPECT_TRUE(shipped_personal_shape_options().extend_without_data);
 }
 
 }  // namespace

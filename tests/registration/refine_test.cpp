@@ -170,6 +170,41 @@ TEST(Refine, HolesFallBackToTheModel) {
   EXPECT_LT(outside_error / outside, 0.15 * mean_error(s.model_vertices, s.truth));
 }
 
+TEST(Refine, ExtendedHolesFollowTheSurfaceAroundThem) {
+  const Scene s = make_scene();
+  Eigen::Index peak = 0;
+  s.offsets.cwiseAbs().maxCoeff(&peak);
+  const Eigen::Vector3d center = s.truth.row(peak);
+  const double hole_radius = 0.1;
+  const model::PointCloud scan = scan_of(s, 40000, center, hole_radius);
+  RefineOptions extended_options;
+  extended_options.extend_without_data = true;
+  const RefineResult held = refine_mesh(s.model_vertices, s.model.faces, {}, scan);
+  const RefineResult extended = refine_mesh(s.model_vertices, s.model.faces, {}, scan, extended_options);
+  double held_error = 0.0, extended_error = 0.0;
+  int deep = 0;
+  for (Eigen::Index v = 0; v < s.truth.rows(); ++v) {
+    if ((s.model_vertices.row(v).transpose() - center).norm() >= hole_radius - 0.025) continue;
+    held_error += (held.vertices.row(v) - s.truth.row(v)).norm();
+    extended_error += (extended.vertices.row(v) - s.truth.row(v)).norm();
+    ++deep;
+  }
+  ASSERT_GT(deep, 20);
+  EXPECT_EQ(held.extended_vertices, 0);
+  EXPECT_EQ(extended.extended_vertices, static_cast<int>(extended.has_data.size() - extended.has_data.sum()));
+  EXPECT_GE(extended.extended_vertices, deep);
+  // Deep in the hole the extension carries the offset the rim shows, which the held refinement
+  // leaves at the model. The hole holds a bump's peak, which no rim shows, so part of it stays.
+  EXPECT_LT(extended_error, 0.8 * held_error) << "held " << held_error / deep << " extended " << extended_error / deep;
+  // Where the scan has data the two agree.
+  for (Eigen::Index v = 0; v < s.truth.rows(); ++v) {
+    if (!extended.has_data[v]) continue;
+    ASSERT_LT((extended.vertices.row(v) - held.vertices.row(v)).norm(), 1e-12) << v;
+  }
+  EXPECT_EQ(extended.check.new_self_intersections, 0);
+  EXPECT_EQ(extended.check.flipped_faces, 0);
+}
+
 TEST(Refine, FixedVerticesDoNotMove) {
   const Scene s = make_scene();
   std::vector<int> fixed;

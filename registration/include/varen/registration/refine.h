@@ -18,23 +18,32 @@
 // elsewhere (holes, the occluded belly, a part left out), so the result falls back to the model.
 // Vertices in BodyModel::fixed_vertices keep their model position exactly.
 //
+// With RefineOptions::extend_without_data, the vertices without data in the last update then take
+// the biharmonic extension of the other vertices' displacement (displacement_extension.h) instead
+// of the model's surface, so the parts the scanner did not see move smoothly with those it saw.
+// Wherever that makes a self-intersection the solve's result does not have, the extension is
+// blended back towards that result (intersection_revert.h, 4 rings first, whatever
+// intersection_revert_rings says).
+//
 // Each outer iteration re-pairs and refactors the linear system (one sparse Cholesky, Eigen's
 // SimplicialLDLT on the V x V pattern of the mesh; analysed once per stage), then runs
 // `arap_iterations` local (rotations) / global (one solve per coordinate) steps.
 //
-// Coarse stages (RefineOptions::coarse_stages) run first when the start is far from the scan, in order, each a whole refinement whose
-// rest shape and coupling target M is the previous stage's result (the model mesh for the first);
-// the options themselves are the last stage. A model fit centimetres away is out of reach of one
-// stage at the fine settings: its far pairs are dropped or weigh nothing, the vertices there count
-// as without data and stay at the model while their neighbours follow the scan, and the surface
-// folds into lumps between them. Stiff stages with a wide reach first move whole regions smoothly
-// (non-rigid ICP with decreasing stiffness), and the fine stage then only has millimetres to go.
+// Coarse stages (RefineOptions::coarse_stages) run first when the start is far from the scan, in
+// order, each a whole refinement whose rest shape and coupling target M is the previous stage's
+// result (the model mesh for the first); the options themselves are the last stage. A model fit
+// centimetres away is out of reach of one stage at the fine settings: its far pairs are dropped or
+// weigh nothing, the vertices there count as without data and stay at the model while their
+// neighbours follow the scan, and the surface folds into lumps between them. Stiff stages with a
+// wide reach first move whole regions smoothly (non-rigid ICP with decreasing stiffness), and the
+// fine stage then only has millimetres to go.
 //
-// Last, the refined surface is blended back around every self-intersection the refinement made
-// (intersection_revert.h): towards the fine stage's start when coarse stages ran (their smooth
-// result, which already reached the scan), else towards the model fit, and to the model fit
-// wherever that is not enough. So a refined mesh never passes through itself where the model fit
-// did not; RefineResult says how many pairs were undone and how many vertices gave up detail.
+// Last (after the extension, if any), the refined surface is blended back around every
+// self-intersection the refinement made (intersection_revert.h): towards the fine stage's start
+// when coarse stages ran (their smooth result, which already reached the scan), else towards the
+// model fit, and to the model fit wherever that is not enough. So a refined mesh never passes
+// through itself where the model fit did not; RefineResult says how many pairs were undone and how
+// many vertices gave up detail.
 
 #include <Eigen/Core>
 #include <vector>
@@ -104,6 +113,11 @@ struct RefineOptions {
   // First blend width (vertex rings) of the revert of new self-intersections
   // (IntersectionRevertOptions::rings); 0 keeps them.
   int intersection_revert_rings = 4;
+  // Replace the displacement of the vertices without data by the biharmonic extension of the
+  // others' (see above). For a fit centimetres off everywhere (a prototype's personal shape), where
+  // the model's surface in the unseen parts is as far off as elsewhere; a fit within millimetres
+  // (a tracked frame) loses nothing by keeping it.
+  bool extend_without_data = false;
   // Compute RefineResult::metrics, model_metrics and check (closest points of every scan point
   // twice, and CGAL's self-intersection test twice). Off for timing the solver alone.
   bool compute_metrics = true;
@@ -120,10 +134,13 @@ struct RefineResult {
   DeformationCheck check;           // Flipped faces and new self-intersections against the model mesh.
   int iterations = 0;               // Outer iterations run, over all stages.
   int coarse_stages_run = 0;        // 0, or all of RefineOptions::coarse_stages.
-  // New self-intersections the solve made and the revert undid, and the vertices it moved back
-  // towards the model fit (0 and 0 with intersection_revert_rings 0, or on a non-manifold mesh).
+  // New self-intersections the solve (and the extension) made and the reverts undid, and the
+  // vertices they moved back (0 and 0 with intersection_revert_rings 0 and no extension, or on a
+  // non-manifold mesh).
   int intersections_reverted = 0;
   int reverted_vertices = 0;
+  // Vertices without data whose displacement was extended (0 without extend_without_data).
+  int extended_vertices = 0;
   double seconds = 0.0;             // Wall time of the solve (metrics excluded).
 };
 
