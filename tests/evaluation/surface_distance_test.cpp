@@ -119,6 +119,48 @@ TEST(SurfaceDistance, SampleCountFollowsTheStatedDensity) {
   EXPECT_EQ(samples, tools::surface_samples(sphere, coarse()));  // Deterministic.
 }
 
+TEST(SurfaceDistance, WhatTheScanSawLeavesTheUnseenGuessOut) {
+  // The registration matches the truth on its upper half and guesses the lower half 20 mm too wide;
+  // the scan saw the top only (points about 20 mm apart above z = 0.2, seen within 30 mm). Faces
+  // that cross z = 0 reach z = 0.08 at most (edges are about 0.08 long), below what was seen.
+  const TriangleMesh truth = icosphere(4, 1.0);
+  TriangleMesh registered = truth;
+  for (int v = 0; v < registered.num_vertices(); ++v)
+    if (registered.vertices(v, 2) < 0.0) registered.vertices.row(v) *= 1.02;
+  const Eigen::MatrixX3d samples = tools::surface_samples(truth, coarse());
+  const TriangleMesh dense = icosphere(6, 1.0);
+  tools::SeenByScan seen;
+  seen.radius = 0.03;
+  std::vector<Eigen::RowVector3d> top;
+  for (int v = 0; v < dense.num_vertices(); ++v)
+    if (dense.vertices(v, 2) > 0.2) top.push_back(dense.vertices.row(v));
+  seen.scan.resize(static_cast<Eigen::Index>(top.size()), 3);
+  for (size_t i = 0; i < top.size(); ++i) seen.scan.row(static_cast<Eigen::Index>(i)) = top[i];
+
+  const tools::SurfaceDistance d = tools::surface_distance(registered, truth, samples, all_vertices(registered), seen);
+  EXPECT_GT(d.to_truth.mean, 5.0);
+  EXPECT_GT(d.from_truth.mean, 5.0);
+  EXPECT_LT(d.to_truth_seen.max, 1e-9);
+  EXPECT_LT(d.from_truth_seen.max, 1e-9);
+  // The cap above z = 0.17 is 41.5 % of the sphere.
+  EXPECT_NEAR(static_cast<double>(d.to_truth_seen.count) / registered.num_vertices(), 0.415, 0.03);
+  EXPECT_NEAR(static_cast<double>(d.from_truth_seen.count) / static_cast<double>(samples.rows()), 0.415, 0.03);
+  // A vertex counts by where its closest true point lies, not by its own distance to the scan:
+  // the top pushed 40 mm out (beyond the radius) still counts, and shows its 40 mm.
+  TriangleMesh lifted = registered;
+  for (int v = 0; v < lifted.num_vertices(); ++v)
+    if (lifted.vertices(v, 2) > 0.0) lifted.vertices.row(v) *= 1.04;
+  const tools::SurfaceDistance off = tools::surface_distance(lifted, truth, samples, all_vertices(lifted), seen);
+  EXPECT_EQ(off.to_truth_seen.count, d.to_truth_seen.count);
+  EXPECT_NEAR(off.to_truth_seen.mean, 40.0, 0.5);
+
+  const tools::SurfaceDistance unasked = tools::surface_distance(registered, truth, samples, all_vertices(registered));
+  EXPECT_EQ(unasked.to_truth_seen.count, 0);
+  EXPECT_EQ(unasked.from_truth_seen.count, 0);
+  seen.radius = 0.0;
+  EXPECT_THROW(tools::surface_distance(registered, truth, samples, all_vertices(registered), seen), varen::Error);
+}
+
 TEST(SurfaceDistance, MeshWithoutFacesIsAnError) {
   TriangleMesh points = icosphere(1, 1.0);
   points.faces.resize(0, 3);

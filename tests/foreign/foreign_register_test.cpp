@@ -73,6 +73,15 @@ TEST_F(ForeignRegister, ThePersonalShapeReachesTheTrueSurfaceTheModelFitMisses) 
   EXPECT_GT(model_fit, 6.0);
   EXPECT_LT(personal, 0.4 * model_fit) << "model fit " << model_fit << " mm, personal shape " << personal << " mm";
   EXPECT_LT(mean_of(surface, "refined_mm", "from_truth"), 0.4 * mean_of(surface, "model_fit_mm", "from_truth"));
+  // Where the scan saw the horse the personal shape follows it closer than over the whole horse,
+  // whose unseen parts (filled in from the seen ones) it can only guess. At 8000 scan points about
+  // a third of the vertices have one within the 10 mm coverage radius.
+  EXPECT_GT(surface.at("refined_mm").at("to_truth_seen").at("count").get<int>(), model.num_vertices() / 4);
+  EXPECT_LT(mean_of(surface, "refined_mm", "to_truth_seen"), personal);
+  EXPECT_LT(mean_of(surface, "refined_mm", "from_truth_seen"), mean_of(surface, "refined_mm", "from_truth"));
+  const nlohmann::json metrics =
+      nlohmann::json::parse(read_file((dir_ / "run/horse_000/prototype/metrics.json").string()));
+  EXPECT_GT(metrics.at("refine").at("extended_vertices").get<int>(), 0);
 }
 
 TEST_F(ForeignRegister, FramesAreTrackedWithThePersonalShape) {

@@ -52,6 +52,13 @@ void print_group(const std::string& name, const tools::GroupSummary& g) {
     if (g.surface_refined_frames > 0) std::printf(", refined %.2f mm", g.refined_surface.to_truth_subset.mean);
     std::printf("; true surface to model fit %.2f mm", g.model_surface.from_truth_subset.mean);
     if (g.surface_refined_frames > 0) std::printf(", to refined %.2f mm", g.refined_surface.from_truth_subset.mean);
+    if (g.model_surface.to_truth_seen.count > 0) {
+      std::printf("; the whole horse where the scan saw it, to / from the true surface: model fit %.2f / %.2f mm",
+                  g.model_surface.to_truth_seen.mean, g.model_surface.from_truth_seen.mean);
+      if (g.surface_refined_frames > 0)
+        std::printf(", refined %.2f / %.2f mm", g.refined_surface.to_truth_seen.mean,
+                    g.refined_surface.from_truth_seen.mean);
+    }
   }
   if (g.drift_frames > 0) {
     std::printf("; drift median (p95): model fit %.2f (%.2f) mm", g.model_drift.median, g.model_drift.p95);

@@ -82,16 +82,18 @@ jq -r '
   def f: if . == null then "-" else (. * 10 | round / 10 | tostring) end;
   def avg: if length == 0 then null else add / length end;
   def median: if length == 0 then null else sort | .[(length - 1) / 2 | floor] end;
-  "prototype  horse      model fit to/from truth  personal shape to/from truth (mm)",
+  "prototype  horse      model fit to/from truth  personal shape to/from truth  where the scan saw it (mm)",
   (.prototypes.frames[] | .surface_truth as $s |
     "           \(.horse)  \($s.model_fit_mm.to_truth.mean | f) / \($s.model_fit_mm.from_truth.mean | f)" +
-    "              \($s.refined_mm.to_truth.mean | f) / \($s.refined_mm.from_truth.mean | f)"),
-  "sequence   horse      gait    frames ok  model fit to truth mean/worst frame  from truth  refined to/from truth  drift median/p95 (mm)",
+    "              \($s.refined_mm.to_truth.mean | f) / \($s.refined_mm.from_truth.mean | f)" +
+    "              \($s.refined_mm.to_truth_seen.mean | f) / \($s.refined_mm.from_truth_seen.mean | f)"),
+  "sequence   horse      gait    frames ok  model fit to truth mean/worst frame  from truth  refined to/from truth  where seen  drift median/p95 (mm)",
   (.sequences[] | [.frames[] | select(.status == "ok" and .surface_truth != null)] as $ok |
     [$ok[] | .surface_truth.model_fit_mm.to_truth.mean] as $m |
     "           \(.horse)  \(.sequence)  \(.frames | length) \($ok | length)   " +
     "\($m | avg | f) / \($m | max | f)   \([$ok[] | .surface_truth.model_fit_mm.from_truth.mean] | avg | f)   " +
     "\([$ok[] | .surface_truth.refined_mm.to_truth.mean] | avg | f) / \([$ok[] | .surface_truth.refined_mm.from_truth.mean] | avg | f)   " +
+    "\([$ok[] | .surface_truth.refined_mm.to_truth_seen.mean // empty] | avg | f) / \([$ok[] | .surface_truth.refined_mm.from_truth_seen.mean // empty] | avg | f)   " +
     "\([$ok[] | .drift.refined_mm.median // empty] | median | f) / \([$ok[] | .drift.refined_mm.p95 // empty] | median | f)")
 ' "$out/run/eval.json" | tee "$out/registration-table.txt"
 echo "set $set_name: $(jq -r '.horses | length' "$dataset/ground-truth/dataset.json") horses; tables $out/surface-distance.csv, $out/registration-table.txt"

@@ -73,16 +73,20 @@ model::TriangleMesh model_fit_mesh(const FrameOutputs& frame, const model::Trian
   return model_fit;
 }
 
-// Both meshes of a frame against its true mesh of any topology, on the same true samples.
+// Both meshes of a frame against its true mesh of any topology, on the same true samples, and
+// over what `scan` saw within `coverage_radius`.
 SurfaceTruthErrors surface_truth_errors(const FrameOutputs& frame, const model::TriangleMesh& mesh,
-                                        const model::TriangleMesh& truth, const std::vector<int>& subset,
-                                        const SurfaceDistanceOptions& options) {
-  const Eigen::MatrixX3d samples = surface_samples(truth, options);
+                                        const model::TriangleMesh& truth, const model::PointCloud& scan,
+                                        const std::vector<int>& subset, const EvaluationOptions& options) {
+  const Eigen::MatrixX3d samples = surface_samples(truth, options.surface);
   SurfaceTruthErrors errors;
   errors.true_vertices = truth.num_vertices();
   errors.true_samples = static_cast<int>(samples.rows());
-  errors.model_fit = surface_distance(model_fit_mesh(frame, mesh), truth, samples, subset);
-  if (frame.mesh_source == "refined") errors.refined = surface_distance(mesh, truth, samples, subset);
+  SeenByScan seen;
+  seen.scan = scan.points;
+  seen.radius = options.coverage_radius;
+  errors.model_fit = surface_distance(model_fit_mesh(frame, mesh), truth, samples, subset, seen);
+  if (frame.mesh_source == "refined") errors.refined = surface_distance(mesh, truth, samples, subset, seen);
   return errors;
 }
 
@@ -172,7 +176,7 @@ FrameEvaluation evaluate_frame(const FrameOutputs& frame, const model::BodyModel
           result.vertex_error =
               result.truth_errors->refined ? *result.truth_errors->refined : result.truth_errors->model_fit;
         }
-        result.surface_truth = surface_truth_errors(frame, mesh, truth, subset, options.surface);
+        result.surface_truth = surface_truth_errors(frame, mesh, truth, scan, subset, options);
       } catch (const Error& error) {
         result.reason = error.what();
         result.truth_errors.reset();
@@ -268,6 +272,8 @@ SurfaceDistance group_surface(const std::vector<const SurfaceDistance*>& frames)
   group.to_truth_subset = of(&SurfaceDistance::to_truth_subset);
   group.from_truth = of(&SurfaceDistance::from_truth);
   group.from_truth_subset = of(&SurfaceDistance::from_truth_subset);
+  group.to_truth_seen = of(&SurfaceDistance::to_truth_seen);
+  group.from_truth_seen = of(&SurfaceDistance::from_truth_seen);
   return group;
 }
 

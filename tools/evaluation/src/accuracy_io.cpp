@@ -32,8 +32,10 @@ json truth_json(const TruthErrors& t) {
 json surface_json(const SurfaceDistance& s) {
   return {{"to_truth", summary_json(s.to_truth)},
           {"to_truth_subset", summary_json(s.to_truth_subset)},
+          {"to_truth_seen", summary_json(s.to_truth_seen)},
           {"from_truth", summary_json(s.from_truth)},
-          {"from_truth_subset", summary_json(s.from_truth_subset)}};
+          {"from_truth_subset", summary_json(s.from_truth_subset)},
+          {"from_truth_seen", summary_json(s.from_truth_seen)}};
 }
 
 json surface_truth_json(const SurfaceTruthErrors& t) {
@@ -130,6 +132,9 @@ SurfaceDistance surface(const JsonField& value) {
   s.to_truth_subset = summary(value["to_truth_subset"]);
   s.from_truth = summary(value["from_truth"]);
   s.from_truth_subset = summary(value["from_truth_subset"]);
+  // An evaluation written before these were measured has neither: their counts stay 0.
+  if (value.has("to_truth_seen")) s.to_truth_seen = summary(value["to_truth_seen"]);
+  if (value.has("from_truth_seen")) s.from_truth_seen = summary(value["from_truth_seen"]);
   return s;
 }
 
@@ -231,6 +236,12 @@ std::string mm(double value) {
   return buffer;
 }
 
+// The whole horse's surface distances where the scan saw it, both ways (empty cells: not measured).
+void seen_csv_cells(std::ostringstream& out, const std::optional<SurfaceDistance>& s) {
+  const bool measured = s && s->to_truth_seen.count > 0;
+  out << ',' << (measured ? mm(s->to_truth_seen.mean) : "") << ',' << (measured ? mm(s->from_truth_seen.mean) : "");
+}
+
 // The surface-truth and drift columns of a frame, after the older columns so their positions stay.
 void surface_csv_cells(std::ostringstream& out, const FrameEvaluation& f) {
   const auto cells = [&](const std::optional<SurfaceDistance>& s) {
@@ -251,6 +262,8 @@ void surface_csv_cells(std::ostringstream& out, const FrameEvaluation& f) {
   };
   drift(f.drift ? std::optional<DistanceStats>(f.drift->model_fit) : std::nullopt);
   drift(f.drift ? f.drift->refined : std::nullopt);
+  seen_csv_cells(out, t ? std::optional<SurfaceDistance>(t->model_fit) : std::nullopt);
+  seen_csv_cells(out, t ? t->refined : std::nullopt);
 }
 
 void csv_row(std::ostringstream& out, const FrameEvaluation& f) {
@@ -317,7 +330,9 @@ std::string evaluation_csv(const EvaluationResult& result) {
          "model_to_truth_all_mean_mm,model_from_truth_all_mean_mm,"
          "refined_to_truth_mean_mm,refined_to_truth_p95_mm,refined_from_truth_mean_mm,refined_from_truth_p95_mm,"
          "refined_to_truth_all_mean_mm,refined_from_truth_all_mean_mm,"
-         "model_drift_median_mm,model_drift_p95_mm,refined_drift_median_mm,refined_drift_p95_mm\n";
+         "model_drift_median_mm,model_drift_p95_mm,refined_drift_median_mm,refined_drift_p95_mm,"
+         "model_to_truth_seen_mean_mm,model_from_truth_seen_mean_mm,refined_to_truth_seen_mean_mm,"
+         "refined_from_truth_seen_mean_mm\n";
   for (const FrameEvaluation& frame : result.prototypes) csv_row(out, frame);
   for (const SequenceEvaluation& sequence : result.sequences) {
     for (const FrameEvaluation& frame : sequence.frames) csv_row(out, frame);
@@ -335,7 +350,8 @@ std::string evaluation_summary_csv(const EvaluationResult& result) {
          "surface_refined_frames,"
          "refined_to_truth_mean_mm,refined_to_truth_p95_mm,refined_from_truth_mean_mm,refined_from_truth_p95_mm,"
          "drift_frames,model_drift_median_mm,model_drift_p95_mm,drift_refined_frames,"
-         "refined_drift_median_mm,refined_drift_p95_mm\n";
+         "refined_drift_median_mm,refined_drift_p95_mm,model_to_truth_seen_mean_mm,model_from_truth_seen_mean_mm,"
+         "refined_to_truth_seen_mean_mm,refined_from_truth_seen_mean_mm\n";
   const auto row = [&](const std::string& horse, const std::string& name, const GroupSummary& g) {
     out << csv_cell(horse) << ',' << csv_cell(name) << ',' << g.frames << ',' << g.ok_frames << ',' << g.failed_frames
         << ',';
@@ -372,6 +388,9 @@ std::string evaluation_summary_csv(const EvaluationResult& result) {
     };
     drift(g.drift_frames, g.model_drift);
     drift(g.drift_refined_frames, g.refined_drift);
+    seen_csv_cells(out, g.surface_frames > 0 ? std::optional<SurfaceDistance>(g.model_surface) : std::nullopt);
+    seen_csv_cells(out,
+                   g.surface_refined_frames > 0 ? std::optional<SurfaceDistance>(g.refined_surface) : std::nullopt);
     out << '\n';
   };
   for (const SequenceEvaluation& sequence : result.sequences) row(sequence.horse, sequence.sequence, sequence.summary);

@@ -10,6 +10,21 @@
 #include "varen/registration/correspondences.h"
 
 namespace varen::tools {
+namespace {
+
+// True for the rows of `points` with a point of `seen.scan` within `seen.radius`.
+std::vector<bool> within(const SeenByScan& seen, const Eigen::MatrixX3d& points) {
+  const registration::ScanIndex index(seen.scan, Eigen::MatrixX3d());
+  std::vector<int> rows;
+  std::vector<double> distances;
+  index.nearest(points, rows, distances);
+  std::vector<bool> near(distances.size());
+  for (size_t i = 0; i < distances.size(); ++i) near[i] = distances[i] <= seen.radius;
+  return near;
+}
+
+}  // namespace
+
 Eigen::MatrixX3d surface_samples(const model::TriangleMesh& mesh, const SurfaceDistanceOptions& options) {
   if (!(options.sample_area > 0.0))
     throw Error("surface_samples: SurfaceDistanceOptions::sample_area must be > 0 square metres, got " +
@@ -22,10 +37,15 @@ Eigen::MatrixX3d surface_samples(const model::TriangleMesh& mesh, const SurfaceD
 }
 
 SurfaceDistance surface_distance(const model::TriangleMesh& registered, const model::TriangleMesh& truth,
-                                 const Eigen::MatrixX3d& truth_samples, const std::vector<int>& subset) {
+                                 const Eigen::MatrixX3d& truth_samples, const std::vector<int>& subset,
+                                 const SeenByScan& seen) {
   if (registered.num_faces() == 0) throw Error("surface_distance: the registered mesh has no faces");
   if (truth.num_faces() == 0) throw Error("surface_distance: the true mesh has no faces");
   if (truth_samples.rows() == 0) throw Error("surface_distance: the true surface has no samples");
+  const bool seen_known = seen.scan.rows() > 0;
+  if (seen_known && !(seen.radius > 0.0))
+    throw Error("surface_distance: the radius of what the scan saw must be > 0 metres, got " +
+                std::to_string(seen.radius));
   std::vector<bool> in_subset(static_cast<size_t>(registered.num_vertices()), false);
   for (int v : subset) {
     if (v < 0 || v >= registered.num_vertices())
@@ -34,16 +54,31 @@ SurfaceDistance surface_distance(const model::TriangleMesh& registered, const mo
     in_subset[static_cast<size_t>(v)] = true;
   }
 
-  std::vector<double> to_truth, to_truth_subset;
-  for (const registration::SurfacePoint& p :
-       registration::closest_surface_points(truth.vertices, truth.faces, registered.vertices)) {
+  const std::vector<registration::SurfacePoint> closest_true =
+      registration::closest_surface_points(truth.vertices, truth.faces, registered.vertices);
+  std::vector<bool> vertex_seen, sample_seen;
+  if (seen_known) {
+    Eigen::MatrixX3d true_points(static_cast<Eigen::Index>(closest_true.size()), 3);
+    for (size_t i = 0; i < closest_true.size(); ++i) {
+      const registration::SurfacePoint& p = closest_true[i];
+      true_points.row(static_cast<Eigen::Index>(i)) = p.barycentric[0] * truth.vertices.row(p.corners[0]) +
+                                                      p.barycentric[1] * truth.vertices.row(p.corners[1]) +
+                                                      p.barycentric[2] * truth.vertices.row(p.corners[2]);
+    }
+    vertex_seen = within(seen, true_points);
+    sample_seen = within(seen, truth_samples);
+  }
+  std::vector<double> to_truth, to_truth_subset, to_truth_seen;
+  for (const registration::SurfacePoint& p : closest_true) {
     to_truth.push_back(p.distance);
     if (in_subset[static_cast<size_t>(p.scan_point)]) to_truth_subset.push_back(p.distance);
+    if (seen_known && vertex_seen[static_cast<size_t>(p.scan_point)]) to_truth_seen.push_back(p.distance);
   }
-  std::vector<double> from_truth, from_truth_subset;
+  std::vector<double> from_truth, from_truth_subset, from_truth_seen;
   for (const registration::SurfacePoint& p :
        registration::closest_surface_points(registered.vertices, registered.faces, truth_samples)) {
     from_truth.push_back(p.distance);
+    if (seen_known && sample_seen[static_cast<size_t>(p.scan_point)]) from_truth_seen.push_back(p.distance);
     if (in_subset[static_cast<size_t>(p.corners(0))] && in_subset[static_cast<size_t>(p.corners(1))] &&
         in_subset[static_cast<size_t>(p.corners(2))]) {
       from_truth_subset.push_back(p.distance);
@@ -54,6 +89,8 @@ SurfaceDistance surface_distance(const model::TriangleMesh& registered, const mo
   result.to_truth_subset = registration::distance_stats_mm(std::move(to_truth_subset));
   result.from_truth = registration::distance_stats_mm(std::move(from_truth));
   result.from_truth_subset = registration::distance_stats_mm(std::move(from_truth_subset));
+  result.to_truth_seen = registration::distance_stats_mm(std::move(to_truth_seen));
+  result.from_truth_seen = registration::distance_stats_mm(std::move(from_truth_seen));
   return result;
 }
 

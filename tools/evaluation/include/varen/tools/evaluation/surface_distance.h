@@ -12,6 +12,11 @@
 // registration and over the evaluation subset (vertex ids of the registration): a registered
 // vertex counts when it is in the subset; a true sample counts when its closest registered
 // triangle has all three corners in the subset (the rule scan-to-mesh uses, evaluation.h).
+// And, given the scan, over the true surface the scan saw: the true samples with a scan point
+// within the radius, and the registered vertices whose closest true point has one (so a vertex
+// far off a seen part counts, whatever its distance to the scan). A scanner never sees the belly
+// between the legs or the inner thighs; there a registration can only guess, so the figures apart
+// tell how well it follows the data from how well it guesses what the data does not show.
 // Input in metres, statistics in millimetres.
 
 #include <Eigen/Core>
@@ -37,20 +42,30 @@ struct SurfaceDistanceOptions {
 // faces, zero area, or options.sample_area is not positive.
 Eigen::MatrixX3d surface_samples(const model::TriangleMesh& mesh, const SurfaceDistanceOptions& options = {});
 
-// The two directions, each over the whole surface and over the evaluation subset (mm).
+// The two directions, each over the whole surface, over the evaluation subset and over what the
+// scan saw (mm).
 struct SurfaceDistance {
   registration::DistanceStats to_truth;           // Every registered vertex to the true surface.
   registration::DistanceStats to_truth_subset;    // The subset vertices.
+  registration::DistanceStats to_truth_seen;      // Vertices closest to seen true surface (count 0: no scan).
   registration::DistanceStats from_truth;         // Every true sample to the registered surface.
   registration::DistanceStats from_truth_subset;  // Samples whose closest registered triangle is in the subset.
+  registration::DistanceStats from_truth_seen;    // The true samples the scan saw (count 0: no scan).
+};
+
+// The scan a true surface point counts as seen by: one of its points within `radius`.
+struct SeenByScan {
+  Eigen::MatrixX3d scan;  // N x 3 (metres, the meshes' frame); empty: no seen statistics.
+  double radius = 0.01;   // Metres (EvaluationOptions::coverage_radius).
 };
 
 // `registered` (metres, with faces) against `truth` (metres, with faces, any topology) and the
 // truth's samples `truth_samples` (S x 3, from surface_samples; computed once and shared by the
-// model fit and the refined mesh), over the ascending registered vertex ids `subset`. Throws
-// varen::Error when either mesh has no faces, there are no samples, or a subset id is outside
-// `registered`.
+// model fit and the refined mesh), over the ascending registered vertex ids `subset` and what
+// `seen.scan` saw. Throws varen::Error when either mesh has no faces, there are no samples, a
+// subset id is outside `registered`, or the scan is given and `seen.radius` is not positive.
 SurfaceDistance surface_distance(const model::TriangleMesh& registered, const model::TriangleMesh& truth,
-                                 const Eigen::MatrixX3d& truth_samples, const std::vector<int>& subset);
+                                 const Eigen::MatrixX3d& truth_samples, const std::vector<int>& subset,
+                                 const SeenByScan& seen = {});
 
 }  // namespace varen::tools
