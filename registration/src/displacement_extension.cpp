@@ -1,5 +1,6 @@
 #include "varen/registration/displacement_extension.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/SparseCholesky>
 #include <string>
 #include <vector>
