@@ -142,11 +142,16 @@ TEST(Refine, StopsOnceMostVerticesHaveSettled) {
   EXPECT_LT(mean_error(settled.vertices, s.truth), 1.05 * mean_error(every.vertices, s.truth));
 }
 
-TEST(Refine, HolesFallBackToTheModel) {
-  const Scene s = make_scene();
+// Where the holes of the tests below are cut: the true surface at the offset's peak.
+Eigen::Vector3d largest_offset_point(const Scene& s) {
   Eigen::Index peak = 0;
   s.offsets.cwiseAbs().maxCoeff(&peak);
-  const Eigen::Vector3d center = s.truth.row(peak);
+  return s.truth.row(peak).transpose();
+}
+
+TEST(Refine, HolesFallBackToTheModel) {
+  const Scene s = make_scene();
+  const Eigen::Vector3d center = largest_offset_point(s);
   const double hole_radius = 0.1;
   const RefineResult result = refine_mesh(s.model_vertices, s.model.faces, {}, scan_of(s, 40000, center, hole_radius));
   double deep_offset = 0.0, deep_displacement = 0.0, outside_error = 0.0;
@@ -172,9 +177,7 @@ TEST(Refine, HolesFallBackToTheModel) {
 
 TEST(Refine, ExtendedHolesFollowTheSurfaceAroundThem) {
   const Scene s = make_scene();
-  Eigen::Index peak = 0;
-  s.offsets.cwiseAbs().maxCoeff(&peak);
-  const Eigen::Vector3d center = s.truth.row(peak);
+  const Eigen::Vector3d center = largest_offset_point(s);
   const double hole_radius = 0.1;
   const model::PointCloud scan = scan_of(s, 40000, center, hole_radius);
   RefineOptions extended_options;
