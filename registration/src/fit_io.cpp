@@ -20,6 +20,7 @@ nlohmann::json fit_metrics_json(const FitResult& result) {
                       {"initial_cost", s.initial_cost},
                       {"final_cost", s.final_cost},
                       {"iterations", s.iterations},
+                      {"updates", s.updates},
                       {"seconds", s.seconds}});
   nlohmann::json out = {{"scan_to_mesh_mm", distance_stats_json(result.metrics.scan_to_mesh)},
                         {"mesh_to_scan_mm", distance_stats_json(result.metrics.mesh_to_scan)},

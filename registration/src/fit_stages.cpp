@@ -196,6 +196,14 @@ int solve_once(const FitContext& fit, const Stage& stage, ParameterBlocks& block
   return static_cast<int>(summary.iterations.size()) - 1;
 }
 
+// The model's vertices at the stage's resolution for `params`, what its stop rule compares.
+Eigen::MatrixX3d stage_vertices(const FitContext& fit, const Stage& stage, const model::Params& params) {
+  model::EvaluateOptions options;
+  options.resolution = stage.resolution;
+  options.correctives = fit.options.correctives;
+  return model::evaluate(fit.model, params, options).vertices;
+}
+
 }  // namespace
 
 FitResult run_stages(const FitContext& fit, const model::Params& start, const model::Stopwatch& started) {
@@ -205,11 +213,22 @@ FitResult run_stages(const FitContext& fit, const model::Params& start, const mo
     const model::Stopwatch stage_time;
     StageReport report;
     report.name = stage.name;
+    Eigen::MatrixX3d before;
+    if (stage.tolerance > 0.0) before = stage_vertices(fit, stage, blocks.params());
     for (int outer = 0; outer < stage.outer_iterations; ++outer) {
       double initial = 0.0, final = 0.0;
       report.iterations += solve_once(fit, stage, blocks, initial, final);
       if (outer == 0) report.initial_cost = initial;
       report.final_cost = final;
+      ++report.updates;
+      if (stage.tolerance > 0.0) {
+        Eigen::MatrixX3d after = stage_vertices(fit, stage, blocks.params());
+        // The largest move, not a percentile: a leg still closing in on its scan points is a
+        // twentieth of the vertices.
+        const bool settled = (after - before).rowwise().norm().maxCoeff() < stage.tolerance;
+        before = std::move(after);
+        if (settled) break;
+      }
     }
     report.seconds = stage_time.seconds();
     result.stages.push_back(report);

@@ -53,7 +53,7 @@ TermWeights parse_weights(const JsonField& object) {
 Stage parse_stage(const JsonField& object, const model::BodyModel& model) {
   object.expect_keys({"name", "free", "resolution", "outer_iterations", "max_iterations", "weights", "max_distance_mm",
                       "max_normal_angle_deg", "scan_samples", "mesh_samples", "robust_scale_mm",
-                      "scan_to_mesh_point_to_plane"});
+                      "scan_to_mesh_point_to_plane", "tolerance_mm"});
   Stage stage;
   stage.name = object.has("name") ? object["name"].text() : object.path();
   stage.weights = parse_weights(object["weights"]);
@@ -90,6 +90,7 @@ Stage parse_stage(const JsonField& object, const model::BodyModel& model) {
     if (stage.robust_scale == 0.0) throw object["robust_scale_mm"].error("must be > 0");
   }
   if (object.has("mesh_samples")) stage.mesh_samples = integer_at_least(object["mesh_samples"], 0);
+  if (object.has("tolerance_mm")) stage.tolerance = 1e-3 * number_at_least(object["tolerance_mm"], 0.0);
   if (object.has("scan_to_mesh_point_to_plane"))
     stage.scan_to_mesh_point_to_plane = object["scan_to_mesh_point_to_plane"].boolean();
   return stage;

@@ -182,6 +182,41 @@ TEST(TrackSequence, FollowsAMovingTubeWithShapeFixed) {
   EXPECT_LE(sum / static_cast<double>(frames.size()), 6e-3);
 }
 
+TEST(TrackFrame, AStageStopsUpdatingOnceNoVertexMovesMoreThanItsTolerance) {
+  const model::BodyModel model = testing::make_tube_model();
+  const model::Params start = truth_params(model);
+  model::Params moved = start;
+  moved.body_pose.row(2) += Eigen::RowVector3d(0.0, 0.0, 0.06);  // The neck nods by 3.4 degrees.
+  moved.transl += Eigen::Vector3d(0.01, 0.0, 0.005);
+  const char* stages = R"({"stages": [{"name": "pose", "free": ["global_orient", "transl", "body_pose"],
+      "outer_iterations": 12, "max_iterations": 10, "max_distance_mm": 60,
+      "scan_to_mesh_point_to_plane": true, "TOLERANCE"
+      "weights": {"scan_to_mesh": 4, "mesh_to_scan": 4, "pose_prior": 1e-4}}]})";
+  const auto schedule = [&](const std::string& tolerance) {
+    std::string text = stages;
+    text.replace(text.find("\"TOLERANCE\""), 11, tolerance);
+    return parse_schedule(json::parse(text), "tracking", model);
+  };
+  const Schedule every = schedule(""), settled = schedule("\"tolerance_mm\": 0.05,");
+  ASSERT_DOUBLE_EQ(settled.stages[0].tolerance, 5e-5);
+  FitOptions options;
+  options.threads = 1;
+  const model::PointCloud still_scan = scan_of(model, start, 2500), moved_scan = scan_of(model, moved, 2500);
+  const FitResult all = track_frame(model, moved_scan, {}, start, every, options);
+  const FitResult moved_fit = track_frame(model, moved_scan, {}, start, settled, options);
+  const FitResult still_fit = track_frame(model, still_scan, {}, start, settled, options);
+  EXPECT_EQ(all.stages[0].updates, 12);
+  // A frame where the body stands still settles at once; one that moved takes more updates, and
+  // ends where every update would have taken it.
+  EXPECT_LE(still_fit.stages[0].updates, 2);
+  EXPECT_GT(moved_fit.stages[0].updates, still_fit.stages[0].updates);
+  EXPECT_LT(moved_fit.stages[0].updates, 12);
+  EXPECT_LT(mean_vertex_error(model, moved_fit.params, moved), 2e-3)
+      << "every update: " << mean_vertex_error(model, all.params, moved) << " m, still frame "
+      << still_fit.stages[0].updates << " updates, moved frame " << moved_fit.stages[0].updates;
+  EXPECT_LT(mean_vertex_error(model, moved_fit.params, all.params), 1e-4);
+}
+
 // The loop's bookkeeping without fitting: a failed frame (nullopt) leaves the next one starting
 // where it would have, and known params (an earlier run's outputs) count as tracked.
 TEST(TrackSequence, NextFrameStartsFromTheLastTrackedOneAndIsPlacedRigidlyUntilOneIs) {

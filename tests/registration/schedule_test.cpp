@@ -50,6 +50,13 @@ TEST(Schedule, ParsesStagesWeightsAndJointNames) {
   EXPECT_EQ(s.joint_prior_weights[static_cast<size_t>(model.joint_index("Tail1"))], Eigen::Vector3d::Constant(5.0));
   EXPECT_EQ(s.joint_prior_weights[static_cast<size_t>(model.joint_index("Spine"))], Eigen::Vector3d::Ones());
   EXPECT_EQ(s.joint_prior_weights[static_cast<size_t>(model.joint_index("LFLeg2"))], Eigen::Vector3d(3.0, 2.0, 0.5));
+  EXPECT_EQ(s.stages[1].tolerance, 0.0);  // Every update unless a tolerance is given.
+  json with_tolerance = minimal();
+  with_tolerance["stages"][1]["tolerance_mm"] = 0.5;
+  EXPECT_DOUBLE_EQ(parse_schedule(with_tolerance, "s.json", model).stages[1].tolerance, 5e-4);
+  with_tolerance["stages"][1]["tolerance_mm"] = -1;
+  EXPECT_NE(error_of(with_tolerance, model).find("stages[1].tolerance_mm"), std::string::npos)
+      << error_of(with_tolerance, model);
 }
 
 TEST(Schedule, UnknownJointTermOrKeyFailsNamingFileAndKey) {

@@ -42,6 +42,7 @@ struct StageReport {
   double initial_cost = 0.0;  // Ceres cost (half the energy) before the first solve of the stage.
   double final_cost = 0.0;    // After the last solve.
   int iterations = 0;         // Ceres iterations summed over the outer iterations.
+  int updates = 0;            // Correspondence updates run (Stage::outer_iterations at most).
   double seconds = 0.0;       // Wall time of the stage.
 };
 

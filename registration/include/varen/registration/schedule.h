@@ -10,7 +10,8 @@
 //     "stages": [ { "name": "rigid",
 //                   "free": ["global_orient", "transl", "body_pose", "betas", "<joint name>", ...],
 //                   "resolution": "low" | "full",
-//                   "outer_iterations": 3,          correspondence updates
+//                   "outer_iterations": 3,          correspondence updates at most
+//                   "tolerance_mm": 0,              stop once no vertex moves more (0: never)
 //                   "max_iterations": 10,           Ceres iterations per update
 //                   "weights": { "scan_to_mesh": 1, "mesh_to_scan": 1, "landmarks": 10,
 //                                "shape_prior": 1, "pose_prior": 10 },
@@ -51,7 +52,12 @@ struct Stage {
   bool free_betas = false;
   std::vector<int> free_joints;  // Body joints (1..J-1) whose rotation is optimised.
   model::Resolution resolution = model::Resolution::Low;
-  int outer_iterations = 3;    // Correspondence updates; each re-poses the model and re-matches.
+  int outer_iterations = 3;  // Correspondence updates at most; each re-poses the model and re-matches.
+  // The stage stops updating the correspondences once no vertex of the model (at the stage's
+  // resolution) moved more than this in an update (metres); 0 runs every update. A frame
+  // that barely moved since its predecessor settles in one or two updates, while a galloping
+  // leg that moved centimetres keeps its updates to close in.
+  double tolerance = 0.0;
   int max_iterations = 10;     // Ceres iterations per update.
   double max_distance = 0.05;  // Metres: mesh-to-scan cut-off.
   // Pairs of either data term whose normals (the scan's and the surface's) differ by more are dropped
