@@ -184,7 +184,9 @@ TEST(BatchWrongFit, EvalIgnoresThePostCleaningAndAShortScanIsFlaggedNotFailed) {
   for (const std::string& frame : cut.frames) {
     const nlohmann::json& post = eval_frame(fallback, frame);
     EXPECT_EQ(post["scan"], "post-cleaned");
-    EXPECT_LE(post["scan_to_mesh_mm"]["max"].get<double>(), cut_mm + 1e-6) << frame;
+    // scan.ply and refined.ply store float coordinates: a point kept just inside the cut can
+    // read back up to about 1e-4 mm farther from the mesh.
+    EXPECT_LE(post["scan_to_mesh_mm"]["max"].get<double>(), cut_mm + 1e-3) << frame;
     EXPECT_GT(eval_frame(cut.evaluation, frame)["scan_to_mesh_mm"]["max"].get<double>(), 10.0) << frame;
   }
 }
