@@ -88,30 +88,36 @@ Eigen::MatrixX3d rest_displacements(const BodyModel& model, const Params& params
   };
   const Eigen::MatrixX3d d0 = inverse.unskin(posed - output.vertices);
 
-  // Columns of A^-1 L, one per joint coordinate: the posed mesh with that rest joint moved by
-  // 1 m, exact because the mesh is affine in the rest joints. The correctives depend on pose and
-  // betas only and cancel in the difference, so these evaluations leave them out.
+  // A^-1 L applied to a shift of the rest joints: the posed mesh with the joints moved, minus the
+  // mesh without, carried back; exact because the mesh is affine in the rest joints. The
+  // correctives depend on pose and betas only and cancel in the difference, so these evaluations
+  // leave them out.
   ShapedRest shaped = shaped_rest(model, params.betas);
   const Eigen::MatrixX3d rest_joints = shaped.joints;
   EvaluateOptions skinning_only;
   skinning_only.correctives = PoseCorrectives::None;
   skinning_only.shaped_rest = &shaped;
   const Eigen::MatrixX3d skinned = evaluate(model, params, skinning_only).vertices;
-  std::vector<Eigen::MatrixX3d> responses(static_cast<size_t>(3 * J));
+  const auto response = [&](const Eigen::MatrixX3d& joint_shift) {
+    shaped.joints = rest_joints + joint_shift;
+    return inverse.unskin(evaluate(model, params, skinning_only).vertices - skinned);
+  };
+  // The system column by column, one unit shift of one joint coordinate each.
   Eigen::MatrixXd system = Eigen::MatrixXd::Identity(3 * J, 3 * J);
   for (int k = 0; k < 3 * J; ++k) {
-    shaped.joints = rest_joints;
-    shaped.joints(k / 3, k % 3) += 1.0;
-    responses[static_cast<size_t>(k)] = inverse.unskin(evaluate(model, params, skinning_only).vertices - skinned);
-    system.col(k) += flat(model.J_regressor * responses[static_cast<size_t>(k)]);
+    Eigen::MatrixX3d unit = Eigen::MatrixX3d::Zero(J, 3);
+    unit(k / 3, k % 3) = 1.0;
+    system.col(k) += flat(model.J_regressor * response(unit));
   }
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(system);
   if (!lu.isInvertible())
     throw Error("rest displacements: the joints regressed from the displaced surface are not determined at this pose");
   const Eigen::VectorXd z = lu.solve(flat(model.J_regressor * d0));
-  Eigen::MatrixX3d displacements = d0;
-  for (int k = 0; k < 3 * J; ++k) displacements -= z[k] * responses[static_cast<size_t>(k)];
-  return displacements;
+  // z is the joints' shift in the layout of `flat` (joint by joint, x y z), so one more
+  // evaluation gives A^-1 L z without keeping the 3J responses.
+  const Eigen::MatrixX3d shift =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(z.data(), J, 3);
+  return d0 - response(shift);
 }
 
 }  // namespace varen::model
