@@ -1,4 +1,4 @@
-// The export-screening keys of the run config (share/configs/register.json): the shipped values,
+// The export-screening and personal-shape keys of the run config (share/configs/register.json): the shipped values,
 // and one clear error naming the file and the key for a bad one.
 
 #include <gtest/gtest.h>
@@ -55,6 +55,27 @@ TEST(RegisterConfig, ReadsTheScreeningKeysAndNamesABadOne) {
       EXPECT_NE(message.find(path), std::string::npos) << message;
       EXPECT_NE(message.find(key), std::string::npos) << message;
     }
+  }
+}
+
+TEST(RegisterConfig, ReadsThePersonalShapeLandmarkReach) {
+  EXPECT_DOUBLE_EQ(read_register_config("", batch_model()).personal_shape_landmark_reach_mm, 40.0);
+  BatchScratch dir("register-config-reach");
+  const std::string path = dir.file("register.json");
+  write_file_atomically(path, R"({"personal_shape_landmark_reach_mm": 0})");
+  const RegisterConfig off = read_register_config(path, batch_model());
+  EXPECT_DOUBLE_EQ(off.personal_shape_landmark_reach_mm, 0.0);
+  // It decides where the frames' landmarks are, so --resume recomputes when it changes.
+  write_file_atomically(path, R"({"personal_shape_landmark_reach_mm": 25})");
+  EXPECT_NE(read_register_config(path, batch_model()).hash, off.hash);
+  write_file_atomically(path, R"({"personal_shape_landmark_reach_mm": -1})");
+  try {
+    read_register_config(path, batch_model());
+    ADD_FAILURE() << "no error";
+  } catch (const Error& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find("personal_shape_landmark_reach_mm"), std::string::npos) << message;
   }
 }
 

@@ -12,7 +12,9 @@
 #include "support/cli_run.h"
 #include "support/default_horse.h"
 #include "varen/model/io/atomic_file.h"
+#include "varen/model/io/mesh_io.h"
 #include "varen/model/io/personal_shape_io.h"
+#include "varen/registration/landmarks.h"
 
 namespace varen::tools {
 namespace {
@@ -99,6 +101,49 @@ TEST_F(ForeignRegister, FramesAreTrackedWithThePersonalShape) {
     if (!frame.at("drift").is_null()) {
       EXPECT_LT(frame.at("drift").at("refined_mm").at("median").get<double>(), 20.0) << frame.at("frame");
     }
+  }
+}
+
+// Mean distance (mm) of `mesh`'s vertices `vertices` (landmark name -> vertex id) from `annotations`.
+double mean_landmark_distance_mm(const Eigen::MatrixX3d& mesh, const std::map<std::string, int>& vertices,
+                                 const registration::Landmarks& annotations) {
+  double sum = 0.0;
+  for (const auto& [name, point] : annotations) sum += 1e3 * (mesh.row(vertices.at(name)).transpose() - point).norm();
+  return sum / static_cast<double>(annotations.size());
+}
+
+TEST_F(ForeignRegister, FramesPlaceTheLandmarksWhereThePrototypeAnnotatesThemOnThisHorse) {
+  ASSERT_TRUE(ok_) << read_file((dir_ / "stderr.txt").string());
+  const model::BodyModel& model = testing::built_default_horse();
+  const fs::path run = dir_ / "run" / "horse_000";
+  const nlohmann::json definitions =
+      nlohmann::json::parse(read_file((run / "sequences/stand/landmark_definitions.json").string()));
+  std::map<std::string, int> placed;
+  for (const auto& [name, rule] : definitions.at("landmarks").items())
+    placed[name] = rule.at("vertex").at(model.name).get<int>();
+  ASSERT_EQ(placed.size(), model.landmarks.size());
+  for (const auto& [name, vertex] : placed) EXPECT_LT(vertex, model.low_res_vertex_count) << name;
+
+  // On the prototype fit the model's own landmark vertices lie centimetres from where this horse
+  // was annotated; the placed ones are the nearest vertices there, as near as the low-resolution prefix's spacing (2-4
+  // cm at the tips) allows.
+  const registration::Landmarks prototype =
+      registration::read_landmarks((dir_ / "data/horse_000/prototype/scan.landmarks.json").string(), &model);
+  const Eigen::MatrixX3d fitted = model::read_mesh((run / "prototype/refined.ply").string()).vertices;
+  const double model_vertices = mean_landmark_distance_mm(fitted, model.landmarks, prototype);
+  const double placed_vertices = mean_landmark_distance_mm(fitted, placed, prototype);
+  EXPECT_GT(model_vertices, 20.0);
+  EXPECT_LT(placed_vertices, 0.6 * model_vertices) << model_vertices << " mm";
+
+  // An annotated frame's fit then agrees with its annotations at the placed vertices.
+  const std::map<std::string, registration::Landmarks> frames =
+      registration::read_sequence_landmarks((dir_ / "data/horse_000/sequences/stand/landmarks.json").string(), &model);
+  ASSERT_FALSE(frames.empty());
+  for (const auto& [frame, annotations] : frames) {
+    const Eigen::MatrixX3d mesh = model::read_mesh((run / "sequences/stand" / frame / "model.ply").string()).vertices;
+    EXPECT_LT(mean_landmark_distance_mm(mesh, placed, annotations),
+              0.6 * mean_landmark_distance_mm(mesh, model.landmarks, annotations))
+        << frame;
   }
 }
 

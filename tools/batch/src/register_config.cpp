@@ -55,8 +55,10 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
   if (!fs::is_regular_file(config.source)) throw file_error(config.source, "no such run config file");
   const nlohmann::json document = model::read_json_file(config.source);
   const model::JsonField root(document, config.source);
-  root.expect_keys({"prototype_schedule", "tracking_schedule", "scan_points", "clean_seed", "postclean_config", "refine_config", "quality_config", "personal_shape_config", "personal_shape_above_mm", "far_point_mm",
-                    "max_far_fraction", "withheld_flags", "export_flagged", "description"});
+  root.expect_keys({"prototype_schedule", "tracking_schedule", "scan_points", "clean_seed", "postclean_config",
+                    "refine_config", "quality_config", "personal_shape_config", "personal_shape_above_mm",
+                    "personal_shape_landmark_reach_mm", "far_point_mm", "max_far_fraction", "withheld_flags",
+                    "export_flagged", "description"});
   const std::string configs_dir = (fs::path(VAREN_SOURCE_DIR) / "share" / "configs").string();
   const nlohmann::json default_prototype = configs_dir + "/prototype.json";
   const nlohmann::json default_tracking = configs_dir + "/tracking.json";
@@ -103,6 +105,11 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
     if (!(config.personal_shape_above_mm >= 0.0))
       throw root["personal_shape_above_mm"].error("expected a number >= 0");
   }
+  if (root.has("personal_shape_landmark_reach_mm")) {
+    config.personal_shape_landmark_reach_mm = root["personal_shape_landmark_reach_mm"].number();
+    if (!(config.personal_shape_landmark_reach_mm >= 0.0))
+      throw root["personal_shape_landmark_reach_mm"].error("expected a number >= 0");
+  }
   if (root.has("personal_shape_config") && root["personal_shape_config"].value().is_null()) {
     config.personal_shape_hash = "none";
   } else {
@@ -123,6 +130,7 @@ RegisterConfig read_register_config(const std::string& path, const model::BodyMo
                                    {"quality_config", config.quality_hash},
                                    {"personal_shape_config", config.personal_shape_hash},
                                    {"personal_shape_above_mm", config.personal_shape_above_mm},
+                                   {"personal_shape_landmark_reach_mm", config.personal_shape_landmark_reach_mm},
                                    // They decide the fit_misses_scan flag in metrics.json; the
                                    // export's choices (withheld_flags, export_flagged) are applied
                                    // when alignments.npz is rebuilt and need no recomputation.

@@ -17,12 +17,14 @@
 #include "varen/cleaning/resampling.h"
 #include "varen/model/error.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/io/model_preparation.h"
 #include "varen/model/io/params_io.h"
 #include "varen/model/personal_shape.h"
 #include "varen/model/stopwatch.h"
 #include "varen/registration/fit_acceptance.h"
 #include "varen/registration/fit_io.h"
 #include "varen/registration/frame_quality.h"
+#include "varen/registration/landmark_placement.h"
 #include "varen/registration/landmarks.h"
 #include "varen/registration/personal_shape_fit.h"
 #include "varen/registration/prototype_fit.h"
@@ -325,9 +327,25 @@ void write_sequence_outputs(const BatchContext& context, const std::string& seq_
     rows.push_back(std::move(row));
   }
   write_sequence_summary_csv((fs::path(seq_dir) / "summary.csv").string(), rows);
+  if (personal_shape != nullptr)
+    model::write_landmark_definitions((fs::path(seq_dir) / "landmark_definitions.json").string(), context.model);
   write_alignments_npz((fs::path(seq_dir) / "alignments.npz").string(), exported, context.config.scan_points,
                        context.model, personal_shape);
   outcome.frames_exported = static_cast<int>(exported.size());
+}
+
+// Moves each landmark the prototype annotates to the vertex of the personal shape's prototype
+// fit nearest its annotation (registration/landmark_placement.h); reach 0 keeps the model's.
+void place_personal_landmarks(model::BodyModel& personal, const PrototypeOutcome& prototype, double reach_mm,
+                              model::PoseCorrectives correctives) {
+  if (reach_mm <= 0.0 || prototype.landmarks.empty()) return;
+  model::EvaluateOptions evaluation;
+  evaluation.correctives = correctives;
+  const Eigen::MatrixX3d fitted = model::evaluate(personal, prototype.params, evaluation).vertices;
+  registration::LandmarkPlacementOptions options;
+  options.max_annotation_distance_mm = reach_mm;
+  for (const auto& [name, placed] : registration::place_landmarks(personal, fitted, prototype.landmarks, options))
+    personal.landmarks[name] = placed.vertex;
 }
 
 }  // namespace
@@ -432,6 +450,7 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
   }
   ItemInputs inputs = item_inputs(context.dataset_root, context.out_dir, horse.prototype_scan, landmarks);
   if (!landmark_error.empty()) inputs.landmarks_crc32.clear();
+  outcome.landmarks = landmarks;
   if (context.options.resume || written_by_another) {
     const ItemReuse reuse =
         read_reusable_item_outputs(dir, context.model, context.fingerprint, inputs, context.config.scan_points);
@@ -476,11 +495,20 @@ PrototypeOutcome run_prototype(const BatchContext& context, const DatasetHorse& 
 
 SequenceOutcome run_sequence(const BatchContext& run_context, const DatasetSequence& sequence,
                              const PrototypeOutcome& prototype) {
-  // A horse with a personal shape is tracked, refined, post-cleaned and exported with it.
-  const std::optional<model::BodyModel> personal =
-      prototype.personal_shape ? std::optional<model::BodyModel>(model::with_personal_shape(
-                                     run_context.model, *prototype.personal_shape, sequence.horse + " personal shape"))
-                               : std::nullopt;
+  // A horse with a personal shape is tracked, refined, post-cleaned and exported with it, and
+  // with its landmarks where its prototype's annotations put them on it.
+  std::optional<model::BodyModel> personal;
+  std::string placement_error;
+  if (prototype.personal_shape) {
+    personal =
+        model::with_personal_shape(run_context.model, *prototype.personal_shape, sequence.horse + " personal shape");
+    try {
+      place_personal_landmarks(*personal, prototype, run_context.config.personal_shape_landmark_reach_mm,
+                               run_context.steps.fit.correctives);
+    } catch (const Error& error) {
+      placement_error = std::string("landmarks on the personal shape: ") + error.what();
+    }
+  }
   const BatchContext context{personal ? *personal : run_context.model,
                              run_context.config,
                              run_context.options,
@@ -493,6 +521,7 @@ SequenceOutcome run_sequence(const BatchContext& run_context, const DatasetSeque
   const std::string seq_dir = (fs::path(context.out_dir) / sequence.horse / "sequences" / sequence.name).string();
   std::string sequence_error;
   if (!prototype.ok) sequence_error = "no prototype for " + sequence.horse + ": " + prototype.reason;
+  if (sequence_error.empty()) sequence_error = placement_error;
   std::map<std::string, registration::Landmarks> landmarks;
   if (sequence_error.empty() && !sequence.landmarks_path.empty()) {
     try {

@@ -11,6 +11,7 @@
 #include "varen/cleaning/box_postclean.h"
 #include "varen/cleaning/clean_scan.h"
 #include "varen/model/body_model.h"
+#include "varen/registration/landmarks.h"
 #include "varen/registration/model_fit.h"
 #include "varen/registration/refine.h"
 #include "varen/tools/batch/alignment_export.h"
@@ -64,6 +65,9 @@ struct PrototypeOutcome {
   model::Params params;
   // V x 3 rest-pose displacements (model/personal_shape.h) when the run has a personal shape.
   std::optional<Eigen::MatrixX3d> personal_shape;
+  // The prototype's annotations (empty without a landmark file): where its frames' landmarks
+  // are placed on a personal shape (registration/landmark_placement.h).
+  registration::Landmarks landmarks;
   std::string reason;
   bool busy = false;  // PrototypeTurn::IfFree found another process at it; nothing else is set.
   // prototype_crc32 (item_inputs.h) of its folder when ok: what its frames are tracked from.

@@ -14,6 +14,10 @@
 //                                      shape (registration/personal_shape_fit.h); null: no personal shape
 //     "personal_shape_above_mm": 3,    only a prototype whose model fit's mean scan-to-mesh distance
 //                                      exceeds it gets one (the shape space reaches the others)
+//     "personal_shape_landmark_reach_mm": 40,  a horse with a personal shape has each landmark its
+//                                      prototype annotates at the vertex of its prototype fit nearest
+//                                      the annotation, when within this; 0: the model's vertices
+//                                      (registration/landmark_placement.h)
 //     "far_point_mm": 20,              a cleaned scan point farther from the model fit is unreached
 //     "max_far_fraction": 0.03,        a frame with a larger share of them is flagged fit_misses_scan
 //     "withheld_flags": ["missing_part", "scan_far_from_mesh", "fit_misses_scan", "too_few_points"],
@@ -30,6 +34,7 @@
 #include "varen/cleaning/box_postclean.h"
 #include "varen/model/body_model.h"
 #include "varen/registration/frame_quality.h"
+#include "varen/registration/landmark_placement.h"
 #include "varen/registration/refine.h"
 #include "varen/registration/schedule.h"
 #include "varen/tools/batch/export_screening.h"
@@ -55,6 +60,8 @@ struct RegisterConfig {
   std::optional<registration::RefineOptions> personal_shape;
   std::string personal_shape_source;  // Empty when absent.
   double personal_shape_above_mm = 3.0;
+  // 0: landmarks stay at the model's vertices.
+  double personal_shape_landmark_reach_mm = registration::LandmarkPlacementOptions{}.max_annotation_distance_mm;
   ExportScreening screening;  // Which frames the training export withholds.
   // CRC-32 (hex) of each schedule's JSON (parsed and re-serialised, so formatting does not
   // count) and of everything above together: outputs carry `hash`, and --resume trusts only
