@@ -272,6 +272,23 @@ TEST_F(FitTrackCli, APersonalShapeFromFitIsTrackedWith) {
     EXPECT_GT(plain, 3.0) << "frame " << f;
     EXPECT_LT(personal, 0.3 * plain) << "frame " << f << ": plain " << plain << " mm, personal " << personal << " mm";
   }
+  // With --landmarks, fit places each landmark on the personal shape, at the vertex of the refined
+  // prototype nearest its annotation, and track takes the placement back.
+  const nlohmann::json definitions = nlohmann::json::parse(read_file(path("fit/scan.landmark_definitions.json")));
+  const Eigen::MatrixX3d refined = model::read_mesh(path("fit/scan.refined.ply")).vertices;
+  for (const auto& [name, point] : landmarks_of(prototype)) {
+    Eigen::Index nearest = 0;
+    (refined.topRows(tube.low_res_vertex_count).rowwise() - point.transpose())
+        .rowwise()
+        .squaredNorm()
+        .minCoeff(&nearest);
+    EXPECT_EQ(definitions.at("landmarks").at(name).at("vertex").at(tube.name).get<int>(), nearest) << name;
+  }
+  EXPECT_EQ(run(track + " --out " + path("placed") + " --personal-shape " + path("fit/scan.personal_shape.npy") +
+                    " --landmark-definitions " + path("fit/scan.landmark_definitions.json"),
+                &error),
+            0)
+      << error;
   // A personal shape of another model is one clear error naming the file.
   write_file_atomically(path("short.npy"), serialize_npy(NdArray::from_matrix(Eigen::MatrixXd::Zero(5, 3))));
   EXPECT_EQ(run(track + " --out " + path("bad") + " --personal-shape " + path("short.npy"), &error), 1);

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include "cli_common.h"
@@ -9,14 +10,16 @@
 #include "output_check.h"
 #include "varen/cleaning/point_cloud_io.h"
 #include "varen/model/error.h"
+#include "varen/model/io/model_preparation.h"
 #include "varen/model/io/personal_shape_io.h"
 #include "varen/registration/fit_acceptance.h"
 #include "varen/registration/fit_io.h"
+#include "varen/registration/landmark_placement.h"
 #include "varen/registration/landmarks.h"
 #include "varen/registration/personal_shape_fit.h"
+#include "varen/registration/prototype_fit.h"
 #include "varen/registration/refine_config.h"
 #include "varen/registration/refine_io.h"
-#include "varen/registration/prototype_fit.h"
 #include "varen/registration/schedule.h"
 
 namespace varen::cli {
@@ -39,6 +42,8 @@ void check_fit_outputs(const FitFlags& flags) {
     for (const std::string& path : registration::refine_output_paths(flags.out, stem + ".refined"))
       outputs.push_back({path, ""});
     outputs.push_back({(std::filesystem::path(flags.out) / (stem + ".personal_shape.npy")).string(), ""});
+    if (!flags.landmarks.empty())
+      outputs.push_back({(std::filesystem::path(flags.out) / (stem + ".landmark_definitions.json")).string(), ""});
   }
   check_outputs({flags.scan, flags.landmarks, flags.config, flags.personal_shape_config, flags.model.path}, outputs);
 }
@@ -59,7 +64,9 @@ void add_fit_command(CLI::App& app) {
   fit->add_flag("--personal-shape", flags->personal_shape,
                 "Refine the fit into the horse's personal shape (rest-pose displacements for `varen track "
                 "--personal-shape`): writes <stem>.personal_shape.npy (V x 3 float64, metres), "
-                "<stem>.refined.ply, <stem>.refined.metrics.json");
+                "<stem>.refined.ply, <stem>.refined.metrics.json; with --landmarks also "
+                "<stem>.landmark_definitions.json, each landmark at the vertex of the personal shape nearest its "
+                "annotation (for `varen track --landmark-definitions`)");
   fit->add_option("--personal-shape-config", flags->personal_shape_config,
                   "Refinement JSON of the personal shape (default: share/configs/personal_shape.json)");
   add_model_flag(*fit, flags->model);
@@ -93,6 +100,13 @@ void add_fit_command(CLI::App& app) {
     registration::write_refine_outputs(flags->out, stem + ".refined", body.faces, personal.refinement);
     model::write_personal_shape((std::filesystem::path(flags->out) / (stem + ".personal_shape.npy")).string(),
                                 personal.displacements, body);
+    if (!landmarks.empty()) {
+      std::map<std::string, int> placed_vertices = body.landmarks;
+      for (const auto& [name, placed] : registration::place_landmarks(body, personal.refinement.vertices, landmarks))
+        placed_vertices[name] = placed.vertex;
+      model::write_landmark_definitions(
+          (std::filesystem::path(flags->out) / (stem + ".landmark_definitions.json")).string(), body, placed_vertices);
+    }
     std::cout << stem << ": personal shape: refined scan-to-mesh mean " << personal.refinement.metrics.scan_to_mesh.mean
               << " mm, largest rest displacement " << 1e3 * personal.displacements.rowwise().norm().maxCoeff()
               << " mm\n";

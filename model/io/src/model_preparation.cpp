@@ -125,9 +125,14 @@ std::vector<LandmarkRule> read_landmark_rules(const std::string& path) {
 }
 
 void write_landmark_definitions(const std::string& path, const BodyModel& model) {
-  nlohmann::json landmarks = nlohmann::json::object();
-  for (const auto& [name, vertex] : model.landmarks) landmarks[name] = {{"vertex", {{model.name, vertex}}}};
-  write_file_atomically(path, nlohmann::json{{"landmarks", landmarks}}.dump(2) + "\n");
+  write_landmark_definitions(path, model, model.landmarks);
+}
+
+void write_landmark_definitions(const std::string& path, const BodyModel& model,
+                                const std::map<std::string, int>& landmarks) {
+  nlohmann::json rules = nlohmann::json::object();
+  for (const auto& [name, vertex] : landmarks) rules[name] = {{"vertex", {{model.name, vertex}}}};
+  write_file_atomically(path, nlohmann::json{{"landmarks", rules}}.dump(2) + "\n");
 }
 
 PreparedModel prepare_model(BodyModel model, const std::string& source, const ModelPreparationOptions& options) {

@@ -56,4 +56,8 @@ std::vector<LandmarkRule> read_landmark_rules(const std::string& path);
 // one vertex rule per landmark, naming the model and its vertex. Atomic.
 void write_landmark_definitions(const std::string& path, const BodyModel& model);
 
+// The same with `landmarks` (name -> vertex id of `model`) in place of the model's own.
+void write_landmark_definitions(const std::string& path, const BodyModel& model,
+                                const std::map<std::string, int>& landmarks);
+
 }  // namespace varen::model
