@@ -27,6 +27,8 @@ nlohmann::json fit_metrics_json(const FitResult& result) {
                         {"stages", stages},
                         {"seconds", result.seconds}};
   if (!result.metrics.landmark_distance_mm.empty()) out["landmark_distance_mm"] = result.metrics.landmark_distance_mm;
+  if (!result.restarted_limbs.empty())
+    out["limb_restarts"] = {{"limbs", result.restarted_limbs}, {"kept", result.restart_kept}};
   return out;
 }
 

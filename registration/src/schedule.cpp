@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -15,6 +16,8 @@ namespace {
 
 using model::JsonField;
 using nlohmann::json;
+
+constexpr double kPi = 3.14159265358979323846;
 
 double number_at_least(const JsonField& field, double min) {
   const double x = field.number();
@@ -34,6 +37,43 @@ int body_joint(const model::BodyModel& model, const std::string& name, const Jso
   const int j = model::config_joint(model, name, field.source(), field.path());
   if (j == 0) throw field.error("joint '" + name + "' is the root of model " + model.name + ", not a body joint");
   return j;
+}
+
+LimbRestarts parse_limb_restarts(const JsonField& object, const model::BodyModel& model) {
+  object.expect_keys({"trigger_mm", "cap_mm", "passes", "scan_samples", "axis", "limbs"});
+  LimbRestarts restarts;
+  if (object.has("trigger_mm")) restarts.trigger = 1e-3 * number_at_least(object["trigger_mm"], 0.0);
+  if (object.has("cap_mm")) {
+    restarts.cap = 1e-3 * number_at_least(object["cap_mm"], 0.0);
+    if (restarts.cap == 0.0) throw object["cap_mm"].error("must be > 0");
+  }
+  if (object.has("passes")) restarts.passes = integer_at_least(object["passes"], 1);
+  if (object.has("scan_samples")) restarts.scan_samples = integer_at_least(object["scan_samples"], 0);
+  const int axis = object.has("axis") ? object["axis"].name_of<int>({{"x", 0}, {"y", 1}, {"z", 2}}, "axis") : 2;
+  if (!object.has("limbs")) return restarts;
+  for (const JsonField& limb : object["limbs"].elements()) {
+    if (!limb.value().is_object() || limb.value().empty())
+      throw limb.error("expected an object of joint name -> list of degrees");
+    std::vector<std::pair<int, std::vector<double>>> joints;
+    for (const auto& [name, degrees] : limb.members()) {
+      const int j = body_joint(model, name, degrees);
+      if (j < 0) continue;
+      std::vector<double> angles;
+      for (const JsonField& angle : degrees.elements()) angles.push_back(angle.number() * kPi / 180.0);
+      if (angles.empty()) throw degrees.error("expected a non-empty list of degrees");
+      joints.emplace_back(j, angles);
+    }
+    if (joints.empty()) continue;
+    std::sort(joints.begin(), joints.end());
+    LimbRestart restart;
+    restart.axis = axis;
+    for (auto& [j, angles] : joints) {
+      restart.joints.push_back(j);
+      restart.angles.push_back(std::move(angles));
+    }
+    restarts.limbs.push_back(std::move(restart));
+  }
+  return restarts;
 }
 
 TermWeights parse_weights(const JsonField& object) {
@@ -129,7 +169,7 @@ double robust_weight(RobustLoss loss, double distance, double scale) {
 Schedule parse_schedule(const json& document, const std::string& source, const model::BodyModel& model) {
   const JsonField root(document, source);
   root.expect_keys({"description", "pose_prior_epsilon", "joint_prior_weights", "robust_loss", "robust_scale_mm",
-                    "landmark_tolerance_mm", "stages", "acceptance"});
+                    "landmark_tolerance_mm", "limb_restarts", "stages", "acceptance"});
   Schedule schedule;
   schedule.source = source;
   schedule.joint_prior_weights.assign(static_cast<size_t>(model.num_joints()), Eigen::Vector3d::Ones());
@@ -165,6 +205,7 @@ Schedule parse_schedule(const json& document, const std::string& source, const m
   }
   if (root.has("landmark_tolerance_mm"))
     schedule.landmark_tolerance = 1e-3 * number_at_least(root["landmark_tolerance_mm"], 0.0);
+  if (root.has("limb_restarts")) schedule.limb_restarts = parse_limb_restarts(root["limb_restarts"], model);
   if (root.has("acceptance")) schedule.acceptance = parse_acceptance(root["acceptance"]);
   const JsonField stages = root["stages"];
   if (!stages.value().is_array() || stages.value().empty()) throw stages.error("expected a non-empty list of stages");

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "support/test_models.h"
 #include "varen/model/error.h"
@@ -65,6 +66,36 @@ TEST(Schedule, ParsesStagesWeightsAndJointNames) {
   EXPECT_NE(error_of(with_landmark_tolerance, model).find("key 'landmark_tolerance_mm': expected a number >= 0"),
             std::string::npos)
       << error_of(with_landmark_tolerance, model);
+}
+
+TEST(Schedule, ParsesLimbRestartsTopJointFirstInRadians) {
+  const model::BodyModel model = varen_named_model();
+  EXPECT_EQ(parse_schedule(minimal(), "s.json", model).limb_restarts.trigger, 0.0);  // Off unless given.
+  json doc = minimal();
+  doc["limb_restarts"] = json::parse(
+      R"({"trigger_mm": 25, "cap_mm": 40, "passes": 3, "scan_samples": 500, "axis": "z", "limbs": [{"LFLeg3": [90], "LFLeg1": [-30, 30]}]})");
+  const LimbRestarts restarts = parse_schedule(doc, "s.json", model).limb_restarts;
+  EXPECT_DOUBLE_EQ(restarts.trigger, 0.025);
+  EXPECT_DOUBLE_EQ(restarts.cap, 0.04);
+  EXPECT_EQ(restarts.passes, 3);
+  EXPECT_EQ(restarts.scan_samples, 500);
+  ASSERT_EQ(restarts.limbs.size(), 1u);
+  EXPECT_EQ(restarts.limbs[0].joints, (std::vector<int>{model.joint_index("LFLeg1"), model.joint_index("LFLeg3")}));
+  EXPECT_EQ(restarts.limbs[0].axis, 2);
+  ASSERT_EQ(restarts.limbs[0].angles[0].size(), 2u);
+  EXPECT_NEAR(restarts.limbs[0].angles[0][1], 0.5235987755982988, 1e-15);
+  EXPECT_NEAR(restarts.limbs[0].angles[1][0], 1.5707963267948966, 1e-15);
+  for (const auto& [key, value, where] : std::vector<std::tuple<std::string, json, std::string>>{
+           {"cap_mm", 0, "limb_restarts.cap_mm"},
+           {"passes", 0, "limb_restarts.passes"},
+           {"scan_samples", -1, "limb_restarts.scan_samples"},
+           {"limbs", json::parse(R"([{"LFLeg1": []}])"), "limb_restarts.limbs[0].LFLeg1"},
+           {"limbs", json::parse(R"([{"Wing": [10]}])"), "limb_restarts.limbs[0].Wing"},
+           {"limbs", json::parse(R"([{"Pelvis": [10]}])"), "limb_restarts.limbs[0].Pelvis"}}) {
+    json bad = doc;
+    bad["limb_restarts"][key] = value;
+    EXPECT_NE(error_of(bad, model).find(where), std::string::npos) << key << ": " << error_of(bad, model);
+  }
 }
 
 TEST(Schedule, UnknownJointTermOrKeyFailsNamingFileAndKey) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <random>
 
 #include "support/default_horse.h"
@@ -93,6 +94,42 @@ TEST(ShippedTracking, LandmarksStillBringAFrameFarFromTheLastIntoPlace) {
   const double with_landmarks = frame.tracked_error(landmarks_at(frame.model, frame.vertices, 0.0));
   EXPECT_GT(without, 5e-3);
   EXPECT_LT(with_landmarks, 1e-3) << "without landmarks " << without << " m";
+}
+
+// Tracks one frame whose scan is `truth` from `previous` with `schedule` (track_sequence: the
+// first frame, placed rigidly) and returns the mean vertex distance (m) to the truth.
+double tracked_sequence_error(const model::BodyModel& model, const model::Params& previous, const model::Params& truth,
+                              const Schedule& schedule) {
+  const model::PointCloud scan = scan_of(model, model::evaluate(model, truth).vertices);
+  FitOptions options;
+  options.threads = 2;
+  double error = 0.0;
+  track_sequence(model, 1, previous, schedule, options,
+                 [&](const SequenceFrame& frame) -> std::optional<model::Params> {
+                   const FitResult result = frame.fit(scan, {});
+                   error = mean_vertex_distance(model, result.params, truth);
+                   return result.params;
+                 });
+  return error;
+}
+
+TEST(ShippedTracking, ALegThatSwungFarSinceTheLastFrameIsFoundAgainByARestart) {
+  const model::BodyModel& model = testing::built_default_horse();
+  // In the last frame the foreleg reached back under the body; since, it swung forward by 75
+  // degrees, its hoof most of a metre from where it was: beyond the reach of the wide stage's
+  // correspondences, which hold it on the other foreleg's points.
+  model::Params previous = striding_pose(model, 0.0);
+  previous.body_pose(model.joint_index("LFLeg1") - 1, 2) -= 0.7;
+  model::Params truth = striding_pose(model, 0.0);
+  truth.body_pose(model.joint_index("LFLeg1") - 1, 2) += 0.6;
+  const Schedule schedule = read_schedule(shipped_schedule_path("tracking"), model);
+  ASSERT_GT(schedule.limb_restarts.trigger, 0.0);
+  Schedule without = schedule;
+  without.limb_restarts.trigger = 0.0;
+  const double restarted = tracked_sequence_error(model, previous, truth, schedule);
+  const double stuck = tracked_sequence_error(model, previous, truth, without);
+  EXPECT_GT(stuck, 5e-3);
+  EXPECT_LT(restarted, 1e-3) << "without restarts " << stuck << " m";
 }
 
 TEST(ShippedPrototype, LandmarksCentimetresOffTheModelsOwnPointsDoNotBendTheFit) {

@@ -51,6 +51,10 @@ struct FitResult {
   std::vector<StageReport> stages;
   FitMetrics metrics;
   double seconds = 0.0;  // Total wall time, initialisation included.
+  // Tracking: the limbs restarted (limb_restarts.h), by joint name, and whether a restart's fit
+  // was kept.
+  std::vector<std::string> restarted_limbs;
+  bool restart_kept = false;
 };
 
 }  // namespace varen::registration

@@ -34,6 +34,7 @@
 #include "varen/model/body_model.h"
 #include "varen/model/evaluate.h"
 #include "varen/registration/fit_acceptance.h"
+#include "varen/registration/limb_restarts.h"
 
 namespace varen::registration {
 
@@ -109,6 +110,9 @@ struct Schedule {
   // centimetres on a horse the model did not make; held any closer, the landmarks bend the body
   // onto themselves against the scan. 0 pulls every landmark onto its annotation.
   double landmark_tolerance = 0.0;
+  // Tracking only: restarts of a frame whose limb landed away from the scan (limb_restarts.h);
+  // trigger 0, the default, restarts nothing.
+  LimbRestarts limb_restarts;
   FitAcceptance acceptance;  // When a finished fit counts as failed.
 };
 

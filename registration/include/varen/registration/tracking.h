@@ -17,7 +17,7 @@
 namespace varen::registration {
 
 // One tracking fit: starts from `previous`, keeps its betas, and the pose prior pulls towards
-// previous.body_pose. `landmarks` may be empty. No rigid placement, no slip check. Throws
+// previous.body_pose. `landmarks` may be empty. No rigid placement, no slip check, no limb restarts. Throws
 // varen::Error when the scan is empty or a landmark name is not one of the model's.
 FitResult track_frame(const model::BodyModel& model, const model::PointCloud& scan, const Landmarks& landmarks,
                       const model::Params& previous, const Schedule& schedule, const FitOptions& options = {});
@@ -46,7 +46,9 @@ class SequenceFrame {
   // any), placed rigidly first when placed_rigidly() (place_rigidly: the landmarks when >= 3, else
   // a rigid search that includes the start's own placement). When the fit slipped
   // (FitOptions::slip_scan_to_mesh_mm) the frame is fitted again from place_rigidly(start) and
-  // the result with the lower scan-to-mesh median kept. FitResult::seconds covers it all.
+  // the result with the lower scan-to-mesh median kept. Then a leg that landed away from the scan
+  // is searched for again and the frame refitted from there (Schedule::limb_restarts,
+  // limb_restarts.h). FitResult::seconds covers it all.
   // `landmarks` may be empty. Throws like track_frame.
   FitResult fit(const model::PointCloud& scan, const Landmarks& landmarks) const;
 
