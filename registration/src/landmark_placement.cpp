@@ -34,4 +34,13 @@ std::map<std::string, PlacedLandmark> place_landmarks(const model::BodyModel& mo
   return placed;
 }
 
+std::map<std::string, int> placed_landmark_vertices(const model::BodyModel& model, const Eigen::MatrixX3d& vertices,
+                                                    const Landmarks& annotations,
+                                                    const LandmarkPlacementOptions& options) {
+  std::map<std::string, int> landmarks = model.landmarks;
+  for (const auto& [name, placed] : place_landmarks(model, vertices, annotations, options))
+    landmarks[name] = placed.vertex;
+  return landmarks;
+}
+
 }  // namespace varen::registration

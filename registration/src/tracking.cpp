@@ -35,12 +35,11 @@ FitResult fit_from(const model::BodyModel& model, const model::PointCloud& scan,
 
 // `result` fitted again, the prior still pulling towards `previous`, from the start the search
 // down its far limbs finds (limb_restarts.h), and replaced when that fit explains the scan better.
-FitResult restart_limbs(const model::BodyModel& model, const model::PointCloud& scan, const Landmarks& landmarks,
-                        const model::Params& previous, FitResult result, const Schedule& schedule,
-                        const FitOptions& options) {
+FitResult restart_limbs(const model::BodyModel& model, const model::PointCloud& scan, const ScanIndex& index,
+                        const Landmarks& landmarks, const model::Params& previous, FitResult result,
+                        const Schedule& schedule, const FitOptions& options) {
   const LimbRestarts& restarts = schedule.limb_restarts;
   if (restarts.trigger <= 0.0 || restarts.limbs.empty()) return result;
-  const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
   const ScanIndex sample(strided_points(scan.points, restarts.scan_samples), Eigen::MatrixX3d());
   const LimbSearch search =
       search_limb_starts(model, result.params, previous.body_pose, index, sample, restarts, options.correctives);
@@ -70,15 +69,18 @@ FitResult SequenceFrame::fit(const model::PointCloud& scan, const Landmarks& lan
   const model::Stopwatch started;
   if (scan.empty()) throw Error("track: the scan has no points");
   check_landmarks(model_, landmarks);
+  // One index of the scan for the fit, its slip rescue and its limb restarts.
+  const ScanIndex index(scan.points, scan.has_normals() ? scan.normals : Eigen::MatrixX3d());
   const model::Params start = placed_rigidly_ ? place_rigidly(model_, start_, scan, landmarks) : start_;
-  FitResult result = track_frame(model_, scan, landmarks, start, schedule_, options_);
+  FitResult result = fit_from(model_, scan, index, landmarks, start, start.body_pose, schedule_, options_, started);
   const bool check = options_.compute_metrics && options_.slip_scan_to_mesh_mm > 0.0;
   if (check && result.metrics.scan_to_mesh.median > options_.slip_scan_to_mesh_mm) {
+    const model::Params placed = place_rigidly(model_, start_, scan, landmarks);
     FitResult rescue =
-        track_frame(model_, scan, landmarks, place_rigidly(model_, start_, scan, landmarks), schedule_, options_);
+        fit_from(model_, scan, index, landmarks, placed, placed.body_pose, schedule_, options_, model::Stopwatch());
     if (rescue.metrics.scan_to_mesh.median < result.metrics.scan_to_mesh.median) result = std::move(rescue);
   }
-  result = restart_limbs(model_, scan, landmarks, start, std::move(result), schedule_, options_);
+  result = restart_limbs(model_, scan, index, landmarks, start, std::move(result), schedule_, options_);
   result.seconds = started.seconds();
   return result;
 }

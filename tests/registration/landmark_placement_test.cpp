@@ -36,6 +36,10 @@ TEST(LandmarkPlacement, MovesEachLandmarkToTheVertexNearestItsAnnotation) {
   EXPECT_EQ(tail.vertex, other);
   EXPECT_NEAR(tail.annotation_distance_mm, 2.0, 1e-9);
   EXPECT_NEAR(tail.model_vertex_distance_mm, 1e3 * (mesh.row(tail_vertex).transpose() - annotation).norm(), 1e-9);
+  // As the horse's landmark definitions: the tail tip moved, every other landmark the model's.
+  std::map<std::string, int> expected = m.landmarks;
+  expected["tail_tip"] = other;
+  EXPECT_EQ(placed_landmark_vertices(m, mesh, {{"tail_tip", annotation}}), expected);
 }
 
 TEST(LandmarkPlacement, PicksOnlyVerticesOfTheLowResolutionPrefix) {

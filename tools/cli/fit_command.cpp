@@ -2,7 +2,6 @@
 
 #include <filesystem>
 #include <iostream>
-#include <map>
 #include <memory>
 
 #include "cli_common.h"
@@ -101,11 +100,9 @@ void add_fit_command(CLI::App& app) {
     model::write_personal_shape((std::filesystem::path(flags->out) / (stem + ".personal_shape.npy")).string(),
                                 personal.displacements, body);
     if (!landmarks.empty()) {
-      std::map<std::string, int> placed_vertices = body.landmarks;
-      for (const auto& [name, placed] : registration::place_landmarks(body, personal.refinement.vertices, landmarks))
-        placed_vertices[name] = placed.vertex;
       model::write_landmark_definitions(
-          (std::filesystem::path(flags->out) / (stem + ".landmark_definitions.json")).string(), body, placed_vertices);
+          (std::filesystem::path(flags->out) / (stem + ".landmark_definitions.json")).string(), body,
+          registration::placed_landmark_vertices(body, personal.refinement.vertices, landmarks));
     }
     std::cout << stem << ": personal shape: refined scan-to-mesh mean " << personal.refinement.metrics.scan_to_mesh.mean
               << " mm, largest rest displacement " << 1e3 * personal.displacements.rowwise().norm().maxCoeff()

@@ -344,8 +344,7 @@ void place_personal_landmarks(model::BodyModel& personal, const PrototypeOutcome
   const Eigen::MatrixX3d fitted = model::evaluate(personal, prototype.params, evaluation).vertices;
   registration::LandmarkPlacementOptions options;
   options.max_annotation_distance_mm = reach_mm;
-  for (const auto& [name, placed] : registration::place_landmarks(personal, fitted, prototype.landmarks, options))
-    personal.landmarks[name] = placed.vertex;
+  personal.landmarks = registration::placed_landmark_vertices(personal, fitted, prototype.landmarks, options);
 }
 
 }  // namespace

@@ -41,4 +41,10 @@ std::map<std::string, PlacedLandmark> place_landmarks(const model::BodyModel& mo
                                                       const Landmarks& annotations,
                                                       const LandmarkPlacementOptions& options = {});
 
+// The model's landmark vertices (BodyModel::landmarks) with each annotated one replaced by its
+// place_landmarks vertex: a horse's own landmark definitions. Throws as place_landmarks.
+std::map<std::string, int> placed_landmark_vertices(const model::BodyModel& model, const Eigen::MatrixX3d& vertices,
+                                                    const Landmarks& annotations,
+                                                    const LandmarkPlacementOptions& options = {});
+
 }  // namespace varen::registration
