@@ -170,6 +170,35 @@ TEST(SynthCapture, HandlerStandsBesideTheHorseWithinTheConfiguredDistance) {
   }
 }
 
+double handler_clearance(const Handler& handler, const Eigen::MatrixX3d& vertices) {
+  double smallest = std::numeric_limits<double>::infinity();
+  for (const Capsule& capsule : handler.body) {
+    for (Eigen::Index v = 0; v < vertices.rows(); ++v) {
+      smallest = std::min(smallest, capsule.signed_distance(vertices.row(v).transpose()));
+    }
+  }
+  return smallest;
+}
+
+// The handler stands still through a sequence: a later frame in which the horse has moved
+// towards where it would stand for the first frame pushes it further out.
+TEST(SynthCapture, HandlerClearsTheHorseInEveryFrameOfTheSequence) {
+  const Captured& c = default_capture();
+  const HorseAnchors anchors = find_horse_anchors(c.horse.mesh, Eigen::Vector3d::UnitY(), &c.horse.parts);
+  model::TriangleMesh moved = c.horse.mesh;
+  moved.vertices.col(2).array() += 0.8 * c.layout.handler->feet.z();
+  ASSERT_LT(handler_clearance(*c.layout.handler, moved.vertices), 0.0);
+
+  const CaptureLayout layout =
+      plan_capture(c.horse.mesh, anchors, small_rig_options(11), {c.horse.mesh, moved, c.horse.mesh});
+  const Handler& handler = *layout.handler;
+  EXPECT_EQ(handler.side, c.layout.handler->side);
+  EXPECT_EQ(handler.stands_at, c.layout.handler->stands_at);
+  EXPECT_GT(std::abs(handler.feet.z()), std::abs(c.layout.handler->feet.z()));
+  EXPECT_GE(handler_clearance(handler, c.horse.mesh.vertices), 0.05);
+  EXPECT_GE(handler_clearance(handler, moved.vertices), 0.05);
+}
+
 // Rope points chain from the handler's hand to the horse's head: the cluster bridge cleaning must cut.
 TEST(SynthCapture, RopePointsConnectHandlerAndHorse) {
   CapsuleHorse horse = make_capsule_horse();

@@ -120,7 +120,7 @@ void run_capture(const CaptureFlags& flags) {
   }
   const tools::HorseAnchors anchors =
       tools::find_horse_anchors(frames[0], Eigen::Vector3d::UnitY(), body_model ? &body_model->parts : nullptr);
-  const tools::CaptureLayout layout = tools::plan_capture(frames[0], anchors, options);
+  const tools::CaptureLayout layout = tools::plan_capture(frames[0], anchors, options, frames);
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const std::string stem = std::filesystem::path(flags.meshes[i]).stem().string();
     const tools::ScanCapture scan = tools::capture_frame(frames[i], layout, static_cast<int>(i));

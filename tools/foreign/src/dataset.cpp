@@ -222,8 +222,8 @@ ForeignDatasetSummary generate_foreign_dataset(const ForeignGaitLibrary& gaits, 
         meshes.push_back(placed(std::move(frame), lift, placement, &anchor));
       // The capture plans its floor under the frame that stands on it.
       const model::TriangleMesh& standing = meshes[static_cast<size_t>(grounded)];
-      const CaptureLayout layout =
-          plan_capture(standing, find_horse_anchors(standing, Eigen::Vector3d::UnitY(), &parts, anchor_parts), capture);
+      const CaptureLayout layout = plan_capture(
+          standing, find_horse_anchors(standing, Eigen::Vector3d::UnitY(), &parts, anchor_parts), capture, meshes);
       std::map<std::string, registration::Landmarks> sequence_landmarks;
       for (int f = 0; f < frames; ++f) {
         const Eigen::MatrixX3d& rotations = frame_rotations[static_cast<size_t>(f)];

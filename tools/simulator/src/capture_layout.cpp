@@ -60,7 +60,7 @@ std::vector<int> faces_touching(const Eigen::MatrixX3i& faces, const std::vector
 }
 
 CaptureLayout plan_capture(const model::TriangleMesh& first_frame, const HorseAnchors& anchors,
-                           const CaptureOptions& options) {
+                           const CaptureOptions& options, const std::vector<model::TriangleMesh>& sequence) {
   const Eigen::MatrixX3d& v = first_frame.vertices;
   if (v.rows() == 0 || first_frame.faces.rows() == 0) throw Error("capture: the horse mesh has no faces");
   CaptureLayout layout;
@@ -81,7 +81,8 @@ CaptureLayout plan_capture(const model::TriangleMesh& first_frame, const HorseAn
 
   if (options.handler_enabled) {
     SynthRandom handler_random(options.seed, {kHandlerStream});
-    layout.handler = place_handler(first_frame, anchors, layout.up, floor_point, options.handler, handler_random);
+    layout.handler =
+        place_handler(first_frame, anchors, layout.up, floor_point, options.handler, handler_random, sequence);
   }
 
   if (options.floor.enabled) {

@@ -39,20 +39,20 @@ std::vector<Capsule> body_capsules(double h, const Eigen::Vector3d& feet, const 
   return body;
 }
 
-double clearance(const std::vector<Capsule>& body, const Eigen::MatrixX3d& vertices) {
-  double smallest = std::numeric_limits<double>::infinity();
+bool clears(const std::vector<Capsule>& body, const Eigen::MatrixX3d& vertices, double clearance) {
   for (Eigen::Index v = 0; v < vertices.rows(); ++v) {
     for (const Capsule& capsule : body) {
-      smallest = std::min(smallest, capsule.signed_distance(vertices.row(v).transpose()));
+      if (capsule.signed_distance(vertices.row(v).transpose()) < clearance) return false;
     }
   }
-  return smallest;
+  return true;
 }
 
 }  // namespace
 
 Handler place_handler(const model::TriangleMesh& horse, const HorseAnchors& anchors, const Eigen::Vector3d& up,
-                      const Eigen::Vector3d& floor_point, const HandlerOptions& options, SynthRandom& random) {
+                      const Eigen::Vector3d& floor_point, const HandlerOptions& options, SynthRandom& random,
+                      const std::vector<model::TriangleMesh>& sequence) {
   Handler handler;
   handler.height = random.uniform(options.min_height, options.max_height);
   const bool at_head = random.uniform() < options.head_probability;
@@ -84,15 +84,19 @@ Handler place_handler(const model::TriangleMesh& horse, const HorseAnchors& anch
     // The arm nearer the horse holds the rope.
     const int reach_side = facing.cross(up).dot(head_center - feet) > 0 ? 1 : -1;
     handler.body = body_capsules(handler.height, feet, up, facing, head_center, reach_side, handler.hand);
-    if (clearance(handler.body, horse.vertices) >= options.min_clearance) {
+    const bool clear = clears(handler.body, horse.vertices, options.min_clearance) &&
+                       std::all_of(sequence.begin(), sequence.end(), [&](const model::TriangleMesh& frame) {
+                         return clears(handler.body, frame.vertices, options.min_clearance);
+                       });
+    if (clear) {
       handler.feet = feet;
       break;
     }
     handler.body.clear();
   }
   if (handler.body.empty()) {
-    throw Error("handler: no place within 2 m of the horse's " + handler.stands_at + " clears the horse by " +
-                std::to_string(options.min_clearance) + " m");
+    throw Error("handler: no place within 2 m of the horse's " + handler.stands_at +
+                " clears the horse in every frame by " + std::to_string(options.min_clearance) + " m");
   }
   double nearest = std::numeric_limits<double>::infinity();
   for (int v : anchors.head) {

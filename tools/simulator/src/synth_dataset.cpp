@@ -159,9 +159,19 @@ SynthDatasetSummary generate_synth_dataset(const model::BodyModel& model, const 
       };
       model::Params first = frame_params(0);
       place(first, model, placement);
-      const model::TriangleMesh first_mesh = ground_truth_mesh(model, first, offsets);
-      const CaptureLayout layout = plan_capture(
-          first_mesh, find_horse_anchors(first_mesh, Eigen::Vector3d::UnitY(), &model.parts, anchor_parts), capture);
+      std::vector<model::Params> frame_parameters;
+      std::vector<model::TriangleMesh> meshes;
+      for (int f = 0; f < frames; ++f) {
+        model::Params params = frame_params(f);
+        params.global_orient = first.global_orient;
+        params.transl = first.transl;
+        meshes.push_back(ground_truth_mesh(model, params, offsets));
+        frame_parameters.push_back(std::move(params));
+      }
+      const model::TriangleMesh& first_mesh = meshes.front();
+      const CaptureLayout layout =
+          plan_capture(first_mesh, find_horse_anchors(first_mesh, Eigen::Vector3d::UnitY(), &model.parts, anchor_parts),
+                       capture, meshes);
 
       SynthRandom landmark_random(options.seed,
                                   {kLandmarkStream, static_cast<std::uint64_t>(h), static_cast<std::uint64_t>(k)});
@@ -173,10 +183,8 @@ SynthDatasetSummary generate_synth_dataset(const model::BodyModel& model, const 
 
       std::map<std::string, registration::Landmarks> sequence_landmarks;
       for (int f = 0; f < frames; ++f) {
-        model::Params params = frame_params(f);
-        params.global_orient = first.global_orient;
-        params.transl = first.transl;
-        const model::TriangleMesh mesh = f == 0 ? first_mesh : ground_truth_mesh(model, params, offsets);
+        const model::Params& params = frame_parameters[static_cast<std::size_t>(f)];
+        const model::TriangleMesh& mesh = meshes[static_cast<std::size_t>(f)];
         const std::string stem = prototype ? "scan" : numbered_name("frame_", f, 6);
         nlohmann::json extra = {{"horse", horse},
                                 {"sequence", sequence},

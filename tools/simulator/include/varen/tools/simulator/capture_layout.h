@@ -77,10 +77,13 @@ struct CaptureLayout {
   ScanNoiseOptions noise;
 };
 
-// Plans the capture of a sequence whose first frame is `first_frame`. Throws varen::Error on an
-// empty mesh, invalid rig options, or a handler that cannot be placed.
+// Plans the capture of a sequence on its frame `first_frame`: the floor touches that frame's
+// lowest point and the handler stands beside it. `sequence` holds every frame of the sequence
+// (the topology of `first_frame`) so that the handler clears the horse in all of them; empty
+// means `first_frame` alone. Throws varen::Error on an empty mesh, invalid rig options, or a
+// handler that cannot be placed.
 CaptureLayout plan_capture(const model::TriangleMesh& first_frame, const HorseAnchors& anchors,
-                           const CaptureOptions& options);
+                           const CaptureOptions& options, const std::vector<model::TriangleMesh>& sequence = {});
 
 // The scene of one frame: the horse as given, the floor, the handler and the rope tied to the
 // horse's head in this frame.
