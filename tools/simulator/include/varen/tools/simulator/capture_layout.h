@@ -2,7 +2,7 @@
 // Everything about a capture that stays fixed over a sequence (the pods, the floor, the handler,
 // the holes, the parts left out) and the per-frame scan built from it.
 //
-//   CaptureLayout layout = plan_capture(first_frame, anchors, options);
+//   CaptureLayout layout = plan_capture(first_frame, anchors, options, frames);
 //   for each frame:  ScanCapture scan = capture_frame(frame_mesh, layout, noise, frame_index);
 //
 // World frame: the mesh's (metres, y up). The floor is the horse's support plane with the given
