@@ -153,16 +153,27 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
     for (const RefineOptions& stage : options.coarse_stages) stages.push_back(&stage);
   result.coarse_stages_run = static_cast<int>(stages.size());
   stages.push_back(&options);
-  Eigen::MatrixX3d last_stage_start;
+  IntersectionRevertOptions revert_options;
+  revert_options.rings = options.intersection_revert_rings;
+  Eigen::MatrixX3d stage_start;
   for (const RefineOptions* stage : stages) {
-    if (stage == stages.back()) last_stage_start = current;
+    stage_start = current;
     StageResult refined = refine_stage(current, faces, fixed, index, *stage, threads);
     current = std::move(refined.vertices);
     result.has_data = std::move(refined.has_data);
     result.iterations += refined.iterations;
+    // A solve that diverged must not reach a writer or the metrics as if it were a surface.
+    if (!current.allFinite()) throw Error("refinement diverged: the refined vertices are not finite");
+    // Each coarse stage hands the next one a surface without new self-intersections, so the last
+    // revert below always has a start to blend towards and never falls back to the model fit.
+    if (stage != stages.back() && options.intersection_revert_rings > 0) {
+      const IntersectionRevertResult undone =
+          revert_new_self_intersections(model_vertices, current, faces, revert_options, &stage_start);
+      current = undone.vertices;
+      result.intersections_reverted += std::max(undone.new_self_intersections_before, 0);
+      result.reverted_vertices += undone.reverted_vertices;
+    }
   }
-  // A solve that diverged must not reach a writer or the metrics as if it were a surface.
-  if (!current.allFinite()) throw Error("refinement diverged: the refined vertices are not finite");
   if (options.extend_without_data) {
     Eigen::VectorXi known = result.has_data;
     for (int v : fixed) known[v] = 1;
@@ -179,12 +190,10 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
   }
   std::optional<IntersectionRevertResult> revert;
   if (options.intersection_revert_rings > 0) {
-    IntersectionRevertOptions revert_options;
-    revert_options.rings = options.intersection_revert_rings;
     // After coarse stages, the fine stage's start is the smooth surface that already reached the
     // scan: giving up only the fine stage's detail keeps what they gained.
     revert = revert_new_self_intersections(model_vertices, current, faces, revert_options,
-                                           result.coarse_stages_run > 0 ? &last_stage_start : nullptr);
+                                           result.coarse_stages_run > 0 ? &stage_start : nullptr);
     current = revert->vertices;
     result.intersections_reverted += std::max(revert->new_self_intersections_before, 0);
     result.reverted_vertices += revert->reverted_vertices;

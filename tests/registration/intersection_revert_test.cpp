@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "tube_model.h"
 #include "varen/cleaning/surface_sampling.h"
 #include "varen/model/error.h"
@@ -115,6 +117,45 @@ TEST(IntersectionRevert, TheRefinementLeavesNoNewIntersection) {
   EXPECT_EQ(reverted.check.new_self_intersections, 0);
   EXPECT_EQ(reverted.intersections_reverted, kept.check.new_self_intersections);
   EXPECT_GT(reverted.reverted_vertices, 0);
+}
+
+// A coarse stage that passes the wall through hands the next stage a surface without that
+// intersection: the last revert then blends towards a clean start, and the girth the stages
+// gained away from the dent is kept instead of falling back to the start everywhere.
+TEST(IntersectionRevert, ACoarseStageHandsTheNextOneASurfaceWithoutItsIntersections) {
+  const model::BodyModel tube = testing::make_tube_model(kRings, kAround);
+  model::TriangleMesh truth;
+  truth.vertices = dented(tube, 15);
+  truth.vertices.rightCols(2) *= 1.1;  // A tenth more girth everywhere.
+  truth.faces = tube.faces;
+  const model::PointCloud scan = cleaning::sample_mesh_surface(truth, 6000, 3);
+  RefineOptions coarse;
+  coarse.max_distance = 0.5;
+  coarse.robust_scale = 0.2;
+  coarse.arap_weight = 0.01;
+  coarse.coupling_weight = 1e-4;
+  coarse.max_normal_angle_deg = 180.0;  // Keep the pairs of the wall pushed through.
+  coarse.outer_iterations = 10;
+  RefineOptions options = coarse;
+  options.coarse_stages = {coarse};
+  options.coarse_stages_above = 0.0;
+  const RefineResult result = refine_mesh(tube.v_template, tube.faces, {}, scan, options);
+  ASSERT_EQ(result.coarse_stages_run, 1);
+  EXPECT_GT(result.intersections_reverted, 0);
+  EXPECT_EQ(result.check.new_self_intersections, 0);
+  // The rings far from the dent reach the wider truth.
+  double start_error = 0.0, refined_error = 0.0;
+  int far = 0;
+  for (int ring = 0; ring < kRings; ++ring) {
+    if (std::abs(ring - 15) < 8) continue;
+    for (int a = 0; a < kAround; ++a, ++far) {
+      const int v = ring * kAround + a;
+      start_error += (tube.v_template.row(v) - truth.vertices.row(v)).norm();
+      refined_error += (result.vertices.row(v) - truth.vertices.row(v)).norm();
+    }
+  }
+  ASSERT_GT(far, 0);
+  EXPECT_LT(refined_error, 0.3 * start_error) << "start " << start_error / far << " refined " << refined_error / far;
 }
 
 }  // namespace

@@ -38,10 +38,12 @@
 // wide reach first move whole regions smoothly (non-rigid ICP with decreasing stiffness), and the
 // fine stage then only has millimetres to go.
 //
-// Last (after the extension, if any), the refined surface is blended back around every
-// self-intersection the refinement made (intersection_revert.h): towards the fine stage's start
-// when coarse stages ran (their smooth result, which already reached the scan), else towards the
-// model fit, and to the model fit wherever that is not enough. So a refined mesh never passes
+// With intersection_revert_rings > 0, each coarse stage's result is blended back around every
+// self-intersection it made that the model fit does not have (intersection_revert.h), towards
+// that stage's start, before the next stage starts from it. Last (after the extension, if any),
+// the refined surface is blended back the same way: towards the fine stage's start when coarse
+// stages ran (their smooth result, which already reached the scan), else towards the model fit,
+// and to the model fit wherever that is not enough. So a refined mesh never passes
 // through itself where the model fit did not; RefineResult says how many pairs were undone and how
 // many vertices gave up detail.
 
@@ -134,9 +136,9 @@ struct RefineResult {
   DeformationCheck check;           // Flipped faces and new self-intersections against the model mesh.
   int iterations = 0;               // Outer iterations run, over all stages.
   int coarse_stages_run = 0;        // 0, or all of RefineOptions::coarse_stages.
-  // New self-intersections the solve (and the extension) made and the reverts undid, and the
-  // vertices they moved back (0 and 0 with intersection_revert_rings 0 and no extension, or on a
-  // non-manifold mesh).
+  // New self-intersections the stages (and the extension) made and the reverts undid, and the
+  // vertices they moved back, summed over the reverts (0 and 0 with intersection_revert_rings 0
+  // and no extension, or on a non-manifold mesh).
   int intersections_reverted = 0;
   int reverted_vertices = 0;
   // Vertices without data whose displacement was extended (0 without extend_without_data).
