@@ -31,6 +31,18 @@ Eigen::MatrixX3d dented(const model::BodyModel& tube, int ring) {
   return vertices;
 }
 
+// A refinement loose enough to follow a scan of the dented wall through the other side.
+RefineOptions wall_following_options() {
+  RefineOptions options;
+  options.max_distance = 0.5;
+  options.robust_scale = 0.2;
+  options.arap_weight = 0.01;
+  options.coupling_weight = 1e-4;
+  options.max_normal_angle_deg = 180.0;  // Keep the pairs of the wall pushed through.
+  options.outer_iterations = 10;
+  return options;
+}
+
 TEST(IntersectionRevert, NoNewIntersectionIsLeftAndFarVerticesKeepTheirPlace) {
   const model::BodyModel tube = testing::make_tube_model(kRings, kAround);
   const Eigen::MatrixX3d deformed = dented(tube, 15);
@@ -100,13 +112,7 @@ TEST(IntersectionRevert, TheRefinementLeavesNoNewIntersection) {
   truth.vertices = dented(tube, 15);
   truth.faces = tube.faces;
   const model::PointCloud scan = cleaning::sample_mesh_surface(truth, 6000, 3);
-  RefineOptions options;
-  options.max_distance = 0.5;
-  options.robust_scale = 0.2;
-  options.arap_weight = 0.01;
-  options.coupling_weight = 1e-4;
-  options.max_normal_angle_deg = 180.0;  // Keep the pairs of the wall pushed through.
-  options.outer_iterations = 10;
+  RefineOptions options = wall_following_options();
   options.intersection_revert_rings = 0;
   const RefineResult kept = refine_mesh(tube.v_template, tube.faces, {}, scan, options);
   ASSERT_GT(kept.check.new_self_intersections, 0);
@@ -129,13 +135,7 @@ TEST(IntersectionRevert, ACoarseStageHandsTheNextOneASurfaceWithoutItsIntersecti
   truth.vertices.rightCols(2) *= 1.1;  // A tenth more girth everywhere.
   truth.faces = tube.faces;
   const model::PointCloud scan = cleaning::sample_mesh_surface(truth, 6000, 3);
-  RefineOptions coarse;
-  coarse.max_distance = 0.5;
-  coarse.robust_scale = 0.2;
-  coarse.arap_weight = 0.01;
-  coarse.coupling_weight = 1e-4;
-  coarse.max_normal_angle_deg = 180.0;  // Keep the pairs of the wall pushed through.
-  coarse.outer_iterations = 10;
+  const RefineOptions coarse = wall_following_options();
   RefineOptions options = coarse;
   options.coarse_stages = {coarse};
   options.coarse_stages_above = 0.0;
