@@ -190,10 +190,9 @@ RefineResult refine_mesh(const Eigen::MatrixX3d& model_vertices, const Eigen::Ma
   }
   std::optional<IntersectionRevertResult> revert;
   if (options.intersection_revert_rings > 0) {
-    // After coarse stages, the fine stage's start is the smooth surface that already reached the
-    // scan: giving up only the fine stage's detail keeps what they gained.
-    revert = revert_new_self_intersections(model_vertices, current, faces, revert_options,
-                                           result.coarse_stages_run > 0 ? &stage_start : nullptr);
+    // Towards the last stage's start: the model fit, or after coarse stages their smooth surface
+    // that already reached the scan, so giving up only the fine stage's detail keeps what they gained.
+    revert = revert_new_self_intersections(model_vertices, current, faces, revert_options, &stage_start);
     current = revert->vertices;
     result.intersections_reverted += std::max(revert->new_self_intersections_before, 0);
     result.reverted_vertices += revert->reverted_vertices;

@@ -29,7 +29,8 @@ class ForeignRegister : public ::testing::Test {
     fs::create_directories(dir_);
     const std::string model = testing::built_default_horse_path();
     ok_ = testing::run_varen("synth dataset --foreign --model " + model + " --out " + (dir_ / "data").string() +
-                                 " --horses 1 --frames 3 --gait stand --seed 21 --vertices 3000"
+                                 " --horses 1 --frames 3 --gait stand gallop --sequences-per-horse 2 --seed 21"
+                                 " --vertices 3000"
                                  " --points-per-frame 30000 --threads 2",
                              dir_) == 0;
     // The shipped run config at a smaller scan size, so the frames stay fast.
@@ -59,6 +60,14 @@ class ForeignRegister : public ::testing::Test {
 
 double mean_of(const nlohmann::json& surface, const char* mesh, const char* direction) {
   return surface.at(mesh).at(direction).at("mean").get<double>();
+}
+
+// The frames of sequence `name` in an eval.json.
+nlohmann::json sequence_frames(const nlohmann::json& eval, const std::string& name) {
+  for (const nlohmann::json& sequence : eval.at("sequences"))
+    if (sequence.at("sequence") == name) return sequence.at("frames");
+  ADD_FAILURE() << "no sequence " << name << " in eval.json";
+  return nlohmann::json::array();
 }
 
 TEST_F(ForeignRegister, ThePersonalShapeReachesTheTrueSurfaceTheModelFitMisses) {
@@ -91,8 +100,8 @@ TEST_F(ForeignRegister, FramesAreTrackedWithThePersonalShape) {
   const nlohmann::json all = eval();
   const double prototype_model_fit =
       mean_of(all.at("prototypes").at("frames").at(0).at("surface_truth"), "model_fit_mm", "to_truth");
-  const nlohmann::json& frames = all.at("sequences").at(0).at("frames");
-  ASSERT_EQ(frames.size(), 3u);  // Standing: small motion between frames (fast gaits are the benchmark's).
+  const nlohmann::json frames = sequence_frames(all, "stand");
+  ASSERT_EQ(frames.size(), 3u);  // Standing: small motion between frames.
   for (const nlohmann::json& frame : frames) {
     ASSERT_EQ(frame.at("status"), "ok") << frame.dump();
     // The tracked model mesh is the personal shape posed: well inside what the model fit missed.
@@ -102,6 +111,31 @@ TEST_F(ForeignRegister, FramesAreTrackedWithThePersonalShape) {
       EXPECT_LT(frame.at("drift").at("refined_mm").at("median").get<double>(), 20.0) << frame.at("frame");
     }
   }
+}
+
+// A gallop from the standing prototype: the first frames' fits miss the legs and the raised tail
+// by centimetres, beyond the fine refinement's reach. The coarse stages of refine.json take the
+// refined surface to well under half the fit's distance where the scan saw the horse (without
+// them about two thirds of it on these frames).
+TEST_F(ForeignRegister, GallopFramesFarFromTheirFitAreRefinedCoarseToFine) {
+  ASSERT_TRUE(ok_) << read_file((dir_ / "stderr.txt").string());
+  const nlohmann::json frames = sequence_frames(eval(), "gallop");
+  ASSERT_EQ(frames.size(), 3u);
+  int coarse = 0;
+  for (const nlohmann::json& frame : frames) {
+    ASSERT_EQ(frame.at("status"), "ok") << frame.dump();
+    const nlohmann::json metrics = nlohmann::json::parse(read_file(
+        (dir_ / "run/horse_000/sequences/gallop" / frame.at("frame").get<std::string>() / "metrics.json").string()));
+    EXPECT_EQ(metrics.at("refine").at("new_self_intersections").get<int>(), 0) << frame.at("frame");
+    if (metrics.at("refine").at("coarse_stages").get<int>() == 0) continue;
+    ++coarse;
+    const nlohmann::json& surface = frame.at("surface_truth");
+    EXPECT_LT(mean_of(surface, "refined_mm", "to_truth_seen"), 0.5 * mean_of(surface, "model_fit_mm", "to_truth_seen"))
+        << frame.at("frame");
+    EXPECT_LT(mean_of(surface, "refined_mm", "to_truth"), mean_of(surface, "model_fit_mm", "to_truth"))
+        << frame.at("frame");
+  }
+  EXPECT_GT(coarse, 0);
 }
 
 // Mean distance (mm) of `mesh`'s vertices `vertices` (landmark name -> vertex id) from `annotations`.

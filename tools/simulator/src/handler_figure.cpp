@@ -84,10 +84,11 @@ Handler place_handler(const model::TriangleMesh& horse, const HorseAnchors& anch
     // The arm nearer the horse holds the rope.
     const int reach_side = facing.cross(up).dot(head_center - feet) > 0 ? 1 : -1;
     handler.body = body_capsules(handler.height, feet, up, facing, head_center, reach_side, handler.hand);
-    const bool clear = clears(handler.body, horse.vertices, options.min_clearance) &&
-                       std::all_of(sequence.begin(), sequence.end(), [&](const model::TriangleMesh& frame) {
-                         return clears(handler.body, frame.vertices, options.min_clearance);
-                       });
+    const bool clear = sequence.empty()
+                           ? clears(handler.body, horse.vertices, options.min_clearance)
+                           : std::all_of(sequence.begin(), sequence.end(), [&](const model::TriangleMesh& frame) {
+                               return clears(handler.body, frame.vertices, options.min_clearance);
+                             });
     if (clear) {
       handler.feet = feet;
       break;

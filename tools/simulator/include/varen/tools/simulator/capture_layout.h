@@ -78,8 +78,8 @@ struct CaptureLayout {
 };
 
 // Plans the capture of a sequence on its frame `first_frame`: the floor touches that frame's
-// lowest point and the handler stands beside it. `sequence` holds every frame of the sequence
-// (the topology of `first_frame`) so that the handler clears the horse in all of them; empty
+// lowest point and the handler stands beside it. `sequence` holds every frame of the sequence,
+// `first_frame` among them (its topology), so that the handler clears the horse in all of them; empty
 // means `first_frame` alone. Throws varen::Error on an empty mesh, invalid rig options, or a
 // handler that cannot be placed.
 CaptureLayout plan_capture(const model::TriangleMesh& first_frame, const HorseAnchors& anchors,

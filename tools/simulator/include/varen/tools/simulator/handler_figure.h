@@ -47,8 +47,8 @@ struct Handler {
 
 // Places the handler beside `horse` (the frame of a sequence the capture is planned on) on the
 // floor plane through `floor_point` with unit normal `up`. The handler stands still for the whole
-// sequence, so it must clear the horse in every frame: `sequence` holds those frames (any number,
-// the topology of `horse`); empty means `horse` alone. Throws varen::Error when no placement
+// sequence, so it must clear the horse in every frame: `sequence` holds those frames, `horse`
+// among them (the topology of `horse`); empty means `horse` alone. Throws varen::Error when no placement
 // clears them all within 2 m of extra distance.
 Handler place_handler(const model::TriangleMesh& horse, const HorseAnchors& anchors, const Eigen::Vector3d& up,
                       const Eigen::Vector3d& floor_point, const HandlerOptions& options, SynthRandom& random,
