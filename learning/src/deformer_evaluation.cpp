@@ -177,6 +177,23 @@ void table_markdown(std::ostringstream& out, const std::string& title, const Def
 
 }  // namespace
 
+PosedRows pose_rows(const TrackedFrame& frame, const model::BodyModel& run_model, const std::vector<DeformerRow>& rows,
+                    const Eigen::MatrixX3d& personal_shape) {
+  PosedRows posed;
+  posed.params = model::read_params(frame.dir + "/params.json", run_model);
+  posed.scan = cleaning::read_point_cloud(frame.scan_path, model::Units::Metres);
+  for (const DeformerRow& row : rows) {
+    model::EvaluateOptions evaluate;
+    evaluate.correctives = row.correctives;
+    model::TriangleMesh mesh;
+    mesh.vertices =
+        model::evaluate(model::with_personal_shape(row.model, personal_shape), posed.params, evaluate).vertices;
+    mesh.faces = row.model.faces;
+    posed.meshes.push_back(std::move(mesh));
+  }
+  return posed;
+}
+
 DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, const model::BodyModel& run_model,
                                             const std::vector<DeformerRow>& rows,
                                             const tools::EvaluationConfig& subset_config,
@@ -224,9 +241,9 @@ DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, 
     errors.sequence = frame.sequence;
     errors.frame = frame.frame;
     errors.role = frame.role;
-    const model::Params params = model::read_params(frame.dir + "/params.json", run_model);
-    const model::PointCloud scan = cleaning::read_point_cloud(frame.scan_path, model::Units::Metres);
     const Eigen::MatrixX3d& shape = personal_shapes.at(frame.horse);
+    const PosedRows posed = pose_rows(frame, run_model, rows, shape);
+    const model::Params& params = posed.params;
     model::TriangleMesh true_mesh;
     Eigen::MatrixX3d true_samples;
     if (truth) {
@@ -241,13 +258,10 @@ DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, 
       rest_normals = rest_surface_normals(run_model, params, shape);
       errors.reference_normal_offsets_rms_mm = normal_rms_mm(reference_offsets, rest_normals);
     }
-    for (const DeformerRow& row : rows) {
-      model::EvaluateOptions evaluate;
-      evaluate.correctives = row.correctives;
-      model::TriangleMesh mesh;
-      mesh.vertices = model::evaluate(model::with_personal_shape(row.model, shape), params, evaluate).vertices;
-      mesh.faces = row.model.faces;
-      const tools::SurfaceErrors measured = tools::surface_errors(mesh, scan, subset);
+    for (size_t r = 0; r < rows.size(); ++r) {
+      const DeformerRow& row = rows[r];
+      const model::TriangleMesh& mesh = posed.meshes[r];
+      const tools::SurfaceErrors measured = tools::surface_errors(mesh, posed.scan, subset);
       errors.chamfer_mm.push_back(measured.chamfer_mm);
       errors.mesh_to_scan_mm.push_back(measured.mesh_to_scan.mean);
       if (truth) {

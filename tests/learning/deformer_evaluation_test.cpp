@@ -204,7 +204,18 @@ TEST(LearnEvaluateCommand, GroundTruthAddsTheTrueSurfaceDistancesAndAMissingFold
     EXPECT_LT(rows[1]["from_truth_mm"]["mean"].get<double>(), 1e-3) << table;
   }
 
-  // The report reads the tables learn evaluate wrote.
+  // A figure per test set, each of its set's frame farthest from the rest pose, listed in the file.
+  ASSERT_EQ(report["figures"].size(), 2u);
+  for (const nlohmann::json& figure : report["figures"]) {
+    const std::string set = figure["set"];
+    EXPECT_EQ(figure["file"], "learn-evaluation-" + set + ".png");
+    EXPECT_TRUE(std::filesystem::is_regular_file(tree.path(figure["file"]))) << set;
+    EXPECT_EQ(figure["rows"], nlohmann::json({"baseline", "muscles"}));
+    EXPECT_EQ(figure["coloured_row"], "muscles");
+    EXPECT_EQ(figure["horse"], set == "in_shape" ? "horse_0" : "horse_1");
+  }
+
+  // The report reads the tables and the figures learn evaluate wrote.
   const testing::CommandRun reported = testing::run_varen(
       "report " + tree.root().string() + " --model " + tree.path("fitted.npz") + " --out " + tree.path("report.html"));
   ASSERT_EQ(reported.status, 0) << reported.output;
@@ -213,6 +224,23 @@ TEST(LearnEvaluateCommand, GroundTruthAddsTheTrueSurfaceDistancesAndAMissingFold
   EXPECT_NE(html.find("<h2>Learned deformers</h2>"), std::string::npos);
   EXPECT_NE(html.find("<th>to true surface mean</th>"), std::string::npos);
   EXPECT_NE(html.find("<td class=\"text\">muscles</td>"), std::string::npos);
+  EXPECT_NE(html.find("<img alt=\"out_shape\" src=\"data:image/png;base64,"), std::string::npos);
+  EXPECT_NE(html.find("muscles coloured by body part"), std::string::npos);
+  std::filesystem::remove(tree.path("learn-evaluation-in_shape.png"));
+  const testing::CommandRun unreadable = testing::run_varen(
+      "report " + tree.root().string() + " --model " + tree.path("fitted.npz") + " --out " + tree.path("report2.html"));
+  EXPECT_EQ(unreadable.status, 1);
+  EXPECT_NE(unreadable.output.find(tree.path("learn-evaluation-in_shape.png")), std::string::npos) << unreadable.output;
+
+  const testing::CommandRun unknown_frame =
+      testing::run_varen(command + ground_truth.root().string() + " --figure-frame horse_0/walk/frame_000000 --out " +
+                         tree.path("bad-frame"));
+  EXPECT_EQ(unknown_frame.status, 1);
+  EXPECT_NE(unknown_frame.output.find("figure frame 'horse_0/walk/frame_000000' is not one of the held-out frames"),
+            std::string::npos)
+      << unknown_frame.output;
+  EXPECT_FALSE(std::filesystem::exists(tree.path("bad-frame.md")));
+  EXPECT_FALSE(std::filesystem::exists(tree.path("bad-frame-in_shape.png")));
 
   const std::string missing = tree.path("no-such-ground-truth");
   const testing::CommandRun bad = testing::run_varen(command + missing + " --out " + tree.path("bad"));

@@ -21,6 +21,8 @@
 #include "varen/model/stopwatch.h"
 #include "varen/tools/batch/run_outputs.h"
 #include "varen/tools/evaluation/evaluation_subset.h"
+#include "varen/tools/render/png.h"
+#include "varen/tools/report/learning_figure.h"
 
 namespace varen::cli {
 namespace {
@@ -36,6 +38,8 @@ struct LearnFlags {
   std::string compare = "star,muscles";
   std::string reference_model;
   std::string ground_truth;
+  std::vector<std::string> figure_frames;  // HORSE/SEQUENCE/FRAME of `learn evaluate`'s figures.
+  double figure_clip_mm = 40.0;
 };
 
 // --model, else the model the run recorded in summary.json when that file exists, else the default.
@@ -166,6 +170,7 @@ std::vector<learning::DeformerRow> evaluation_rows(const LearnFlags& flags, cons
 }
 
 void run_learn_evaluate(const LearnFlags& flags) {
+  if (!(flags.figure_clip_mm > 0.0)) throw UsageError("--figure-clip-mm: expected a distance > 0 (mm)");
   learning::DeformerEvaluationOptions options;
   if (flags.holdout_every < 0) throw UsageError("--holdout-every: expected a count >= 0");
   options.holdout = holdout_of(flags);
@@ -183,13 +188,44 @@ void run_learn_evaluate(const LearnFlags& flags) {
   const std::vector<learning::DeformerRow> rows = evaluation_rows(flags, run_model, run_model_file);
   const tools::EvaluationConfig subset =
       tools::read_evaluation_config(flags.config.empty() ? tools::default_evaluation_config_path() : flags.config);
+  const std::vector<learning::TrackedFrame> figure_frames =
+      tools::learning_figure_frames(outputs, options.holdout, run_model, flags.figure_frames);
   const learning::DeformerEvaluationResult result =
       learning::evaluate_deformers(outputs, run_model, rows, subset, options);
   const std::string out = flags.out.empty() ? (fs::path(flags.run) / "learn-evaluation").string() : flags.out;
+  tools::LearningFigureOptions figure_options;
+  figure_options.clip_mm = flags.figure_clip_mm;
+  std::vector<std::pair<std::string, tools::RgbImage>> images;
+  nlohmann::json figures = nlohmann::json::array();
+  for (const learning::TrackedFrame& frame : figure_frames) {
+    const std::string set = frame.role == learning::FrameRole::HeldOutHorse ? "out_shape" : "in_shape";
+    const tools::LearningFigure figure = tools::learning_figure(
+        learning::pose_rows(frame, run_model, rows,
+                            learning::read_horse_personal_shape(outputs, frame.horse, run_model)),
+        rows, figure_options);
+    const std::string path = out + "-" + set + ".png";
+    images.emplace_back(path, figure.image);
+    std::vector<std::string> names;
+    for (const learning::DeformerRow& row : rows) names.push_back(row.name);
+    figures.push_back(
+        {{"set", set},
+         {"file", fs::path(path).filename().string()},
+         {"horse", frame.horse},
+         {"sequence", frame.sequence},
+         {"frame", frame.frame},
+         {"rows", names},
+         {"coloured_row", figure.coloured_row.empty() ? nlohmann::json(nullptr) : nlohmann::json(figure.coloured_row)},
+         {"clip_mm", figure_options.clip_mm}});
+  }
+  nlohmann::json evaluation = learning::deformer_evaluation_json(result);
+  evaluation["figures"] = figures;
   const std::string markdown = learning::deformer_evaluation_markdown(result);
+  for (const auto& [path, image] : images) tools::write_png(path, image);
   write_file_atomically(out + ".md", markdown);
-  write_report(out + ".json", learning::deformer_evaluation_json(result));
-  std::cout << markdown << "wrote " << out << ".md and " << out << ".json\n";
+  write_report(out + ".json", evaluation);
+  std::cout << markdown << "wrote " << out << ".md and " << out << ".json";
+  for (const auto& [path, image] : images) std::cout << ", " << fs::path(path).filename().string();
+  std::cout << "\n";
 }
 
 }  // namespace
@@ -240,7 +276,10 @@ void add_learn_command(CLI::App& app) {
       ->capture_default_str();
   evaluate->add_option("--config", evaluate_flags->config,
                        "Evaluation subset JSON (default: share/configs/evaluation.json)");
-  evaluate->add_option("--out", evaluate_flags->out, "Output path without extension: writes .md and .json")
+  evaluate
+      ->add_option("--out", evaluate_flags->out,
+                   "Output path without extension: writes .md, .json and each test set's figure, "
+                   "-in_shape.png and -out_shape.png")
       ->default_str("OUT_DIR/learn-evaluation");
   evaluate->add_option("--reference-model", evaluate_flags->reference_model,
                        "The model the data was made with (the simulator's): adds each row's rest-pose offsets "
@@ -251,6 +290,13 @@ void add_learn_command(CLI::App& app) {
   evaluate->add_option("--model", evaluate_flags->model_path,
                        "Model the run registered with (default: summary.json's model when it exists, else the default "
                        "horse)");
+  evaluate->add_option("--figure-frame", evaluate_flags->figure_frames,
+                       "HORSE/SEQUENCE/FRAME: the held-out frame of its test set's figure (repeatable; default: "
+                       "each set's frame farthest from the rest pose)");
+  evaluate
+      ->add_option("--figure-clip-mm", evaluate_flags->figure_clip_mm,
+                   "Mesh-to-scan distance of the figures' top heat-map colour, mm")
+      ->capture_default_str();
   add_threads_flag(*evaluate, evaluate_flags->threads);
   evaluate->callback([evaluate_flags] { run_learn_evaluate(*evaluate_flags); });
 }

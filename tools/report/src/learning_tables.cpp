@@ -1,11 +1,16 @@
 #include "varen/tools/report/learning_tables.h"
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 #include <utility>
 #include <vector>
 
+#include "varen/model/error.h"
 #include "varen/model/io/json_config.h"
+#include "varen/tools/report/base64.h"
 #include "varen/tools/report/svg_plot.h"
 
 namespace varen::tools {
@@ -59,6 +64,37 @@ std::string table_html(const model::JsonField& table, const std::string& title) 
   return out.str();
 }
 
+// The figure `learn evaluate` drew for table `set`, embedded, or "" when it drew none. The PNG
+// sits beside the evaluation file.
+std::string figure_html(const model::JsonField& root, const std::string& set, const std::string& source) {
+  if (!root.has("figures")) return "";
+  for (const model::JsonField& figure : root["figures"].elements()) {
+    if (figure["set"].text() != set) continue;
+    const std::string file = (std::filesystem::path(source).parent_path() / figure["file"].text()).string();
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw file_error(file, "cannot read the learned deformers' figure that " + source + " lists");
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::string rows;
+    for (const model::JsonField& row : figure["rows"].elements()) rows += (rows.empty() ? "" : ", ") + row.text();
+    const double clip_mm = figure["clip_mm"].number();
+    std::ostringstream out;
+    out << "<figure>\n<img alt=\"" << escape_html(set) << "\" src=\"data:image/png;base64," << base64_encode(bytes)
+        << "\"/>\n<figcaption>Frame <b>"
+        << escape_html(figure["horse"].text() + "/" + figure["sequence"].text() + "/" + figure["frame"].text())
+        << "</b>. First line: the scan";
+    if (!figure["coloured_row"].value().is_null())
+      out << ", " << escape_html(figure["coloured_row"].text())
+          << " coloured by body part, and its muscles coloured by the part that moves them most at this pose";
+    out << ". Then one line per row (" << escape_html(rows)
+        << "): the mesh, and its mesh-to-scan distance over the whole mesh from the side and three-quarter views, "
+           "clipped at "
+        << number("%g", clip_mm) << " mm.<br/>\n"
+        << svg_color_bar(clip_mm, "learned-heat-" + set) << "</figcaption>\n</figure>\n";
+    return out.str();
+  }
+  return "";
+}
+
 }  // namespace
 
 std::string learning_tables_html(const nlohmann::json& evaluation, const std::string& source) {
@@ -70,8 +106,9 @@ std::string learning_tables_html(const nlohmann::json& evaluation, const std::st
       << root["subset_vertices"].integer()
       << " vertices). Rows compared by the test: " << escape_html(root["compared"][0].text()) << " and "
       << escape_html(root["compared"][1].text()) << ".</p>\n";
-  out << table_html(root["in_shape"], "In-shape (horses trained on, frames held out)");
-  out << table_html(root["out_shape"], "Out-shape (horses held out)");
+  out << table_html(root["in_shape"], "In-shape (horses trained on, frames held out)")
+      << figure_html(root, "in_shape", source);
+  out << table_html(root["out_shape"], "Out-shape (horses held out)") << figure_html(root, "out_shape", source);
   return out.str();
 }
 

@@ -10,7 +10,6 @@
 #include "varen/model/error.h"
 #include "varen/model/io/json_config.h"
 #include "varen/model/io/mesh_io.h"
-#include "varen/tools/render/heat_map.h"
 #include "varen/tools/render/png.h"
 #include "varen/tools/report/base64.h"
 #include "varen/tools/report/learning_tables.h"
@@ -32,12 +31,6 @@ figcaption { font-size: 13px; margin-top: 4px; }
 std::string mm(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.2f", value);
-  return buffer;
-}
-
-std::string tick(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%g", value);
   return buffer;
 }
 
@@ -184,28 +177,6 @@ std::string error_plot(const SequenceEvaluation& sequence) {
   return svg_line_plot(series, labels, options);
 }
 
-std::string color_bar(double clip_mm, int index) {
-  const std::string id = "heat-" + std::to_string(index);
-  std::ostringstream svg;
-  svg << "<svg width=\"320\" height=\"40\" viewBox=\"0 0 320 40\" font-size=\"11\">\n<defs><linearGradient id=\"" << id
-      << "\" x1=\"0\" x2=\"1\" y1=\"0\" y2=\"0\">";
-  for (const auto& [t, color] : heat_map_stops()) {
-    char rgb[32];
-    std::snprintf(rgb, sizeof(rgb), "#%02x%02x%02x", static_cast<int>(std::lround(255 * color(0))),
-                  static_cast<int>(std::lround(255 * color(1))), static_cast<int>(std::lround(255 * color(2))));
-    svg << "<stop offset=\"" << t << "\" stop-color=\"" << rgb << "\"/>";
-  }
-  svg << "</linearGradient></defs>\n<rect x=\"10\" y=\"4\" width=\"280\" height=\"14\" fill=\"url(#" << id
-      << ")\" stroke=\"#888\"/>\n";
-  for (int t = 0; t <= 4; ++t) {
-    const double x = 10 + 280.0 * t / 4.0;
-    svg << "<text x=\"" << x << "\" y=\"32\" text-anchor=\"middle\">" << (t == 4 ? "&#8805;" : "")
-        << tick(clip_mm * t / 4.0) << (t == 4 ? " mm" : "") << "</text>\n";
-  }
-  svg << "</svg>\n";
-  return svg.str();
-}
-
 const FrameOutputs* find_frame(const BatchOutputs& outputs, const FrameEvaluation& frame) {
   for (const HorseOutputs& horse : outputs.horses) {
     if (horse.name != frame.horse) continue;
@@ -238,7 +209,7 @@ std::string figure_html(const BatchOutputs& outputs, const FrameEvaluation& fram
         << escape_html(role) << " frame <b>" << escape_html(frame.frame) << "</b> (mesh-to-scan mean "
         << mm(frame.surface.mesh_to_scan.mean) << " mm): scan | registration (" << escape_html(files->mesh_source)
         << ") | mesh-to-scan distance over the whole mesh, clipped at " << mm(options.figure.clip_mm) << " mm<br/>\n"
-        << color_bar(options.figure.clip_mm, index) << "</figcaption>\n</figure>\n";
+        << svg_color_bar(options.figure.clip_mm, "heat-" + std::to_string(index)) << "</figcaption>\n</figure>\n";
     if (options.views) {
       FrameViewOptions view = options.view;
       view.clip_mm = options.figure.clip_mm;

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "varen/tools/render/heat_map.h"
+
 namespace varen::tools {
 namespace {
 
@@ -122,6 +124,27 @@ std::string svg_line_plot(const std::vector<PlotSeries>& series, const std::vect
     svg << "<rect x=\"" << legend_x << "\" y=\"8\" width=\"14\" height=\"4\" fill=\"" << escape_html(s.color)
         << "\"/><text x=\"" << legend_x + 18 << "\" y=\"14\">" << escape_html(s.name) << "</text>\n";
     legend_x += 30 + 6.5 * static_cast<double>(s.name.size());
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
+std::string svg_color_bar(double clip_mm, const std::string& id) {
+  std::ostringstream svg;
+  svg << "<svg width=\"320\" height=\"40\" viewBox=\"0 0 320 40\" font-size=\"11\">\n<defs><linearGradient id=\"" << id
+      << "\" x1=\"0\" x2=\"1\" y1=\"0\" y2=\"0\">";
+  for (const auto& [t, color] : heat_map_stops()) {
+    char rgb[32];
+    std::snprintf(rgb, sizeof(rgb), "#%02x%02x%02x", static_cast<int>(std::lround(255 * color(0))),
+                  static_cast<int>(std::lround(255 * color(1))), static_cast<int>(std::lround(255 * color(2))));
+    svg << "<stop offset=\"" << t << "\" stop-color=\"" << rgb << "\"/>";
+  }
+  svg << "</linearGradient></defs>\n<rect x=\"10\" y=\"4\" width=\"280\" height=\"14\" fill=\"url(#" << id
+      << ")\" stroke=\"#888\"/>\n";
+  for (int t = 0; t <= 4; ++t) {
+    const double x = 10 + 280.0 * t / 4.0;
+    svg << "<text x=\"" << x << "\" y=\"32\" text-anchor=\"middle\">" << (t == 4 ? "&#8805;" : "")
+        << format("%g", clip_mm * t / 4.0) << (t == 4 ? " mm" : "") << "</text>\n";
   }
   svg << "</svg>\n";
   return svg.str();

@@ -20,6 +20,8 @@
 #include "varen/learning/training_set.h"
 #include "varen/model/body_model.h"
 #include "varen/model/evaluate.h"
+#include "varen/model/mesh.h"
+#include "varen/model/point_cloud.h"
 #include "varen/tools/batch/run_outputs.h"
 #include "varen/tools/evaluation/evaluation_subset.h"
 #include "varen/tools/evaluation/surface_distance.h"
@@ -94,6 +96,20 @@ struct DeformerEvaluationResult {
   std::string compared_a, compared_b;
   int subset_vertices = 0;
 };
+
+// One frame with every row posed as evaluate_deformers poses it: the frame's params and the
+// horse's personal shape, each row's correctives.
+struct PosedRows {
+  model::Params params;                     // The frame's params.json.
+  model::PointCloud scan;                   // The frame's scan (metres).
+  std::vector<model::TriangleMesh> meshes;  // One per row, in row order (metres, the rows' faces).
+};
+
+// Poses `rows` at `frame` with `personal_shape` (V x 3, training_set.h read_horse_personal_shape).
+// Throws varen::Error naming the frame's file when its params or scan cannot be read or do not fit
+// `run_model`.
+PosedRows pose_rows(const TrackedFrame& frame, const model::BodyModel& run_model, const std::vector<DeformerRow>& rows,
+                    const Eigen::MatrixX3d& personal_shape);
 
 // Throws varen::Error naming the run folder when it has no held-out frame, naming a row's source
 // when its vertex count or joints differ from the run model's, naming a frame's file when it

@@ -27,6 +27,10 @@ struct PlotOptions {
 std::string svg_line_plot(const std::vector<PlotSeries>& series, const std::vector<std::string>& x_labels,
                           const PlotOptions& options = {});
 
+// An <svg> colour bar of the heat map (render/heat_map.h) from 0 to `clip_mm`, ticked in mm, the
+// top marked as "clip_mm and above". `id` names its gradient and must be unique within the page.
+std::string svg_color_bar(double clip_mm, const std::string& id);
+
 // Escapes &, <, >, " and ' for HTML and SVG text and attribute values.
 std::string escape_html(const std::string& text);
 
