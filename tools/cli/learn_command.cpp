@@ -219,7 +219,18 @@ void run_learn_evaluate(const LearnFlags& flags) {
   }
   nlohmann::json evaluation = learning::deformer_evaluation_json(result);
   evaluation["figures"] = figures;
-  const std::string markdown = learning::deformer_evaluation_markdown(result);
+  std::string markdown = learning::deformer_evaluation_markdown(result);
+  for (const nlohmann::json& figure : figures) {
+    std::string names;
+    for (const nlohmann::json& name : figure["rows"]) names += (names.empty() ? "" : ", ") + name.get<std::string>();
+    markdown += "Figure `" + figure["file"].get<std::string>() + "` (" + figure["set"].get<std::string>() + ", frame " +
+                figure["horse"].get<std::string>() + "/" + figure["sequence"].get<std::string>() + "/" +
+                figure["frame"].get<std::string>() + "): the scan" +
+                (figure["coloured_row"].is_null() ? std::string()
+                                                  : ", " + figure["coloured_row"].get<std::string>() +
+                                                        " by body part and by the part driving each muscle") +
+                "; then per row (" + names + ") its mesh and its mesh-to-scan heat maps, side and three-quarter.\n\n";
+  }
   for (const auto& [path, image] : images) tools::write_png(path, image);
   write_file_atomically(out + ".md", markdown);
   write_report(out + ".json", evaluation);

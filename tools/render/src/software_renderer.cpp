@@ -59,27 +59,40 @@ CameraFrame camera_frame(const Camera& camera) {
 
 }  // namespace
 
-Camera camera_for_view(ViewName view, const Eigen::AlignedBox3d& bounds, double aspect, double margin) {
-  if (bounds.isEmpty()) throw Error("cannot frame an empty bounding box");
+Camera camera_for_points(ViewName view, const Eigen::MatrixX3d& points, double aspect, double margin) {
+  if (points.rows() == 0) throw Error("cannot frame an empty set of points");
+  if (!points.allFinite()) throw Error("cannot frame non-finite points");
   if (!(aspect > 0.0)) throw Error("image aspect ratio must be positive");
   const ViewAxes axes = view_axes(view);
-  const Eigen::Vector3d center = bounds.center();
-  const double radius = std::max(bounds.diagonal().norm(), 1e-6);
+  const Eigen::Vector3d low = points.colwise().minCoeff().transpose(), high = points.colwise().maxCoeff().transpose();
+  const Eigen::Vector3d center = 0.5 * (low + high);
+  const double radius = std::max((high - low).norm(), 1e-6);
   Camera camera;
   camera.perspective = false;
   camera.target = center;
   camera.eye = center + 2.0 * radius * axes.towards_eye;
   camera.up = axes.up;
   const CameraFrame frame = camera_frame(camera);
-  double half_width = 0.0, half_height = 0.0;
-  for (int corner = 0; corner < 8; ++corner) {
-    const Eigen::Vector3d offset = bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)) - center;
-    half_width = std::max(half_width, std::abs(offset.dot(frame.right)));
-    half_height = std::max(half_height, std::abs(offset.dot(frame.up)));
-  }
+  const Eigen::VectorXd across = (points.rowwise() - center.transpose()) * frame.right;
+  const Eigen::VectorXd upwards = (points.rowwise() - center.transpose()) * frame.up;
+  // Centred on the points' extent on the screen, not on their box: an oblique view of a box is
+  // wider than what is in it.
+  const Eigen::Vector3d shift = 0.5 * (across.maxCoeff() + across.minCoeff()) * frame.right +
+                                0.5 * (upwards.maxCoeff() + upwards.minCoeff()) * frame.up;
+  camera.target += shift;
+  camera.eye += shift;
+  const double width = across.maxCoeff() - across.minCoeff(), height = upwards.maxCoeff() - upwards.minCoeff();
   const double fill = std::max(1.0 - 2.0 * margin, 0.05);
-  camera.ortho_height = std::max({2.0 * half_height, 2.0 * half_width / aspect, 1e-6}) / fill;
+  camera.ortho_height = std::max({height, width / aspect, 1e-6}) / fill;
   return camera;
+}
+
+Camera camera_for_view(ViewName view, const Eigen::AlignedBox3d& bounds, double aspect, double margin) {
+  if (bounds.isEmpty()) throw Error("cannot frame an empty bounding box");
+  Eigen::MatrixX3d corners(8, 3);
+  for (int corner = 0; corner < 8; ++corner)
+    corners.row(corner) = bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)).transpose();
+  return camera_for_points(view, corners, aspect, margin);
 }
 
 namespace {

@@ -33,16 +33,21 @@ LearningFigure learning_figure(const learning::PosedRows& posed, const std::vect
     throw Error("learning figure: " + std::to_string(posed.meshes.size()) + " posed meshes for " +
                 std::to_string(rows.size()) + " rows");
   if (posed.scan.empty()) throw Error("learning figure: the frame's scan has no points");
-  Eigen::AlignedBox3d bounds;
-  for (const model::TriangleMesh& mesh : posed.meshes)
-    for (int v = 0; v < mesh.num_vertices(); ++v) bounds.extend(mesh.vertices.row(v).transpose());
-  for (Eigen::Index i = 0; i < posed.scan.size(); ++i) bounds.extend(posed.scan.points.row(i).transpose());
+  Eigen::Index total = posed.scan.size();
+  for (const model::TriangleMesh& mesh : posed.meshes) total += mesh.num_vertices();
+  Eigen::MatrixX3d points(total, 3);
+  Eigen::Index at = 0;
+  for (const model::TriangleMesh& mesh : posed.meshes) {
+    points.middleRows(at, mesh.num_vertices()) = mesh.vertices;
+    at += mesh.num_vertices();
+  }
+  points.bottomRows(posed.scan.size()) = posed.scan.points;
   const double aspect = static_cast<double>(options.panel_width) / options.panel_height;
   RenderOptions first, second;
   first.width = second.width = options.panel_width;
   first.height = second.height = options.panel_height;
-  first.camera = camera_for_view(options.first_view, bounds, aspect);
-  second.camera = camera_for_view(options.second_view, bounds, aspect);
+  first.camera = camera_for_points(options.first_view, points, aspect);
+  second.camera = camera_for_points(options.second_view, points, aspect);
 
   LearningFigure figure;
   const double spacing = std::sqrt(model::surface_area(posed.meshes.front()) / static_cast<double>(posed.scan.size()));

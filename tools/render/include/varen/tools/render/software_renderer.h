@@ -51,6 +51,11 @@ struct Camera {
 // fraction of the image size) on each side for an image of width / height `aspect`.
 Camera camera_for_view(ViewName view, const Eigen::AlignedBox3d& bounds, double aspect, double margin = 0.05);
 
+// An orthographic camera looking from `view` that frames `points` (N x 3, metres) themselves, with
+// `margin` on each side: tighter than their bounding box from an oblique view. Throws varen::Error
+// for no points, non-finite points or a non-positive aspect.
+Camera camera_for_points(ViewName view, const Eigen::MatrixX3d& points, double aspect, double margin = 0.05);
+
 struct RenderOptions {
   int width = 800;   // Output image width in pixels.
   int height = 600;  // Output image height in pixels.
