@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "varen/model/error.h"
 
 namespace {
@@ -163,6 +165,39 @@ TEST(Render, NamedViewsFrameTheWholeScene) {
     EXPECT_FALSE(touches_border) << name;
   }
   EXPECT_THROW(varen::tools::parse_view_name("back"), varen::Error);
+}
+
+TEST(Render, CameraForPointsFramesThePointsNotTheirBox) {
+  // A thin rod along the diagonal of x and z, seen from three-quarter nearly end on: its box is far
+  // wider on the screen than the rod, whose drawing then spans more of the image.
+  RenderMesh rod;
+  rod.vertices.resize(4, 3);
+  rod.vertices << 0, 0, 0, 0.03, 0, 0, 1.03, 0.03, 1, 1, 0.03, 1;
+  rod.faces.resize(2, 3);
+  rod.faces << 0, 1, 2, 0, 2, 3;
+  RenderOptions options;
+  options.width = 64;
+  options.height = 48;
+  options.ambient = 1.0;
+  options.background = Eigen::Vector3d::Zero();
+  const auto spanned = [&](const Camera& camera) {
+    options.camera = camera;
+    const RgbImage image = varen::tools::render_meshes({rod}, options);
+    int low = image.height, high = -1;
+    for (int y = 0; y < image.height; ++y)
+      for (int x = 0; x < image.width; ++x)
+        if (image.pixel(x, y)[0] != 0) low = std::min(low, y), high = std::max(high, y);
+    return high - low + 1;
+  };
+  Eigen::AlignedBox3d box;
+  for (int v = 0; v < 4; ++v) box.extend(rod.vertices.row(v).transpose());
+  const double aspect = 64.0 / 48.0;
+  const Camera tight = varen::tools::camera_for_points(varen::tools::ViewName::three_quarter, rod.vertices, aspect);
+  const Camera loose = varen::tools::camera_for_view(varen::tools::ViewName::three_quarter, box, aspect);
+  EXPECT_LT(tight.ortho_height, 0.8 * loose.ortho_height);
+  EXPECT_GT(spanned(tight), spanned(loose));
+  EXPECT_THROW(varen::tools::camera_for_points(varen::tools::ViewName::side, Eigen::MatrixX3d(0, 3), aspect),
+               varen::Error);
 }
 
 TEST(Render, RenderingIsDeterministic) {
