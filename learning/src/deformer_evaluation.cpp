@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <sstream>
 
 #include "varen/cleaning/point_cloud_io.h"
@@ -47,6 +48,36 @@ Eigen::MatrixX3d rest_surface_normals(const model::BodyModel& model, const model
   return registration::vertex_normals(vertices, model.faces);
 }
 
+// One horse's sums over its held-out frames that centre the offset differences on their mean:
+// sum_t |d_t|^2 (over the vertices) and sum_t d_t, per row and then the reference's own offsets.
+struct WithinHorseSums {
+  FrameRole role = FrameRole::HeldOutFrame;
+  int frames = 0;
+  std::vector<double> squared;
+  std::vector<Eigen::MatrixX3d> sums;
+};
+
+void add_to_sums(WithinHorseSums& sums, size_t slot, const Eigen::MatrixX3d& difference) {
+  sums.squared[slot] += difference.squaredNorm();
+  sums.sums[slot] += difference;
+}
+
+// The centred RMS (mm) of every slot over the horses of `role`: sqrt(sum_h (sum_t |d_t|^2 -
+// |sum_t d_t|^2 / T_h) / (frames x V)); empty when the role has no frame.
+std::vector<double> within_horse_rms_mm(const std::map<std::string, WithinHorseSums>& horses, FrameRole role,
+                                        size_t slots, Eigen::Index vertices) {
+  std::vector<double> total(slots, 0.0);
+  int frames = 0;
+  for (const auto& [horse, sums] : horses) {
+    if (sums.role != role) continue;
+    frames += sums.frames;
+    for (size_t k = 0; k < slots; ++k) total[k] += sums.squared[k] - sums.sums[k].squaredNorm() / sums.frames;
+  }
+  if (frames == 0) return {};
+  for (double& value : total) value = 1e3 * std::sqrt(std::max(0.0, value) / (static_cast<double>(frames) * vertices));
+  return total;
+}
+
 DeformerTable summarize_table(const std::string& name, const DeformerEvaluationResult& result, FrameRole role) {
   DeformerTable table;
   table.name = name;
@@ -80,7 +111,7 @@ DeformerTable summarize_table(const std::string& name, const DeformerEvaluationR
   for (size_t r = 0; r < rows; ++r) {
     table.rows.push_back({result.rows[r], summarize_sample(chamfer[r]), summarize_sample(mesh_to_scan[r]),
                           summarize_sample(offsets[r]), summarize_sample(normal_offsets[r]),
-                          summarize_sample(to_truth[r]), summarize_sample(from_truth[r])});
+                          summarize_sample(to_truth[r]), summarize_sample(from_truth[r]), std::nullopt});
     if (result.rows[r] == result.compared_a) a = static_cast<int>(r);
     if (result.rows[r] == result.compared_b) b = static_cast<int>(r);
   }
@@ -105,6 +136,10 @@ nlohmann::json summary_json(const SampleSummary& summary) {
   return {{"mean", summary.mean}, {"std", summary.std}};
 }
 
+nlohmann::json optional_json(const std::optional<double>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
 nlohmann::json table_json(const DeformerTable& table) {
   nlohmann::json rows = nlohmann::json::array();
   for (const RowSummary& row : table.rows) {
@@ -113,6 +148,7 @@ nlohmann::json table_json(const DeformerTable& table) {
                     {"mesh_to_scan_mm", {{"mean", row.mesh_to_scan_mm.mean}, {"std", row.mesh_to_scan_mm.std}}},
                     {"offset_error_rms_mm", summary_json(row.offset_error_rms_mm)},
                     {"normal_offset_error_rms_mm", summary_json(row.normal_offset_error_rms_mm)},
+                    {"within_horse_offset_error_rms_mm", optional_json(row.within_horse_offset_error_rms_mm)},
                     {"to_truth_mm", summary_json(row.to_truth_mm)},
                     {"from_truth_mm", summary_json(row.from_truth_mm)}});
   }
@@ -123,6 +159,7 @@ nlohmann::json table_json(const DeformerTable& table) {
           {"rows", rows},
           {"reference_offsets_rms_mm", summary_json(table.reference_offsets_rms_mm)},
           {"reference_normal_offsets_rms_mm", summary_json(table.reference_normal_offsets_rms_mm)},
+          {"reference_within_horse_offsets_rms_mm", optional_json(table.reference_within_horse_offsets_rms_mm)},
           {"wilcoxon", wilcoxon}};
 }
 
@@ -137,9 +174,10 @@ void table_markdown(std::ostringstream& out, const std::string& title, const Def
   const bool truth = !table.rows.empty() && table.rows.front().to_truth_mm.count > 0;
   out << "| model | Chamfer mean (mm) | Chamfer std | mesh-to-scan mean (mm) | mesh-to-scan std |"
       << (truth ? " to true surface mean (mm) | std | true surface to model mean (mm) | std |" : "")
-      << (reference ? " offsets vs reference RMS (mm) | along the normals (mm) |" : "") << "\n";
-  out << "|---|---|---|---|---|" << (truth ? "---|---|---|---|" : "") << (reference ? "---|---|" : "") << "\n";
-  char line[256];
+      << (reference ? " offsets vs reference RMS (mm) | along the normals (mm) | within each horse (mm) |" : "")
+      << "\n";
+  out << "|---|---|---|---|---|" << (truth ? "---|---|---|---|" : "") << (reference ? "---|---|---|" : "") << "\n";
+  char line[512];
   for (const RowSummary& row : table.rows) {
     std::snprintf(line, sizeof(line), "| %s | %.2f | %.2f | %.2f | %.2f |", row.name.c_str(), row.chamfer_mm.mean,
                   row.chamfer_mm.std, row.mesh_to_scan_mm.mean, row.mesh_to_scan_mm.std);
@@ -150,8 +188,8 @@ void table_markdown(std::ostringstream& out, const std::string& title, const Def
       out << line;
     }
     if (reference) {
-      std::snprintf(line, sizeof(line), " %.2f | %.2f |", row.offset_error_rms_mm.mean,
-                    row.normal_offset_error_rms_mm.mean);
+      std::snprintf(line, sizeof(line), " %.2f | %.2f | %.2f |", row.offset_error_rms_mm.mean,
+                    row.normal_offset_error_rms_mm.mean, row.within_horse_offset_error_rms_mm.value_or(NAN));
       out << line;
     }
     out << "\n";
@@ -160,9 +198,11 @@ void table_markdown(std::ostringstream& out, const std::string& title, const Def
   if (reference) {
     std::snprintf(line, sizeof(line),
                   "The reference deformer's own rest-pose offsets: RMS %.2f mm, %.2f mm along the normals (mean "
-                  "over the frames); a row's offsets vs reference is the RMS of its offsets minus the reference's, "
-                  "whole and along the rest surface's normals.\n\n",
-                  table.reference_offsets_rms_mm.mean, table.reference_normal_offsets_rms_mm.mean);
+                  "over the frames), %.2f mm centred on each horse's mean; a row's offsets vs reference is the RMS "
+                  "of its offsets minus the reference's, whole, along the rest surface's normals, and with both "
+                  "centred on their mean over each horse's frames (what the pose changes within a horse).\n\n",
+                  table.reference_offsets_rms_mm.mean, table.reference_normal_offsets_rms_mm.mean,
+                  table.reference_within_horse_offsets_rms_mm.value_or(NAN));
     out << line;
   }
   if (table.chamfer_test) {
@@ -234,6 +274,17 @@ DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, 
   result.subset_vertices = static_cast<int>(subset.size());
   for (const DeformerRow& row : rows) result.rows.push_back(row.name);
   result.frames.resize(held_out.size());
+  std::map<std::string, WithinHorseSums> within_horse;
+  std::mutex within_horse_mutex;
+  if (options.reference) {
+    for (const TrackedFrame& frame : held_out) {
+      WithinHorseSums& sums = within_horse[frame.horse];
+      if (sums.frames++ > 0) continue;
+      sums.role = frame.role;
+      sums.squared.assign(rows.size() + 1, 0.0);
+      sums.sums.assign(rows.size() + 1, Eigen::MatrixX3d::Zero(run_model.num_vertices(), 3));
+    }
+  }
   model::parallel_for_each_index(static_cast<int>(held_out.size()), options.threads, [&](int index) {
     const TrackedFrame& frame = held_out[index];
     FrameDeformerErrors& errors = result.frames[index];
@@ -258,6 +309,7 @@ DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, 
       rest_normals = rest_surface_normals(run_model, params, shape);
       errors.reference_normal_offsets_rms_mm = normal_rms_mm(reference_offsets, rest_normals);
     }
+    std::vector<Eigen::MatrixX3d> differences;
     for (size_t r = 0; r < rows.size(); ++r) {
       const DeformerRow& row = rows[r];
       const model::TriangleMesh& mesh = posed.meshes[r];
@@ -274,11 +326,26 @@ DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, 
             model_rest_offsets(row.model, params, shape, row.correctives) - reference_offsets;
         errors.offset_error_rms_mm.push_back(offsets_rms_mm(difference));
         errors.normal_offset_error_rms_mm.push_back(normal_rms_mm(difference, rest_normals));
+        differences.push_back(difference);
       }
+    }
+    if (options.reference) {
+      const std::lock_guard<std::mutex> lock(within_horse_mutex);
+      WithinHorseSums& sums = within_horse.at(frame.horse);
+      for (size_t r = 0; r < rows.size(); ++r) add_to_sums(sums, r, differences[r]);
+      add_to_sums(sums, rows.size(), reference_offsets);
     }
   });
   result.in_shape = summarize_table("in_shape", result, FrameRole::HeldOutFrame);
   result.out_shape = summarize_table("out_shape", result, FrameRole::HeldOutHorse);
+  for (DeformerTable* table : {&result.in_shape, &result.out_shape}) {
+    const std::vector<double> centred =
+        within_horse_rms_mm(within_horse, table == &result.in_shape ? FrameRole::HeldOutFrame : FrameRole::HeldOutHorse,
+                            rows.size() + 1, run_model.num_vertices());
+    if (centred.empty()) continue;
+    for (size_t r = 0; r < rows.size(); ++r) table->rows[r].within_horse_offset_error_rms_mm = centred[r];
+    table->reference_within_horse_offsets_rms_mm = centred.back();
+  }
   return result;
 }
 

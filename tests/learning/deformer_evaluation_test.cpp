@@ -56,8 +56,8 @@ DeformerEvaluationOptions baseline_against_truth(const model::BodyModel& truth) 
 }
 
 // A run of two horses x four frames of a walk whose scans and refined registrations are `truth`'s
-// surfaces at random params, registered with `fitted`; with `ground_truth`, the true surfaces in
-// its tree too: horse_0's as meshes, horse_1's as params (to be posed by `truth`).
+// surfaces at random poses (one random shape per horse), registered with `fitted`; with `ground_truth`, the true
+// surfaces in its tree too: horse_0's as meshes, horse_1's as params (to be posed by `truth`).
 void write_deformed_run(const testing::BatchOutTree& tree, const model::BodyModel& fitted,
                         const model::BodyModel& truth, const testing::BatchOutTree* ground_truth = nullptr) {
   for (int h = 0; h < 2; ++h) {
@@ -69,7 +69,8 @@ void write_deformed_run(const testing::BatchOutTree& tree, const model::BodyMode
     }
     for (int t = 0; t < 4; ++t) {
       const std::string frame = "frame_00000" + std::to_string(t);
-      const model::Params params = testing::make_random_params(fitted, 50 * h + t, 0.5);
+      model::Params params = testing::make_random_params(fitted, 50 * h + t, 0.5);
+      params.betas = testing::make_random_params(fitted, 50 * h, 0.5).betas;  // tracking keeps a horse's shape
       model::TriangleMesh mesh;
       mesh.vertices = model::evaluate(truth, params).vertices;
       mesh.faces = fitted.faces;
@@ -133,6 +134,13 @@ TEST(DeformerEvaluation, TheDeformerTheScansWereMadeWithFitsThemAndTheBaselineDo
     EXPECT_LT(table->reference_normal_offsets_rms_mm.mean, table->reference_offsets_rms_mm.mean);
     EXPECT_NEAR(table->rows[0].normal_offset_error_rms_mm.mean, table->reference_normal_offsets_rms_mm.mean, 1e-9);
     EXPECT_LT(table->rows[1].normal_offset_error_rms_mm.mean, 1e-9);
+    // Centred on each horse's mean: what the pose changes, a part of the whole, the baseline's again
+    // the reference's own.
+    ASSERT_TRUE(table->reference_within_horse_offsets_rms_mm.has_value());
+    EXPECT_GT(*table->reference_within_horse_offsets_rms_mm, 1.0);
+    EXPECT_LT(*table->reference_within_horse_offsets_rms_mm, table->reference_offsets_rms_mm.mean);
+    EXPECT_NEAR(*table->rows[0].within_horse_offset_error_rms_mm, *table->reference_within_horse_offsets_rms_mm, 1e-9);
+    EXPECT_LT(*table->rows[1].within_horse_offset_error_rms_mm, 1e-9);
     ASSERT_TRUE(table->mesh_to_scan_test.has_value());
     EXPECT_EQ(table->mesh_to_scan_test->pairs, table->frames);
   }
@@ -144,6 +152,42 @@ TEST(DeformerEvaluation, TheDeformerTheScansWereMadeWithFitsThemAndTheBaselineDo
   EXPECT_THROW(evaluate_deformers(tools::read_batch_outputs(tree.root().string()), fitted,
                                   {{"other", "other.npz", other, model::PoseCorrectives::None}}, {}, options),
                Error);
+}
+
+TEST(DeformerEvaluation, AnOffsetOfTheBetasAloneIsNotPartOfWhatChangesWithinAHorse) {
+  const auto [fitted, truth] = fitted_and_true_models();
+  testing::BatchOutTree tree;
+  write_deformed_run(tree, fitted, truth);
+  // The true deformer plus offsets driven by the betas alone (selected in every muscle): the same
+  // at every pose of one horse, another for the other horse.
+  model::BodyModel shifted = truth;
+  model::MuscleDeformer& deformer = *shifted.muscles;
+  ASSERT_TRUE((deformer.A.rightCols<2>().array() == 1.0).all() && (deformer.W_m.rightCols<2>().array() == 1.0).all());
+  for (Eigen::MatrixXd& decoder : deformer.decoders) {
+    decoder.col(decoder.cols() - 2).array() += 0.02;
+    decoder.col(decoder.cols() - 1).array() -= 0.03;
+  }
+  const std::vector<DeformerRow> rows = {{"baseline", "fitted", fitted, model::PoseCorrectives::None},
+                                         {"shifted", "shifted", shifted, model::PoseCorrectives::Auto}};
+  const DeformerEvaluationResult result = evaluate_deformers(tools::read_batch_outputs(tree.root().string()), fitted,
+                                                             rows, {}, baseline_against_truth(truth));
+  for (const DeformerTable* table : {&result.in_shape, &result.out_shape}) {
+    EXPECT_GT(table->rows[1].offset_error_rms_mm.mean, 0.5) << table->name;
+    // Zero but for the rounding of a difference of sums of squares.
+    EXPECT_LT(*table->rows[1].within_horse_offset_error_rms_mm, 1e-4) << table->name;
+  }
+  EXPECT_NE(deformer_evaluation_markdown(result).find("| within each horse (mm) |"), std::string::npos);
+  const nlohmann::json json = deformer_evaluation_json(result);
+  EXPECT_TRUE(json["in_shape"]["rows"][1]["within_horse_offset_error_rms_mm"].is_number());
+  EXPECT_TRUE(json["out_shape"]["reference_within_horse_offsets_rms_mm"].is_number());
+
+  // Without a reference there is nothing to centre.
+  DeformerEvaluationOptions no_reference = baseline_against_truth(truth);
+  no_reference.reference.reset();
+  const DeformerEvaluationResult plain =
+      evaluate_deformers(tools::read_batch_outputs(tree.root().string()), fitted, rows, {}, no_reference);
+  EXPECT_FALSE(plain.in_shape.rows[1].within_horse_offset_error_rms_mm.has_value());
+  EXPECT_TRUE(deformer_evaluation_json(plain)["in_shape"]["reference_within_horse_offsets_rms_mm"].is_null());
 }
 
 TEST(DeformerEvaluation, TheTrueSurfaceOfTheDeformerTheDataWasMadeWithIsMetByItsRowOnly) {

@@ -24,6 +24,7 @@ const std::vector<std::pair<std::string, std::string>> kMeasures = {
     {"from_truth_mm", "true surface to model"},
     {"offset_error_rms_mm", "offsets vs reference (RMS)"},
     {"normal_offset_error_rms_mm", "along the normals (RMS)"},
+    {"within_horse_offset_error_rms_mm", "within each horse (RMS)"},
 };
 
 std::string number(const char* format, double value) {
@@ -50,6 +51,10 @@ std::string table_html(const model::JsonField& table, const std::string& title) 
     out << "<tr><td class=\"text\">" << escape_html(row["name"].text()) << "</td>";
     for (const auto& [key, name] : shown) {
       const model::JsonField summary = row[key];
+      if (summary.value().is_number()) {  // One figure over the table's frames, no spread.
+        out << "<td>" << number("%.2f", summary.number()) << "</td><td></td>";
+        continue;
+      }
       out << "<td>" << number("%.2f", summary["mean"].number()) << "</td><td>"
           << number("%.2f", summary["std"].number()) << "</td>";
     }

@@ -77,6 +77,12 @@ struct RowSummary {
   SampleSummary offset_error_rms_mm;          // With a reference; count 0 without.
   SampleSummary normal_offset_error_rms_mm;   // With a reference; count 0 without.
   SampleSummary to_truth_mm, from_truth_mm;   // With ground truth; count 0 without.
+  // With a reference: the RMS over the table's frames and vertices of the row's offsets minus the
+  // reference's, each centred on its mean over the horse's frames in the table (mm). What the pose
+  // changes within a horse, without the static part a learner may fit to the horse's shape error
+  // (any function of its betas, or of the quaternions' w, which stay nearly constant within a
+  // motion); a horse with one frame in the table adds zero. Empty without a reference.
+  std::optional<double> within_horse_offset_error_rms_mm;
 };
 
 struct DeformerTable {
@@ -87,6 +93,7 @@ struct DeformerTable {
   std::optional<WilcoxonTest> chamfer_test, mesh_to_scan_test;
   SampleSummary reference_offsets_rms_mm;  // With a reference; count 0 without.
   SampleSummary reference_normal_offsets_rms_mm;
+  std::optional<double> reference_within_horse_offsets_rms_mm;  // The reference's offsets, centred the same way.
 };
 
 struct DeformerEvaluationResult {
@@ -128,9 +135,10 @@ DeformerEvaluationResult evaluate_deformers(const tools::BatchOutputs& outputs, 
 // "from_truth_mm": [per row] or null, "ground_truth": file or null}]}, TABLE = {"frames", "rows":
 // [{"name", "chamfer_mm": {"mean", "std"}, "mesh_to_scan_mm": {"mean", "std"},
 // "offset_error_rms_mm": {"mean", "std"} or null, "normal_offset_error_rms_mm": {"mean", "std"} or
-// null, "to_truth_mm": {"mean", "std"} or null, "from_truth_mm": {"mean", "std"} or null}],
-// "reference_offsets_rms_mm": {"mean", "std"} or null, "reference_normal_offsets_rms_mm": {"mean",
-// "std"} or null, "wilcoxon": null or {"chamfer": TEST, "mesh_to_scan": TEST}}, TEST = {"pairs",
+// null, "within_horse_offset_error_rms_mm": x or null, "to_truth_mm": {"mean", "std"} or null,
+// "from_truth_mm": {"mean", "std"} or null}], "reference_offsets_rms_mm": {"mean", "std"} or null,
+// "reference_normal_offsets_rms_mm": {"mean", "std"} or null, "reference_within_horse_offsets_rms_mm":
+// x or null, "wilcoxon": null or {"chamfer": TEST, "mesh_to_scan": TEST}}, TEST = {"pairs",
 // "w_plus", "z", "p_value"}.
 std::string deformer_evaluation_markdown(const DeformerEvaluationResult& result);
 nlohmann::json deformer_evaluation_json(const DeformerEvaluationResult& result);
