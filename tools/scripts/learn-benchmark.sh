@@ -14,7 +14,12 @@
 # $THREADS (2) set the run; the defaults train on 7 horses x 43 frames = 301 frames. $MUSCLE_GAIN
 # (1) multiplies the designed deformer's offsets in the ground truth (`varen model export
 # --muscle-gain`): the default horse's are a quarter of a millimetre RMS on these motions. The run uses
-# share/configs/learn_register.json: every prototype gets a personal shape. Prints the wall time of
+# share/configs/learn_register.json: every prototype gets a personal shape. $TARGETS chooses what
+# the learners and the evaluation read as each tracked frame's registration: `registrations` (the
+# default: the run's refined meshes and fitted params), or, to tell which part of the registration
+# keeps them from the designed deformer, a copy of the run (WORK_DIR/out-$TARGETS) with the true
+# meshes (`true-meshes`), the true params (`true-params`) or both (`true-meshes-and-params`) of the
+# simulator put in place of the tracked frames' refined.ply and params.json. Prints the wall time of
 # every stage.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -29,12 +34,17 @@ every="${HOLDOUT_EVERY:-10}"
 threads="${THREADS:-2}"
 points="${POINTS:-80000}"
 gain="${MUSCLE_GAIN:-1}"
+targets="${TARGETS:-registrations}"
 held_out="${HOLDOUT_HORSE:-$(printf 'horse_%03d' $((horses - 1)))}"
 [ -x "$cli" ] || { echo "error: $cli: no varen binary (build it, or set VAREN_CLI)" >&2; exit 1; }
+case "$targets" in
+  registrations|true-meshes|true-params|true-meshes-and-params) ;;
+  *) echo "error: TARGETS=$targets: expected registrations, true-meshes, true-params or true-meshes-and-params" >&2; exit 2 ;;
+esac
 [ -f "$model" ] || { echo "error: $model: no model (tools/scripts/build-default-model.sh $build, or set VAREN_MODEL)" >&2; exit 1; }
 mkdir -p "$work"
 echo "date:    $(date -u '+%Y-%m-%d %H:%M UTC'); $(nproc) cores; load average $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "work:    $work ($horses horses x $sequences sequences x $frames frames, every ${every}th frame and $held_out held out, $threads threads, muscle gain $gain)"
+echo "work:    $work ($horses horses x $sequences sequences x $frames frames, every ${every}th frame and $held_out held out, $threads threads, muscle gain $gain, targets $targets)"
 
 stage() {  # stage NAME OUTPUT COMMAND...: runs COMMAND unless OUTPUT exists, prints its wall time.
   local name="$1" output="$2"; shift 2
@@ -57,16 +67,40 @@ stage synth "$work/data/ground-truth" "$cli" synth dataset --model "$truth" --ou
   --sequences-per-horse "$sequences" --frames "$frames" --points-per-frame "$points" --threads "$threads"
 stage register "$work/out/summary.json" "$cli" register "$work/data" --out "$work/out" --model "$work/fit-model.npz" \
   --config "$root/share/configs/learn_register.json" --threads "$threads" --quiet
-stage learn-shape "$work/out/learned-shape.npz" "$cli" learn shape "$work/out" --holdout-horse "$held_out"
+run="$work/out"
+# The run with the simulator's truth in place of the tracked frames' registrations: hard links but
+# for the swapped files, so the copy costs little.
+swap_truth() {
+  rm -rf "$run.tmp"
+  cp -al "$work/out" "$run.tmp"
+  rm -f "$run.tmp"/learned-* "$run.tmp"/learn-evaluation*
+  local dir name sequence horse truth_stem
+  for dir in "$run.tmp"/horse_*/sequences/*/frame_*; do
+    [ -f "$dir/refined.ply" ] || continue
+    name="$(basename "$dir")"; sequence="$(basename "$(dirname "$dir")")"
+    horse="$(basename "$(dirname "$(dirname "$(dirname "$dir")")")")"
+    truth_stem="$work/data/ground-truth/$horse/sequences/$sequence/$name"
+    if [ "$targets" != true-params ]; then rm "$dir/refined.ply"; cp "$truth_stem.mesh.ply" "$dir/refined.ply"; fi
+    if [ "$targets" != true-meshes ]; then rm "$dir/params.json"; cp "$truth_stem.params.json" "$dir/params.json"; fi
+  done
+  mv "$run.tmp" "$run"
+}
+if [ "$targets" != registrations ]; then
+  run="$work/out-$targets"
+  stage "swap-$targets" "$run" swap_truth
+fi
+stage "learn-shape-$targets" "$run/learned-shape.npz" "$cli" learn shape "$run" --holdout-horse "$held_out"
 for kind in pose-blend-shapes star muscles; do
-  stage "learn-$kind" "$work/out/learned-$kind.npz" "$cli" learn deformations "$work/out" --kind "$kind" "${holdout[@]}"
+  stage "learn-$kind-$targets" "$run/learned-$kind.npz" "$cli" learn deformations "$run" --kind "$kind" "${holdout[@]}"
 done
 # The designed deformer is a row too: what the deformer the data was made with does on these
 # registrations bounds what a learned one can.
 rows=()
-for kind in smpl=pose-blend-shapes star=star muscles=muscles; do rows+=(--row "${kind%%=*}=$work/out/learned-${kind#*=}.npz"); done
-stage learn-evaluate "$work/out/learn-evaluation.md" "$cli" learn evaluate "$work/out" "${holdout[@]}" "${rows[@]}" \
+for kind in smpl=pose-blend-shapes star=star muscles=muscles; do rows+=(--row "${kind%%=*}=$run/learned-${kind#*=}.npz"); done
+stage "learn-evaluate-$targets" "$run/learn-evaluation.md" "$cli" learn evaluate "$run" "${holdout[@]}" "${rows[@]}" \
   --row "designed=$truth" --reference-model "$truth" --ground-truth "$work/data/ground-truth" --threads "$threads"
-for kind in pose-blend-shapes star muscles; do grep -E "^(pose|star|muscles|held out|[0-9.]+ s)" "$work/learn-$kind.log" || true; done
-grep -E "^(  mean|[0-9]+ prototypes)" "$work/learn-shape.log" || true
-cat "$work/out/learn-evaluation.md"
+for kind in pose-blend-shapes star muscles; do
+  grep -E "^(pose|star|muscles|held out|[0-9.]+ s)" "$work/learn-$kind-$targets.log" 2>/dev/null || true
+done
+grep -E "^(  mean|[0-9]+ prototypes)" "$work/learn-shape-$targets.log" 2>/dev/null || true
+cat "$run/learn-evaluation.md"
