@@ -169,6 +169,54 @@ std::vector<learning::DeformerRow> evaluation_rows(const LearnFlags& flags, cons
   return rows;
 }
 
+// The figures of `frames` (report/learning_figure.h), drawn but not yet written: each PNG's path
+// (`out`-in_shape.png, -out_shape.png) and image, their entries for the JSON (FORMATS.md "Learned
+// models") and a paragraph each for the Markdown.
+struct EvaluationFigures {
+  std::vector<std::pair<std::string, tools::RgbImage>> images;
+  nlohmann::json entries = nlohmann::json::array();
+  std::string markdown;
+};
+
+EvaluationFigures draw_evaluation_figures(const tools::BatchOutputs& outputs, const model::BodyModel& run_model,
+                                          const std::vector<learning::DeformerRow>& rows,
+                                          const std::vector<learning::TrackedFrame>& frames, const std::string& out,
+                                          const tools::LearningFigureOptions& options) {
+  EvaluationFigures figures;
+  std::vector<std::string> names;
+  std::string listed;
+  for (const learning::DeformerRow& row : rows) {
+    names.push_back(row.name);
+    listed += (listed.empty() ? "" : ", ") + row.name;
+  }
+  for (const learning::TrackedFrame& frame : frames) {
+    const std::string set = frame.role == learning::FrameRole::HeldOutHorse ? "out_shape" : "in_shape";
+    const tools::LearningFigure figure = tools::learning_figure(
+        learning::pose_rows(frame, run_model, rows,
+                            learning::read_horse_personal_shape(outputs, frame.horse, run_model)),
+        rows, options);
+    const std::string path = out + "-" + set + ".png", file = fs::path(path).filename().string();
+    figures.images.emplace_back(path, figure.image);
+    figures.entries.push_back(
+        {{"set", set},
+         {"file", file},
+         {"horse", frame.horse},
+         {"sequence", frame.sequence},
+         {"frame", frame.frame},
+         {"rows", names},
+         {"coloured_row", figure.coloured_row.empty() ? nlohmann::json(nullptr) : nlohmann::json(figure.coloured_row)},
+         {"clip_mm", options.clip_mm}});
+    figures.markdown += "Figure `" + file + "` (" + set + ", frame " + frame.horse + "/" + frame.sequence + "/" +
+                        frame.frame + "): the scan" +
+                        (figure.coloured_row.empty()
+                             ? std::string()
+                             : ", " + figure.coloured_row + " by body part and by the part driving each muscle") +
+                        "; then per row (" + listed +
+                        ") its mesh and its mesh-to-scan heat maps, side and three-quarter.\n\n";
+  }
+  return figures;
+}
+
 void run_learn_evaluate(const LearnFlags& flags) {
   if (!(flags.figure_clip_mm > 0.0)) throw UsageError("--figure-clip-mm: expected a distance > 0 (mm)");
   learning::DeformerEvaluationOptions options;
@@ -195,47 +243,16 @@ void run_learn_evaluate(const LearnFlags& flags) {
   const std::string out = flags.out.empty() ? (fs::path(flags.run) / "learn-evaluation").string() : flags.out;
   tools::LearningFigureOptions figure_options;
   figure_options.clip_mm = flags.figure_clip_mm;
-  std::vector<std::pair<std::string, tools::RgbImage>> images;
-  nlohmann::json figures = nlohmann::json::array();
-  for (const learning::TrackedFrame& frame : figure_frames) {
-    const std::string set = frame.role == learning::FrameRole::HeldOutHorse ? "out_shape" : "in_shape";
-    const tools::LearningFigure figure = tools::learning_figure(
-        learning::pose_rows(frame, run_model, rows,
-                            learning::read_horse_personal_shape(outputs, frame.horse, run_model)),
-        rows, figure_options);
-    const std::string path = out + "-" + set + ".png";
-    images.emplace_back(path, figure.image);
-    std::vector<std::string> names;
-    for (const learning::DeformerRow& row : rows) names.push_back(row.name);
-    figures.push_back(
-        {{"set", set},
-         {"file", fs::path(path).filename().string()},
-         {"horse", frame.horse},
-         {"sequence", frame.sequence},
-         {"frame", frame.frame},
-         {"rows", names},
-         {"coloured_row", figure.coloured_row.empty() ? nlohmann::json(nullptr) : nlohmann::json(figure.coloured_row)},
-         {"clip_mm", figure_options.clip_mm}});
-  }
+  const EvaluationFigures figures =
+      draw_evaluation_figures(outputs, run_model, rows, figure_frames, out, figure_options);
   nlohmann::json evaluation = learning::deformer_evaluation_json(result);
-  evaluation["figures"] = figures;
-  std::string markdown = learning::deformer_evaluation_markdown(result);
-  for (const nlohmann::json& figure : figures) {
-    std::string names;
-    for (const nlohmann::json& name : figure["rows"]) names += (names.empty() ? "" : ", ") + name.get<std::string>();
-    markdown += "Figure `" + figure["file"].get<std::string>() + "` (" + figure["set"].get<std::string>() + ", frame " +
-                figure["horse"].get<std::string>() + "/" + figure["sequence"].get<std::string>() + "/" +
-                figure["frame"].get<std::string>() + "): the scan" +
-                (figure["coloured_row"].is_null() ? std::string()
-                                                  : ", " + figure["coloured_row"].get<std::string>() +
-                                                        " by body part and by the part driving each muscle") +
-                "; then per row (" + names + ") its mesh and its mesh-to-scan heat maps, side and three-quarter.\n\n";
-  }
-  for (const auto& [path, image] : images) tools::write_png(path, image);
+  evaluation["figures"] = figures.entries;
+  const std::string markdown = learning::deformer_evaluation_markdown(result) + figures.markdown;
+  for (const auto& [path, image] : figures.images) tools::write_png(path, image);
   write_file_atomically(out + ".md", markdown);
   write_report(out + ".json", evaluation);
   std::cout << markdown << "wrote " << out << ".md and " << out << ".json";
-  for (const auto& [path, image] : images) std::cout << ", " << fs::path(path).filename().string();
+  for (const auto& [path, image] : figures.images) std::cout << ", " << fs::path(path).filename().string();
   std::cout << "\n";
 }
 
