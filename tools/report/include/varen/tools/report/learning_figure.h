@@ -1,7 +1,7 @@
 #pragma once
 // The VAREN paper's Fig. 9 for the deformers of `varen learn evaluate`: one held-out frame, its
 // scan, and each row (the baseline and the learned deformers) posed there, with its mesh-to-scan
-// distance as a heat map from two views; and the muscle deformer's last row coloured by body part
+// distance as a heat map from two views; and the last row with a muscle deformer coloured by body part
 // and by the part that drives each muscle at that pose (learning/muscle_drivers.h). Drawn with the
 // toolkit's renderer (render/software_renderer.h); every panel of one view shares one camera.
 
